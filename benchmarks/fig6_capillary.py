@@ -17,6 +17,7 @@ import json
 import time
 
 from sphlab.dca import analyse
+from sphlab.scenes import get_scene
 from sphlab.sweep import Sweep, grid
 
 
@@ -29,6 +30,8 @@ def main(argv=None) -> int:
     ap.add_argument("--max-time", type=float, default=0.06, help="longest moving time per case (s)")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--dask-local", type=int, default=0)
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="scene parameter for every case (repeatable), e.g. --set alpha_av=0.17")
     args = ap.parse_args(argv)
     speeds = [float(s) for s in args.speeds.split(",")]
     stars = [float(s) for s in args.eta_star.split(",")]
@@ -40,7 +43,7 @@ def main(argv=None) -> int:
     sched = "dask-local" if args.dask_local else "processes"
     workers = args.dask_local or args.workers
     t0 = time.perf_counter()
-    recs = Sweep("capillary", cases, args.out, base={"preset": args.preset}, scheduler=sched,
+    recs = Sweep("capillary", cases, args.out, base={"preset": args.preset, **get_scene("capillary").parse_assignments(args.set)}, scheduler=sched,
                  workers=workers).run()
     res = analyse(args.out)
     print(json.dumps({"wall_seconds": time.perf_counter() - t0, "cases": len(recs),

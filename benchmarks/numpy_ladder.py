@@ -6,22 +6,29 @@ Tait EOS, pressure gradient + artificial viscosity, KDK leapfrog, fixed Δt.
 
 Variants, cumulative from the implementation the project started with
 (commit 61875e6: row gathers ``x[i] − x[j]``, ``einsum``, ``np.where``
-kernels, ``(n_pairs, d)`` scatter temporaries, ``bincount`` everywhere):
+kernels, ``(n_pairs, d)`` scatter temporaries, ``bincount`` everywhere);
+the older states are re-created here by monkeypatching their functions
+back in:
 
-A  baseline (re-created here by monkeypatching the old functions back in)
+A  baseline
 B  + pair geometry from contiguous per-component gathers, column-major
      ``dx``/``gradW``, one shared exponential for W and dW/dr
 C  + scatters one component at a time, no ``(n_pairs, d)`` temporaries
-D  + ``np.add.reduceat`` on the sorted ``i`` index (the library default now)
-E  + float32 pair geometry (``solver.neighbours.dtype = float32``)
-F  + ``np.take(v, i, axis=0)`` instead of ``v[i]`` in the force classes
-     (a *proposal*: the classes are not changed by this script's owner;
-     this measures what the edit would give)
+D  + ``np.add.reduceat`` on the sorted ``i`` index; ``take`` row gathers in
+     the force classes (the state at the end of the first session)
+G  + pair gathers shared by all terms of one evaluation
+     (``StepContext.velocity_difference``: v_i − v_j per component, once;
+     ``StepContext.pair_masses``: scalars when all masses are equal), the
+     Gaussian's ∇W factor without a division by r, ``min(v·r, 0)`` instead
+     of ``np.where`` in the artificial viscosity
+H  + pressure gradient and artificial viscosity fused into one scatter
+     (:class:`~sphlab.forces.base.GradientForce`; the library default)
+H32 H with float32 pair geometry (``solver.neighbours.dtype = float32``)
 
-plus: D with ``skin = 0`` (no Verlet reuse: a tree rebuild every step), and
-the numba backend. Variants are timed round-robin (one block of steps each
-per round) so that load on a shared machine hits all of them alike; medians
-are quoted.
+plus: D0 = D with ``skin = 0`` (no Verlet reuse: a tree rebuild every step),
+E = D with float32 geometry, and the numba backend. Variants are timed
+round-robin (one block of steps each per round) so that load on a shared
+machine hits all of them alike; medians are quoted.
 
 Run: ``python benchmarks/numpy_ladder.py [--rounds 7] [--steps 4] [--csv out.csv]``
 """
@@ -99,9 +106,9 @@ def _bincount_only(out, idx, values, sign=1.0):
         out -= sums
 
 
-# --- the proposed force-class edit (F): row gathers with take --------------------------------------
+# --- the force classes as they were up to level D ----------------------------------------------
 
-def _take_continuity(self, ctx):
+def _d_continuity(self, ctx):
     P = ctx.particles
     drho = np.zeros(P.n)
     for g in self.groups:
@@ -117,7 +124,7 @@ def _take_continuity(self, ctx):
     return drho
 
 
-def _take_artificial(self, ctx, acc):
+def _d_artificial(self, ctx, acc):
     P = ctx.particles
     h = ctx.kernel.h
     for g in self.groups:
@@ -135,9 +142,29 @@ def _take_artificial(self, ctx, acc):
         sc.scatter_pair_vector(acc, i, j, f, -P.m[j], -P.m[i] if g == "ff" else None)
 
 
+def _d_pressure(self, ctx, acc):
+    P = ctx.particles
+    pr = P.p / P.rho ** 2
+    for g in self.groups:
+        pg = ctx.group(g)
+        if pg is None or len(pg) == 0:
+            continue
+        i, j = pg.i, pg.j
+        f = (pr[i] + pr[j])[:, None] * pg.gradW
+        sc.scatter_pair_vector(acc, i, j, f, -P.m[j], -P.m[i] if g == "ff" else None)
+
+
+_kernel_terms = nbm._kernel_terms
+
+
+def _terms_without_factor(kernel, r):
+    W, dW, _ = _kernel_terms(kernel, r)
+    return W, dW, None
+
+
 @contextlib.contextmanager
 def patched(level: str):
-    """Monkeypatch the library to the state of ladder ``level`` (A … F)."""
+    """Monkeypatch the library to the state of ladder ``level``."""
     saved = []
 
     def setattr_(obj, name, value):
@@ -147,16 +174,17 @@ def patched(level: str):
         if level == "A":
             setattr_(nbm.NeighbourSearch, "geometry", _old_geometry)
         if level in ("A", "B"):
-            for mod in (pres_mod, visc_mod):
-                setattr_(mod, "scatter_pair_vector", _old_scatter_pair_vector)
-            setattr_(dens_mod, "scatter_scalar", _old_scatter_scalar)
+            setattr_(sc, "scatter_pair_vector", _old_scatter_pair_vector)
+            setattr_(sc, "scatter_scalar", _old_scatter_scalar)
             setattr_(bnd_mod, "scatter_scalar", _old_scatter_scalar)
             setattr_(bnd_mod, "scatter_vector", _old_scatter_vector)
         if level == "C":
             setattr_(sc, "_sum_into", _bincount_only)
-        if level == "F":
-            setattr_(dens_mod.ContinuityDensity, "update", _take_continuity)
-            setattr_(visc_mod.ArtificialViscosity, "accelerate", _take_artificial)
+        if level in ("A", "B", "C", "D", "D0", "E"):
+            setattr_(nbm, "_kernel_terms", _terms_without_factor)
+            setattr_(dens_mod.ContinuityDensity, "update", _d_continuity)
+            setattr_(visc_mod.ArtificialViscosity, "accelerate", _d_artificial)
+            setattr_(pres_mod.PressureGradient, "accelerate", _d_pressure)
         yield
     finally:
         for obj, name, value in reversed(saved):
@@ -167,10 +195,12 @@ VARIANTS = [
     ("A", "baseline (start of the project)", {}),
     ("B", "+ per-component gathers, column-major geometry, shared exp", {}),
     ("C", "+ scatters without (n_pairs, d) temporaries", {}),
-    ("D", "+ reduceat on the sorted i index (library default)", {}),
+    ("D", "+ reduceat on the sorted i index, take() row gathers", {}),
     ("D0", "D without Verlet reuse (skin = 0: rebuild every step)", {"skin": 0.0}),
-    ("E", "+ float32 pair geometry", {"float32": True}),
-    ("F", "+ take() row gathers in the force classes (proposal)", {"float32": False}),
+    ("E", "D + float32 pair geometry", {"float32": True}),
+    ("G", "+ shared per-evaluation gathers, Gaussian grad factor, min()", {"fuse": False}),
+    ("H", "+ pressure and AV fused in one scatter (library default)", {}),
+    ("H32", "H + float32 pair geometry", {"float32": True}),
 ]
 
 
@@ -180,6 +210,8 @@ def build(level: str, opts: dict, backend: str = "numpy"):
         s.neighbours.skin = opts["skin"]
     if opts.get("float32"):
         s.neighbours.dtype = np.float32
+    # levels up to E predate the fused gradient forces
+    s.fuse_gradient_forces = level not in ("A", "B", "C", "D", "D0", "E") and opts.get("fuse", True)
     return s
 
 
@@ -204,7 +236,7 @@ def main(argv=None) -> int:
         solvers[level] = s
     for level in first:                            # all variants compute the same accelerations
         err = np.abs(first[level] - first["D"]).max() / np.abs(first["D"]).max()
-        assert err < (1e-5 if level == "E" else 1e-12), (level, err)
+        assert err < (1e-5 if level in ("E", "H32") else 1e-12), (level, err)
     times = {level: [] for level, _, _ in variants}
     for _ in range(args.rounds):
         for level, _, opts in variants:
@@ -218,19 +250,20 @@ def main(argv=None) -> int:
     print(f"reference block: {solvers['A'].n_fluid} fluid particles, "
           f"{2 * len(solvers['D'].ctx.pairs['ff']) / solvers['D'].n_fluid:.0f} neighbours each; "
           f"median of {args.rounds} rounds x {args.steps} steps")
-    print(f"{'':3}{'variant':<62}{'ms/step':>9}{'vs prev':>9}{'vs A':>7}")
+    print(f"{'':4}{'variant':<62}{'ms/step':>9}{'vs prev':>9}{'vs A':>7}")
     rows = []
     prev = None
     for level, label, _ in variants:
-        ref = prev if level in ("B", "C", "D", "E") else (med["D"] if level in ("D0", "F", "N") else None)
+        ref = (prev if level in ("B", "C", "D", "G", "H") else
+               med["D"] if level in ("D0", "E") else med["H"] if level in ("H32", "N") else None)
         step = "" if ref is None else f"{ref / med[level]:.2f}x"
-        print(f"{level:<3}{label:<62}{med[level]:>9.2f}{step:>9}{base / med[level]:>6.2f}x")
+        print(f"{level:<4}{label:<62}{med[level]:>9.2f}{step:>9}{base / med[level]:>6.2f}x")
         rows.append({"variant": level, "label": label, "ms_per_step": round(med[level], 3),
                      "speedup_vs_previous": None if ref is None else round(ref / med[level], 3),
                      "speedup_vs_baseline": round(base / med[level], 3)})
-        if level in ("A", "B", "C", "D"):
+        if level in ("A", "B", "C", "D", "G", "H"):
             prev = med[level]
-    print("(vs prev: B-D against the variant before, E/F/D0/N against D)")
+    print("(vs prev: B-D, G, H against the variant before; D0/E against D; H32/N against H)")
     if args.csv:
         with open(args.csv, "w", newline="") as fh:
             w = csv.DictWriter(fh, fieldnames=list(rows[0]))

@@ -13,21 +13,25 @@ from __future__ import annotations
 import numpy as np
 
 
-def _sum_into(out: np.ndarray, idx: np.ndarray, values: np.ndarray, sign: float = 1.0) -> None:
-    """``out[idx] += sign * values`` for a 1D ``out`` (or a 1D column view)."""
+def _sum_into(out: np.ndarray, idx: np.ndarray, values: np.ndarray, sign: float = 1.0,
+              scale: float = 1.0) -> None:
+    """``out[idx] += sign * scale * values`` for a 1D ``out`` (or a 1D column view).
+
+    ``scale`` is a scalar applied to the per-particle sums (cheaper than
+    scaling every pair value).
+    """
+    f = sign * scale
     if getattr(idx, "_sorted", False) and values.shape[0] == idx.shape[0]:
         starts, rows = idx.segments
         sums = np.add.reduceat(values, starts)
-        if sign > 0:
-            out[rows] += sums
-        else:
-            out[rows] -= sums
+        if f != 1.0:
+            sums *= f
+        out[rows] += sums
         return
     sums = np.bincount(idx, weights=values, minlength=out.shape[0])
-    if sign > 0:
-        out += sums
-    else:
-        out -= sums
+    if f != 1.0:
+        sums *= f
+    out += sums
 
 
 def scatter_scalar(out: np.ndarray, idx: np.ndarray, values: np.ndarray) -> None:
@@ -60,3 +64,38 @@ def scatter_pair_vector(out: np.ndarray, i: np.ndarray, j: np.ndarray, f_ij: np.
             _sum_into(out[:, k], i, fk * wi)
         if wj is not None:
             _sum_into(out[:, k], j, fk * wj, sign=-1.0)
+
+
+def scatter_weighted(out: np.ndarray, idx: np.ndarray, values: np.ndarray, weight, sign: float) -> None:
+    """``out[idx] += sign * weight * values`` with ``weight`` a scalar or per-pair array."""
+    if np.ndim(weight) == 0:
+        _sum_into(out, idx, values, sign, float(weight))
+    else:
+        _sum_into(out, idx, values * weight, sign)
+
+
+def scatter_gradient(out: np.ndarray, pg, s: np.ndarray, mi, mj, symmetric: bool) -> None:
+    """The kernel-gradient form of paper Eqs. 9–10: ``a_i −= Σ_j m_j s_ij ∇_i W_ij``.
+
+    With ``symmetric`` (fluid–fluid pairs) also ``a_j += m_i s_ij ∇_i W_ij``.
+    ``mi``/``mj`` are scalars or per-pair arrays (:meth:`StepContext.pair_masses`).
+    """
+    if len(pg) == 0:
+        return
+    g = pg.gradW
+    for k in range(out.shape[1]):
+        fk = s * g[:, k]
+        scatter_weighted(out[:, k], pg.i, fk, mj, -1.0)
+        if symmetric:
+            scatter_weighted(out[:, k], pg.j, fk, mi, 1.0)
+
+
+def scatter_pair_weighted(out: np.ndarray, pg, f_ij: np.ndarray, mi, mj, symmetric: bool) -> None:
+    """``out[i] += m_j f_ij`` and, with ``symmetric``, ``out[j] −= m_i f_ij`` (f_ij: (n_pairs, d))."""
+    if len(pg) == 0:
+        return
+    for k in range(out.shape[1]):
+        fk = f_ij[:, k]
+        scatter_weighted(out[:, k], pg.i, fk, mj, 1.0)
+        if symmetric:
+            scatter_weighted(out[:, k], pg.j, fk, mi, -1.0)

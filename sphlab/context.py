@@ -15,6 +15,10 @@ from .particles import Particles
 class StepContext:
     """Everything a force may read during one evaluation.
 
+    Pair quantities several terms read — the masses ``m_i, m_j`` and the
+    velocity differences ``v_i − v_j`` of a group — are gathered once per
+    evaluation by :meth:`pair_masses` and :meth:`velocity_difference`.
+
     Attributes
     ----------
     particles : Particles
@@ -56,6 +60,49 @@ class StepContext:
     @property
     def fluid(self) -> slice:
         return slice(0, self.n_fluid)
+
+    def pair_masses(self, pg: PairGroup):
+        """``(m_i, m_j)`` of the pairs of ``pg`` in kg (per unit depth in 2D).
+
+        Scalars when every particle has the same mass (the common case: no
+        pair-length gather is needed), else arrays of the pair length.
+        """
+        key = ("masses", pg.name)
+        out = self.cache.get(key)
+        if out is None:
+            m = self.particles.m
+            if m.size and m.min() == m.max():
+                out = (float(m[0]), float(m[0]))
+            else:
+                out = (m.take(pg.i), m.take(pg.j))
+            self.cache[key] = out
+        return out
+
+    def velocity_difference(self, pg: PairGroup, ghost: bool = False) -> np.ndarray:
+        """``v_i − v_j`` (m/s) of the pairs of ``pg``, shape (n_pairs, d), column-major.
+
+        ``ghost=True`` uses :meth:`wall_velocity` for ``j`` (what viscous
+        terms see at a wall). Gathered per component from contiguous columns
+        and cached for this evaluation; :meth:`velocities_changed` drops the
+        cache after the integrator changes the velocities.
+        """
+        key = ("dv", pg.name, bool(ghost))
+        out = self.cache.get(key)
+        if out is None:
+            v = self.particles.v
+            vj = self.wall_velocity() if ghost else v
+            out = np.empty((v.shape[1], len(pg)), dtype=pg.r.dtype)  # float32 geometry: float32 too
+            for k in range(v.shape[1]):
+                np.subtract(np.ascontiguousarray(v[:, k]).take(pg.i),
+                            np.ascontiguousarray(vj[:, k]).take(pg.j), out=out[k])
+            out = out.T
+            self.cache[key] = out
+        return out
+
+    def velocities_changed(self) -> None:
+        """Forget the cached velocity differences (call after changing ``particles.v``)."""
+        for key in [k for k in self.cache if isinstance(k, tuple) and k and k[0] == "dv"]:
+            del self.cache[key]
 
     def wall_velocity(self) -> np.ndarray:
         """Velocity solids show to viscous forces: the no-slip ghost velocity if a wall set it."""

@@ -5,7 +5,7 @@ from abc import ABC, abstractmethod
 
 import numpy as np
 
-from ._scatter import scatter_scalar
+from ._scatter import scatter_weighted
 
 
 class DensityModel(ABC):
@@ -41,15 +41,11 @@ class SummationDensity(DensityModel):
         nf = ctx.n_fluid
         rho = np.zeros(P.n)
         rho[:nf] = P.m[:nf] * ctx.kernel.w0()
-        ff = ctx.group("ff")
-        if ff is not None and len(ff):
-            W = ff.W
-            scatter_scalar(rho, ff.i, P.m[ff.j] * W)
-            scatter_scalar(rho, ff.j, P.m[ff.i] * W)
-        if self.solids:
-            fs = ctx.group("fs")
-            if fs is not None and len(fs):
-                scatter_scalar(rho, fs.i, P.m[fs.j] * fs.W)
+        for g, pg in ctx.groups(self.groups):
+            mi, mj = ctx.pair_masses(pg)
+            scatter_weighted(rho, pg.i, pg.W, mj, 1.0)
+            if g == "ff":
+                scatter_weighted(rho, pg.j, pg.W, mi, 1.0)
         P.rho[:nf] = rho[:nf]
         return None
 
@@ -76,11 +72,14 @@ class ContinuityDensity(DensityModel):
         P = ctx.particles
         drho = np.zeros(P.n)
         for g, pg in ctx.groups(self.groups):
-            i, j = pg.i, pg.j
-            vdw = np.einsum("ij,ij->i", P.v.take(i, axis=0) - P.v.take(j, axis=0), pg.gradW)
-            scatter_scalar(drho, i, P.m[j] * vdw)
+            dv, gw = ctx.velocity_difference(pg), pg.gradW
+            vdw = dv[:, 0] * gw[:, 0]
+            for k in range(1, dv.shape[1]):
+                vdw += dv[:, k] * gw[:, k]
+            mi, mj = ctx.pair_masses(pg)
+            scatter_weighted(drho, pg.i, vdw, mj, 1.0)
             if g == "ff":
-                scatter_scalar(drho, j, P.m[i] * vdw)
+                scatter_weighted(drho, pg.j, vdw, mi, 1.0)
         drho[ctx.n_fluid:] = 0.0
         return drho
 

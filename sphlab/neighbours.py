@@ -115,21 +115,23 @@ class SortedIndex(np.ndarray):
         return self._segments
 
 
-def _kernel_value_and_derivative(kernel, r: np.ndarray):
-    """W(r) and dW/dr together, sharing work where the kernel allows it.
+def _kernel_terms(kernel, r: np.ndarray):
+    """``(W, dW/dr, F)`` with ``F = (dW/dr)/r`` (so ∇_i W_ij = F·(x_i − x_j)); F is None if not cheap.
 
-    The Gaussian's exponential is evaluated once for both (bit-identical to
-    ``kernel.value``/``kernel.derivative`` for r below the support, which is
-    all a pair group holds). Other kernels use their own methods.
+    For the Gaussian ``F = −2σ/h² e^{−q²}`` needs no division by r.
     """
     from .kernels import Gaussian
     if type(kernel) is Gaussian:
         q = r / kernel.h
-        e = np.exp(-q * q)
+        e = q * q
+        np.negative(e, out=e)
+        np.exp(e, out=e)
         if q.size and q.max() >= kernel.q_max:  # a force reads beyond the support
             e = np.where(q < kernel.q_max, e, 0.0)
-        return kernel.sigma * e, (kernel.sigma / kernel.h) * (-2.0 * q * e)
-    return kernel.value(r), kernel.derivative(r)
+        F = e * (-2.0 * kernel.sigma / kernel.h ** 2)
+        dW = F * r
+        return kernel.sigma * e, dW, F
+    return kernel.value(r), kernel.derivative(r), None
 
 
 class PairGroup:
@@ -155,16 +157,18 @@ class PairGroup:
         self.kernel = kernel
         self._W = None
         self._dWdr = None
+        self._F = None
         self._gradW = None
 
     def __len__(self) -> int:
         return self.i.size
 
     def _kernel(self) -> None:
-        W, dW = _kernel_value_and_derivative(self.kernel, self.r)
+        W, dW, F = _kernel_terms(self.kernel, self.r)
         dtype = self.r.dtype
         self._W = W.astype(dtype, copy=False)
         self._dWdr = dW.astype(dtype, copy=False)
+        self._F = None if F is None else F.astype(dtype, copy=False)
 
     @property
     def W(self) -> np.ndarray:
@@ -181,8 +185,12 @@ class PairGroup:
     @property
     def gradW(self) -> np.ndarray:
         if self._gradW is None:
-            f = np.zeros_like(self.r)
-            np.divide(self.dWdr, self.r, out=f, where=self.r > 0)
+            if self._dWdr is None:
+                self._kernel()
+            f = self._F
+            if f is None:
+                f = np.zeros_like(self.r)
+                np.divide(self.dWdr, self.r, out=f, where=self.r > 0)
             g = np.empty((self.dx.shape[1], self.r.size), dtype=self.r.dtype)
             for k in range(self.dx.shape[1]):
                 np.multiply(self.dx[:, k], f, out=g[k])
@@ -371,7 +379,7 @@ class NeighbourSearch:
         if not keep.all():
             idx = np.flatnonzero(keep)
             i, j, r2 = i.take(idx), j.take(idx), r2.take(idx)
-            dx = np.stack([dx[k].take(idx) for k in range(d)]) if d > 1 else dx[:, idx]
+            dx = dx.take(idx, axis=1)  # one call for all components: faster than d takes
         if self.dtype != np.float64:
             dx = dx.astype(self.dtype)
             r2 = r2.astype(self.dtype)

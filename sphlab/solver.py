@@ -27,7 +27,8 @@ from .context import StepContext
 from .density import DensityModel, make_density
 from .eos import EquationOfState
 from .errors import ParameterError, ParameterTypeError, SimulationDiverged, SphlabError
-from .forces.base import Force
+from ._scatter import scatter_gradient
+from .forces.base import Force, GradientForce
 from .integrators import Integrator, make_integrator
 from .kernels import Kernel
 from .neighbours import Domain, NeighbourSearch
@@ -257,6 +258,9 @@ class Solver:
         #: forces dropped at set-up because they are identically zero
         self.dropped_forces = [f for f in forces if not f.active]
         self.forces = [f for f in forces if f.active]
+        #: NumPy path: add the coefficients of all :class:`GradientForce` terms (pressure,
+        #: artificial viscosity) and scatter once per pair group (False: one scatter per force)
+        self.fuse_gradient_forces = True
 
         # periodicity from the boundaries
         per = [None] * self.particles.dim
@@ -335,16 +339,47 @@ class Solver:
         for b in self.boundaries:
             b.prepare(ctx)
         acc = np.zeros_like(P.x)
+        fused = self._gradient_forces() if self.fuse_gradient_forces else ()
+        if fused:
+            self._accelerate_gradient(ctx, fused, acc)
         for force in self.forces:
-            force.accelerate(ctx, acc)
+            if force not in fused:
+                force.accelerate(ctx, acc)
         if self.density.evolves and drho is None:
             drho = self.density.update(ctx)
         acc[self.n_fluid:] = 0.0
         self.ctx = ctx
         return acc, drho
 
+    def _gradient_forces(self) -> tuple:
+        """The :class:`GradientForce` terms, fused when there are two or more.
+
+        A subclass that overrides ``accelerate`` keeps its own method.
+        """
+        g = tuple(f for f in self.forces
+                  if isinstance(f, GradientForce) and type(f).accelerate is GradientForce.accelerate)
+        return g if len(g) > 1 else ()
+
+    @staticmethod
+    def _accelerate_gradient(ctx, forces, acc) -> None:
+        """All gradient forces in one scatter per group: Σ_forces s_ij, then ``scatter_gradient``.
+
+        Equal to calling each force's ``accelerate`` up to round-off (one
+        scatter instead of one per force).
+        """
+        names = dict.fromkeys(g for f in forces for g in f.groups)
+        for g, pg in ctx.groups(tuple(names)):
+            s = None
+            for f in forces:
+                if g in f.groups:
+                    c = f.coefficient(ctx, g, pg)
+                    s = c if s is None else s + c
+            mi, mj = ctx.pair_masses(pg)
+            scatter_gradient(acc, pg, s, mi, mj, symmetric=g == "ff")
+
     def density_rate(self) -> np.ndarray:
         """dρ/dt on the last evaluation's pair geometry with the current velocities."""
+        self.ctx.velocities_changed()
         return self.density.update(self.ctx)
 
     def advance_solids(self, t0: float, t1: float) -> None:

@@ -55,3 +55,25 @@ class Force(ABC):
 
     def __repr__(self) -> str:
         return f"{self.name}()"
+
+
+class GradientForce(Force):
+    """A force of the symmetric kernel-gradient form ``a_i = −Σ_j m_j s_ij ∇_i W_ij``.
+
+    The pressure gradient (paper Eq. 9, ``s = P_i/ρ_i² + P_j/ρ_j²``) and the
+    artificial viscosity (Eqs. 10–12, ``s = Π_ij``) share this form; a
+    subclass gives only :meth:`coefficient`. Over fluid–fluid pairs the
+    reaction ``a_j += m_i s_ij ∇_i W_ij`` conserves momentum; solids are not
+    pushed. The NumPy solver adds the coefficients of all gradient forces of
+    a group and scatters them once (``Solver.fuse_gradient_forces``).
+    """
+
+    @abstractmethod
+    def coefficient(self, ctx, group: str, pg) -> np.ndarray:
+        """``s_ij`` for the pairs of ``pg`` (units of P/ρ²: m⁵ kg⁻¹ s⁻² per unit depth in 2D)."""
+
+    def accelerate(self, ctx, acc: np.ndarray) -> None:
+        from .._scatter import scatter_gradient
+        for g, pg in ctx.groups(self.groups):
+            mi, mj = ctx.pair_masses(pg)
+            scatter_gradient(acc, pg, self.coefficient(ctx, g, pg), mi, mj, symmetric=g == "ff")

@@ -3,11 +3,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._scatter import scatter_pair_vector
-from .base import Force
+from .base import GradientForce
 
 
-class PressureGradient(Force):
+class PressureGradient(GradientForce):
     """Momentum-conserving pressure force, paper Eq. 9 (Monaghan 1992).
 
     ``dv_i/dt = −Σ_j m_j (P_i/ρ_i² + P_j/ρ_j²) ∇_i W_ij``
@@ -24,13 +23,15 @@ class PressureGradient(Force):
         self.solids = bool(solids)
         self.groups = ("ff", "fs") if self.solids else ("ff",)
 
-    def accelerate(self, ctx, acc):
+    def coefficient(self, ctx, group, pg):
         P = ctx.particles
-        pr = P.p / P.rho ** 2
-        for g, pg in ctx.groups(self.groups):
-            i, j = pg.i, pg.j
-            f = (pr[i] + pr[j])[:, None] * pg.gradW
-            scatter_pair_vector(acc, i, j, f, -P.m[j], -P.m[i] if g == "ff" else None)
+        key = ("p/rho^2",)
+        pr = ctx.cache.get(key)
+        if pr is None:
+            pr = ctx.cache[key] = P.p / P.rho ** 2
+        s = pr.take(pg.i)
+        s += pr.take(pg.j)
+        return s
 
     def __repr__(self) -> str:
         return f"PressureGradient(solids={self.solids})"

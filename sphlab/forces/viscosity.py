@@ -3,12 +3,20 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._scatter import scatter_pair_vector
+from .._scatter import scatter_pair_weighted
 from ..validation import check_nonnegative, check_positive
-from .base import Force
+from .base import Force, GradientForce
 
 
-class ArtificialViscosity(Force):
+def _rowdot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Σ_k a[:, k] b[:, k] for (n, d) arrays, one contiguous column at a time."""
+    out = a[:, 0] * b[:, 0]
+    for k in range(1, a.shape[1]):
+        out += a[:, k] * b[:, k]
+    return out
+
+
+class ArtificialViscosity(GradientForce):
     """Monaghan artificial viscosity, paper Eqs. 10–12.
 
     ``dv_i/dt = −Σ_j m_j Π_ij ∇_i W_ij`` with
@@ -36,19 +44,27 @@ class ArtificialViscosity(Force):
     def active(self) -> bool:
         return self.alpha > 0 or self.beta > 0
 
-    def accelerate(self, ctx, acc):
+    def coefficient(self, ctx, group, pg):
         P = ctx.particles
         h = ctx.kernel.h
-        for g, pg in ctx.groups(self.groups):
-            i, j = pg.i, pg.j
-            vj = P.v.take(j, axis=0) if g == "ff" else ctx.wall_velocity().take(j, axis=0)
-            vr = np.einsum("ij,ij->i", P.v.take(i, axis=0) - vj, pg.dx)
-            mu = h * vr / (pg.r ** 2 + self.eps * h * h)
-            cbar = 0.5 * (ctx.c[i] + ctx.c[j])
-            rbar = 0.5 * (P.rho[i] + P.rho[j])
-            pi = np.where(vr < 0.0, (-self.alpha * cbar * mu + self.beta * mu * mu) / rbar, 0.0)
-            f = pi[:, None] * pg.gradW
-            scatter_pair_vector(acc, i, j, f, -P.m[j], -P.m[i] if g == "ff" else None)
+        i, j = pg.i, pg.j
+        # only approaching pairs (v_ij·r_ij < 0) are damped: min(v·r, 0) makes the others 0
+        vr = np.minimum(_rowdot(ctx.velocity_difference(pg, ghost=group != "ff"), pg.dx), 0.0)
+        r2 = pg.r * pg.r
+        r2 += self.eps * h * h
+        mu = vr
+        mu *= h
+        mu /= r2
+        s = ctx.c.take(i)
+        s += ctx.c.take(j)                       # 2 c̄_ij
+        s *= -0.5 * self.alpha
+        if self.beta:
+            s += self.beta * mu
+        s *= mu
+        rbar = P.rho.take(i)
+        rbar += P.rho.take(j)
+        s /= 0.5 * rbar
+        return s
 
     def timestep_limit(self, ctx):
         # Monaghan (1992): the AV acts like a kinematic viscosity ν ≈ α h c / 8.
@@ -90,11 +106,11 @@ class LaminarViscosity(Force):
         h = ctx.kernel.h
         for g, pg in ctx.groups(self.groups):
             i, j = pg.i, pg.j
-            vj = P.v.take(j, axis=0) if g == "ff" else ctx.wall_velocity().take(j, axis=0)
-            rdw = np.einsum("ij,ij->i", pg.dx, pg.gradW)
-            s = 2.0 * self.eta / (P.rho[i] * P.rho[j]) * rdw / (pg.r ** 2 + self.eps * h * h)
-            f = s[:, None] * (P.v.take(i, axis=0) - vj)
-            scatter_pair_vector(acc, i, j, f, P.m[j], P.m[i] if g == "ff" else None)
+            rdw = _rowdot(pg.dx, pg.gradW)
+            s = 2.0 * self.eta / (P.rho.take(i) * P.rho.take(j)) * rdw / (pg.r ** 2 + self.eps * h * h)
+            f = s[:, None] * ctx.velocity_difference(pg, ghost=g != "ff")
+            mi, mj = ctx.pair_masses(pg)
+            scatter_pair_weighted(acc, pg, f, mi, mj, symmetric=g == "ff")
 
     def timestep_limit(self, ctx):
         rho0 = ctx.eos.rho0

@@ -1,0 +1,108 @@
+"""The tuned NumPy path: fused gradient forces, shared pair gathers, velocity-cache invalidation."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from sphlab.bench import block_solver
+from sphlab.context import StepContext
+from sphlab.forces import ArtificialViscosity, LaminarViscosity, PressureGradient
+
+
+def rel(a, b):
+    return float(np.abs(a - b).max() / np.abs(b).max())
+
+
+@pytest.mark.parametrize("wall", [None, "touching"])
+@pytest.mark.parametrize("kernel", ["gaussian", "wendland_c2"])
+def test_fused_gradient_forces_equal_one_scatter_per_force(wall, kernel):
+    a = block_solver(10, kernel=kernel, backend="numpy", wall=wall)
+    b = block_solver(10, kernel=kernel, backend="numpy", wall=wall)
+    assert a._gradient_forces() == tuple(a.forces[:2])   # pressure + AV are fused
+    b.fuse_gradient_forces = False
+    acc_a, dr_a = a.derivatives(rho_kick=1e-7)
+    acc_b, dr_b = b.derivatives(rho_kick=1e-7)
+    assert np.abs(acc_b).max() > 0
+    assert rel(acc_a, acc_b) < 1e-12
+    assert rel(dr_a, dr_b) < 1e-12
+
+
+def test_fusion_matches_the_per_pair_formulas_with_unequal_masses():
+    """Eq. 9 + Eqs. 10–12 written out pair by pair, with non-uniform masses (array gathers)."""
+    s = block_solver(6, backend="numpy")
+    P = s.particles
+    P.m[:] *= np.random.default_rng(3).uniform(0.8, 1.2, P.n)
+    acc, _ = s.derivatives()
+    pg = s.ctx.pairs["ff"]
+    h = s.kernel.h
+    dv = P.v[pg.i] - P.v[pg.j]
+    vr = np.sum(dv * pg.dx, axis=1)
+    mu = h * vr / (pg.r ** 2 + 0.01 * h * h)
+    pi = np.where(vr < 0, -1.0 * 0.5 * (s.ctx.c[pg.i] + s.ctx.c[pg.j]) * mu / (0.5 * (P.rho[pg.i] + P.rho[pg.j])), 0)
+    sc = P.p[pg.i] / P.rho[pg.i] ** 2 + P.p[pg.j] / P.rho[pg.j] ** 2 + pi
+    ref = np.zeros_like(P.x)
+    np.add.at(ref, pg.i, -(P.m[pg.j] * sc)[:, None] * pg.gradW)
+    np.add.at(ref, pg.j, (P.m[pg.i] * sc)[:, None] * pg.gradW)
+    assert rel(acc, ref) < 1e-12
+
+
+def test_pair_masses_are_scalars_only_for_uniform_masses():
+    s = block_solver(5, backend="numpy")
+    s.derivatives()
+    ctx, pg = s.ctx, s.ctx.pairs["ff"]
+    assert ctx.pair_masses(pg) == (s.particles.m[0], s.particles.m[0])
+    s.particles.m[3] *= 2.0
+    s.derivatives()
+    mi, mj = s.ctx.pair_masses(s.ctx.pairs["ff"])
+    assert np.array_equal(mi, s.particles.m[s.ctx.pairs["ff"].i])
+    assert np.array_equal(mj, s.particles.m[s.ctx.pairs["ff"].j])
+
+
+def test_density_rate_sees_the_kicked_velocities():
+    """The cached v_i − v_j of an evaluation must not leak into the next kick's dρ/dt."""
+    s = block_solver(8, backend="numpy")
+    s.derivatives()
+    d0 = s.density_rate().copy()
+    s.particles.v[: s.n_fluid] *= 3.0
+    d1 = s.density_rate()
+    assert rel(d1, 3.0 * d0) < 1e-12      # dρ/dt is linear in the velocities
+
+
+def test_velocity_difference_ghost_reads_the_wall_velocity():
+    s = block_solver(6, backend="numpy", wall="touching")
+    s.derivatives()
+    ctx = s.ctx
+    fs = ctx.pairs["fs"]
+    P = s.particles
+    ref = P.v[fs.i] - ctx.wall_velocity()[fs.j]
+    assert np.array_equal(ctx.velocity_difference(fs, ghost=True), ref)
+    assert np.array_equal(ctx.velocity_difference(fs), P.v[fs.i] - P.v[fs.j])
+
+
+def test_laminar_viscosity_uses_the_shared_gathers_and_conserves_momentum():
+    s = block_solver(7, backend="numpy", extra_forces=[LaminarViscosity(1e-3)])
+    acc, _ = s.derivatives()
+    f = s.n_fluid
+    total = (s.particles.m[:f, None] * acc[:f]).sum(axis=0)
+    scale = np.abs(s.particles.m[:f, None] * acc[:f]).sum()
+    assert np.abs(total).max() < 1e-12 * scale
+
+
+def test_a_subclass_with_its_own_accelerate_is_not_fused():
+    class Half(PressureGradient):
+        def accelerate(self, ctx, acc):
+            before = acc.copy()
+            super().accelerate(ctx, acc)
+            acc[:] = before + 0.5 * (acc - before)
+
+    s = block_solver(5, backend="numpy", extra_forces=[Half()])
+    assert s._gradient_forces() == tuple(f for f in s.forces if type(f) in (PressureGradient, ArtificialViscosity))
+    acc, _ = s.derivatives()
+    ref = block_solver(5, backend="numpy")
+    ref.fuse_gradient_forces = False
+    acc_r, _ = ref.derivatives()
+    pr = block_solver(5, backend="numpy")
+    pr.forces = [pr.forces[0]]                               # pressure alone
+    acc_p, _ = pr.derivatives()
+    assert rel(acc, acc_r + 0.5 * acc_p) < 1e-12
+    assert isinstance(s.ctx, StepContext)
