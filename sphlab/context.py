@@ -93,11 +93,17 @@ class StepContext:
             vj = self.wall_velocity() if ghost else v
             out = np.empty((v.shape[1], len(pg)), dtype=pg.r.dtype)  # float32 geometry: float32 too
             for k in range(v.shape[1]):
-                np.subtract(np.ascontiguousarray(v[:, k]).take(pg.i),
+                np.subtract(self.gather_i(pg, np.ascontiguousarray(v[:, k])),
                             np.ascontiguousarray(vj[:, k]).take(pg.j), out=out[k])
             out = out.T
             self.cache[key] = out
         return out
+
+    @staticmethod
+    def gather_i(pg: PairGroup, a: np.ndarray) -> np.ndarray:
+        """``a[i]`` over the pairs of ``pg`` for a per-particle 1D ``a`` (fast path for a sorted ``i``)."""
+        i = pg.i
+        return i.gather(a) if hasattr(i, "gather") else np.asarray(a).take(i)
 
     def velocities_changed(self) -> None:
         """Forget the cached velocity differences (call after changing ``particles.v``)."""

@@ -92,11 +92,22 @@ class SortedIndex(np.ndarray):
         obj = np.asarray(a, dtype=np.intp).view(cls)
         obj._sorted = True
         obj._segments = None
+        obj._counts = None
         return obj
 
     def __array_finalize__(self, obj) -> None:
         self._sorted = False
         self._segments = None
+        self._counts = None
+
+    def gather(self, a: np.ndarray) -> np.ndarray:
+        """``a.take(self)`` for a 1D ``a``, as ``np.repeat`` of one value per run (≈ 2× faster)."""
+        if not self._sorted:
+            return np.asarray(a).take(self.view(np.ndarray))
+        starts, rows = self.segments
+        if self._counts is None:
+            self._counts = np.diff(np.append(starts, self.size))
+        return np.repeat(np.asarray(a).take(rows), self._counts)
 
     def __reduce__(self):  # pickle as a plain array
         return (np.asarray, (np.asarray(self).copy(),))
@@ -235,6 +246,7 @@ class NeighbourSearch:
         self.n_updates = 0
         self._ref_x: np.ndarray | None = None
         self._cand: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+        self._sorted_cand: dict[str, tuple] = {}
         self._solid_tree = None
         self._solid_ref: np.ndarray | None = None
 
@@ -367,9 +379,14 @@ class NeighbourSearch:
         d = x.shape[1]
         n = i.size
         dx = np.empty((d, n))
+        cached = self._sorted_cand.get(group)
+        if cached is None or cached[0] is not i:
+            # a sorted view of the candidates' i, its runs found once per list rebuild
+            cached = self._sorted_cand[group] = (i, SortedIndex(i))
+        si = cached[1]
         for k in range(d):
             xk = np.ascontiguousarray(x[:, k])
-            np.subtract(xk.take(i), xk.take(j), out=dx[k])
+            np.subtract(si.gather(xk), xk.take(j), out=dx[k])
         if self.domain.is_periodic:
             self.domain.minimum_image(dx.T)
         r2 = dx[0] * dx[0]

@@ -106,3 +106,22 @@ def test_a_subclass_with_its_own_accelerate_is_not_fused():
     acc_p, _ = pr.derivatives()
     assert rel(acc, acc_r + 0.5 * acc_p) < 1e-12
     assert isinstance(s.ctx, StepContext)
+
+
+def test_sorted_index_gather_equals_take_and_follows_rebuilds():
+    from sphlab.neighbours import SortedIndex
+    rng = np.random.default_rng(5)
+    i = np.sort(rng.integers(0, 50, 400))
+    a = rng.random(50)
+    si = SortedIndex(i)
+    assert np.array_equal(si.gather(a), a[i])
+    assert np.array_equal(si[::2].gather(a), a[i[::2]])     # a derived array is not marked sorted: take()
+    s = block_solver(8, backend="numpy")
+    s.derivatives()
+    nb = s.neighbours
+    dx_before = s.ctx.pairs["ff"].dx.copy()
+    nb.build(s.particles.x, s.n_fluid)          # new candidate arrays: the cached runs must follow
+    pg = nb.geometry(s.particles.x, s.kernel, "ff")
+    ref = s.particles.x[pg.i] - s.particles.x[pg.j]
+    assert np.array_equal(pg.dx, ref)
+    assert np.array_equal(np.sort(np.abs(dx_before).ravel()), np.sort(np.abs(pg.dx).ravel()))

@@ -29,7 +29,7 @@ class PressureGradient(GradientForce):
         pr = ctx.cache.get(key)
         if pr is None:
             pr = ctx.cache[key] = P.p / P.rho ** 2
-        s = pr.take(pg.i)
+        s = ctx.gather_i(pg, pr)
         s += pr.take(pg.j)
         return s
 

@@ -55,13 +55,13 @@ class ArtificialViscosity(GradientForce):
         mu = vr
         mu *= h
         mu /= r2
-        s = ctx.c.take(i)
+        s = ctx.gather_i(pg, ctx.c)
         s += ctx.c.take(j)                       # 2 c̄_ij
         s *= -0.5 * self.alpha
         if self.beta:
             s += self.beta * mu
         s *= mu
-        rbar = P.rho.take(i)
+        rbar = ctx.gather_i(pg, P.rho)
         rbar += P.rho.take(j)
         s /= 0.5 * rbar
         return s
