@@ -9,7 +9,8 @@ Free surface (:mod:`.surface`)
     :func:`free_surface`, :func:`surface_indicators`
 Contact angles (:mod:`.contact_angle`)
     :func:`contact_angle_from_circle`, :func:`sessile_contact_angle`,
-    :func:`capillary_contact_angles`, :class:`SessileResult`, :class:`CapillaryResult`
+    :func:`capillary_contact_angles`, :func:`sessile_contact_angle_3d` (sphere fit),
+    :class:`SessileResult`, :class:`SessileResult3D`, :class:`CapillaryResult`
 Young–Laplace and virial pressure (:mod:`.laplace`)
     :func:`virial_pressure`, :func:`bulk_mask`, :func:`young_laplace_surface_tension`,
     :func:`laplace_slope`, :class:`LaplaceFit`
@@ -23,8 +24,8 @@ Triple line (:mod:`.triple_line`)
     :func:`dynamic_angle_samples`, :class:`DynamicAngleSamples`
 """
 from .circle import CircleFit, SphereFit, circle_distances, fit_circle, fit_sphere
-from .contact_angle import (CapillaryResult, SessileResult, capillary_contact_angles,
-                            contact_angle_from_circle, sessile_contact_angle)
+from .contact_angle import (CapillaryResult, SessileResult, SessileResult3D, capillary_contact_angles,
+                            contact_angle_from_circle, sessile_contact_angle, sessile_contact_angle_3d)
 from .laplace import (LaplaceFit, bulk_mask, laplace_slope, virial_pressure,
                       young_laplace_surface_tension)
 from .powerlaw import (PowerLawFit, bracke_1989, cos_difference, cox_1986, fit_power_law,
@@ -38,6 +39,7 @@ __all__ = [
     "CircleFit", "SphereFit", "fit_circle", "fit_sphere", "circle_distances",
     "free_surface", "surface_indicators",
     "contact_angle_from_circle", "sessile_contact_angle", "capillary_contact_angles",
+    "sessile_contact_angle_3d", "SessileResult3D",
     "SessileResult", "CapillaryResult",
     "virial_pressure", "bulk_mask", "young_laplace_surface_tension", "laplace_slope", "LaplaceFit",
     "fit_power_law", "PowerLawFit", "cos_difference", "jiang_1979", "bracke_1989",

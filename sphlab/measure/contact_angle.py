@@ -20,11 +20,11 @@ import numpy as np
 from ..errors import ParameterError
 from ..validation import (check_array, check_choice, check_nonnegative, check_positive,
                           check_real, check_vector)
-from .circle import CircleFit, fit_circle
+from .circle import CircleFit, SphereFit, fit_circle, fit_sphere
 from .surface import free_surface
 
 __all__ = ["contact_angle_from_circle", "sessile_contact_angle", "capillary_contact_angles",
-           "SessileResult", "CapillaryResult"]
+           "sessile_contact_angle_3d", "SessileResult", "SessileResult3D", "CapillaryResult"]
 
 
 def _unit(name: str, v) -> np.ndarray:
@@ -381,3 +381,81 @@ def capillary_contact_angles(positions, spacing: float, x_left: float, x_right: 
     return CapillaryResult(left=left, right=right, angle=0.5 * (left + right), apex_y=float(apex[1]),
                            contact_y_left=float(cl[1]), contact_y_right=float(cr[1]), circle=circle,
                            n=int(pts.shape[0]), rms=circle.rms)
+
+
+@dataclass
+class SessileResult3D:
+    """Contact angle of a 3D sessile drop from a fitted sphere.
+
+    Attributes
+    ----------
+    angle : float
+        Contact angle through the liquid (degrees): ``cos θ = (z_w − z_c)/R``.
+    sphere : SphereFit
+        The sphere fitted to the free-surface particles (m).
+    base_radius : float
+        Radius of the circle where the sphere meets the wall plane (m).
+    n : int
+        Number of free-surface particles used in the fit.
+    rms : float
+        RMS orthogonal fit residual (m).
+    """
+
+    angle: float
+    sphere: SphereFit
+    base_radius: float
+    n: int
+    rms: float
+
+
+def sessile_contact_angle_3d(positions, spacing: float, wall_z: float, exclude_layers: float = 3,
+                             surface_mask=None, others=None, method: str = "taubin+geometric",
+                             loss: str = "linear") -> SessileResult3D:
+    """Contact angle of a 3D drop resting on the plane ``z = wall_z``: a sphere fit (paper §3.2 in 3D).
+
+    Parameters
+    ----------
+    positions : array_like, shape (n, 3)
+        Liquid particle positions (m); the drop is above the wall (``z > wall_z``).
+    spacing : float
+        Particle spacing ``L0`` (m), > 0.
+    wall_z : float
+        Height of the substrate's liquid-side surface (m).
+    exclude_layers : float
+        Particles with ``z − wall_z <= exclude_layers · spacing`` are left out
+        of the fit (default 3, as in the paper), >= 0.
+    surface_mask : array_like of bool, shape (n,), optional
+        Precomputed free-surface mask; by default :func:`free_surface` (with ``others``).
+    others : array_like, shape (m, 3), optional
+        Wall particles (m), passed to :func:`free_surface`.
+    method, loss : str
+        Passed to :func:`~sphlab.measure.circle.fit_sphere`.
+
+    Returns
+    -------
+    SessileResult3D
+
+    Notes
+    -----
+    A spherical cap of radius R whose centre is at height ``z_c`` meets the
+    plane ``z = z_w`` at the angle ``θ = arccos((z_w − z_c)/R)`` measured
+    through the liquid (90° for a hemisphere, < 90° when the centre is below
+    the plane).
+    """
+    pos = check_array("positions", positions, shape=(-1, 3))
+    h = check_positive("spacing", spacing, "m")
+    wz = check_real("wall_z", wall_z, "m")
+    ex = check_nonnegative("exclude_layers", exclude_layers)
+    surf = _surface(pos, h, surface_mask, others)
+    sel = surf & (pos[:, 2] - wz > ex * h)
+    if int(sel.sum()) < 4:
+        raise ParameterError(f"only {int(sel.sum())} free-surface particles are left for the sphere fit "
+                             "(need >= 4); check spacing, exclude_layers or the surface mask")
+    sphere = fit_sphere(pos[sel], method=method, loss=loss)
+    c = (wz - float(sphere.center[2])) / sphere.radius
+    if c <= -1.0:
+        raise ParameterError("the fitted sphere does not reach the wall plane: check wall_z and the positions")
+    c = min(c, 1.0)
+    base = sphere.radius * float(np.sqrt(max(0.0, 1.0 - c * c)))
+    return SessileResult3D(angle=float(np.degrees(np.arccos(c))), sphere=sphere, base_radius=base,
+                           n=int(sel.sum()), rms=sphere.rms)

@@ -1,0 +1,219 @@
+"""A small 3D sessile drop: the same wetting model in three dimensions, measured by a sphere fit.
+
+The 2D model of ``docs/model.md`` carried to 3D with as few changes as the
+dimension forces (``docs/model.md`` §6b):
+
+* masses ``m = ρ0 L0³`` and pair strengths ``α_3D = α_2D · L0`` (J): the
+  per-pair acceleration α/m, and so the dimensionless pair strength
+  ``Λ = α D/(m c²)`` that decides whether the particles form a liquid, is the
+  2D model's;
+* ``C/D`` is again the ratio that makes the pair virial vanish on the
+  starting lattice, now the simple-cubic one (4.86 instead of 2.85,
+  :func:`zero_virial_ratio`); D, h1 = 0.3 h, h2 = 0.5 h with h = 3 L0 as in 2D;
+* the SPH kernel is the Wendland C2 with the same h = 3 L0 (support 6 L0,
+  ≈ 900 neighbours; the 2D model's Gaussian cut at 3h would need ≈ 3 000),
+  so Eq. 13's h1, h2 ≤ 0.5 h still holds;
+* a solid lattice at 0.76 L0 is (1/0.76)³ = 2.3 × denser than the liquid
+  (1.7 × in 2D), so the same α2/α1 wets much more in 3D: θs(α2) has its own
+  calibration (``tests/test_sessile3d.py``, ``docs/model.md``).
+
+A hemisphere (its contact line must move) or a flat box of the same volume
+settles on a square substrate under gravity; the angle is a sphere fitted to
+the free-surface particles above the first ``exclude_layers`` liquid layers,
+intersected with the substrate plane ``z = 0``
+(:func:`~sphlab.measure.sessile_contact_angle_3d`), averaged over
+``[measure_start, t_end]``.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..eos import TaitEOS
+from ..errors import ParameterError
+from ..forces import ArtificialViscosity, Gravity, PressureGradient
+from ..forces.damping import RelaxationDamping
+from ..forces.pairwise import PairPotential, PairwiseForce
+from ..forces.wall_repulsion import WallRepulsion
+from ..kernels import KERNELS, make_kernel
+from ..particles import Particles, jitter, lattice, wall_layers
+from ..solver import DivergenceCheck, Solver
+from . import wetting_model as wm
+from .base import Param, Scene, register
+from .sessile import AngleRecorder, surface_mask
+
+#: the 2D model's α1 (J per metre of depth) at L0 = 25 µm times L0: the same α/m per pair
+L0_DEFAULT = 2.5e-5
+ALPHA1_3D = 5.42e-4 * L0_DEFAULT
+
+
+def zero_virial_ratio(k1: float, k2: float, h_over_L0: float, dim: int, reach: int = 6) -> float:
+    """C/D for which the pair virial Σ_j r_ij u'(r_ij) vanishes on the square/cubic lattice of spacing L0.
+
+    ``h1 = k1 h``, ``h2 = k2 h`` with ``h = h_over_L0 · L0`` (un-normalised
+    cubic spline, Eq. 15). 2D: 2.85 at (0.3, 0.5, 3) — sphlab's C/D = 2.8;
+    3D: 4.86.
+    """
+    g = np.arange(-reach, reach + 1, dtype=float)
+    mesh = np.stack(np.meshgrid(*([g] * dim), indexing="ij"), -1).reshape(-1, dim)
+    r = np.linalg.norm(mesh, axis=1)
+    r = r[r > 0]
+    rep = PairPotential(1.0, 0.0, k1 * h_over_L0, k2 * h_over_L0)
+    att = PairPotential(0.0, 1.0, k1 * h_over_L0, k2 * h_over_L0)
+    return float(-np.sum(r * att.du(r)) / np.sum(r * rep.du(r)))
+
+
+C_OVER_D_3D = zero_virial_ratio(wm.K1, wm.K2, 3.0, 3)
+
+
+class SphereAngleRecorder(AngleRecorder):
+    """Samples the 3D sessile contact angle (sphere fit) every ``every`` steps once ``t >= t_start``."""
+
+    def measure(self, solver) -> dict:
+        from ..measure import sessile_contact_angle_3d
+        P = solver.particles
+        nf = solver.n_fluid
+        x = P.x[:nf]
+        xs = P.x[nf:]
+        near = xs[xs[:, 2] > self.wall_y - 4 * self.spacing]
+        mask = surface_mask(x, self.spacing, others=near)
+        res = sessile_contact_angle_3d(x, self.spacing, self.wall_y, exclude_layers=self.exclude_layers,
+                                       surface_mask=mask)
+        return {"t": solver.t, "angle": res.angle, "base_radius": res.base_radius,
+                "radius": res.sphere.radius, "rms": res.rms, "n_fit": res.n,
+                "height": float(x[:, 2].max() - self.wall_y + 0.5 * self.spacing),
+                "min_gap": float(x[:, 2].min() - self.wall_y)}
+
+
+@register
+class Sessile3D(Scene):
+    """3D sessile drop on a square substrate: the static contact angle by a sphere fit."""
+
+    name = "sessile3d"
+    description = "3D sessile drop on a substrate: static contact angle by a sphere fit (coarse)"
+    params = (
+        Param("kernel", "wendland_c2", "", "smoothing kernel (h = h_factor L0)", kind="str", choices=tuple(KERNELS)),
+        Param("L0", L0_DEFAULT, "m", "liquid particle spacing", lo=0.0, lo_open=True, hi=1.0),
+        Param("h_factor", 3.0, "", "smoothing length h / L0 (pair ranges h1, h2 <= 0.5 h)", lo=1.0, hi=4.0),
+        Param("radius", 8 * L0_DEFAULT, "m", "radius of the hemisphere start (the box has its volume)",
+              lo=0.0, lo_open=True),
+        Param("start", "hemisphere", "", "initial shape", kind="str", choices=("hemisphere", "box")),
+        Param("aspect", 2.0, "", "box start: width / height", lo=0.5, hi=6.0),
+        Param("substrate_width", 0.0, "m", "substrate side; 0 = 2.6 x radius + 6 L0", lo=0.0),
+        Param("wall_spacing", wm.WALL_SPACING, "L0", "solid particle spacing in units of L0", lo=0.2, hi=1.0),
+        Param("rho0", 1000.0, "kg/m^3", "reference density", lo=0.0, lo_open=True),
+        Param("c0", wm.C0, "m/s", "artificial sound speed (the 2D model's)", lo=0.0, lo_open=True),
+        Param("chi", 7.0, "", "Tait exponent", lo=1.0, hi=10.0),
+        Param("g", 9.8, "m/s^2", "gravity (along -z)", lo=0.0),
+        Param("alpha1", ALPHA1_3D, "J", "liquid-liquid pair strength (2D Table 1 value x L0)", lo=0.0),
+        Param("alpha2", 0.45 * ALPHA1_3D, "J", "liquid-solid pair strength", lo=0.0),
+        Param("pair_D", wm.D, "", "attractive coefficient D of Eq. 13", lo=0.0),
+        Param("pair_C_over_D", C_OVER_D_3D, "", "C/D of Eq. 13 (default: zero virial on the cubic lattice)",
+              lo=0.0),
+        Param("pair_k1", wm.K1, "", "h1 / h (<= 0.5)", lo=0.0, lo_open=True, hi=0.5),
+        Param("pair_k2", wm.K2, "", "h2 / h (<= 0.5)", lo=0.0, lo_open=True, hi=0.5),
+        Param("mk_factor", wm.KMK, "", "Monaghan-Kajtar strength K = mk_factor c0^2", lo=0.0),
+        Param("mk_range", wm.HMK, "L0", "Monaghan-Kajtar range h_mk in units of L0", lo=0.05, hi=3.0),
+        Param("av_alpha", 1.0, "", "artificial viscosity alpha (paper: 1)", lo=0.0, hi=10.0),
+        Param("jitter", wm.JITTER, "L0", "initial disorder: uniform displacement up to +-jitter*L0", lo=0.0, hi=0.45),
+        Param("damping", 3.0e4, "1/s", "relaxation damping rate during [0, damp_end]", lo=0.0),
+        Param("damp_end", 1.0e-3, "s", "end of the relaxation damping", lo=0.0),
+        Param("exclude_layers", 3.0, "", "liquid layers next to the wall left out of the fit (paper: 3)", lo=0.0),
+        Param("measure_start", 2.0e-3, "s", "start of the averaging window", lo=0.0),
+        Param("sample_every", 50, "", "steps between angle samples in the window", kind="int", lo=1),
+        Param("t_end", 2.5e-3, "s", "simulated time", lo=0.0, lo_open=True),
+    )
+
+    def check(self):
+        p = self.p
+        if p.radius < 5 * p.L0:
+            raise ParameterError(f"parameter 'radius' = {p.radius:g} m must be >= 5 L0 = {5 * p.L0:g} m "
+                                 "(the fit leaves out the first exclude_layers layers)")
+        if p.measure_start >= p.t_end:
+            raise ParameterError(f"measure_start ({p.measure_start:g} s) must be < t_end ({p.t_end:g} s)")
+        if p.damp_end > p.measure_start and p.damping > 0:
+            raise ParameterError(f"damp_end ({p.damp_end:g} s) must be <= measure_start ({p.measure_start:g} s): "
+                                 "the damping is a relaxation device and must be off while measuring")
+
+    @property
+    def h(self) -> float:
+        return self.p.h_factor * self.p.L0
+
+    @property
+    def volume(self) -> float:
+        """Liquid volume (m³): the hemisphere's."""
+        return 2.0 / 3.0 * math.pi * self.p.radius ** 3
+
+    def liquid_positions(self) -> np.ndarray:
+        """Initial liquid positions (m) above the substrate surface z = 0, with the initial disorder."""
+        p = self.p
+        L0, R = p.L0, p.radius
+        if p.start == "hemisphere":
+            x = lattice([-R - L0, -R - L0, 0.0], [R + L0, R + L0, R + L0], L0)
+            x = x[np.sum(x * x, axis=1) <= R * R]
+        else:
+            n_total = self.volume / L0 ** 3
+            nz = max(2, int(round((n_total / p.aspect ** 2) ** (1.0 / 3.0))))
+            nx = max(2, int(round(math.sqrt(n_total / nz))))
+            x = lattice([-0.5 * nx * L0, -0.5 * nx * L0, 0.0], [0.5 * nx * L0, 0.5 * nx * L0, nz * L0], L0)
+        if p.jitter > 0:
+            x = jitter(x, p.jitter * L0, self.rng())
+            x[:, 2] = np.maximum(x[:, 2], 0.5 * L0 - 0.1 * L0)   # keep the first layer clear of the wall
+        return x
+
+    def substrate(self) -> Particles:
+        p = self.p
+        s = p.wall_spacing * p.L0
+        layers = int(math.ceil(p.pair_k2 * self.h * 2.0 / s)) + 1     # thicker than the adhesion range
+        W = p.substrate_width if p.substrate_width > 0 else 2.6 * p.radius + 6 * p.L0
+        return wall_layers([-0.5 * W, -0.5 * W, -layers * s], [0.5 * W, 0.5 * W, 0.0], s, [0.0, 0.0, 1.0],
+                           layers, p.rho0)
+
+    def forces(self) -> list:
+        p = self.p
+        s = p.wall_spacing * p.L0
+        h = self.h
+        out = [PressureGradient(), ArtificialViscosity(p.av_alpha), Gravity([0.0, 0.0, -p.g]),
+               PairwiseForce(p.alpha1, p.alpha2, C=p.pair_C_over_D * p.pair_D, D=p.pair_D,
+                             h1=p.pair_k1 * h, h2=p.pair_k2 * h, h=h),
+               WallRepulsion(p.mk_factor * p.c0 ** 2, p.mk_range * p.L0, beta=p.L0 / s)]
+        if p.damping > 0 and p.damp_end > 0:
+            out.append(RelaxationDamping(p.damping, p.damp_end))
+        return out
+
+    def build(self) -> Solver:
+        p = self.p
+        kernel = make_kernel(p.kernel, self.h, 3)
+        x = self.liquid_positions()
+        fluid = Particles.create(x, mass=p.rho0 * p.L0 ** 3, rho0=p.rho0, normal=np.zeros_like(x))
+        particles = Particles.concatenate([fluid, self.substrate()])
+        checks = DivergenceCheck(rho_ratio=(0.05, 5.0), max_mach=1.0, penetration=True)
+        return Solver(particles, kernel, self.forces(), TaitEOS(p.rho0, p.c0, p.chi), density="summation",
+                      timestep=self.timestep(), checks=checks, name=self.name)
+
+    def observers(self, solver):
+        p = self.p
+        self.recorder = SphereAngleRecorder(p.L0, 0.0, p.exclude_layers, p.measure_start, p.sample_every)
+        return [self.recorder]
+
+    def measure(self, solver) -> dict:
+        S = self.recorder.samples
+        if not S:
+            try:
+                S = [self.recorder.measure(solver)]
+            except ParameterError as exc:
+                return {"angle": float("nan"), "error": str(exc)}
+        a = np.array([s["angle"] for s in S])
+        P = solver.particles
+        nf = solver.n_fluid
+        return {"angle": float(a.mean()), "angle_std": float(a.std(ddof=1)) if a.size > 1 else 0.0,
+                "angle_min": float(a.min()), "angle_max": float(a.max()), "n_samples": int(a.size),
+                "window": [self.p.measure_start, float(solver.t)],
+                "base_radius": float(np.mean([s["base_radius"] for s in S])),
+                "sphere_radius": float(np.mean([s["radius"] for s in S])),
+                "height": float(np.mean([s["height"] for s in S])),
+                "fit_rms_L0": float(np.mean([s["rms"] for s in S])) / self.p.L0,
+                "min_gap_L0": float(min(s["min_gap"] for s in S)) / self.p.L0,
+                "n_liquid": int(nf),
+                "max_speed": float(np.sqrt(np.max(np.sum(P.v[:nf] ** 2, axis=1))))}
