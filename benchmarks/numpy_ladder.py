@@ -25,6 +25,10 @@ H  + pressure gradient and artificial viscosity fused into one scatter
      (:class:`~sphlab.forces.base.GradientForce`; the library default)
 H32 H with float32 pair geometry (``solver.neighbours.dtype = float32``)
 
+(Levels B–H share today's ``NeighbourSearch.geometry``, whose i-side gathers
+are ``np.repeat`` over the sorted runs; the force classes, kernel factor and
+scatters are patched back for A–E.)
+
 plus: D0 = D with ``skin = 0`` (no Verlet reuse: a tree rebuild every step),
 E = D with float32 geometry, and the numba backend. Variants are timed
 round-robin (one block of steps each per round) so that load on a shared
@@ -154,12 +158,39 @@ def _d_pressure(self, ctx, acc):
         sc.scatter_pair_vector(acc, i, j, f, -P.m[j], -P.m[i] if g == "ff" else None)
 
 
-_kernel_terms = nbm._kernel_terms
+def _d_kernel(self):
+    """W and dW/dr from one shared exponential (levels B–E)."""
+    from sphlab.kernels import Gaussian
+    k, r = self.kernel, self.r
+    if type(k) is Gaussian:
+        q = r / k.h
+        e = np.exp(-q * q)
+        if q.size and q.max() >= k.q_max:
+            e = np.where(q < k.q_max, e, 0.0)
+        self._W, self._dWdr = k.sigma * e, (k.sigma / k.h) * (-2.0 * q * e)
+    else:
+        self._W, self._dWdr = k.value(r), k.derivative(r)
 
 
-def _terms_without_factor(kernel, r):
-    W, dW, _ = _kernel_terms(kernel, r)
-    return W, dW, None
+def _d_W(self):
+    if self._W is None:
+        self._kernel() if isinstance(self, _OldPairGroup) else _d_kernel(self)
+    return self._W
+
+
+def _d_dWdr(self):
+    if self._dWdr is None:
+        self._kernel() if isinstance(self, _OldPairGroup) else _d_kernel(self)
+    return self._dWdr
+
+
+def _d_F(self):
+    """(dW/dr)/r by a division (levels B–E)."""
+    if self._F is None:
+        f = np.zeros_like(self.r)
+        np.divide(self.dWdr, self.r, out=f, where=self.r > 0)
+        self._F = f
+    return self._F
 
 
 @contextlib.contextmanager
@@ -181,7 +212,9 @@ def patched(level: str):
         if level == "C":
             setattr_(sc, "_sum_into", _bincount_only)
         if level in ("A", "B", "C", "D", "D0", "E"):
-            setattr_(nbm, "_kernel_terms", _terms_without_factor)
+            setattr_(nbm.PairGroup, "W", property(_d_W))
+            setattr_(nbm.PairGroup, "dWdr", property(_d_dWdr))
+            setattr_(nbm.PairGroup, "F", property(_d_F))
             setattr_(dens_mod.ContinuityDensity, "update", _d_continuity)
             setattr_(visc_mod.ArtificialViscosity, "accelerate", _d_artificial)
             setattr_(pres_mod.PressureGradient, "accelerate", _d_pressure)

@@ -126,23 +126,19 @@ class SortedIndex(np.ndarray):
         return self._segments
 
 
-def _kernel_terms(kernel, r: np.ndarray):
-    """``(W, dW/dr, F)`` with ``F = (dW/dr)/r`` (so ∇_i W_ij = F·(x_i − x_j)); F is None if not cheap.
+def _gaussian_factor(kernel, r: np.ndarray) -> np.ndarray:
+    """``F = (dW/dr)/r = −2σ/h² e^{−q²}`` of the Gaussian (∇_i W_ij = F·(x_i − x_j)), 0 beyond its support.
 
-    For the Gaussian ``F = −2σ/h² e^{−q²}`` needs no division by r.
+    No division by r; W = −h²/2 · F and dW/dr = F·r follow from it.
     """
-    from .kernels import Gaussian
-    if type(kernel) is Gaussian:
-        q = r / kernel.h
-        e = q * q
-        np.negative(e, out=e)
-        np.exp(e, out=e)
-        if q.size and q.max() >= kernel.q_max:  # a force reads beyond the support
-            e = np.where(q < kernel.q_max, e, 0.0)
-        F = e * (-2.0 * kernel.sigma / kernel.h ** 2)
-        dW = F * r
-        return kernel.sigma * e, dW, F
-    return kernel.value(r), kernel.derivative(r), None
+    q = r / kernel.h
+    e = q * q
+    np.negative(e, out=e)
+    np.exp(e, out=e)
+    if q.size and q.max() >= kernel.q_max:  # a force reads beyond the support
+        e = np.where(q < kernel.q_max, e, 0.0)
+    e *= -2.0 * kernel.sigma / kernel.h ** 2
+    return e
 
 
 class PairGroup:
@@ -150,7 +146,8 @@ class PairGroup:
 
     Quantities are computed once per step on first access and then shared by
     every force: ``i``, ``j`` (int arrays), ``dx = x_i − x_j`` (m), ``r`` (m),
-    ``W`` (m^-d), ``dWdr`` and ``gradW`` = ∇_i W_ij (m^-(d+1)).
+    ``W`` (m^-d), ``dWdr`` and ``gradW`` = ∇_i W_ij (m^-(d+1)), and ``F`` =
+    (dW/dr)/r (for the Gaussian all follow from one exponential).
 
     ``i`` is sorted ascending when the group comes from
     :class:`NeighbourSearch` (a :class:`SortedIndex`). ``dx`` and ``gradW``
@@ -174,34 +171,49 @@ class PairGroup:
     def __len__(self) -> int:
         return self.i.size
 
+    def _gaussian(self) -> bool:
+        from .kernels import Gaussian
+        return type(self.kernel) is Gaussian
+
     def _kernel(self) -> None:
-        W, dW, F = _kernel_terms(self.kernel, self.r)
         dtype = self.r.dtype
-        self._W = W.astype(dtype, copy=False)
-        self._dWdr = dW.astype(dtype, copy=False)
-        self._F = None if F is None else F.astype(dtype, copy=False)
+        self._W = np.asarray(self.kernel.value(self.r)).astype(dtype, copy=False)
+        self._dWdr = np.asarray(self.kernel.derivative(self.r)).astype(dtype, copy=False)
 
     @property
     def W(self) -> np.ndarray:
         if self._W is None:
-            self._kernel()
+            if self._gaussian():
+                self._W = self.F * (-0.5 * self.kernel.h ** 2)
+            else:
+                self._kernel()
         return self._W
 
     @property
     def dWdr(self) -> np.ndarray:
         if self._dWdr is None:
-            self._kernel()
+            if self._gaussian():
+                self._dWdr = self.F * self.r
+            else:
+                self._kernel()
         return self._dWdr
+
+    @property
+    def F(self) -> np.ndarray:
+        """``(dW/dr)/r`` per pair (m^-(d+2)): ∇_i W_ij = F·dx; 0 for coincident particles."""
+        if self._F is None:
+            if self._gaussian():
+                self._F = _gaussian_factor(self.kernel, self.r).astype(self.r.dtype, copy=False)
+            else:
+                f = np.zeros_like(self.r)
+                np.divide(self.dWdr, self.r, out=f, where=self.r > 0)
+                self._F = f
+        return self._F
 
     @property
     def gradW(self) -> np.ndarray:
         if self._gradW is None:
-            if self._dWdr is None:
-                self._kernel()
-            f = self._F
-            if f is None:
-                f = np.zeros_like(self.r)
-                np.divide(self.dWdr, self.r, out=f, where=self.r > 0)
+            f = self.F
             g = np.empty((self.dx.shape[1], self.r.size), dtype=self.r.dtype)
             for k in range(self.dx.shape[1]):
                 np.multiply(self.dx[:, k], f, out=g[k])
