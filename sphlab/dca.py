@@ -256,6 +256,67 @@ def fig_ab_vs_eta_star(rows: list[dict], path: str | None = None):
     return fig, (a1, a2)
 
 
+def collapse_groups(cases: list[CaseSamples]) -> dict[float, list[float]]:
+    """η*/η ratios run at two or more bulk viscosities η: ``{ratio: [η, ...]}`` (paper Fig. 13)."""
+    by_ratio: dict[float, set] = {}
+    for c in cases:
+        if c.eta_star > 0 and c.eta > 0:
+            by_ratio.setdefault(round(c.eta_star / c.eta, 12), set()).add(c.eta)
+    return {r: sorted(etas) for r, etas in sorted(by_ratio.items()) if len(etas) > 1}
+
+
+def fig_collapse(cases: list[CaseSamples], ratio: float, reference_eta: float | None = None,
+                 theta_s: dict | None = None, path: str | None = None):
+    """θd vs Ca at one η*/η for several bulk viscosities η, with the reference fit (paper Fig. 13).
+
+    The reference curve is Eq. 2 fitted to the cases of ``reference_eta``
+    (default: the middle η of the group) — the same power law should describe
+    every η if η*/η controls the dynamic angle (paper §3.3). ``theta_s``
+    (``{"advance": deg, "recede": deg}``) gives the quasi-static angles;
+    by default :func:`quasi_static` of the reference cases.
+    """
+    plt = _plt()
+    sel = [c for c in cases if c.eta_star > 0 and c.eta > 0 and np.isclose(c.eta_star / c.eta, ratio)]
+    etas = sorted({c.eta for c in sel})
+    if len(etas) < 2:
+        raise ParameterError(f"fig_collapse needs cases at >= 2 bulk viscosities with eta*/eta = {ratio:g}; "
+                             f"found {etas}")
+    ref = reference_eta if reference_eta is not None else etas[len(etas) // 2]
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4.2))
+    cmap = plt.get_cmap("plasma")
+    for ax, direction in zip(axes, ("advance", "recede")):
+        for k, eta in enumerate(etas):
+            cs = [c for c in sel if c.direction == direction and np.isclose(c.eta, eta)]
+            if not cs:
+                continue
+            ca = np.concatenate([c.ca for c in cs])
+            th = np.concatenate([c.theta for c in cs])
+            ok = ca > 0
+            ax.scatter(ca[ok], th[ok], s=6, alpha=0.35, color=cmap(k / max(len(etas) - 1, 1)),
+                       label=f"η = {eta:g} Pa·s, η* = {ratio * eta:.3g} Pa·s")
+        ref_cases = [c for c in sel if c.direction == direction and np.isclose(c.eta, ref)]
+        if ref_cases:
+            try:
+                fit, ts, _ = power_law(ref_cases, direction, ref_cases[0].eta_star,
+                                       None if theta_s is None else theta_s.get(direction))
+                grid = np.logspace(-6, -1, 100)
+                sign = 1.0 if direction == "advance" else -1.0
+                cosd = np.clip(np.cos(np.radians(ts)) - sign * fit.A * grid ** fit.B, -1.0, 1.0)
+                ax.plot(grid, np.degrees(np.arccos(cosd)), "k-", lw=1.2,
+                        label=f"fit at η = {ref:g}: A = {fit.A:.3g}, B = {fit.B:.3g}")
+            except (ParameterError, ValueError):
+                pass
+        ax.set_xscale("log")
+        ax.set_xlabel("Ca = η v_t / γ")
+        ax.set_ylabel(f"θd ({direction}, deg)")
+        ax.set_title(f"η*/η = {ratio:g}")
+        ax.legend(fontsize=7)
+        ax.grid(alpha=0.3, which="both")
+    if path:
+        fig.savefig(path, dpi=130, bbox_inches="tight")
+    return fig, axes
+
+
 def analyse(sweep_dir: str, out_dir: str | None = None) -> dict:
     """Tables and figures of a capillary sweep; returns the tables."""
     cases = samples(load_records(sweep_dir))
@@ -273,7 +334,10 @@ def analyse(sweep_dir: str, out_dir: str | None = None) -> dict:
     fig_ab_vs_eta_star(rows, os.path.join(out_dir, "A_B_vs_eta_star.png"))
     fig_correlations(cases, sorted({c.eta_star for c in cases if c.eta_star > 0}),
                      os.path.join(out_dir, "correlations.png"))
-    result = {"cases": table, "fits": rows}
+    groups = collapse_groups(cases)
+    for ratio in groups:
+        fig_collapse(cases, ratio, path=os.path.join(out_dir, f"collapse_ratio_{ratio:g}.png"))
+    result = {"cases": table, "fits": rows, "collapse_groups": {f"{r:g}": e for r, e in groups.items()}}
     from ._json import dumps
     with open(os.path.join(out_dir, "dca_analysis.json"), "w") as fh:
         fh.write(dumps(result, indent=1))

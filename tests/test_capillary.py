@@ -108,3 +108,36 @@ def test_quasi_static_extrapolates_only_an_expected_trend():
     # a falling advancing angle is no rate dependence to extrapolate: the slowest run's angle is used
     th, method = quasi_static([_case("advance", 1e-3, 84.0), _case("advance", 1e-2, 77.0)], "advance")
     assert th == 84.0 and "slowest" in method
+
+
+def _synthetic_law(direction, eta, ratio, A, B, theta_s, rng):
+    """Cases whose angles follow Eq. 2 with (A, B) at eta* = ratio * eta (a few Ca per case)."""
+    from sphlab.dca import CaseSamples
+    out = []
+    sign = 1.0 if direction == "advance" else -1.0
+    for speed in (1e-4, 1e-3, 1e-2):
+        ca = speed * eta / 0.28 * (1 + 0.05 * rng.standard_normal(20))
+        th = np.degrees(np.arccos(np.cos(np.radians(theta_s)) - sign * A * ca ** B))
+        out.append(CaseSamples(direction, speed, ratio * eta, eta, ca, th, float(th.mean()), float(ca.mean())))
+    return out
+
+
+def test_collapse_figure_at_equal_eta_star_over_eta(tmp_path):
+    """Paper Fig. 13: cases at three bulk viscosities with the same eta*/eta are grouped and drawn."""
+    from sphlab.dca import collapse_groups, fig_collapse
+    rng = np.random.default_rng(2)
+    cases = []
+    for eta in (0.013, 0.04, 0.185):
+        for d in ("advance", "recede"):
+            cases += _synthetic_law(d, eta, 0.075, 1.2, 0.5, 70.0 if d == "advance" else 60.0, rng)
+    cases += _synthetic_law("advance", 0.04, 0.2, 1.0, 0.5, 70.0, rng)       # a ratio at one eta only
+    groups = collapse_groups(cases)
+    assert list(groups) == [0.075] and groups[0.075] == [0.013, 0.04, 0.185]
+    path = tmp_path / "collapse.png"
+    fig, axes = fig_collapse(cases, 0.075, theta_s={"advance": 70.0, "recede": 60.0}, path=str(path))
+    assert path.stat().st_size > 10_000
+    # the reference fit (eta = 0.04) recovers the law the cases were drawn from
+    line = [ln for ln in axes[0].get_lines() if ln.get_label().startswith("fit at")][0]
+    assert "B = 0.5" in line.get_label() and "A = 1.2" in line.get_label()
+    with pytest.raises(ParameterError, match="bulk viscosities"):
+        fig_collapse(cases, 0.2)
