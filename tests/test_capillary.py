@@ -141,3 +141,21 @@ def test_collapse_figure_at_equal_eta_star_over_eta(tmp_path):
     assert "B = 0.5" in line.get_label() and "A = 1.2" in line.get_label()
     with pytest.raises(ParameterError, match="bulk viscosities"):
         fig_collapse(cases, 0.2)
+
+
+def test_av_from_eta_gives_the_liquid_the_bulk_viscosity():
+    """alpha = 8 eta/(rho0 h c): the AV's shear viscosity rho0 alpha h c/8 is eta (Fig. 13 needs three etas)."""
+    from sphlab.forces import ArtificialViscosity
+    from sphlab.kernels import make_kernel
+    cls = get_scene("capillary")
+    for eta in (0.013, 0.04, 0.185):
+        sc = cls(preset="tiny", av_from_eta=True, eta=eta)
+        h = sc.p.h_factor * sc.p.L0
+        assert sc.p.rho0 * sc.alpha_av * h * sc.c0 / 8.0 == pytest.approx(eta, rel=1e-12)
+        av = [f for f in sc.forces(make_kernel("gaussian", h, 2)) if isinstance(f, ArtificialViscosity)]
+        assert av[0].alpha == pytest.approx(sc.alpha_av)
+    # the relaxed start depends on eta only when eta sets the AV
+    assert cls(preset="tiny", eta=0.013)._relax_key() == cls(preset="tiny", eta=0.185)._relax_key()
+    assert (cls(preset="tiny", eta=0.013, av_from_eta=True)._relax_key()
+            != cls(preset="tiny", eta=0.185, av_from_eta=True)._relax_key())
+    assert cls(preset="tiny").alpha_av == 1.0

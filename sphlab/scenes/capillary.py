@@ -71,7 +71,10 @@ class Capillary(Scene):
         Param("g", 9.8, "m/s^2", "gravity", lo=0.0, hi=100.0),
         Param("c0", wm.C0, "m/s", "artificial sound speed at L0_ref (Table 1: 3; sphlab's calibrated model: "
               "docs/model.md)", lo=0.01, hi=1000.0),
-        Param("alpha_av", 1.0, "", "artificial viscosity alpha (paper: 1, beta = 0)", lo=0.0, hi=10.0),
+        Param("alpha_av", 1.0, "", "artificial viscosity alpha (paper: 1, beta = 0); see av_from_eta", lo=0.0,
+              hi=10.0),
+        Param("av_from_eta", False, "", "set alpha_av so that the AV's shear viscosity rho0 alpha h c/8 equals eta "
+              "(the bulk viscosity of the model then follows eta, e.g. for Fig. 13)", kind="bool"),
         Param("eta", 0.04, "Pa s", "bulk viscosity used for Ca (Table 1: 0.04)", lo=0.0, lo_open=True, hi=100.0),
         Param("eta_star", 0.003, "Pa s", "interfacial viscosity eta* (Eq. 19); 0 removes F_vis", lo=0.0, hi=10.0),
         Param("slip_length", -1.0, "m", "if >= 0: eta* = eta L0/(L0 + 2 Ls) (Eq. 18) overrides eta_star",
@@ -129,6 +132,18 @@ class Capillary(Scene):
     def alphas(self) -> tuple[float, float]:
         """(α1, α2) in J at this resolution."""
         return self.p.alpha1 * self.scale, self.p.alpha2 * self.scale
+
+    @property
+    def alpha_av(self) -> float:
+        """Artificial-viscosity α: ``alpha_av``, or 8 η/(ρ0 h c) with ``av_from_eta``.
+
+        Monaghan's AV acts as a shear viscosity ν = α h c/8 in 2D (Monaghan
+        2005), so α = 8 η/(ρ0 h c) gives the liquid the bulk viscosity η.
+        """
+        p = self.p
+        if p.av_from_eta:
+            return 8.0 * p.eta / (p.rho0 * p.h_factor * p.L0 * self.c0)
+        return p.alpha_av
 
     @property
     def c0(self) -> float:
@@ -201,7 +216,7 @@ class Capillary(Scene):
         model = wm.defaults(p.L0, kernel.h, self.c0)
         model["wall"]["beta"] = 1.0 / p.wall_spacing
         a1, a2 = self.alphas
-        out = [PressureGradient(solids=wm.WALL_PRESSURE), ArtificialViscosity(p.alpha_av), Gravity([0.0, -p.g]),
+        out = [PressureGradient(solids=wm.WALL_PRESSURE), ArtificialViscosity(self.alpha_av), Gravity([0.0, -p.g]),
                PairwiseForce(a1, a2, **wm.pair_arguments(p, kernel.h), h=kernel.h),
                WallRepulsion(**model["wall"])]
         if not relax:
@@ -252,6 +267,8 @@ class Capillary(Scene):
         # the walls' extent depends on the travel (not on the direction)
         d = {k: p[k] for k in keys}
         d["travel"] = p.travel
+        if p.av_from_eta:                      # the relaxation runs with the derived alpha
+            d["alpha_av"] = self.alpha_av
         return hashlib.sha1(json.dumps(d, sort_keys=True).encode()).hexdigest()[:12]
 
     def build(self) -> Solver:
