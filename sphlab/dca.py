@@ -16,6 +16,7 @@ Angles in degrees, Ca dimensionless, η* in Pa·s.
 """
 from __future__ import annotations
 
+import glob
 import json
 import os
 from dataclasses import dataclass
@@ -42,13 +43,34 @@ class CaseSamples:
 
 
 def load_records(path: str) -> list[dict]:
-    """Case records from a sweep directory or its ``results.json``."""
+    """Case records from a sweep directory (or a ``results.json``).
+
+    For a directory, every finished case file under ``cases/`` is read as
+    well, so that sweeps run one after another into the same directory
+    (e.g. more η* values added later) are analysed together; a case is
+    taken once, by its id.
+    """
+    records: dict = {}
     if os.path.isdir(path):
-        path = os.path.join(path, "results.json")
-    if not os.path.isfile(path):
+        table = os.path.join(path, "results.json")
+        cases_dir = os.path.join(path, "cases")
+        files = sorted(glob.glob(os.path.join(cases_dir, "*.json"))) if os.path.isdir(cases_dir) else []
+    else:
+        table, files = path, []
+    if not os.path.isfile(table) and not files:
         raise ParameterError(f"no sweep results at {path}")
-    with open(path) as fh:
-        return json.load(fh)
+    if os.path.isfile(table):
+        with open(table) as fh:
+            for k, r in enumerate(json.load(fh)):
+                records[r.get("id", k)] = r
+    for f in files:
+        try:
+            with open(f) as fh:
+                r = json.load(fh)
+        except (OSError, ValueError):
+            continue                      # a case being written right now, or damaged: skip it
+        records.setdefault(r.get("id", f), r)
+    return list(records.values())
 
 
 def samples(records: list[dict]) -> list[CaseSamples]:
@@ -66,45 +88,71 @@ def samples(records: list[dict]) -> list[CaseSamples]:
     return out
 
 
+@dataclass
+class _Point:
+    speed: float
+    ca_mean: float
+    theta_mean: float
+    n: int
+
+
 def quasi_static(cases: list[CaseSamples], direction: str, eta_star: float | None = None) -> tuple[float, str]:
     """θs for ``direction`` and the method used.
 
-    The mean angle of the slowest case (lowest mean Ca) of that direction
-    (and η*, when given); where the slowest Ca is above 1e-4 and the two
-    slowest cases show the expected trend (θ rising with Ca when advancing,
-    falling when receding) the angle is extrapolated to Ca = 1e-6 by a
-    straight line in log10 Ca through them. The method string says which.
+    The mean angle at the slowest substrate speed (runs at one speed — e.g.
+    several η* — are averaged into one point) of that direction (and η*,
+    when given); where the slowest Ca is above 1e-4 and the two slowest
+    speeds, at least 0.3 decades of Ca apart, show the expected trend (θ
+    rising with Ca when advancing, falling when receding) the angle is
+    extrapolated to Ca = 1e-6 by a straight line in log10 Ca through them.
+    The method string says which.
     """
     sel = [c for c in cases if c.direction == direction and (eta_star is None or np.isclose(c.eta_star, eta_star))]
     if not sel:
         raise ParameterError(f"no {direction} cases" + (f" with eta*={eta_star}" if eta_star is not None else ""))
-    sel.sort(key=lambda c: c.ca_mean)
-    slow = sel[0]
-    if slow.ca_mean <= 1e-4 or len(sel) == 1:
-        return slow.theta_mean, f"mean angle of the slowest run (speed {slow.speed:g} m/s, Ca {slow.ca_mean:.2g})"
-    a, b = sel[0], sel[1]
+    # one point per substrate speed (runs at one speed with several eta* are averaged): two runs at
+    # the same speed differ in Ca only by noise, and a line through them would extrapolate noise
+    speeds = sorted({c.speed for c in sel})
+    pts = []
+    for v in speeds:
+        cs = [c for c in sel if c.speed == v]
+        pts.append(_Point(v, float(np.mean([c.ca_mean for c in cs])), float(np.mean([c.theta_mean for c in cs])),
+                          len(cs)))
+    pts.sort(key=lambda q: q.ca_mean)
+    slow = pts[0]
+    runs = f"{slow.n} run{'s' if slow.n > 1 else ''}"
+    if slow.ca_mean <= 1e-4 or len(pts) == 1:
+        return slow.theta_mean, (f"mean angle of the slowest speed ({slow.speed:g} m/s, Ca {slow.ca_mean:.2g}, "
+                                 f"{runs})")
+    a, b = pts[0], pts[1]
     la, lb = np.log10(max(a.ca_mean, 1e-12)), np.log10(max(b.ca_mean, 1e-12))
-    if lb == la:
-        return a.theta_mean, "mean angle of the slowest run"
+    if lb - la < 0.3:
+        return a.theta_mean, f"mean angle of the slowest speed ({a.speed:g} m/s, {runs}); too close to the next to extrapolate"
     slope = (b.theta_mean - a.theta_mean) / (lb - la)
     if (direction == "advance" and slope <= 0) or (direction == "recede" and slope >= 0):
         # no rate dependence of the expected sign: extrapolating would invent one
-        return slow.theta_mean, (f"mean angle of the slowest run (speed {slow.speed:g} m/s, Ca {slow.ca_mean:.2g}); "
-                                 f"the two slowest runs show no {direction} trend to extrapolate")
+        return slow.theta_mean, (f"mean angle of the slowest speed ({slow.speed:g} m/s, Ca {slow.ca_mean:.2g}, "
+                                 f"{runs}); "
+                                 f"the two slowest speeds show no {direction} trend to extrapolate")
     # extrapolate to Ca = 1e-6 (the paper's rate-independent regime)
     th = a.theta_mean + slope * (-6.0 - la)
-    return float(th), (f"extrapolated to Ca = 1e-6 along log10 Ca through the two slowest runs "
+    return float(th), (f"extrapolated to Ca = 1e-6 along log10 Ca through the two slowest speeds "
                        f"(Ca {a.ca_mean:.2g}, {b.ca_mean:.2g})")
 
 
 def power_law(cases: list[CaseSamples], direction: str, eta_star: float, theta_s: float | None = None):
-    """Fit Eq. 2 to every steady sample of ``direction`` at ``eta_star``; return (fit, θs, method)."""
+    """Fit Eq. 2 to every steady sample of ``direction`` at ``eta_star``; return (fit, θs, method).
+
+    θs defaults to :func:`quasi_static` over the cases of that direction at
+    *every* η*: the quasi-static angle is a static property (F_vis vanishes
+    with the velocity), so one slow run serves all η* of a sweep.
+    """
     sel = [c for c in cases if c.direction == direction and np.isclose(c.eta_star, eta_star)]
     if not sel:
         raise ParameterError(f"no {direction} cases with eta* = {eta_star}")
     method = "given"
     if theta_s is None:
-        theta_s, method = quasi_static(cases, direction, eta_star)
+        theta_s, method = quasi_static(cases, direction)
     ca = np.concatenate([c.ca for c in sel])
     th = np.concatenate([c.theta for c in sel])
     dcos = np.abs(cos_difference(th, theta_s))

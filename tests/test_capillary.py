@@ -97,7 +97,7 @@ def test_bad_capillary_parameters():
 
 def _case(direction, ca, theta):
     from sphlab.dca import CaseSamples
-    return CaseSamples(direction, 1e-3, 0.003, 0.04, np.array([ca]), np.array([theta]), theta, ca)
+    return CaseSamples(direction, ca * 0.28 / 0.04, 0.003, 0.04, np.array([ca]), np.array([theta]), theta, ca)
 
 
 def test_quasi_static_extrapolates_only_an_expected_trend():
@@ -159,3 +159,28 @@ def test_av_from_eta_gives_the_liquid_the_bulk_viscosity():
     assert (cls(preset="tiny", eta=0.013, av_from_eta=True)._relax_key()
             != cls(preset="tiny", eta=0.185, av_from_eta=True)._relax_key())
     assert cls(preset="tiny").alpha_av == 1.0
+
+
+def test_quasi_static_averages_runs_at_one_speed():
+    """Two eta* at the slowest speed are one point (not a line to extrapolate along)."""
+    from sphlab.dca import CaseSamples, quasi_static
+    mk = lambda es, speed, ca, th: CaseSamples("advance", speed, es, 0.04, np.array([ca]), np.array([th]), th, ca)  # noqa: E731
+    cases = [mk(0.0, 2e-4, 1.3746e-4, 84.082), mk(0.003, 2e-4, 1.3745e-4, 84.081), mk(0.0, 2e-3, 3.4e-4, 77.0)]
+    th, method = quasi_static(cases, "advance")
+    assert th == pytest.approx(84.0815) and "2 runs" in method
+
+
+def test_load_records_merges_sweeps_run_into_one_directory(tmp_path):
+    """A second sweep into the same directory (e.g. more eta* values) rewrites results.json with its own
+    grid; the analysis still sees every finished case file."""
+    from sphlab.dca import load_records
+    (tmp_path / "cases").mkdir()
+    a = {"id": "a", "scene": "capillary", "status": "ok"}
+    b = {"id": "b", "scene": "capillary", "status": "ok"}
+    (tmp_path / "results.json").write_text(json.dumps([b]))
+    for r in (a, b):
+        (tmp_path / "cases" / f"{r['id']}.json").write_text(json.dumps(r))
+    (tmp_path / "cases" / "partial.json").write_text("{")            # being written: skipped
+    assert sorted(r["id"] for r in load_records(str(tmp_path))) == ["a", "b"]
+    with pytest.raises(ParameterError, match="no sweep results"):
+        load_records(str(tmp_path / "nothing"))
