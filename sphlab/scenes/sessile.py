@@ -136,6 +136,11 @@ class Sessile(Scene):
         Param("measure_start", 6.0e-3, "s", "start of the averaging window", lo=0.0),
         Param("sample_every", 50, "", "steps between angle samples in the window", kind="int", lo=1),
         Param("t_end", 8.0e-3, "s", "simulated time", lo=0.0, lo_open=True),
+        # measured (benchmarks/dt_equivalence.py, docs/performance.md): the angles at 1.5x and 2x the
+        # controller's step equal those at the paper's 4.15e-7 s within 0.1 of their scatter, and the
+        # stress test finds the sessile drop stable up to 3x; 1.5 keeps a 2x margin
+        Param("dt_safety", 1.5, "", "safety factor on the adaptive time step (1.5 here: see docs/performance.md)",
+              lo=0.0, hi=2.0, lo_open=True),
     )
 
     def check(self):
