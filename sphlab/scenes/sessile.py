@@ -57,14 +57,20 @@ class AngleRecorder(Observer):
         self.t_start = t_start
         self.samples: list[dict] = []
 
-    def measure(self, solver) -> dict:
-        from ..measure import sessile_contact_angle
+    def liquid_surface(self, solver) -> tuple[np.ndarray, np.ndarray]:
+        """Liquid positions (m) and their free-surface mask; the last axis is "up" (2D and 3D)."""
         P = solver.particles
         nf = solver.n_fluid
         x = P.x[:nf]
         xs = P.x[nf:]
-        near = xs[xs[:, 1] > self.wall_y - 4 * self.spacing]
-        mask = surface_mask(x, self.spacing, others=near)
+        near = xs[xs[:, -1] > self.wall_y - 4 * self.spacing]
+        return x, surface_mask(x, self.spacing, others=near)
+
+    def measure(self, solver) -> dict:
+        from ..measure import sessile_contact_angle
+        P = solver.particles
+        nf = solver.n_fluid
+        x, mask = self.liquid_surface(solver)
         res = sessile_contact_angle(x, self.spacing, self.wall_y, exclude_layers=self.exclude_layers,
                                     surface_mask=mask)
         return {"t": solver.t, "angle": res.angle, "left": res.left, "right": res.right,
@@ -80,6 +86,15 @@ class AngleRecorder(Observer):
             self.samples.append(self.measure(solver))
         except ParameterError:
             pass  # no circle this sample (e.g. a drop still far from a cap)
+
+
+def check_window(p) -> None:
+    """The averaging window ``[measure_start, t_end]`` and the relaxation damping that must end before it."""
+    if p.measure_start >= p.t_end:
+        raise ParameterError(f"measure_start ({p.measure_start:g} s) must be < t_end ({p.t_end:g} s)")
+    if p.damp_end > p.measure_start and p.damping > 0:
+        raise ParameterError(f"damp_end ({p.damp_end:g} s) must be <= measure_start ({p.measure_start:g} s): "
+                             "the damping is a relaxation device and must be off while measuring")
 
 
 def _cap_angle(area: float, base: float) -> float:
@@ -147,11 +162,7 @@ class Sessile(Scene):
         p = self.p
         if p.area < 50 * p.L0 ** 2:
             raise ParameterError(f"parameter 'area' = {p.area:g} m^2 holds fewer than 50 particles at L0 = {p.L0:g} m")
-        if p.measure_start >= p.t_end:
-            raise ParameterError(f"measure_start ({p.measure_start:g} s) must be < t_end ({p.t_end:g} s)")
-        if p.damp_end > p.measure_start and p.damping > 0:
-            raise ParameterError(f"damp_end ({p.damp_end:g} s) must be <= measure_start ({p.measure_start:g} s): "
-                                 "the damping is a relaxation device and must be off while measuring")
+        check_window(p)
 
     # --- geometry --------------------------------------------------------------------------------
     @property

@@ -41,7 +41,7 @@ from ..particles import Particles, jitter, lattice, wall_layers
 from ..solver import DivergenceCheck, Solver
 from . import wetting_model as wm
 from .base import Param, Scene, register
-from .sessile import AngleRecorder, surface_mask
+from .sessile import AngleRecorder, check_window
 
 #: the 2D model's α1 (J per metre of depth) at L0 = 25 µm times L0: the same α/m per pair
 L0_DEFAULT = 2.5e-5
@@ -72,12 +72,7 @@ class SphereAngleRecorder(AngleRecorder):
 
     def measure(self, solver) -> dict:
         from ..measure import sessile_contact_angle_3d
-        P = solver.particles
-        nf = solver.n_fluid
-        x = P.x[:nf]
-        xs = P.x[nf:]
-        near = xs[xs[:, 2] > self.wall_y - 4 * self.spacing]
-        mask = surface_mask(x, self.spacing, others=near)
+        x, mask = self.liquid_surface(solver)
         res = sessile_contact_angle_3d(x, self.spacing, self.wall_y, exclude_layers=self.exclude_layers,
                                        surface_mask=mask)
         return {"t": solver.t, "angle": res.angle, "base_radius": res.base_radius,
@@ -130,11 +125,7 @@ class Sessile3D(Scene):
         if p.radius < 5 * p.L0:
             raise ParameterError(f"parameter 'radius' = {p.radius:g} m must be >= 5 L0 = {5 * p.L0:g} m "
                                  "(the fit leaves out the first exclude_layers layers)")
-        if p.measure_start >= p.t_end:
-            raise ParameterError(f"measure_start ({p.measure_start:g} s) must be < t_end ({p.t_end:g} s)")
-        if p.damp_end > p.measure_start and p.damping > 0:
-            raise ParameterError(f"damp_end ({p.damp_end:g} s) must be <= measure_start ({p.measure_start:g} s): "
-                                 "the damping is a relaxation device and must be off while measuring")
+        check_window(p)
 
     @property
     def h(self) -> float:
