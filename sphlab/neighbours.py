@@ -156,13 +156,15 @@ class PairGroup:
     and shapes (n_pairs, d) are those of the plain definition.
     """
 
-    def __init__(self, name: str, i: np.ndarray, j: np.ndarray, dx: np.ndarray, r: np.ndarray, kernel) -> None:
+    def __init__(self, name: str, i: np.ndarray, j: np.ndarray, dx: np.ndarray, r: np.ndarray, kernel,
+                 r2: np.ndarray | None = None) -> None:
         self.name = name
         self.i = i
         self.j = j
         self.dx = dx
         self.r = r
         self.kernel = kernel
+        self._r2 = r2
         self._W = None
         self._dWdr = None
         self._F = None
@@ -170,6 +172,13 @@ class PairGroup:
 
     def __len__(self) -> int:
         return self.i.size
+
+    @property
+    def r2(self) -> np.ndarray:
+        """``r²`` (m²) per pair (kept from the geometry when it was computed there)."""
+        if self._r2 is None:
+            self._r2 = self.r * self.r
+        return self._r2
 
     def _gaussian(self) -> bool:
         from .kernels import Gaussian
@@ -412,7 +421,7 @@ class NeighbourSearch:
         if self.dtype != np.float64:
             dx = dx.astype(self.dtype)
             r2 = r2.astype(self.dtype)
-        return PairGroup(group, SortedIndex(i), j, dx.T, np.sqrt(r2), kernel)
+        return PairGroup(group, SortedIndex(i), j, dx.T, np.sqrt(r2), kernel, r2=r2)
 
     def update(self, x: np.ndarray, n_fluid: int, kernel) -> dict[str, PairGroup]:
         """Pair geometry of the current positions for every group."""

@@ -125,3 +125,19 @@ def test_sorted_index_gather_equals_take_and_follows_rebuilds():
     ref = s.particles.x[pg.i] - s.particles.x[pg.j]
     assert np.array_equal(pg.dx, ref)
     assert np.array_equal(np.sort(np.abs(dx_before).ravel()), np.sort(np.abs(pg.dx).ravel()))
+
+
+@pytest.mark.parametrize("alpha,beta", [(1.0, 0.0), (0.5, 2.0)])
+def test_artificial_viscosity_coefficient_is_eq_11(alpha, beta):
+    s = block_solver(6, backend="numpy")
+    s.derivatives()
+    ctx, P, h = s.ctx, s.particles, s.kernel.h
+    pg = ctx.pairs["ff"]
+    vr = np.sum((P.v[pg.i] - P.v[pg.j]) * pg.dx, axis=1)
+    mu = h * vr / (pg.r ** 2 + 0.01 * h * h)
+    cbar = 0.5 * (ctx.c[pg.i] + ctx.c[pg.j])
+    rbar = 0.5 * (P.rho[pg.i] + P.rho[pg.j])
+    ref = np.where(vr < 0, (-alpha * cbar * mu + beta * mu * mu) / rbar, 0.0)
+    got = ArtificialViscosity(alpha, beta).coefficient(ctx, "ff", pg)
+    assert (vr < 0).any() and (vr > 0).any()
+    assert rel(got, ref) < 1e-12

@@ -50,20 +50,20 @@ class ArtificialViscosity(GradientForce):
         i, j = pg.i, pg.j
         # only approaching pairs (v_ij·r_ij < 0) are damped: min(v·r, 0) makes the others 0
         vr = np.minimum(_rowdot(ctx.velocity_difference(pg, ghost=group != "ff"), pg.dx), 0.0)
-        r2 = pg.r * pg.r
-        r2 += self.eps * h * h
+        den = pg.r2 + self.eps * h * h
         mu = vr
         mu *= h
-        mu /= r2
+        mu /= den                                # μ_ij (m/s)
+        # Π = (−α c̄ μ + β μ²)/ρ̄ with c̄ = (c_i + c_j)/2, ρ̄ = (ρ_i + ρ_j)/2: the halves cancel in the α term
         s = ctx.gather_i(pg, ctx.c)
         s += ctx.c.take(j)                       # 2 c̄_ij
-        s *= -0.5 * self.alpha
+        s *= -self.alpha
         if self.beta:
-            s += self.beta * mu
+            s += (2.0 * self.beta) * mu
         s *= mu
         rbar = ctx.gather_i(pg, P.rho)
-        rbar += P.rho.take(j)
-        s /= 0.5 * rbar
+        rbar += P.rho.take(j)                    # 2 ρ̄_ij
+        s /= rbar
         return s
 
     def timestep_limit(self, ctx):
