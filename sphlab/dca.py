@@ -96,7 +96,8 @@ class _Point:
     n: int
 
 
-def quasi_static(cases: list[CaseSamples], direction: str, eta_star: float | None = None) -> tuple[float, str]:
+def quasi_static(cases: list[CaseSamples], direction: str, eta_star: float | None = None,
+                 eta: float | None = None) -> tuple[float, str]:
     """θs for ``direction`` and the method used.
 
     The mean angle at the slowest substrate speed (runs at one speed — e.g.
@@ -107,9 +108,11 @@ def quasi_static(cases: list[CaseSamples], direction: str, eta_star: float | Non
     extrapolated to Ca = 1e-6 by a straight line in log10 Ca through them.
     The method string says which.
     """
-    sel = [c for c in cases if c.direction == direction and (eta_star is None or np.isclose(c.eta_star, eta_star))]
+    sel = [c for c in cases if c.direction == direction and (eta_star is None or np.isclose(c.eta_star, eta_star))
+           and (eta is None or np.isclose(c.eta, eta))]
     if not sel:
-        raise ParameterError(f"no {direction} cases" + (f" with eta*={eta_star}" if eta_star is not None else ""))
+        raise ParameterError(f"no {direction} cases" + (f" with eta*={eta_star}" if eta_star is not None else "")
+                             + (f" with eta={eta}" if eta is not None else ""))
     # one point per substrate speed (runs at one speed with several eta* are averaged): two runs at
     # the same speed differ in Ca only by noise, and a line through them would extrapolate noise
     speeds = sorted({c.speed for c in sel})
@@ -143,16 +146,19 @@ def quasi_static(cases: list[CaseSamples], direction: str, eta_star: float | Non
 def power_law(cases: list[CaseSamples], direction: str, eta_star: float, theta_s: float | None = None):
     """Fit Eq. 2 to every steady sample of ``direction`` at ``eta_star``; return (fit, θs, method).
 
-    θs defaults to :func:`quasi_static` over the cases of that direction at
-    *every* η*: the quasi-static angle is a static property (F_vis vanishes
-    with the velocity), so one slow run serves all η* of a sweep.
+    θs defaults to :func:`quasi_static` over the cases of that direction and
+    bulk viscosity η at *every* η*: the quasi-static angle is a static
+    property (F_vis vanishes with the velocity), so one slow run serves all
+    η* of a sweep — but not other η, whose artificial viscosity (with
+    ``av_from_eta``) relaxes the meniscus differently.
     """
     sel = [c for c in cases if c.direction == direction and np.isclose(c.eta_star, eta_star)]
     if not sel:
         raise ParameterError(f"no {direction} cases with eta* = {eta_star}")
     method = "given"
     if theta_s is None:
-        theta_s, method = quasi_static(cases, direction)
+        etas = {c.eta for c in sel}
+        theta_s, method = quasi_static(cases, direction, eta=etas.pop() if len(etas) == 1 else None)
     ca = np.concatenate([c.ca for c in sel])
     th = np.concatenate([c.theta for c in sel])
     dcos = np.abs(cos_difference(th, theta_s))

@@ -184,3 +184,15 @@ def test_load_records_merges_sweeps_run_into_one_directory(tmp_path):
     assert sorted(r["id"] for r in load_records(str(tmp_path))) == ["a", "b"]
     with pytest.raises(ParameterError, match="no sweep results"):
         load_records(str(tmp_path / "nothing"))
+
+
+def test_power_law_takes_theta_s_from_its_own_bulk_viscosity():
+    """With av_from_eta the relaxed meniscus depends on eta: each eta's fit uses its own slow run."""
+    from sphlab.dca import CaseSamples, power_law
+    spread = np.linspace(0.9, 1.1, 5)
+    mk = lambda eta, speed, th: CaseSamples("advance", speed, 0.075 * eta, eta, spread * speed * eta / 0.28,  # noqa: E731
+                                            th + spread - 1.0, th, speed * eta / 0.28)
+    cases = [mk(0.013, 1e-4, 71.4), mk(0.013, 2e-2, 80.3), mk(0.185, 1e-4, 78.2), mk(0.185, 2e-2, 83.0)]
+    _, ts_low, _ = power_law(cases, "advance", 0.075 * 0.013)
+    _, ts_high, _ = power_law(cases, "advance", 0.075 * 0.185)
+    assert (ts_low, ts_high) == (71.4, 78.2)
