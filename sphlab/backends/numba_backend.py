@@ -586,7 +586,15 @@ class ThreadPolicy:
 
     def __repr__(self) -> str:
         return f"ThreadPolicy(options={self.options}, ns_per_pair=" + str(
-            {f"{getattr(k, '__name__', k)}/{t}": round(1e9 * v, 2) for (k, t), v in self.cost.items()}) + ")"
+            {f"{_key_name(k)}/{t}": round(1e9 * v, 2) for (k, t), v in self.cost.items()}) + ")"
+
+
+def _key_name(key) -> str:
+    """A pass key as text: a kernel's name, or ``force:GROUP:[active flags]`` for the fused force pass."""
+    if isinstance(key, tuple):
+        flags = np.frombuffer(key[2], np.int64).nonzero()[0].tolist() if len(key) > 2 else []
+        return f"{key[0]}:{key[1]}:{flags}"
+    return getattr(key, "__name__", str(key))
 
 
 class _PairwiseCache(dict):
@@ -733,16 +741,22 @@ class NumbaEngine:
             self._cand_src[g] = (i, j, nt)
         return self._cand[g]
 
-    def _call(self, kernel, bounds, *args) -> None:
-        """Run a compiled pass over the chunks ``bounds`` with the policy's thread count; time it."""
+    def _call(self, kernel, bounds, *args, key=None) -> None:
+        """Run a compiled pass over the chunks ``bounds`` with the policy's thread count; time it.
+
+        ``key`` names the pass for the thread policy (default: the kernel);
+        passes of one kernel whose cost per pair differs (the fused force pass
+        with and without forces) need their own keys, or their timings mix.
+        """
         chunks = bounds.size - 1
         n_pairs = int(bounds[-1])
-        nt = min(self.threads.choose(kernel), chunks) if chunks > 1 else 1
+        key = kernel if key is None else key
+        nt = min(self.threads.choose(key), chunks) if chunks > 1 else 1
         numba.set_num_threads(nt)
         t0 = time.perf_counter()
         kernel(*args)
         if chunks > 1:
-            self.threads.record(kernel, nt, time.perf_counter() - t0, n_pairs)
+            self.threads.record(key, nt, time.perf_counter() - t0, n_pairs)
 
     def _periods(self, d: int):
         """``(periodic?, L, 1/L)`` with three entries (0 on open axes)."""
@@ -820,7 +834,8 @@ class NumbaEngine:
         else:
             nrm, wiv = np.zeros((0, d)), np.zeros(0)
         self._call(_force_pass, bounds, I, J, F, bounds, counts, x, *self._periods(d), P.m, P.rho, pr, c, v, vw,
-                   nrm, wiv, self.h, 1 if g == "ff" else 0, flags, params, acc_t, drho_t, vir_t, rate_t, rmin_t)
+                   nrm, wiv, self.h, 1 if g == "ff" else 0, flags, params, acc_t, drho_t, vir_t, rate_t, rmin_t,
+                   key=("force", g, flags.tobytes()))
         if forces_acc:
             acc += acc_t.sum(axis=0)
         if flags[F_CD]:
