@@ -118,7 +118,7 @@ class PairPotential:
         return float(np.sum(-self.du(r) * r))
 
     def lattice_stiffness(self, spacing: float, dim: int = 2) -> float:
-        """Σ_j (|u''(r_j)| + (d−1)|u'(r_j)|/r_j) per unit α on a perfect lattice (1/m²).
+        """``Σ_j (|u''(r_j)| + (d−1) |u'(r_j)|/r_j)`` per unit α on a perfect lattice (1/m²).
 
         A Gershgorin bound on the pair force's contribution to the largest
         eigenvalue of the dynamical matrix, used for the time-step limit.
