@@ -99,6 +99,22 @@ class StepContext:
             self.cache[key] = out
         return out
 
+    def velocity_dot_separation(self, pg: PairGroup, ghost: bool = False) -> np.ndarray:
+        """``(v_i − v_j)·(x_i − x_j)`` (m²/s) of the pairs of ``pg``, cached like :meth:`velocity_difference`.
+
+        The continuity equation (Eq. 3: ``v_ij·∇_i W_ij = F_ij v_ij·x_ij``) and
+        the artificial viscosity (Eq. 12's ``v_ij·r_ij``) both read it.
+        """
+        key = ("dv", pg.name, bool(ghost), "dot")
+        out = self.cache.get(key)
+        if out is None:
+            dv = self.velocity_difference(pg, ghost)
+            out = dv[:, 0] * pg.dx[:, 0]
+            for k in range(1, dv.shape[1]):
+                out += dv[:, k] * pg.dx[:, k]
+            self.cache[key] = out
+        return out
+
     @staticmethod
     def gather_i(pg: PairGroup, a: np.ndarray) -> np.ndarray:
         """``a[i]`` over the pairs of ``pg`` for a per-particle 1D ``a`` (fast path for a sorted ``i``)."""

@@ -72,10 +72,7 @@ class ContinuityDensity(DensityModel):
         P = ctx.particles
         drho = np.zeros(P.n)
         for g, pg in ctx.groups(self.groups):
-            dv, gw = ctx.velocity_difference(pg), pg.gradW
-            vdw = dv[:, 0] * gw[:, 0]
-            for k in range(1, dv.shape[1]):
-                vdw += dv[:, k] * gw[:, k]
+            vdw = ctx.velocity_dot_separation(pg) * pg.F          # v_ij·∇_i W_ij = F v_ij·x_ij
             mi, mj = ctx.pair_masses(pg)
             scatter_weighted(drho, pg.i, vdw, mj, 1.0)
             if g == "ff":

@@ -8,14 +8,6 @@ from ..validation import check_nonnegative, check_positive
 from .base import Force, GradientForce
 
 
-def _rowdot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Σ_k a[:, k] b[:, k] for (n, d) arrays, one contiguous column at a time."""
-    out = a[:, 0] * b[:, 0]
-    for k in range(1, a.shape[1]):
-        out += a[:, k] * b[:, k]
-    return out
-
-
 class ArtificialViscosity(GradientForce):
     """Monaghan artificial viscosity, paper Eqs. 10–12.
 
@@ -49,7 +41,7 @@ class ArtificialViscosity(GradientForce):
         h = ctx.kernel.h
         i, j = pg.i, pg.j
         # only approaching pairs (v_ij·r_ij < 0) are damped: min(v·r, 0) makes the others 0
-        vr = np.minimum(_rowdot(ctx.velocity_difference(pg, ghost=group != "ff"), pg.dx), 0.0)
+        vr = np.minimum(ctx.velocity_dot_separation(pg, ghost=group != "ff"), 0.0)
         den = pg.r2 + self.eps * h * h
         mu = vr
         mu *= h
@@ -106,7 +98,7 @@ class LaminarViscosity(Force):
         h = ctx.kernel.h
         for g, pg in ctx.groups(self.groups):
             i, j = pg.i, pg.j
-            rdw = _rowdot(pg.dx, pg.gradW)
+            rdw = pg.r2 * pg.F                       # r_ij·∇_i W_ij = F r²
             s = 2.0 * self.eta / (P.rho.take(i) * P.rho.take(j)) * rdw / (pg.r ** 2 + self.eps * h * h)
             f = s[:, None] * ctx.velocity_difference(pg, ghost=g != "ff")
             mi, mj = ctx.pair_masses(pg)
