@@ -18,7 +18,8 @@ D  + ``np.add.reduceat`` on the sorted ``i`` index; ``take`` row gathers in
      the force classes (the state at the end of the first session)
 G  + pair gathers shared by all terms of one evaluation
      (``StepContext.velocity_difference``: v_i − v_j per component, once;
-     ``StepContext.pair_masses``: scalars when all masses are equal), the
+     ``StepContext.pair_masses``: scalars when all masses are equal;
+     ``StepContext.velocity_dot_separation``: v_ij·x_ij for continuity and AV), the
      Gaussian's ∇W factor without a division by r, ``min(v·r, 0)`` instead
      of ``np.where`` in the artificial viscosity
 H  + pressure gradient and artificial viscosity fused into one scatter
@@ -231,7 +232,7 @@ VARIANTS = [
     ("D", "+ reduceat on the sorted i index, take() row gathers", {}),
     ("D0", "D without Verlet reuse (skin = 0: rebuild every step)", {"skin": 0.0}),
     ("E", "D + float32 pair geometry", {"float32": True}),
-    ("G", "+ shared per-evaluation gathers, Gaussian grad factor, min()", {"fuse": False}),
+    ("G", "+ shared per-evaluation gathers and v.x, Gaussian grad factor, min()", {"fuse": False}),
     ("H", "+ pressure and AV fused in one scatter (library default)", {}),
     ("H32", "H + float32 pair geometry", {"float32": True}),
 ]
