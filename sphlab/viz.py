@@ -46,7 +46,7 @@ from .particles import FLUID, SOLID, Particles
 __all__ = [
     "FIELD_UNITS", "field_values", "as_particles", "spacing_of", "plot_particles", "draw_circle_fit",
     "draw_contact_angle", "plot_timeseries", "animate", "render_pyvista", "PyVistaRender", "pyvista_can_render",
-    "export_pvd", "save_figure", "ffmpeg_available",
+    "export_pvd", "save_figure", "ffmpeg_available", "slice_particles", "sphere_section",
 ]
 
 #: colour of fluid particles in ``field="kind"`` plots, and of walls in every plot
@@ -283,6 +283,43 @@ def _circle_of(obj):
     anchor = None if anchor is None else np.asarray(anchor, dtype=float)[:2]
     normal = None if normal is None else np.asarray(normal, dtype=float)[:2]
     return center, r, anchor, normal
+
+
+def slice_particles(particles_or_solver, axis: int = 1, at: float = 0.0, half_width: float | None = None) -> Particles:
+    """The particles of a 3D scene within ``half_width`` (m) of the plane ``x[axis] = at`` (m).
+
+    A slab to draw with :func:`plot_particles` (``plane`` = the two other
+    axes); ``half_width`` defaults to one particle spacing.
+    """
+    P = as_particles(particles_or_solver)
+    if not 0 <= int(axis) < P.dim:
+        raise ParameterError(f"axis must be < dim = {P.dim}, got {axis}")
+    w = spacing_of(P) if half_width is None else float(half_width)
+    if not w > 0:
+        raise ParameterError(f"half_width must be > 0 m, got {half_width}")
+    return P.take(np.flatnonzero(np.abs(P.x[:, int(axis)] - at) <= w))
+
+
+@dataclass
+class _Section:
+    center: np.ndarray
+    radius: float
+
+
+def sphere_section(sphere, axis: int = 1, at: float = 0.0):
+    """The circle (for :func:`draw_circle_fit`) where a fitted sphere meets the plane ``x[axis] = at`` (m).
+
+    ``sphere`` is a :class:`~sphlab.measure.SphereFit` or a result holding one
+    as ``.sphere``; the circle's centre is given in the two remaining axes, in
+    order (for ``axis = 1``: x and z).
+    """
+    sp = getattr(sphere, "sphere", sphere)
+    c = np.asarray(sp.center, dtype=float)
+    d = float(at) - c[int(axis)]
+    if abs(d) >= sp.radius:
+        raise ParameterError(f"the plane x[{axis}] = {at:g} m does not cut the sphere (radius {sp.radius:g} m)")
+    rest = [k for k in range(3) if k != int(axis)]
+    return _Section(center=c[rest], radius=float(np.sqrt(sp.radius ** 2 - d * d)))
 
 
 def draw_circle_fit(ax, fit, color: str = "crimson", lw: float = 1.5, ls: str = "--",

@@ -2,7 +2,9 @@
 
 CI-sized: a hemisphere of radius 8 L0 (≈ 1 100 liquid particles, L0 = 25 µm,
 Wendland C2 with h = 3 L0) and a flat box of the same volume, 2.5 ms, angles
-averaged over 2–2.5 ms.
+averaged over 2–2.5 ms, one liquid layer left out of the sphere fit (the
+scene's default; the paper's three would leave only the top 2 L0 of this
+5 L0-tall drop).
 """
 import math
 
@@ -114,8 +116,10 @@ def test_3d_drop_settles_to_a_physical_angle(starts):
     for m in (a, b):
         assert m["n_samples"] >= 5
         assert m["angle_std"] < 2.0
-        assert 25.0 < m["angle"] < 70.0
+        assert 45.0 < m["angle"] < 80.0
         assert m["fit_rms_L0"] < 0.6            # a cap, not a faceted crystal
+        # the fitted sphere meets the wall where the drop does: it describes the contact line
+        assert abs(m["base_radius"] - m["contact_radius"]) < 1.5 * L0
     assert abs(a["angle"] - b["angle"]) <= 12.0
 
 

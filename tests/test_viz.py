@@ -298,3 +298,32 @@ def test_render_pyvista_reports_failures_clearly(tmp_path, tank, monkeypatch):
     with pytest.raises(RuntimeError, match="could not render off-screen.*no OpenGL context.*plot_particles"):
         viz.render_pyvista(tank, tmp_path / "x.png")
     assert viz.pyvista_can_render()[0] is False
+
+
+def test_slice_particles_and_sphere_section(tmp_path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from sphlab import Particles
+    from sphlab.errors import ParameterError
+    from sphlab.measure import fit_sphere
+    from sphlab.viz import draw_circle_fit, plot_particles, slice_particles, sphere_section
+    rng = np.random.default_rng(4)
+    x = rng.uniform(-1e-3, 1e-3, (2000, 3))
+    P = Particles.create(x, mass=1e-9, rho0=1000.0)
+    sl = slice_particles(P, axis=1, at=0.0, half_width=1e-4)
+    assert sl.n == int(np.sum(np.abs(x[:, 1]) <= 1e-4)) and np.all(np.abs(sl.x[:, 1]) <= 1e-4)
+    v = rng.normal(size=(300, 3))
+    pts = np.array([1e-4, 2e-4, -3e-4]) + 5e-4 * v / np.linalg.norm(v, axis=1)[:, None]
+    sec = sphere_section(fit_sphere(pts), axis=1, at=0.0)
+    assert np.allclose(sec.center, [1e-4, -3e-4], atol=1e-9)
+    assert sec.radius == pytest.approx(np.sqrt(5e-4 ** 2 - 2e-4 ** 2), rel=1e-6)
+    fig, ax = plt.subplots()
+    plot_particles(sl, ax=ax, plane=(0, 2), colorbar=False)
+    draw_circle_fit(ax, sec)
+    fig.savefig(tmp_path / "slice.png")
+    assert (tmp_path / "slice.png").stat().st_size > 1000
+    with pytest.raises(ParameterError, match="does not cut"):
+        sphere_section(fit_sphere(pts), axis=1, at=1e-3)
+    with pytest.raises(ParameterError, match="axis"):
+        slice_particles(P, axis=3)

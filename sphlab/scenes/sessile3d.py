@@ -19,8 +19,10 @@ dimension forces (``docs/model.md`` §6b):
 
 A hemisphere (its contact line must move) or a flat box of the same volume
 settles on a square substrate under gravity; the angle is a sphere fitted to
-the free-surface particles above the first ``exclude_layers`` liquid layers,
-intersected with the substrate plane ``z = 0``
+the free-surface particles above the first ``exclude_layers`` liquid layers
+(1 by default: the paper's 3 would leave only the top 2 L0 of this 5 L0-tall
+drop, whose sphere then meets the wall far outside the drop), intersected
+with the substrate plane ``z = 0``
 (:func:`~sphlab.measure.sessile_contact_angle_3d`), averaged over
 ``[measure_start, t_end]``.
 """
@@ -75,7 +77,11 @@ class SphereAngleRecorder(AngleRecorder):
         x, mask = self.liquid_surface(solver)
         res = sessile_contact_angle_3d(x, self.spacing, self.wall_y, exclude_layers=self.exclude_layers,
                                        surface_mask=mask)
-        return {"t": solver.t, "angle": res.angle, "base_radius": res.base_radius,
+        near = x[x[:, 2] - self.wall_y < self.spacing]               # the first liquid layer
+        centre = res.sphere.center[:2]
+        contact = float(np.max(np.hypot(near[:, 0] - centre[0], near[:, 1] - centre[1]))) + 0.5 * self.spacing \
+            if near.size else float("nan")
+        return {"t": solver.t, "angle": res.angle, "base_radius": res.base_radius, "contact_radius": contact,
                 "radius": res.sphere.radius, "rms": res.rms, "n_fit": res.n,
                 "height": float(x[:, 2].max() - self.wall_y + 0.5 * self.spacing),
                 "min_gap": float(x[:, 2].min() - self.wall_y)}
@@ -114,7 +120,8 @@ class Sessile3D(Scene):
         Param("jitter", wm.JITTER, "L0", "initial disorder: uniform displacement up to +-jitter*L0", lo=0.0, hi=0.45),
         Param("damping", 3.0e4, "1/s", "relaxation damping rate during [0, damp_end]", lo=0.0),
         Param("damp_end", 1.0e-3, "s", "end of the relaxation damping", lo=0.0),
-        Param("exclude_layers", 3.0, "", "liquid layers next to the wall left out of the fit (paper: 3)", lo=0.0),
+        Param("exclude_layers", 1.0, "", "liquid layers next to the wall left out of the fit (paper: 3; this 8 L0 "
+              "drop is only 5 L0 tall, see docs/model.md 6b)", lo=0.0),
         Param("measure_start", 2.0e-3, "s", "start of the averaging window", lo=0.0),
         Param("sample_every", 50, "", "steps between angle samples in the window", kind="int", lo=1),
         Param("t_end", 2.5e-3, "s", "simulated time", lo=0.0, lo_open=True),
@@ -202,6 +209,7 @@ class Sessile3D(Scene):
                 "angle_min": float(a.min()), "angle_max": float(a.max()), "n_samples": int(a.size),
                 "window": [self.p.measure_start, float(solver.t)],
                 "base_radius": float(np.mean([s["base_radius"] for s in S])),
+                "contact_radius": float(np.mean([s["contact_radius"] for s in S])),
                 "sphere_radius": float(np.mean([s["radius"] for s in S])),
                 "height": float(np.mean([s["height"] for s in S])),
                 "fit_rms_L0": float(np.mean([s["rms"] for s in S])) / self.p.L0,
