@@ -1,8 +1,6 @@
 """Symmetric SPH pressure gradient (paper Eq. 9)."""
 from __future__ import annotations
 
-import numpy as np
-
 from .base import GradientForce
 
 
