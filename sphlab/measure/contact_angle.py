@@ -206,10 +206,10 @@ def _surface(pos: np.ndarray, spacing: float, surface_mask, others) -> np.ndarra
     return m
 
 
-def _need_points(sel: np.ndarray, what: str) -> None:
-    if int(sel.sum()) < 3:
+def _need_points(sel: np.ndarray, what: str, n_min: int = 3) -> None:
+    if int(sel.sum()) < n_min:
         raise ParameterError(f"only {int(sel.sum())} free-surface particles are left for the {what} "
-                             "fit (need >= 3); check spacing, exclude_layers, fit_height or the "
+                             f"fit (need >= {n_min}); check spacing, exclude_layers, fit_height or the "
                              "surface mask")
 
 
@@ -448,9 +448,7 @@ def sessile_contact_angle_3d(positions, spacing: float, wall_z: float, exclude_l
     ex = check_nonnegative("exclude_layers", exclude_layers)
     surf = _surface(pos, h, surface_mask, others)
     sel = surf & (pos[:, 2] - wz > ex * h)
-    if int(sel.sum()) < 4:
-        raise ParameterError(f"only {int(sel.sum())} free-surface particles are left for the sphere fit "
-                             "(need >= 4); check spacing, exclude_layers or the surface mask")
+    _need_points(sel, "sphere", n_min=4)
     sphere = fit_sphere(pos[sel], method=method, loss=loss)
     c = (wz - float(sphere.center[2])) / sphere.radius
     if c <= -1.0:

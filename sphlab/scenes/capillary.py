@@ -137,8 +137,11 @@ class Capillary(Scene):
     def alpha_av(self) -> float:
         """Artificial-viscosity α: ``alpha_av``, or 8 η/(ρ0 h c) with ``av_from_eta``.
 
-        Monaghan's AV acts as a shear viscosity ν = α h c/8 in 2D (Monaghan
-        2005), so α = 8 η/(ρ0 h c) gives the liquid the bulk viscosity η.
+        Monaghan's estimate of the AV's shear viscosity in 2D, ν ≈ α h c/8
+        (Monaghan 2005), inverted: α = 8 η/(ρ0 h c). The estimate is not
+        measured in sphlab (for the truncated Gaussian the factor differs);
+        it sets the bulk viscosity in proportion to η, which is what an
+        equal-η*/η comparison (Fig. 13) needs.
         """
         p = self.p
         if p.av_from_eta:

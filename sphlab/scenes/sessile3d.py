@@ -14,8 +14,9 @@ dimension forces (``docs/model.md`` §6b):
   ≈ 900 neighbours; the 2D model's Gaussian cut at 3h would need ≈ 3 000),
   so Eq. 13's h1, h2 ≤ 0.5 h still holds;
 * a solid lattice at 0.76 L0 is (1/0.76)³ = 2.3 × denser than the liquid
-  (1.7 × in 2D), so the same α2/α1 wets much more in 3D: θs(α2) has its own
-  calibration (``tests/test_sessile3d.py``, ``docs/model.md``).
+  (1.7 × in 2D), so the same α2/α1 wets much more in 3D: the default is
+  α2/α1 = 0.45; θs(α2/α1) is measured by ``benchmarks/sessile3d_scan.py``
+  (``docs/model.md`` §6b), not shipped as a calibration table.
 
 A hemisphere (its contact line must move) or a flat box of the same volume
 settles on a square substrate under gravity; the angle is a sphere fitted to
