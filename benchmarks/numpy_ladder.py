@@ -25,6 +25,13 @@ G  + pair gathers shared by all terms of one evaluation
 H  + pressure gradient and artificial viscosity fused into one scatter
      (:class:`~sphlab.forces.base.GradientForce`; the library default)
 H32 H with float32 pair geometry (``solver.neighbours.dtype = float32``)
+   (H: the end of the second session)
+I  + third session: ``r`` only when read (the Gaussian's terms use ``r²``),
+     the compacted ``i`` keeps its runs (``SortedIndex.compress_runs``), the
+     gradient scatter as ``(s·F)·dx`` without a ∇W array, the artificial
+     viscosity with two passes fewer (−αh applied per particle); the default
+I32 I with ``precision="float32"``: per-particle values are cast before the
+     gathers, so every pair quantity is float32 (H32 gathered in float64)
 
 (Levels B–H share today's ``NeighbourSearch.geometry``, whose i-side gathers
 are ``np.repeat`` over the sorted runs; the force classes, kernel factor and
@@ -50,6 +57,8 @@ import numpy as np
 import sphlab
 import sphlab._scatter as sc
 import sphlab.boundaries as bnd_mod
+import sphlab.context as ctx_mod
+import sphlab.solver as solver_mod
 import sphlab.density as dens_mod
 import sphlab.forces.pressure as pres_mod
 import sphlab.forces.viscosity as visc_mod
@@ -194,13 +203,105 @@ def _d_F(self):
     return self._F
 
 
+# --- the state at the end of the second session (level H) -------------------------------------
+
+def _h_geometry(self, x, kernel, group):
+    """Session-2 geometry: r = sqrt(r²) eagerly, compacted i re-searched for its runs."""
+    i, j = self._cand[group]
+    d = x.shape[1]
+    dx = np.empty((d, i.size))
+    cached = self._sorted_cand.get(group)
+    if cached is None or cached[0] is not i:
+        cached = self._sorted_cand[group] = (i, nbm.SortedIndex(i))
+    si = cached[1]
+    for k in range(d):
+        xk = np.ascontiguousarray(x[:, k])
+        np.subtract(si.gather(xk), xk.take(j), out=dx[k])
+    r2 = dx[0] * dx[0]
+    for k in range(1, d):
+        r2 += dx[k] * dx[k]
+    keep = r2 < self.cutoffs[group] ** 2
+    if not keep.all():
+        idx = np.flatnonzero(keep)
+        i, j, r2 = i.take(idx), j.take(idx), r2.take(idx)
+        dx = dx.take(idx, axis=1)
+    if self.dtype != np.float64:
+        dx = dx.astype(self.dtype)
+        r2 = r2.astype(self.dtype)
+    return nbm.PairGroup(group, nbm.SortedIndex(i), j, dx.T, np.sqrt(r2), kernel, r2=r2)
+
+
+def _h_F(self):
+    """Session-2 Gaussian factor: from r, q = r/h, with the support check."""
+    from sphlab.kernels import Gaussian
+    if self._F is None:
+        if type(self.kernel) is Gaussian:
+            k = self.kernel
+            q = self.r / k.h
+            e = q * q
+            np.negative(e, out=e)
+            np.exp(e, out=e)
+            if q.size and q.max() >= k.q_max:
+                e = np.where(q < k.q_max, e, 0.0)
+            e *= -2.0 * k.sigma / k.h ** 2
+            self._F = e.astype(self.r.dtype, copy=False)
+        else:
+            f = np.zeros_like(self.r)
+            np.divide(self.dWdr, self.r, out=f, where=self.r > 0)
+            self._F = f
+    return self._F
+
+
+def _h_scatter_gradient(out, pg, s, mi, mj, symmetric):
+    if len(pg) == 0:
+        return
+    g = pg.gradW
+    for k in range(out.shape[1]):
+        fk = s * g[:, k]
+        sc.scatter_weighted(out[:, k], pg.i, fk, mj, -1.0)
+        if symmetric:
+            sc.scatter_weighted(out[:, k], pg.j, fk, mi, 1.0)
+
+
+def _h_av_coefficient(self, ctx, group, pg):
+    P = ctx.particles
+    h = ctx.kernel.h
+    j = pg.j
+    vr = np.minimum(ctx.velocity_dot_separation(pg, ghost=group != "ff"), 0.0)
+    den = pg.r2 + self.eps * h * h
+    mu = vr
+    mu *= h
+    mu /= den
+    s = ctx.gather_i(pg, ctx.c)
+    s += ctx.c.take(j)
+    s *= -self.alpha
+    if self.beta:
+        s += (2.0 * self.beta) * mu
+    s *= mu
+    rbar = ctx.gather_i(pg, P.rho)
+    rbar += P.rho.take(j)
+    s /= rbar
+    return s
+
+
+def _h_gather_i(pg, a):
+    i = pg.i
+    return i.gather(a) if hasattr(i, "gather") else np.asarray(a).take(i)
+
+
+def _h_gather_j(pg, a):
+    return np.asarray(a).take(pg.j)
+
+
 @contextlib.contextmanager
 def patched(level: str):
     """Monkeypatch the library to the state of ladder ``level``."""
     saved = []
 
     def setattr_(obj, name, value):
-        saved.append((obj, name, getattr(obj, name)))
+        # a class attribute is saved as stored (a staticmethod stays one when it is put back)
+        raw = obj.__dict__[name] if isinstance(obj, type) and name in obj.__dict__ else getattr(obj, name)
+        saved.append((obj, name, raw))
         setattr(obj, name, value)
     try:
         if level == "A":
@@ -219,6 +320,15 @@ def patched(level: str):
             setattr_(dens_mod.ContinuityDensity, "update", _d_continuity)
             setattr_(visc_mod.ArtificialViscosity, "accelerate", _d_artificial)
             setattr_(pres_mod.PressureGradient, "accelerate", _d_pressure)
+        if level not in ("I", "I32", "N"):      # every level before this session's
+            setattr_(nbm.NeighbourSearch, "geometry", _old_geometry if level == "A" else _h_geometry)
+            setattr_(ctx_mod.StepContext, "gather_i", staticmethod(_h_gather_i))
+            setattr_(ctx_mod.StepContext, "gather_j", staticmethod(_h_gather_j))
+            setattr_(solver_mod, "scatter_gradient", _h_scatter_gradient)
+            setattr_(sc, "scatter_gradient", _h_scatter_gradient)
+            setattr_(visc_mod.ArtificialViscosity, "coefficient", _h_av_coefficient)
+            if level in ("G", "H", "H32"):
+                setattr_(nbm.PairGroup, "F", property(_h_F))
         yield
     finally:
         for obj, name, value in reversed(saved):
@@ -232,9 +342,11 @@ VARIANTS = [
     ("D", "+ reduceat on the sorted i index, take() row gathers", {}),
     ("D0", "D without Verlet reuse (skin = 0: rebuild every step)", {"skin": 0.0}),
     ("E", "D + float32 pair geometry", {"float32": True}),
-    ("G", "+ shared per-evaluation gathers and v.x, Gaussian grad factor, min()", {"fuse": False}),
-    ("H", "+ pressure and AV fused in one scatter (library default)", {}),
+    ("G", "+ shared per-evaluation gathers and v.x, Gaussian factor, min()", {"fuse": False}),
+    ("H", "+ pressure and AV fused in one scatter (end of session 2)", {}),
     ("H32", "H + float32 pair geometry", {"float32": True}),
+    ("I", "+ r when read, runs kept, (s F) dx, leaner AV (default)", {}),
+    ("I32", "I + float32 pair quantities end to end (precision='float32')", {"float32": True}),
 ]
 
 
@@ -270,7 +382,7 @@ def main(argv=None) -> int:
         solvers[level] = s
     for level in first:                            # all variants compute the same accelerations
         err = np.abs(first[level] - first["D"]).max() / np.abs(first["D"]).max()
-        assert err < (1e-5 if level in ("E", "H32") else 1e-12), (level, err)
+        assert err < (1e-5 if level in ("E", "H32", "I32") else 1e-12), (level, err)
     times = {level: [] for level, _, _ in variants}
     for _ in range(args.rounds):
         for level, _, opts in variants:
@@ -288,16 +400,17 @@ def main(argv=None) -> int:
     rows = []
     prev = None
     for level, label, _ in variants:
-        ref = (prev if level in ("B", "C", "D", "G", "H") else
-               med["D"] if level in ("D0", "E") else med["H"] if level in ("H32", "N") else None)
+        ref = (prev if level in ("B", "C", "D", "G", "H", "I") else
+               med["D"] if level in ("D0", "E") else med["H"] if level == "H32" else
+               med["I"] if level in ("I32", "N") else None)
         step = "" if ref is None else f"{ref / med[level]:.2f}x"
         print(f"{level:<4}{label:<62}{med[level]:>9.2f}{step:>9}{base / med[level]:>6.2f}x")
         rows.append({"variant": level, "label": label, "ms_per_step": round(med[level], 3),
                      "speedup_vs_previous": None if ref is None else round(ref / med[level], 3),
                      "speedup_vs_baseline": round(base / med[level], 3)})
-        if level in ("A", "B", "C", "D", "G", "H"):
+        if level in ("A", "B", "C", "D", "G", "H", "I"):
             prev = med[level]
-    print("(vs prev: B-D, G, H against the variant before; D0/E against D; H32/N against H)")
+    print("(vs prev: B-D, G, H, I against the variant before; D0/E against D; H32 against H; I32/N against I)")
     if args.csv:
         with open(args.csv, "w", newline="") as fh:
             w = csv.DictWriter(fh, fieldnames=list(rows[0]))

@@ -1,7 +1,8 @@
 """The issue's target figures, measured round-robin in one run (ms per step, medians).
 
 * the reference block (3 600 fluid particles, Gaussian h = 3 L0, ≈ 220
-  neighbours, continuity density, Tait, pressure gradient + AV): NumPy, and
+  neighbours, continuity density, Tait, pressure gradient + AV): NumPy in
+  float64 and with float32 pair quantities (``precision="float32"``), and
   numba on 1 thread, on all threads, and with the default thread policy;
 * the capillary tube at paper resolution (L0 = 25 µm, 4 518 particles) with
   every force of the paper (pairwise α1/α2, wall repulsion, interfacial
@@ -40,7 +41,8 @@ def main(argv=None) -> int:
     ap.add_argument("--rounds", type=int, default=7)
     ap.add_argument("--steps", type=int, default=5)
     args = ap.parse_args(argv)
-    configs = [("block", "numpy", None, lambda: block_solver(60, backend="numpy"))]
+    configs = [("block", "numpy", None, lambda: block_solver(60, backend="numpy")),
+               ("block float32", "numpy", None, lambda: block_solver(60, backend="numpy", precision="float32"))]
     cap = [("capillary paper", "numpy", None, lambda: capillary("numpy"))]
     if numba_available():
         import numba

@@ -169,7 +169,7 @@ def peak_memory(build, steps: int = 2) -> float:
 
 def block_solver(n_side: int = 60, kernel: str = "gaussian", h_factor: float = 3.0, backend: str = "auto",
                  extra_forces=(), wall: str | None = None, L0: float = 2.5e-5, c0: float = 3.0, dim: int = 2,
-                 seed: int = 1):
+                 seed: int = 1, precision: str = "float64"):
     """The issue's reference case: a block of ``n_side^dim`` fluid particles, one WCSPH step.
 
     Continuity density, Tait EOS (ρ0 = 1000, c0 = 3 m/s, χ = 7), pressure
@@ -186,6 +186,8 @@ def block_solver(n_side: int = 60, kernel: str = "gaussian", h_factor: float = 3
         reads them); ``"touching"``: the same layers right below the block
         with a :class:`~sphlab.boundaries.DummyWall` and solid-aware forces;
         ``"touching_moving"``: as ``"touching"`` but the wall moves.
+    precision : {"float64", "float32"}
+        :class:`~sphlab.solver.Solver`'s pair precision (float32: NumPy path).
     """
     from . import Particles, Solver, TaitEOS, TimeStep, box, jitter, make_kernel, wall_layers
     from .boundaries import DummyWall, MovingWall
@@ -221,7 +223,7 @@ def block_solver(n_side: int = 60, kernel: str = "gaussian", h_factor: float = 3
     forces = [PressureGradient(solids=solids), ArtificialViscosity(1.0, solids=solids), *extra_forces]
     return Solver(P, k, forces, TaitEOS(rho0, c0), boundaries=bnd,
                   density="continuity_solids" if solids else "continuity", timestep=TimeStep(fixed=4.15e-7),
-                  backend=backend, name="block")
+                  backend=backend, precision=precision, name="block")
 
 
 def block_rows(sides, kernels, backends, precisions, budget_s: float, log) -> list[Row]:

@@ -91,10 +91,9 @@ class StepContext:
         if out is None:
             v = self.particles.v
             vj = self.wall_velocity() if ghost else v
-            out = np.empty((v.shape[1], len(pg)), dtype=pg.r.dtype)  # float32 geometry: float32 too
+            out = np.empty((v.shape[1], len(pg)), dtype=pg.dx.dtype)  # float32 geometry: float32 too
             for k in range(v.shape[1]):
-                np.subtract(self.gather_i(pg, np.ascontiguousarray(v[:, k])),
-                            np.ascontiguousarray(vj[:, k]).take(pg.j), out=out[k])
+                np.subtract(self.gather_i(pg, v[:, k]), self.gather_j(pg, vj[:, k]), out=out[k])
             out = out.T
             self.cache[key] = out
         return out
@@ -116,10 +115,27 @@ class StepContext:
         return out
 
     @staticmethod
+    def _in_pair_precision(pg: PairGroup, a) -> np.ndarray:
+        """A per-particle float array in the pair geometry's precision (a no-op in float64)."""
+        a = np.asarray(a)
+        dt = pg.dx.dtype
+        return a.astype(dt) if a.dtype != dt and a.dtype.kind == "f" else a
+
+    @staticmethod
     def gather_i(pg: PairGroup, a: np.ndarray) -> np.ndarray:
-        """``a[i]`` over the pairs of ``pg`` for a per-particle 1D ``a`` (fast path for a sorted ``i``)."""
+        """``a[i]`` over the pairs of ``pg`` for a per-particle 1D ``a`` (fast path for a sorted ``i``).
+
+        Float values come back in the pair precision (``float32`` geometry:
+        the cast is made on the n particles, not on the pairs).
+        """
+        a = StepContext._in_pair_precision(pg, a)
         i = pg.i
-        return i.gather(a) if hasattr(i, "gather") else np.asarray(a).take(i)
+        return i.gather(a) if hasattr(i, "gather") else a.take(i)
+
+    @staticmethod
+    def gather_j(pg: PairGroup, a: np.ndarray) -> np.ndarray:
+        """``a[j]`` over the pairs of ``pg`` for a per-particle 1D ``a``, in the pair precision."""
+        return StepContext._in_pair_precision(pg, a).take(pg.j)
 
     def velocities_changed(self) -> None:
         """Forget the cached velocity differences (call after changing ``particles.v``)."""

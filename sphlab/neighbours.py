@@ -109,6 +109,26 @@ class SortedIndex(np.ndarray):
             self._counts = np.diff(np.append(starts, self.size))
         return np.repeat(np.asarray(a).take(rows), self._counts)
 
+    def compress_runs(self, keep: np.ndarray) -> "SortedIndex":
+        """The entries where the boolean ``keep`` is true, as a SortedIndex whose runs are known.
+
+        The runs follow from this index's runs (a count of kept entries per
+        run), so the result needs no search for its run boundaries.
+        """
+        starts, rows = self.segments
+        if starts.size == 0:
+            return SortedIndex(self.view(np.ndarray)[keep])
+        counts = np.add.reduceat(keep, starts, dtype=np.intp)
+        nz = counts > 0
+        if not nz.all():
+            rows, counts = rows[nz], counts[nz]
+        out = SortedIndex(np.repeat(rows, counts))
+        new_starts = np.zeros(counts.size, dtype=np.intp)
+        np.cumsum(counts[:-1], out=new_starts[1:])
+        out._segments = (new_starts, rows)
+        out._counts = counts
+        return out
+
     def __reduce__(self):  # pickle as a plain array
         return (np.asarray, (np.asarray(self).copy(),))
 
@@ -126,17 +146,17 @@ class SortedIndex(np.ndarray):
         return self._segments
 
 
-def _gaussian_factor(kernel, r: np.ndarray) -> np.ndarray:
-    """``F = (dW/dr)/r = −2σ/h² e^{−q²}`` of the Gaussian (∇_i W_ij = F·(x_i − x_j)), 0 beyond its support.
+def _gaussian_factor(kernel, r2: np.ndarray, within_support: bool = False) -> np.ndarray:
+    """``F = (dW/dr)/r = −2σ/h² e^{−r²/h²}`` of the Gaussian (∇_i W_ij = F·(x_i − x_j)), 0 beyond its support.
 
-    No division by r; W = −h²/2 · F and dW/dr = F·r follow from it.
+    Computed from ``r²`` (m²): no square root and no division by r; W = −h²/2 · F
+    and dW/dr = F·r follow from it. ``within_support=True`` promises every
+    ``r < support`` (a pair list cut at or inside the support) and skips the check.
     """
-    q = r / kernel.h
-    e = q * q
-    np.negative(e, out=e)
+    e = np.multiply(r2, -1.0 / kernel.h ** 2)
     np.exp(e, out=e)
-    if q.size and q.max() >= kernel.q_max:  # a force reads beyond the support
-        e = np.where(q < kernel.q_max, e, 0.0)
+    if not within_support and r2.size and r2.max() >= kernel.support ** 2:  # a force reads beyond the support
+        e = np.where(r2 < kernel.support ** 2, e, 0.0)
     e *= -2.0 * kernel.sigma / kernel.h ** 2
     return e
 
@@ -156,15 +176,19 @@ class PairGroup:
     and shapes (n_pairs, d) are those of the plain definition.
     """
 
-    def __init__(self, name: str, i: np.ndarray, j: np.ndarray, dx: np.ndarray, r: np.ndarray, kernel,
-                 r2: np.ndarray | None = None) -> None:
+    def __init__(self, name: str, i: np.ndarray, j: np.ndarray, dx: np.ndarray, r: np.ndarray | None, kernel,
+                 r2: np.ndarray | None = None, cutoff: float | None = None) -> None:
+        if r is None and r2 is None:
+            raise ValueError("PairGroup needs r or r2")
         self.name = name
         self.i = i
         self.j = j
         self.dx = dx
-        self.r = r
+        self._r = r
         self.kernel = kernel
         self._r2 = r2
+        #: the radius (m) the pairs were cut at, if known (every r < cutoff)
+        self.cutoff = cutoff
         self._W = None
         self._dWdr = None
         self._F = None
@@ -172,6 +196,13 @@ class PairGroup:
 
     def __len__(self) -> int:
         return self.i.size
+
+    @property
+    def r(self) -> np.ndarray:
+        """Pair distance ``|x_i − x_j|`` (m); taken from ``r²`` on first access (the Gaussian's terms need only r²)."""
+        if self._r is None:
+            self._r = np.sqrt(self._r2)
+        return self._r
 
     @property
     def r2(self) -> np.ndarray:
@@ -212,7 +243,8 @@ class PairGroup:
         """``(dW/dr)/r`` per pair (m^-(d+2)): ∇_i W_ij = F·dx; 0 for coincident particles."""
         if self._F is None:
             if self._gaussian():
-                self._F = _gaussian_factor(self.kernel, self.r).astype(self.r.dtype, copy=False)
+                inside = self.cutoff is not None and self.cutoff <= self.kernel.support
+                self._F = _gaussian_factor(self.kernel, self.r2, inside).astype(self.r2.dtype, copy=False)
             else:
                 f = np.zeros_like(self.r)
                 np.divide(self.dWdr, self.r, out=f, where=self.r > 0)
@@ -223,7 +255,7 @@ class PairGroup:
     def gradW(self) -> np.ndarray:
         if self._gradW is None:
             f = self.F
-            g = np.empty((self.dx.shape[1], self.r.size), dtype=self.r.dtype)
+            g = np.empty((self.dx.shape[1], len(self)), dtype=self.dx.dtype)
             for k in range(self.dx.shape[1]):
                 np.multiply(self.dx[:, k], f, out=g[k])
             self._gradW = g.T
@@ -413,15 +445,19 @@ class NeighbourSearch:
         r2 = dx[0] * dx[0]
         for k in range(1, d):
             r2 += dx[k] * dx[k]
-        keep = r2 < self.cutoffs[group] ** 2
-        if not keep.all():
+        cutoff = self.cutoffs[group]
+        keep = r2 < cutoff ** 2
+        if keep.all():
+            i = si
+        else:
             idx = np.flatnonzero(keep)
-            i, j, r2 = i.take(idx), j.take(idx), r2.take(idx)
+            j, r2 = j.take(idx), r2.take(idx)
             dx = dx.take(idx, axis=1)  # one call for all components: faster than d takes
+            i = si.compress_runs(keep)
         if self.dtype != np.float64:
             dx = dx.astype(self.dtype)
             r2 = r2.astype(self.dtype)
-        return PairGroup(group, SortedIndex(i), j, dx.T, np.sqrt(r2), kernel, r2=r2)
+        return PairGroup(group, i, j, dx.T, None, kernel, r2=r2, cutoff=cutoff)
 
     def update(self, x: np.ndarray, n_fluid: int, kernel) -> dict[str, PairGroup]:
         """Pair geometry of the current positions for every group."""

@@ -219,13 +219,21 @@ class Solver:
         reference classes, ``"numba"`` fused compiled loops (the ``fast``
         extra), ``"auto"`` (default) numba when available. The resolved name
         is :attr:`backend`.
+    precision : {"float64", "float32"}
+        Precision of the per-step pair quantities (separations, kernel
+        values, pair terms). ``"float32"`` is a NumPy-path option (≈ 1.3–1.4×
+        faster on the reference block; accelerations within ~2e-7 of
+        float64, ``tests/test_numpy_path.py``): separations are taken in
+        float64 and rounded once, particle state and the per-particle sums
+        stay float64. With ``backend="auto"`` it selects the NumPy path; the
+        numba backend computes in float64 only.
     """
 
     def __init__(self, particles: Particles, kernel: Kernel, forces: Iterable[Force], eos: EquationOfState,
                  boundaries: Iterable[Boundary] = (), integrator: Integrator | str = "kdk",
                  density: DensityModel | str = "summation", timestep: TimeStep | None = None,
                  skin: float | None = None, checks: DivergenceCheck | None = DivergenceCheck(),
-                 t0: float = 0.0, name: str = "sph", backend: str = "auto") -> None:
+                 t0: float = 0.0, name: str = "sph", backend: str = "auto", precision: str = "float64") -> None:
         if not isinstance(particles, Particles):
             raise ParameterTypeError("particles must be a sphlab.Particles")
         if not isinstance(kernel, Kernel):
@@ -289,7 +297,15 @@ class Solver:
         for b in self.boundaries:
             need(b.groups, kernel.support)
         self.skin = 0.1 * kernel.support if skin is None else check_nonnegative("skin", skin, "m")
-        self.neighbours = NeighbourSearch(cutoffs or {"ff": kernel.support}, self.skin, self.domain)
+        from .validation import check_choice
+        check_choice("precision", precision, ("float64", "float32"))
+        if precision == "float32":
+            if backend not in ("auto", "numpy"):
+                raise ParameterError(f"precision='float32' is an option of the NumPy path; backend {backend!r} "
+                                     "computes in float64 (use backend='numpy' or precision='float64')")
+            backend = "numpy"
+        self.neighbours = NeighbourSearch(cutoffs or {"ff": kernel.support}, self.skin, self.domain,
+                                          dtype=np.float32 if precision == "float32" else np.float64)
         from .backends import make_engine
         #: the backend in use ("numpy" or "numba") and its engine (None for the NumPy reference)
         self.backend, self.engine = make_engine(self, backend)

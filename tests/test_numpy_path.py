@@ -141,3 +141,82 @@ def test_artificial_viscosity_coefficient_is_eq_11(alpha, beta):
     got = ArtificialViscosity(alpha, beta).coefficient(ctx, "ff", pg)
     assert (vr < 0).any() and (vr > 0).any()
     assert rel(got, ref) < 1e-12
+
+
+# --- float32 pair precision (Solver(precision="float32"), NumPy path) -------------------------------
+
+@pytest.mark.parametrize("wall", [None, "touching"])
+@pytest.mark.parametrize("kernel", ["gaussian", "wendland_c2"])
+def test_float32_pair_precision_gives_float64_accelerations_to_1e6(wall, kernel):
+    a = block_solver(12, kernel=kernel, backend="numpy", wall=wall)
+    b = block_solver(12, kernel=kernel, backend="numpy", wall=wall, precision="float32")
+    assert b.backend == "numpy" and b.neighbours.dtype == np.float32
+    acc_a, dr_a = a.derivatives(rho_kick=1e-7)
+    acc_b, dr_b = b.derivatives(rho_kick=1e-7)
+    f = slice(0, a.n_fluid)
+    assert acc_b.dtype == np.float64 and dr_b.dtype == np.float64   # per-particle sums stay float64
+    assert 0 < rel(acc_b[f], acc_a[f]) < 1e-6                          # rounded, not the same code path twice
+    assert rel(dr_b[f], dr_a[f]) < 1e-6
+
+
+def test_float32_pair_quantities_are_float32_and_state_float64():
+    s = block_solver(8, backend="numpy", precision="float32")
+    s.derivatives()
+    pg, ctx = s.ctx.pairs["ff"], s.ctx
+    for a in (pg.dx, pg.r2, pg.r, pg.F, ctx.velocity_difference(pg), ctx.velocity_dot_separation(pg),
+              ctx.gather_i(pg, s.particles.rho), ctx.gather_j(pg, s.particles.rho)):
+        assert a.dtype == np.float32
+    for a in (s.particles.x, s.particles.v, s.particles.rho):
+        assert a.dtype == np.float64
+
+
+def test_float32_run_tracks_float64_over_200_steps():
+    """A wall-bounded block: positions stay within 1e-5 L0 and densities within 1e-6 after 200 steps."""
+    a = block_solver(16, backend="numpy", wall="touching")
+    b = block_solver(16, backend="numpy", wall="touching", precision="float32")
+    a.run(n_steps=200)
+    b.run(n_steps=200)
+    f = slice(0, a.n_fluid)
+    moved = np.abs(a.particles.x[f] - block_solver(16, backend="numpy", wall="touching").particles.x[f]).max()
+    dx = np.abs(a.particles.x[f] - b.particles.x[f]).max()
+    assert moved > 1e-3 * 2.5e-5          # the particles did move
+    assert dx < 1e-5 * 2.5e-5
+    assert np.abs(a.particles.rho[f] / b.particles.rho[f] - 1).max() < 1e-6
+
+
+def test_precision_errors_name_the_parameter():
+    from sphlab.errors import ParameterError
+    with pytest.raises(ParameterError, match="precision"):
+        block_solver(4, backend="numpy", precision="float16")
+    with pytest.raises(ParameterError, match="precision='float32'.*numba"):
+        block_solver(4, backend="numba", precision="float32")
+    assert block_solver(4, backend="auto", precision="float32").backend == "numpy"
+
+
+def test_compress_runs_equals_boolean_selection_with_its_runs():
+    from sphlab.neighbours import SortedIndex
+    rng = np.random.default_rng(5)
+    a = np.sort(rng.integers(0, 40, 2000))
+    for p_keep in (0.0, 0.02, 0.5, 1.0):
+        keep = rng.random(a.size) < p_keep
+        got = SortedIndex(a).compress_runs(keep)
+        ref = SortedIndex(a[keep])
+        assert np.array_equal(got, ref)
+        for x, y in zip(got.segments, ref.segments):      # runs left empty are dropped
+            assert np.array_equal(x, y)
+        v = rng.random(40)
+        assert np.array_equal(got.gather(v), v[a[keep]])
+
+
+def test_gaussian_factor_from_r2_and_its_support_check():
+    from sphlab.kernels import make_kernel
+    from sphlab.neighbours import _gaussian_factor
+    k = make_kernel("gaussian", 1e-4, 2)
+    r = np.array([0.0, 0.5e-4, 1e-4, 2.9e-4, 3.01e-4, 3.5e-4])
+    f = _gaussian_factor(k, r * r)
+    ref = np.where(r < k.support, k.derivative(np.maximum(r, 1e-30)) / np.maximum(r, 1e-30), 0.0)
+    ref[0] = -2.0 * k.sigma / k.h ** 2 * 1.0                # the r → 0 limit
+    assert np.allclose(f, ref, rtol=1e-12, atol=0)
+    assert f[-1] == 0 and f[-2] == 0
+    inside = _gaussian_factor(k, (r * r)[:4], within_support=True)
+    assert np.array_equal(inside, f[:4])

@@ -28,7 +28,7 @@ class PressureGradient(GradientForce):
         if pr is None:
             pr = ctx.cache[key] = P.p / P.rho ** 2
         s = ctx.gather_i(pg, pr)
-        s += pr.take(pg.j)
+        s += ctx.gather_j(pg, pr)
         return s
 
     def __repr__(self) -> str:

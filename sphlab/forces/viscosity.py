@@ -39,22 +39,19 @@ class ArtificialViscosity(GradientForce):
     def coefficient(self, ctx, group, pg):
         P = ctx.particles
         h = ctx.kernel.h
-        i, j = pg.i, pg.j
         # only approaching pairs (v_ij·r_ij < 0) are damped: min(v·r, 0) makes the others 0
-        vr = np.minimum(ctx.velocity_dot_separation(pg, ghost=group != "ff"), 0.0)
-        den = pg.r2 + self.eps * h * h
-        mu = vr
-        mu *= h
-        mu /= den                                # μ_ij (m/s)
-        # Π = (−α c̄ μ + β μ²)/ρ̄ with c̄ = (c_i + c_j)/2, ρ̄ = (ρ_i + ρ_j)/2: the halves cancel in the α term
-        s = ctx.gather_i(pg, ctx.c)
-        s += ctx.c.take(j)                       # 2 c̄_ij
-        s *= -self.alpha
+        m = np.minimum(ctx.velocity_dot_separation(pg, ghost=group != "ff"), 0.0)
+        m /= pg.r2 + self.eps * h * h            # μ_ij / h (1/s)
+        # Π = (−α c̄ μ + β μ²)/ρ̄ with c̄ = (c_i + c_j)/2, ρ̄ = (ρ_i + ρ_j)/2 and μ = h·m:
+        # Π = m [−α h (c_i + c_j) + 2 β h² m] / (ρ_i + ρ_j); −α h is applied per particle, before the gathers
+        ac = ctx.c * (-self.alpha * h)
+        s = ctx.gather_i(pg, ac)
+        s += ctx.gather_j(pg, ac)
         if self.beta:
-            s += (2.0 * self.beta) * mu
-        s *= mu
+            s += (2.0 * self.beta * h * h) * m
+        s *= m
         rbar = ctx.gather_i(pg, P.rho)
-        rbar += P.rho.take(j)                    # 2 ρ̄_ij
+        rbar += ctx.gather_j(pg, P.rho)          # 2 ρ̄_ij
         s /= rbar
         return s
 
