@@ -40,6 +40,9 @@ class CaseSamples:
     theta: np.ndarray
     theta_mean: float
     ca_mean: float
+    #: the angle (deg) of the start state and how it was made ("quasi_static": a static advancing/receding angle)
+    theta_start: float = float("nan")
+    start: str = "relaxed"
 
 
 def load_records(path: str) -> list[dict]:
@@ -82,9 +85,11 @@ def samples(records: list[dict]) -> list[CaseSamples]:
         m = r.get("measured", {})
         if m.get("theta") is None or not m.get("steady_ca"):
             continue
+        ts = m.get("theta_start")
         out.append(CaseSamples(m["direction"], float(m["speed"]), float(m["eta_star"]),
                                float(r["params"].get("eta", 0.04)), np.asarray(m["steady_ca"], float),
-                               np.asarray(m["steady_theta"], float), float(m["theta"]), float(m["Ca"])))
+                               np.asarray(m["steady_theta"], float), float(m["theta"]), float(m["Ca"]),
+                               float("nan") if ts is None else float(ts), m.get("start", "relaxed")))
     return out
 
 
@@ -100,7 +105,11 @@ def quasi_static(cases: list[CaseSamples], direction: str, eta_star: float | Non
                  eta: float | None = None) -> tuple[float, str]:
     """θs for ``direction`` and the method used.
 
-    The mean angle at the slowest substrate speed (runs at one speed — e.g.
+    When every selected case started from the static meniscus of a
+    quasi-static step (the capillary scene's ``start="quasi_static"``), θs
+    is that static angle — measured directly, the advancing or receding
+    limit of the model's hysteresis (the mean over the cases; they share
+    one start per direction). Otherwise: the mean angle at the slowest substrate speed (runs at one speed — e.g.
     several η* — are averaged into one point) of that direction (and η*,
     when given); where the slowest Ca is above 1e-4 and the two slowest
     speeds, at least 0.3 decades of Ca apart, show the expected trend (θ
@@ -113,6 +122,10 @@ def quasi_static(cases: list[CaseSamples], direction: str, eta_star: float | Non
     if not sel:
         raise ParameterError(f"no {direction} cases" + (f" with eta*={eta_star}" if eta_star is not None else "")
                              + (f" with eta={eta}" if eta is not None else ""))
+    static = [c.theta_start for c in sel if c.start == "quasi_static" and np.isfinite(c.theta_start)]
+    if static and len(static) == len(sel):
+        return float(np.mean(static)), (f"static {direction} angle after a quasi-static step of the substrate "
+                                        f"(start='quasi_static', {len(static)} runs)")
     # one point per substrate speed (runs at one speed with several eta* are averaged): two runs at
     # the same speed differ in Ca only by noise, and a line through them would extrapolate noise
     speeds = sorted({c.speed for c in sel})
@@ -273,16 +286,35 @@ def fig_correlations(cases: list[CaseSamples], eta_stars, path: str | None = Non
 
 
 def fit_table(cases: list[CaseSamples]) -> list[dict]:
-    """A, B (± standard errors) per direction and η* > 0 (paper Fig. 12)."""
+    """A, B (± standard errors) per direction and η* (paper Fig. 12), with the rate dependence of the runs.
+
+    Each row also gives ``span`` = θ at the fastest minus θ at the slowest
+    speed and ``max_dev`` = the largest |θ − θs| over the runs (deg): the
+    acceptance figures of the Fig. 6 experiment (≥ 10° with F_vis, ±4°
+    without). Where the power law cannot be fitted (e.g. no rate
+    dependence at η* = 0) A and B are ``None``.
+    """
     rows = []
     for direction in ("advance", "recede"):
         for es in sorted({c.eta_star for c in cases if c.direction == direction}):
+            sel = sorted((c for c in cases if c.direction == direction and np.isclose(c.eta_star, es)),
+                         key=lambda c: c.speed)
+            etas = {c.eta for c in sel}
             try:
-                fit, theta_s, method = power_law(cases, direction, es)
+                theta_s, method = quasi_static(cases, direction, eta=etas.pop() if len(etas) == 1 else None)
             except ParameterError:
                 continue
-            rows.append({"direction": direction, "eta_star": es, "theta_s": theta_s, "theta_s_method": method,
-                         "A": fit.A, "A_err": fit.A_err, "B": fit.B, "B_err": fit.B_err, "r2": fit.r2, "n": fit.n})
+            row = {"direction": direction, "eta_star": es, "theta_s": theta_s, "theta_s_method": method,
+                   "span": sel[-1].theta_mean - sel[0].theta_mean,
+                   "max_dev": max(abs(c.theta_mean - theta_s) for c in sel), "speeds": len({c.speed for c in sel}),
+                   "A": None, "A_err": None, "B": None, "B_err": None, "r2": None, "n": 0}
+            try:
+                fit, _, _ = power_law(cases, direction, es, theta_s=theta_s)
+                row.update({"A": fit.A, "A_err": fit.A_err, "B": fit.B, "B_err": fit.B_err, "r2": fit.r2,
+                            "n": fit.n})
+            except (ParameterError, ValueError, FloatingPointError):
+                pass
+            rows.append(row)
     return rows
 
 
@@ -291,7 +323,7 @@ def fig_ab_vs_eta_star(rows: list[dict], path: str | None = None):
     plt = _plt()
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(8, 3.4))
     for direction, m in (("advance", "o-"), ("recede", "s--")):
-        rr = [r for r in rows if r["direction"] == direction and r["eta_star"] > 0]
+        rr = [r for r in rows if r["direction"] == direction and r["eta_star"] > 0 and r["A"] is not None]
         if not rr:
             continue
         es = [r["eta_star"] for r in rr]
@@ -414,7 +446,9 @@ def register_cli(sub) -> None:
             for r in res["cases"]:
                 print(f"{r['direction']:<9} {r['eta_star']:>8.4g} {r['speed']:>9.3g} {r['Ca']:>10.3g} {r['theta']:>7.2f}")
             for r in res["fits"]:
+                fit = (f"A={r['A']:.3g}±{r['A_err']:.2g} B={r['B']:.3f}±{r['B_err']:.3f} (n={r['n']})"
+                       if r["A"] is not None else "no power-law fit")
                 print(f"{r['direction']} eta*={r['eta_star']:g}: theta_s={r['theta_s']:.2f} ({r['theta_s_method']}); "
-                      f"A={r['A']:.3g}±{r['A_err']:.2g} B={r['B']:.3f}±{r['B_err']:.3f} (n={r['n']})")
+                      f"span {r['span']:+.1f} deg, max |theta - theta_s| {r['max_dev']:.1f} deg; {fit}")
         return 0
     p.set_defaults(func=run)

@@ -196,3 +196,65 @@ def test_power_law_takes_theta_s_from_its_own_bulk_viscosity():
     _, ts_low, _ = power_law(cases, "advance", 0.075 * 0.013)
     _, ts_high, _ = power_law(cases, "advance", 0.075 * 0.185)
     assert (ts_low, ts_high) == (71.4, 78.2)
+
+
+def test_eta_star_is_applied_with_its_slip_length_at_L0_ref():
+    """Eq. 19's wall friction is ~2 eta*/L0 per unit area; Eq. 18's slip length is what stays put."""
+    from sphlab.forces.interfacial_viscosity import InterfacialViscosity, eta_star_to_slip, slip_to_eta_star
+    cls = get_scene("capillary")
+    coarse = cls(preset="coarse", eta_star=0.003)                  # L0 = 2 L0_ref
+    Ls = eta_star_to_slip(0.04, 0.003, 2.5e-5)                      # 154 um at Table 1's L0
+    assert coarse.eta_star == 0.003
+    assert coarse.eta_star_applied == pytest.approx(slip_to_eta_star(0.04, 5e-5, Ls))
+    assert 0.0055 < coarse.eta_star_applied < 0.006                  # ~ 2 x 0.003 (Ls >> L0)
+    k = coarse._kernel()
+    (f,) = [f for f in coarse.forces(k) if isinstance(f, InterfacialViscosity)]
+    assert f.eta_star == coarse.eta_star_applied
+    # at the reference spacing, without similarity, or with an explicit slip length nothing is rescaled
+    assert cls(preset="model", eta_star=0.003).eta_star_applied == 0.003
+    assert cls(preset="paper").eta_star_applied == 0.003
+    assert cls(preset="coarse", eta_star=0.003, similarity=False).eta_star_applied == 0.003
+    s = cls(preset="coarse", slip_length=Ls)
+    assert s.eta_star_applied == s.eta_star == pytest.approx(slip_to_eta_star(0.04, 5e-5, Ls))
+    # eta* >= eta has no slip length: the same 2 eta*/L0, i.e. scaled by L0/L0_ref
+    assert cls(preset="coarse", eta_star=0.1).eta_star_applied == pytest.approx(0.2)
+    assert cls(preset="coarse", eta_star=0.0).eta_star_applied == 0.0
+
+
+def test_quasi_static_start_is_a_static_meniscus_past_a_step(tmp_path):
+    cls = get_scene("capillary")
+    base = {"preset": "tiny", "relax_time": 0.003, "cache": str(tmp_path), "qs_travel": 1.0, "qs_rest": 0.002}
+    relaxed = cls(**base, start="relaxed").relaxed_state()
+    sub = lambda P: P.x[P.fields["tag"] == 2, 1].mean()              # noqa: E731  (substrate tag)
+    for direction, sign in (("recede", -1.0), ("advance", 1.0)):
+        sc = cls(**base, direction=direction)
+        P = sc.start_state()
+        L0 = sc.p.L0
+        assert sub(P) - sub(relaxed) == pytest.approx(sign * L0, rel=1e-6)   # moved by qs_travel L0, then stopped
+        assert np.all(P.v == 0.0)
+        assert len(list(tmp_path.glob(f"static_{direction}_*.npz"))) == 1
+        again = cls(**base, direction=direction).start_state()              # from the cache
+        assert np.array_equal(again.x, P.x)
+        s = sc.build()
+        assert 0.0 < sc.theta_start < 180.0
+        assert np.array_equal(s.particles.x[:s.n_fluid], P.x[:s.n_fluid])
+    # every eta* of a sweep shares the start: F_vis is off during the step
+    a = cls(**base, direction="recede", eta_star=0.0).start_state()
+    b = cls(**base, direction="recede", eta_star=0.009).start_state()
+    assert np.array_equal(a.x, b.x)
+
+
+def test_quasi_static_angle_is_the_static_start_when_every_run_has_one():
+    from sphlab.dca import CaseSamples, fit_table, quasi_static
+    mk = lambda speed, th, ts, start="quasi_static": CaseSamples(  # noqa: E731
+        "recede", speed, 0.003, 0.04, np.array([speed * 0.04 / 0.28] * 3), np.array([th - 0.5, th, th + 0.5]),
+        th, speed * 0.04 / 0.28, ts, start)
+    cases = [mk(2e-4, 70.0, 71.4), mk(2e-3, 66.0, 71.4), mk(2e-2, 60.0, 71.4)]
+    th, method = quasi_static(cases, "recede")
+    assert th == pytest.approx(71.4) and "quasi-static step" in method
+    # one run from the relaxed meniscus: back to the slowest-run rule
+    th, method = quasi_static(cases[:2] + [mk(2e-2, 60.0, float("nan"), "relaxed")], "recede")
+    assert th == 70.0 and "slowest" in method
+    (row,) = fit_table(cases)
+    assert row["span"] == pytest.approx(-10.0) and row["max_dev"] == pytest.approx(11.4)
+    assert row["speeds"] == 3 and row["B"] is not None

@@ -84,7 +84,8 @@ class Capillary(Scene):
         Param("L0_ref", 2.5e-5, "m", "spacing at which alpha1, alpha2, c0 hold (the model was calibrated at "
               "Table 1's 25 um); see `similarity`", lo=1e-7, hi=1e-2),
         Param("similarity", True, "", "scale alpha ~ L0/L0_ref and c0 ~ sqrt(L0_ref/L0), which keeps "
-              "gamma/(rho c^2 L0) and the pair strength alpha D/(m c^2) of the calibrated model", kind="bool"),
+              "gamma/(rho c^2 L0) and the pair strength alpha D/(m c^2) of the calibrated model, and apply "
+              "eta_star as the slip length it has at L0_ref (Eq. 18)", kind="bool"),
         Param("wall_spacing", wm.WALL_SPACING, "L0", "solid particle spacing in units of L0", lo=0.2, hi=1.0),
         *wm.PAIR_PARAMS,
         Param("gamma", 0.28, "N/m", "surface tension used for Ca (Table 1: 0.28)", lo=0.0, lo_open=True, hi=10.0),
@@ -94,6 +95,13 @@ class Capillary(Scene):
         Param("relax_time", 0.02, "s", "relaxation of the static meniscus before the substrate moves", lo=0.0, hi=10.0),
         Param("relax_damping", 3.0e4, "1/s", "velocity damping during the first part of the relaxation",
               lo=0.0, hi=1e6),
+        Param("start", "quasi_static", "", "relaxed: every run starts from the one relaxed meniscus; quasi_static: "
+              "from the static meniscus a slow step of the substrate in the run's direction leaves (one per "
+              "direction, cached; its angle is the static advancing/receding angle)", kind="str",
+              choices=("relaxed", "quasi_static")),
+        Param("qs_travel", 4.0, "L0", "substrate travel of the quasi-static step (units of L0)", lo=0.5, hi=8.0),
+        Param("qs_speed", 1.0e-2, "m/s", "substrate speed of the quasi-static step", lo=1e-5, hi=0.1),
+        Param("qs_rest", 0.015, "s", "rest after the quasi-static step (damped over its first half)", lo=0.0, hi=1.0),
         Param("sample_dt", 2.5e-4, "s", "meniscus sampling interval", lo=1e-7, hi=1.0),
         Param("smooth", 0.0, "s", "velocity smoothing window; 0 = 20 samples", lo=0.0, hi=10.0),
         Param("t_end", 0.0, "s", "simulated time after relaxation; 0 = travel / speed", lo=0.0, hi=1e3),
@@ -118,10 +126,33 @@ class Capillary(Scene):
     # --- derived quantities -------------------------------------------------
     @property
     def eta_star(self) -> float:
+        """η* (Pa·s) as given: ``eta_star``, or Eq. 18 at this L0 from ``slip_length``."""
         p = self.p
         if p.slip_length >= 0:
             return p.eta * p.L0 / (p.L0 + 2.0 * p.slip_length)
         return p.eta_star
+
+    @property
+    def eta_star_applied(self) -> float:
+        """η* (Pa·s) the interfacial viscous force runs with at this resolution.
+
+        Eq. 19 acts on the first liquid layer, so its friction per unit wall
+        area is ≈ 2η*/L0: with the liquid sliding along the wall it grows as
+        the spacing shrinks. What Eq. 18 keeps independent of L0 is the slip
+        length. With ``similarity`` (and no ``slip_length`` given) ``eta_star``
+        is therefore read as the value at ``L0_ref``: its slip length
+        L_s = L0_ref (η/η* − 1)/2 is applied at this L0, η* = η L0/(L0 + 2 L_s)
+        (≈ η*·L0/L0_ref for L_s ≫ L0). An η* ≥ η has no slip length; it is
+        scaled by L0/L0_ref (the same 2η*/L0).
+        """
+        p = self.p
+        es = self.eta_star
+        if p.slip_length >= 0 or not p.similarity or es <= 0 or p.L0 == p.L0_ref:
+            return es
+        if es < p.eta:
+            Ls = 0.5 * p.L0_ref * (p.eta / es - 1.0)
+            return p.eta * p.L0 / (p.L0 + 2.0 * Ls)
+        return es * self.scale
 
     @property
     def scale(self) -> float:
@@ -223,7 +254,7 @@ class Capillary(Scene):
                PairwiseForce(a1, a2, **wm.pair_arguments(p, kernel.h), h=kernel.h),
                WallRepulsion(**model["wall"])]
         if not relax:
-            out.append(InterfacialViscosity(self.eta_star, p.L0))
+            out.append(InterfacialViscosity(self.eta_star_applied, p.L0))
         return out
 
     def _kernel(self):
@@ -261,6 +292,47 @@ class Capillary(Scene):
             save_snapshot(path, solver, meta={"scene": "capillary", "relax_key": key})
         return P
 
+    def start_state(self) -> Particles:
+        """The state a run starts from: the relaxed meniscus, or (``start="quasi_static"``) the static
+        meniscus after a slow step of the substrate in the run's direction (cached on disk).
+
+        The step moves the substrate by ``qs_travel`` L0 at ``qs_speed`` without
+        the interfacial viscous force (so every η* of a sweep shares it), then
+        rests for ``qs_rest`` (damped over its first half). The contact line
+        has then advanced or receded and pinned: the angle of this state is
+        the static advancing or receding angle (the model's hysteresis).
+        """
+        from ..forces.damping import RelaxationDamping
+        from ..io import load_snapshot, save_snapshot
+        p = self.p
+        P = self.relaxed_state()
+        if p.start == "relaxed":
+            return P
+        sub = json.dumps({"relax": self._relax_key(), "direction": p.direction, "qs_travel": p.qs_travel,
+                          "qs_speed": p.qs_speed, "qs_rest": p.qs_rest}, sort_keys=True)
+        key = hashlib.sha1(sub.encode()).hexdigest()[:12]
+        path = None
+        if p.cache != "none":
+            base = os.path.expanduser("~/.cache/sphlab/capillary") if p.cache == "auto" else p.cache
+            path = os.path.join(base, f"static_{p.direction}_{key}.npz")
+            if os.path.isfile(path):
+                return load_snapshot(path)[0]
+        kernel = self._kernel()
+        t_move = p.qs_travel * p.L0 / p.qs_speed
+        v = np.array([0.0, p.qs_speed if p.direction == "advance" else -p.qs_speed])
+        forces = self.forces(kernel, relax=True)
+        if p.qs_rest > 0 and p.relax_damping > 0:
+            forces.append(RelaxationDamping(p.relax_damping, t_move + 0.5 * p.qs_rest, t_start=t_move))
+        solver = Solver(P, kernel, forces, self._eos(), boundaries=[MovingWall(SUBSTRATE_TAG, v, t_stop=t_move)],
+                        integrator=p.integrator, density="summation_solids" if wm.WALL_DENSITY else "summation",
+                        timestep=self.timestep(), name="capillary-quasi-static-step")
+        solver.run(t_end=t_move + p.qs_rest)
+        P = solver.particles
+        P.v[:] = 0.0
+        if path:
+            save_snapshot(path, solver, meta={"scene": "capillary", "start": "quasi_static", "key": sub})
+        return P
+
     def _relax_key(self) -> str:
         p = self.p
         keys = ("kernel", "integrator", "dt", "dt_safety", "seed", "L0", "h_factor", "inner_width",
@@ -276,13 +348,18 @@ class Capillary(Scene):
 
     def build(self) -> Solver:
         p = self.p
-        P = self.relaxed_state()
+        P = self.start_state()
         self.walls_x = (0.0, int(round(p.inner_width / p.L0)) * p.L0)
         kernel = self._kernel()
         wall = MovingWall(SUBSTRATE_TAG, self.velocity, t_stop=p.travel / p.speed if p.speed > 0 else None)
-        return Solver(P, kernel, self.forces(kernel), self._eos(), boundaries=[wall], integrator=p.integrator,
-                      density="summation_solids" if wm.WALL_DENSITY else "summation", timestep=self.timestep(),
-                      name=self.name)
+        solver = Solver(P, kernel, self.forces(kernel), self._eos(), boundaries=[wall], integrator=p.integrator,
+                        density="summation_solids" if wm.WALL_DENSITY else "summation", timestep=self.timestep(),
+                        name=self.name)
+        m = self.meniscus(solver)
+        #: the start's meniscus (deg): with start="quasi_static" the static advancing/receding angle
+        self.theta_start = float(np.nanmean([m["left"], m["right"]])) if np.isfinite([m["left"], m["right"]]).any() \
+            else float("nan")
+        return solver
 
     # --- measurement ----------------------------------------------------------
     def meniscus(self, solver) -> dict:
@@ -324,7 +401,9 @@ class Capillary(Scene):
         left, right = get("left"), get("right")
         yl, yr, curv = get("contact_left"), get("contact_right"), get("curvature")
         theta = np.nanmean(np.vstack([left, right]), axis=0) if t.size else np.array([])
-        out = {"direction": p.direction, "speed": p.speed, "eta_star": self.eta_star, "samples": int(t.size)}
+        out = {"direction": p.direction, "speed": p.speed, "eta_star": self.eta_star,
+               "eta_star_applied": self.eta_star_applied, "start": p.start,
+               "theta_start": getattr(self, "theta_start", float("nan")), "samples": int(t.size)}
         good = np.isfinite(theta) & np.isfinite(yl) & np.isfinite(yr)
         if good.sum() >= 5:
             smooth = p.smooth if p.smooth > 0 else 20 * p.sample_dt
