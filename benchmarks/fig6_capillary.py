@@ -5,9 +5,12 @@
 Runs η* = 0.003 Pa·s and η* = 0, advancing and receding, at four substrate
 speeds spanning two decades (0.2 … 20 mm/s) on the ``coarse`` preset
 (L0 = 50 µm, h = 3 L0), then writes the analysis (`sphlab dca`): the table of
-(speed, Ca, θ), the power-law fits and the PNG figures. Each case moves the
-substrate for ``min(travel/speed, --max-time)`` seconds; slow cases are
-therefore quasi-static samples over a shorter travel (stated in the output).
+(speed, Ca, θ), the power-law fits, the rate dependence per direction and η*
+(``span``, ``max_dev``) and the PNG figures. Each case moves the substrate for
+``min(travel/speed, --max-time)`` seconds from the scene's default start
+(``start=quasi_static``: the static meniscus a slow step in the run's direction
+leaves, whose angle is θs,a / θs,r); η* is the value at Table 1's L0, applied
+at 50 µm with the same slip length (Eq. 18: η* ≈ 0.0056 Pa·s there).
 Finished cases are skipped when the command is run again.
 """
 from __future__ import annotations
