@@ -37,8 +37,9 @@ WALL_TAG = 1
 
 #: resolution presets: values applied unless the user sets them
 PRESETS = {
-    # Table 1 exactly (c = 3 m/s, fixed dt): under it the liquid behaves as a solid (docs/model.md §3)
-    "paper": {"L0": 2.5e-5, "h_factor": 3.0, "dt": 4.15e-7, "c0": 3.0, "similarity": False},
+    # Table 1 exactly (c = 3 m/s, fixed dt): under it the liquid behaves as a solid (docs/model.md §3). Table 1
+    # gives no start disorder; the model's ±0.3 L0 sends particles past c = 3 m/s within 6 steps, so ±0.05 L0
+    "paper": {"L0": 2.5e-5, "h_factor": 3.0, "dt": 4.15e-7, "c0": 3.0, "similarity": False, "jitter": 0.05},
     # Table 1's resolution with sphlab's calibrated model (c0 = 12.5 m/s, adaptive dt)
     "model": {"L0": 2.5e-5, "h_factor": 3.0},
     "coarse": {"L0": 5.0e-5, "h_factor": 3.0},
