@@ -47,7 +47,8 @@ def cases(which):
             out.append((f"droplet c0={c0:g}", D, {"c0": c0, "damping": 0.0}))
     if which in (None, "capillary"):
         C = get_scene("capillary")
-        out.append(("capillary paper", C, {"preset": "paper", "relax_time": 0.0, "cache": "none"}))
+        out.append(("capillary paper", C, {"preset": "paper", "relax_time": 0.0, "cache": "none",
+                                                       "start": "relaxed"}))
     return out
 
 

@@ -33,7 +33,8 @@ def capillary(backend):
     from sphlab.bench import backend_env
     from sphlab.scenes import get_scene
     with backend_env(backend):
-        return get_scene("capillary")(preset="paper", relax_time=0.0, cache="none", jitter=0.0).build()
+        return get_scene("capillary")(preset="paper", relax_time=0.0, cache="none", jitter=0.0,
+                                      start="relaxed").build()
 
 
 def main(argv=None) -> int:

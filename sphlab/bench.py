@@ -67,7 +67,7 @@ SCENE_SPECS: dict[str, dict] = {
     # (timing from the unrelaxed lattice without jitter: same cost per step as the relaxed meniscus
     # without the relaxation run the scene caches, and no start-up burst)
     "capillary": {"res": "preset", "full": ("coarse", "paper"), "quick": ("paper",), "error": None,
-                  "fixed": {"relax_time": 0.0, "cache": "none", "jitter": 0.0}, "t_end": None,
+                  "fixed": {"relax_time": 0.0, "cache": "none", "jitter": 0.0, "start": "relaxed"}, "t_end": None,
                   "kernels": ("gaussian",)},
 }
 

@@ -75,7 +75,7 @@ PRESETS: dict[str, dict] = {
     "hydrostatic": dict(L0=0.02, width=0.2, height=0.2),
     "poiseuille": dict(n_across=10, n_along=8),
     "dambreak": dict(n_a=8),
-    "capillary": dict(preset="coarse"),
+    "capillary": dict(preset="coarse", start="relaxed"),
     "droplet": dict(L0=5e-5),
     "sessile": dict(L0=5e-5),
 }
