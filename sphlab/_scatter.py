@@ -82,13 +82,10 @@ def scatter_gradient(out: np.ndarray, pg, s: np.ndarray, mi, mj, symmetric: bool
     """
     if len(pg) == 0:
         return
-    if pg._gradW is None:  # ∇W is not needed on its own: s·F once, then one product per component
-        sf = s * pg.F
-        comps = [sf * pg.dx[:, k] for k in range(out.shape[1])]
-    else:
-        g = pg.gradW
-        comps = [s * g[:, k] for k in range(out.shape[1])]
-    for k, fk in enumerate(comps):
+    # ∇W not needed on its own: s·F once, then one product per component (one temporary at a time)
+    sf, g = (s * pg.F, pg.dx) if pg._gradW is None else (s, pg.gradW)
+    for k in range(out.shape[1]):
+        fk = sf * g[:, k]
         scatter_weighted(out[:, k], pg.i, fk, mj, -1.0)
         if symmetric:
             scatter_weighted(out[:, k], pg.j, fk, mi, 1.0)

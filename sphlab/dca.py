@@ -156,6 +156,12 @@ def quasi_static(cases: list[CaseSamples], direction: str, eta_star: float | Non
                        f"(Ca {a.ca_mean:.2g}, {b.ca_mean:.2g})")
 
 
+def _theta_s_of(cases: list[CaseSamples], direction: str, sel: list[CaseSamples]) -> tuple[float, str]:
+    """θs for the cases ``sel`` of one η*: :func:`quasi_static` over every η* at their bulk viscosity η."""
+    etas = {c.eta for c in sel}
+    return quasi_static(cases, direction, eta=etas.pop() if len(etas) == 1 else None)
+
+
 def power_law(cases: list[CaseSamples], direction: str, eta_star: float, theta_s: float | None = None):
     """Fit Eq. 2 to every steady sample of ``direction`` at ``eta_star``; return (fit, θs, method).
 
@@ -170,8 +176,7 @@ def power_law(cases: list[CaseSamples], direction: str, eta_star: float, theta_s
         raise ParameterError(f"no {direction} cases with eta* = {eta_star}")
     method = "given"
     if theta_s is None:
-        etas = {c.eta for c in sel}
-        theta_s, method = quasi_static(cases, direction, eta=etas.pop() if len(etas) == 1 else None)
+        theta_s, method = _theta_s_of(cases, direction, sel)
     ca = np.concatenate([c.ca for c in sel])
     th = np.concatenate([c.theta for c in sel])
     dcos = np.abs(cos_difference(th, theta_s))
@@ -299,9 +304,8 @@ def fit_table(cases: list[CaseSamples]) -> list[dict]:
         for es in sorted({c.eta_star for c in cases if c.direction == direction}):
             sel = sorted((c for c in cases if c.direction == direction and np.isclose(c.eta_star, es)),
                          key=lambda c: c.speed)
-            etas = {c.eta for c in sel}
             try:
-                theta_s, method = quasi_static(cases, direction, eta=etas.pop() if len(etas) == 1 else None)
+                theta_s, method = _theta_s_of(cases, direction, sel)
             except ParameterError:
                 continue
             row = {"direction": direction, "eta_star": es, "theta_s": theta_s, "theta_s_method": method,

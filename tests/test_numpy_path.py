@@ -220,3 +220,19 @@ def test_gaussian_factor_from_r2_and_its_support_check():
     assert f[-1] == 0 and f[-2] == 0
     inside = _gaussian_factor(k, (r * r)[:4], within_support=True)
     assert np.array_equal(inside, f[:4])
+
+
+@pytest.mark.parametrize("scene, params", [("droplet", {"side": 5e-4}),
+                                           ("sessile", {"L0": 5e-5, "area": 0.6e-6})])
+def test_float32_pair_precision_in_the_wetting_scenes(scene, params, monkeypatch):
+    """Pairwise force, wall repulsion and summation density in float32: accelerations within 1e-6."""
+    from sphlab.scenes import get_scene
+    monkeypatch.setenv("SPHLAB_BACKEND", "numpy")
+    a = get_scene(scene)(**params).build()
+    b = get_scene(scene)(**params).build()
+    b.neighbours.dtype = np.float32
+    acc_a, _ = a.derivatives()
+    acc_b, _ = b.derivatives()
+    f = slice(0, a.n_fluid)
+    assert b.ctx.pairs["ff"].dx.dtype == np.float32
+    assert 0 < rel(acc_b[f], acc_a[f]) < 1e-6

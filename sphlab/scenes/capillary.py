@@ -264,27 +264,36 @@ class Capillary(Scene):
     def _eos(self):
         return TaitEOS(self.p.rho0, self.c0)
 
+    def _cache_file(self, name: str) -> str | None:
+        """Path of a cached state file ``name`` (None with ``cache="none"``)."""
+        p = self.p
+        if p.cache == "none":
+            return None
+        base = os.path.expanduser("~/.cache/sphlab/capillary") if p.cache == "auto" else p.cache
+        return os.path.join(base, name)
+
+    def _solver(self, P: Particles, kernel, forces: list, boundaries: list, name: str) -> Solver:
+        """A solver of this scene's model (integrator, density, time step) over ``P``."""
+        p = self.p
+        return Solver(P, kernel, forces, self._eos(), boundaries=boundaries, integrator=p.integrator,
+                      density="summation_solids" if wm.WALL_DENSITY else "summation", timestep=self.timestep(),
+                      name=name)
+
     def relaxed_state(self) -> Particles:
         """The static meniscus every run starts from (cached on disk)."""
         from ..forces.damping import RelaxationDamping
         from ..io import load_snapshot, save_snapshot
         p = self.p
         key = self._relax_key()
-        path = None
-        if p.cache != "none":
-            base = os.path.expanduser("~/.cache/sphlab/capillary") if p.cache == "auto" else p.cache
-            path = os.path.join(base, f"relaxed_{key}.npz")
-            if os.path.isfile(path):
-                P, _, _, meta = load_snapshot(path)
-                return P
+        path = self._cache_file(f"relaxed_{key}.npz")
+        if path and os.path.isfile(path):
+            return load_snapshot(path)[0]
         P = self.geometry()
         kernel = self._kernel()
         forces = self.forces(kernel, relax=True)
         if p.relax_time > 0 and p.relax_damping > 0:
             forces.append(RelaxationDamping(p.relax_damping, 0.6 * p.relax_time))
-        solver = Solver(P, kernel, forces, self._eos(), boundaries=[], integrator=p.integrator,
-                        density="summation_solids" if wm.WALL_DENSITY else "summation",
-                        timestep=self.timestep(), name="capillary-relax")
+        solver = self._solver(P, kernel, forces, [], "capillary-relax")
         if p.relax_time > 0:
             solver.run(t_end=p.relax_time)
         P = solver.particles
@@ -312,21 +321,17 @@ class Capillary(Scene):
         sub = json.dumps({"relax": self._relax_key(), "direction": p.direction, "qs_travel": p.qs_travel,
                           "qs_speed": p.qs_speed, "qs_rest": p.qs_rest}, sort_keys=True)
         key = hashlib.sha1(sub.encode()).hexdigest()[:12]
-        path = None
-        if p.cache != "none":
-            base = os.path.expanduser("~/.cache/sphlab/capillary") if p.cache == "auto" else p.cache
-            path = os.path.join(base, f"static_{p.direction}_{key}.npz")
-            if os.path.isfile(path):
-                return load_snapshot(path)[0]
+        path = self._cache_file(f"static_{p.direction}_{key}.npz")
+        if path and os.path.isfile(path):
+            return load_snapshot(path)[0]
         kernel = self._kernel()
         t_move = p.qs_travel * p.L0 / p.qs_speed
         v = np.array([0.0, p.qs_speed if p.direction == "advance" else -p.qs_speed])
         forces = self.forces(kernel, relax=True)
         if p.qs_rest > 0 and p.relax_damping > 0:
             forces.append(RelaxationDamping(p.relax_damping, t_move + 0.5 * p.qs_rest, t_start=t_move))
-        solver = Solver(P, kernel, forces, self._eos(), boundaries=[MovingWall(SUBSTRATE_TAG, v, t_stop=t_move)],
-                        integrator=p.integrator, density="summation_solids" if wm.WALL_DENSITY else "summation",
-                        timestep=self.timestep(), name="capillary-quasi-static-step")
+        solver = self._solver(P, kernel, forces, [MovingWall(SUBSTRATE_TAG, v, t_stop=t_move)],
+                              "capillary-quasi-static-step")
         solver.run(t_end=t_move + p.qs_rest)
         P = solver.particles
         P.v[:] = 0.0
@@ -353,9 +358,7 @@ class Capillary(Scene):
         self.walls_x = (0.0, int(round(p.inner_width / p.L0)) * p.L0)
         kernel = self._kernel()
         wall = MovingWall(SUBSTRATE_TAG, self.velocity, t_stop=p.travel / p.speed if p.speed > 0 else None)
-        solver = Solver(P, kernel, self.forces(kernel), self._eos(), boundaries=[wall], integrator=p.integrator,
-                        density="summation_solids" if wm.WALL_DENSITY else "summation", timestep=self.timestep(),
-                        name=self.name)
+        solver = self._solver(P, kernel, self.forces(kernel), [wall], self.name)
         m = self.meniscus(solver)
         #: the start's meniscus (deg): with start="quasi_static" the static advancing/receding angle
         self.theta_start = float(np.nanmean([m["left"], m["right"]])) if np.isfinite([m["left"], m["right"]]).any() \
