@@ -41,6 +41,17 @@ def test_sweep_cases_measure_angles(sweep_dir):
         v = smoothed_derivative(t[good], y[good], 20 * TINY["sample_dt"])
         steady = t[good] >= m["steady_t"][0] - 1e-15
         assert m["Ca"] == pytest.approx(np.mean(0.04 * np.abs(v[steady]) / 0.28), rel=1e-9)
+        # the steady window is the detector's verdict on the recorded curvature, and the samples start there
+        from sphlab.measure import steady_window
+        curv = np.asarray(m["series_curvature"], float)
+        ok = good & np.isfinite(curv)
+        win = steady_window(t[ok], curv[ok], 0.25 * (t[ok][-1] - t[ok][0]), rel_tol=0.0,
+                            abs_tol=m["steady_curvature_tol"])
+        assert m["steady"] == (win is not None)
+        if win is None:
+            assert m["window_start"] is None and m["steady_t"][0] >= 0.5 * t[ok][-1] - 1e-15
+        else:
+            assert m["window_start"] == pytest.approx(win[0]) == pytest.approx(m["steady_t"][0])
     # the same relaxed meniscus was reused: one cache file for both speeds
     assert len(list((sweep_dir / "cache").glob("relaxed_*.npz"))) == 1
 

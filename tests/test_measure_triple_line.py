@@ -47,6 +47,36 @@ def test_steady_window_none_when_drifting():
     assert steady_window(t, 1000 + 1e5 * t, window=0.02, rel_tol=0.01) is None
 
 
+def test_steady_window_settles_through_sample_noise():
+    # a meniscus-like signal: noise of 5 % of its mean (the circle fit's particle noise) on a transient
+    t = np.arange(0.0, 0.06, 2.5e-4)
+    clean = 300.0 * (1 + 0.5 * np.exp(-t / 0.004))
+    # noiseless: the half-window drift 57.4 exp(-t/0.004) falls below 10 at t = 7.0 ms
+    assert steady_window(t, clean, window=0.015, rel_tol=0.0, abs_tol=10.0)[0] == pytest.approx(0.007, abs=5e-4)
+    rng = np.random.default_rng(7)
+    for _ in range(10):
+        # noise sigma = 15 allows 3 * 15 sqrt(2/30) = 11.6 more: the drift is below 21.6 from t = 3.9 ms
+        win = steady_window(t, clean + rng.normal(0.0, 15.0, t.size), window=0.015, rel_tol=0.0, abs_tol=10.0)
+        assert win is not None and 0.002 < win[0] < 0.012
+        assert win[1] == t[-1]
+        # the same noise on a slow drift (6 per ms: 45 between window halves) never settles
+        assert steady_window(t, 300.0 + 6e3 * t + rng.normal(0.0, 15.0, t.size), window=0.015, rel_tol=0.0,
+                             abs_tol=10.0) is None
+
+
+def test_steady_window_bad_input():
+    t = np.linspace(0, 1, 50)
+    with pytest.raises(ParameterError, match="window"):
+        steady_window(t, t, window=0.0)
+    with pytest.raises(ParameterError, match="rel_tol"):
+        steady_window(t, t, window=0.2, rel_tol=-0.1)
+    with pytest.raises(ParameterError, match="increasing"):
+        steady_window(t[::-1], t, window=0.2)
+    with pytest.raises(ParameterError, match="noise_k"):
+        steady_window(t, t, window=0.2, noise_k=-1.0)
+    assert steady_window(t, t, window=2.0) is None        # shorter than one window
+
+
 def test_dynamic_angle_samples_constant_speed():
     t = np.linspace(0, 0.1, 501)
     y = 1e-3 + 0.005 * t                                   # contact line rises at 5 mm/s

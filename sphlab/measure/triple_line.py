@@ -14,13 +14,14 @@ angles in degrees.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.signal import savgol_filter
 
 from ..errors import ParameterError
-from ..validation import check_positive
+from ..validation import check_nonnegative, check_positive
 
 
 def capillary_number(eta: float, v_t, gamma: float):
@@ -65,37 +66,70 @@ def smoothed_derivative(t, y, window: float, polyorder: int = 2) -> np.ndarray:
     return np.interp(t, tu, d) if resampled else d
 
 
-def steady_window(t, signal, window: float, rel_tol: float = 0.02, abs_tol: float = 0.0):
-    """Start of the steady window of ``signal`` (e.g. meniscus curvature).
+def steady_window(t, signal, window: float, rel_tol: float = 0.02, abs_tol: float = 0.0,
+                  noise_k: float = 3.0):
+    """Start of the steady window of ``signal`` (e.g. meniscus curvature, 1/m).
 
-    The signal is steady from the first time ``t_s`` after which, over every
-    later sliding ``window`` (s), its range stays below
-    ``rel_tol·|mean| + abs_tol``. Returns ``(t_s, t_end)`` or ``None`` when
-    it never settles.
+    The signal is steady from the first sample time ``t_s`` after which it
+    stops drifting: for every sliding ``window`` (s) starting at or after
+    ``t_s`` (and ending by the last sample), the mean over the window's second
+    half differs from the mean over its first half by at most
+    ``rel_tol·|mean| + abs_tol + noise_k·σ·√(1/n1 + 1/n2)``. Comparing
+    half-window means, not the range of the raw samples, lets a noisy signal
+    settle: sample noise enters the difference of the two means (of n1 and n2
+    samples) with standard deviation σ·√(1/n1 + 1/n2), a drift in full. σ is
+    the sample noise, estimated robustly from the successive differences
+    (1.4826·MAD/√2, which a smooth trend does not inflate); the ``noise_k``
+    term keeps a noise excursion from passing for a drift (about 1 window in
+    700 at 3σ for Gaussian noise). ``noise_k = 0`` compares the means with the
+    tolerance alone.
+
+    Parameters
+    ----------
+    t : array (s), increasing
+    signal : array, same length (non-finite samples are ignored)
+    window : float
+        Sliding window (s), > 0.
+    rel_tol, abs_tol : float
+        Tolerance on the drift, relative to the window's mean and absolute (units of ``signal``).
+    noise_k : float
+        Allowance for sample noise, in standard deviations of the difference of the two means.
+
+    Returns
+    -------
+    (t_s, t_end) or None
+        ``None`` when no such ``t_s`` leaves at least one whole window before the end.
     """
     t = np.asarray(t, dtype=float)
     s = np.asarray(signal, dtype=float)
     if t.shape != s.shape or t.ndim != 1:
         raise ParameterError("t and signal must be 1D arrays of equal length")
     window = check_positive("window", window, "s")
+    rel_tol = check_nonnegative("rel_tol", rel_tol)
+    abs_tol = check_nonnegative("abs_tol", abs_tol)
+    noise_k = check_nonnegative("noise_k", noise_k)
     ok = np.isfinite(s)
     t, s = t[ok], s[ok]
-    if t.size < 3 or t[-1] - t[0] < window:
+    if np.any(np.diff(t) <= 0):
+        raise ParameterError("t must be strictly increasing")
+    if t.size < 4 or t[-1] - t[0] < 0.999 * window:
         return None
-    steady = np.zeros(t.size, dtype=bool)
-    j = 0
-    for i in range(t.size):
-        while j < t.size and t[j] - t[i] <= window:
-            j += 1
-        if t[j - 1] - t[i] < 0.999 * window:
-            steady[i] = steady[i - 1] if i else False
-            continue
-        seg = s[i:j]
-        steady[i] = np.ptp(seg) <= rel_tol * abs(np.mean(seg)) + abs_tol
-    # the window starts where steadiness holds from there to the end
-    bad = np.flatnonzero(~steady[: np.searchsorted(t, t[-1] - window, side="right")])
-    start = 0 if bad.size == 0 else bad[-1] + 1
-    if start >= t.size or t[-1] - t[start] < window:
+    cs = np.r_[0.0, np.cumsum(s)]
+    # windows [t_i, t_i + window] that end by the last sample
+    starts = np.arange(np.searchsorted(t, t[-1] - 0.999 * window, side="right"))
+    mid = np.searchsorted(t, t[starts] + 0.5 * window, side="right")
+    end = np.searchsorted(t, t[starts] + window, side="right")
+    valid = (mid > starts) & (end > mid)
+    a = np.where(valid, (cs[mid] - cs[starts]) / np.maximum(mid - starts, 1), 0.0)
+    b = np.where(valid, (cs[end] - cs[mid]) / np.maximum(end - mid, 1), 0.0)
+    d = np.diff(s)
+    sigma = 1.4826 * float(np.median(np.abs(d - np.median(d)))) / math.sqrt(2.0)
+    n1, n2 = np.maximum(mid - starts, 1), np.maximum(end - mid, 1)
+    tol = rel_tol * np.abs(0.5 * (a + b)) + abs_tol + noise_k * sigma * np.sqrt(1.0 / n1 + 1.0 / n2)
+    steady = ~valid | (np.abs(b - a) <= tol)
+    bad = np.flatnonzero(~steady)
+    start = 0 if bad.size == 0 else int(bad[-1]) + 1
+    if start >= starts.size:
         return None
     return float(t[start]), float(t[-1])
 
@@ -115,7 +149,7 @@ class DynamicAngleSamples:
 
 def dynamic_angle_samples(t, contact_y, theta, eta: float, gamma: float, smooth: float,
                           curvature=None, steady: float | None = None, rel_tol: float = 0.05,
-                          t_min: float | None = None) -> DynamicAngleSamples:
+                          t_min: float | None = None, abs_tol: float = 0.0) -> DynamicAngleSamples:
     """Contact-line velocity, Ca and θ samples after the steady window starts.
 
     Parameters
@@ -134,6 +168,10 @@ def dynamic_angle_samples(t, contact_y, theta, eta: float, gamma: float, smooth:
         (or when it never settles) samples after ``t_min`` are used.
     steady : float, optional
         Sliding window (s) of the detector (default: a quarter of the run).
+    rel_tol, abs_tol : float
+        Drift tolerance of :func:`steady_window` on ``curvature`` (relative; absolute, 1/m).
+    t_min : float, optional
+        Start of the samples (s) when no steady window is found (default: the first sample).
     """
     t = np.asarray(t, dtype=float)
     y = np.asarray(contact_y, dtype=float)
@@ -141,8 +179,7 @@ def dynamic_angle_samples(t, contact_y, theta, eta: float, gamma: float, smooth:
     v = smoothed_derivative(t, y, smooth)
     win = None
     if curvature is not None:
-        win = steady_window(t, curvature, steady or 0.25 * (t[-1] - t[0]), rel_tol=rel_tol,
-                            abs_tol=1e-9)
+        win = steady_window(t, curvature, steady or 0.25 * (t[-1] - t[0]), rel_tol=rel_tol, abs_tol=abs_tol)
     t0 = win[0] if win else (t_min if t_min is not None else t[0])
     sel = (t >= t0) & np.isfinite(th) & np.isfinite(v)
     ca = capillary_number(eta, v[sel], gamma)

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 import os
 
 import numpy as np
@@ -105,6 +106,10 @@ class Capillary(Scene):
         Param("qs_rest", 0.015, "s", "rest after the quasi-static step (damped over its first half)", lo=0.0, hi=1.0),
         Param("sample_dt", 2.5e-4, "s", "meniscus sampling interval", lo=1e-7, hi=1.0),
         Param("smooth", 0.0, "s", "velocity smoothing window; 0 = 20 samples", lo=0.0, hi=10.0),
+        Param("steady_window", 0.0, "s", "sliding window of the steady-window detector; 0 = a quarter of the run",
+              lo=0.0, hi=1e3),
+        Param("steady_tol", 1.0, "deg", "steady window: the meniscus curvature drifts by less than this contact "
+              "angle change over every later window", lo=0.0, lo_open=True, hi=45.0),
         Param("t_end", 0.0, "s", "simulated time after relaxation; 0 = travel / speed", lo=0.0, hi=1e3),
         Param("cache", "auto", "", "relaxed-state cache directory ('auto': ~/.cache/sphlab; 'none': off)",
               kind="str"),
@@ -411,8 +416,17 @@ class Capillary(Scene):
         good = np.isfinite(theta) & np.isfinite(yl) & np.isfinite(yr)
         if good.sum() >= 5:
             smooth = p.smooth if p.smooth > 0 else 20 * p.sample_dt
-            s = dynamic_angle_samples(t[good], 0.5 * (yl + yr)[good], theta[good], p.eta, p.gamma, smooth,
-                                      curvature=curv[good], t_min=0.5 * t[good][-1])
+            # a circular meniscus meets walls W apart at theta where curvature = 2 cos(theta) / W, so
+            # a drift of steady_tol degrees in theta is a drift of 2 sin(theta) / W * steady_tol in curvature
+            W = self.walls_x[1] - self.walls_x[0]
+            curv_tol = 2.0 * abs(math.sin(math.radians(float(np.median(theta[good]))))) / W \
+                * math.radians(p.steady_tol)
+            tg = t[good]
+            s = dynamic_angle_samples(tg, 0.5 * (yl + yr)[good], theta[good], p.eta, p.gamma, smooth,
+                                      curvature=curv[good], steady=p.steady_window or 0.25 * (tg[-1] - tg[0]),
+                                      rel_tol=0.0, abs_tol=curv_tol, t_min=0.5 * tg[-1])
+            out["steady"] = s.window is not None
+            out["steady_curvature_tol"] = curv_tol
             out.update({"theta": s.summary.get("theta_mean"), "theta_std": s.summary.get("theta_std"),
                         "v_t": s.summary.get("v_t_mean"), "v_t_std": s.summary.get("v_t_std"),
                         "Ca": s.summary.get("ca_mean"), "window_start": s.summary.get("window_start"),
@@ -420,7 +434,7 @@ class Capillary(Scene):
                         "theta_left_final": float(left[good][-1]), "theta_right_final": float(right[good][-1]),
                         "steady_t": s.t.tolist(), "steady_theta": s.theta.tolist(), "steady_ca": s.ca.tolist(),
                         "series_t": t.tolist(), "series_theta": theta.tolist(),
-                        "series_contact_y": (0.5 * (yl + yr)).tolist()})
+                        "series_contact_y": (0.5 * (yl + yr)).tolist(), "series_curvature": curv.tolist()})
         else:
             out["theta"] = None
         return out
