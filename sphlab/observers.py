@@ -67,6 +67,30 @@ class Observer:
     def finish(self, solver) -> None:
         pass
 
+    def record_state(self) -> dict | None:
+        """What this observer has recorded, JSON-serialisable, for a checkpoint (None: nothing to keep).
+
+        Observers that accumulate measurements (time series, samples) override
+        this and :meth:`restore_state`, so that a run continued from a
+        checkpoint measures over its whole history, not only the continued part.
+        """
+        return None
+
+    def restore_state(self, state: dict) -> None:
+        """Take back what :meth:`record_state` returned (from a checkpoint)."""
+
+
+class SampleRecorder(Observer):
+    """An observer whose measurements are a list of dicts, ``self.samples``; kept across checkpoints."""
+
+    samples: list
+
+    def record_state(self) -> dict:
+        return {"samples": list(self.samples)}
+
+    def restore_state(self, state: dict) -> None:
+        self.samples = list(state["samples"])
+
 
 class _FunctionObserver(Observer):
     def __init__(self, fn: Callable) -> None:
@@ -106,6 +130,17 @@ class TimeSeries(Observer):
 
     def arrays(self) -> dict[str, np.ndarray]:
         return {k: np.asarray(v) for k, v in self.data.items()}
+
+    def record_state(self) -> dict:
+        return {"data": {k: list(v) for k, v in self.data.items()}}
+
+    def restore_state(self, state: dict) -> None:
+        data = state["data"]
+        missing = set(self.data) - set(data)
+        if missing:
+            from .errors import SnapshotError
+            raise SnapshotError(f"the checkpoint's time series lacks {sorted(missing)}")
+        self.data = {k: list(data[k]) for k in self.data}
 
 
 class SnapshotWriter(Observer):
@@ -173,6 +208,10 @@ class Checkpointer(Observer):
         with neither, only the final checkpoint is written).
     meta : dict, optional
         JSON-serialisable metadata stored with it (scene name, parameters).
+    keep : list of Observer, optional
+        Observers whose recorded measurements (:meth:`Observer.record_state`) are
+        stored with each checkpoint, under ``meta["observers"]``, so that
+        :func:`restore_observers` can give them back on resume.
 
     Notes
     -----
@@ -183,10 +222,11 @@ class Checkpointer(Observer):
     """
 
     def __init__(self, out_dir: str, every: int | None = None, wall_interval: float | None = None,
-                 meta: dict | None = None) -> None:
+                 meta: dict | None = None, keep: list | None = None) -> None:
         super().__init__(every=every, wall_interval=wall_interval)
         self.out_dir = os.fspath(out_dir)
         self.meta = dict(meta or {})
+        self.keep = list(keep or [])
         self.path = os.path.join(self.out_dir, "checkpoint.npz")
         #: checkpoints written so far, and the step of the last one
         self.written = 0
@@ -199,7 +239,11 @@ class Checkpointer(Observer):
 
     def __call__(self, solver):
         from .io import save_checkpoint
-        save_checkpoint(self.path, solver, self.meta)
+        meta = self.meta
+        if self.keep:
+            meta = {**meta, "observers": [{"type": type(o).__name__, "state": o.record_state()}
+                                          for o in self.keep]}
+        save_checkpoint(self.path, solver, meta)
         self.written += 1
         self._last_step = solver.step_count
 
@@ -209,6 +253,31 @@ class Checkpointer(Observer):
         if self._last_step == solver.step_count and os.path.isfile(self.path):
             return
         self(solver)
+
+
+def restore_observers(observers: list, meta: dict) -> int:
+    """Give ``observers`` back the measurements a :class:`Checkpointer` stored in ``meta``.
+
+    The observers must be the ones the checkpointed run kept, in the same order
+    (same types); returns how many were restored (0 for a checkpoint without
+    observer states).
+
+    Raises
+    ------
+    SnapshotError
+        The checkpoint kept other observers than these.
+    """
+    from .errors import SnapshotError
+    saved = meta.get("observers")
+    if not saved:
+        return 0
+    if [s["type"] for s in saved] != [type(o).__name__ for o in observers]:
+        raise SnapshotError(f"the checkpoint kept observers {[s['type'] for s in saved]}, this run has "
+                            f"{[type(o).__name__ for o in observers]}")
+    for o, s in zip(observers, saved):
+        if s["state"] is not None:
+            o.restore_state(s["state"])
+    return len(saved)
 
 
 class ProgressBar(Observer):

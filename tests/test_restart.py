@@ -22,7 +22,7 @@ from sphlab.boundaries import DummyWall, Periodic
 from sphlab.eos import TaitEOS
 from sphlab.errors import SnapshotError
 from sphlab.forces import ArtificialViscosity, Gravity, LaminarViscosity, PressureGradient
-from sphlab.io import load_checkpoint, load_snapshot, read_arrays, save_checkpoint
+from sphlab.io import load_checkpoint, load_snapshot, read_arrays, read_checkpoint_meta, save_checkpoint
 from sphlab.observers import Checkpointer
 from sphlab.particles import Particles, box, jitter
 from sphlab.scenes.hydrostatic import tank_walls
@@ -243,3 +243,45 @@ def test_cli_resume_with_other_particle_count_exits_2(tmp_path):
                  "--no-progress"]) == 0
     assert main(["run", "hydrostatic", "--resume", out, "--set", "L0=0.025", "--no-progress"]) == 2
     assert main(["run", "dambreak", "--resume", out, "--no-progress"]) == 2      # another scene's checkpoint
+
+
+# --- a resumed scene measures over its whole history ------------------------------------------
+
+@pytest.mark.parametrize("name, params, series", [
+    ("dambreak", {"n_a": 8, "t_end": 0.15}, "series"),                    # a TimeSeries
+    ("droplet", {"side": 3e-4, "damping": 0.0, "measure_start": 5e-5, "t_end": 2e-4,
+                 "sample_every": 5}, None),                               # a list of samples
+])
+def test_resumed_scene_keeps_what_its_observers_recorded(tmp_path, name, params, series):
+    from sphlab.scenes import get_scene
+    cls = get_scene(name)
+    ref = cls(**params)
+    straight = ref.run()
+    run = tmp_path / "run"
+    first = cls(**params)
+    first.run(out_dir=str(run), checkpoint_every=1000, t_end=0.5 * params["t_end"])   # stops halfway
+    meta = read_checkpoint_meta(str(run / "checkpoint.npz"))
+    assert meta["observers"] and meta["observers"][0]["state"]
+    second = cls(**params)
+    resumed = second.run(out_dir=str(run), resume=True)
+    assert resumed.steps == straight.steps
+    if series:
+        a, b = getattr(first, series).data, getattr(second, series).data
+        assert 0 < len(a["t"]) < len(b["t"])                 # the first half, then all of it
+        assert b == getattr(ref, series).data
+    else:
+        assert 0 < len(first.recorder.samples) < len(second.recorder.samples) == len(ref.recorder.samples)
+    for k, v in straight.measured.items():
+        assert resumed.measured[k] == pytest.approx(v, rel=1e-12, nan_ok=True), k
+
+
+def test_resume_refuses_other_observers(tmp_path):
+    from sphlab.errors import SnapshotError
+    from sphlab.observers import TimeSeries, restore_observers
+    meta = {"observers": [{"type": "TimeSeries", "state": {"data": {"t": [0.0], "step": [0]}}}]}
+    with pytest.raises(SnapshotError, match="kept observers"):
+        restore_observers([], meta)
+    ts = TimeSeries({"front": lambda s: 0.0})
+    with pytest.raises(SnapshotError, match="front"):
+        restore_observers([ts], meta)
+    assert restore_observers([ts], {}) == 0

@@ -242,26 +242,30 @@ class Scene(ABC):
         checkpoint_every : int, optional
             Steps between checkpoints (needs ``out_dir``).
         resume : bool
-            Continue from ``out_dir/checkpoint.npz``.
+            Continue from ``out_dir/checkpoint.npz``, with what the scene's
+            observers had recorded up to it (so the measurement covers the whole run).
         """
         from ..io import load_checkpoint, save_snapshot
-        from ..observers import Checkpointer, SnapshotWriter
+        from ..observers import Checkpointer, SnapshotWriter, restore_observers
         solver = self.build()
         self.solver = solver          # reachable for inspection even when the run diverges
         t_end = self.p.t_end if t_end is None else t_end
         obs = list(self.observers(solver))
+        measuring = list(obs)            # the scene's own observers: their records travel with checkpoints
         if out_dir:
             os.makedirs(out_dir, exist_ok=True)
             solver.output_dir = out_dir
             if resume:
-                load_checkpoint(os.path.join(out_dir, "checkpoint.npz"), solver)
+                meta = load_checkpoint(os.path.join(out_dir, "checkpoint.npz"), solver)
+                restore_observers(measuring, meta)
             if snapshots:
                 formats = ("npz", "vtk") if vtk else ("npz",)
                 obs.append(SnapshotWriter(os.path.join(out_dir, "snapshots"), interval=t_end / snapshots,
                                           formats=formats, name=self.name))
             if checkpoint_every or handle_signals:
                 obs.append(Checkpointer(out_dir, every=checkpoint_every, meta={"scene": self.name,
-                                                                               "params": dict(self.p)}))
+                                                                               "params": dict(self.p)},
+                                        keep=measuring))
         t0 = _time.perf_counter()
         solver.run(t_end=t_end, callbacks=obs, progress=progress, handle_signals=handle_signals)
         wall = _time.perf_counter() - t0

@@ -25,7 +25,7 @@ from ..forces import ArtificialViscosity, PressureGradient
 from ..forces.damping import RelaxationDamping
 from ..forces.pairwise import CACHE_KEY, PairwiseForce
 from ..kernels import make_kernel
-from ..observers import Observer
+from ..observers import SampleRecorder
 from ..particles import Particles, jitter, lattice
 from ..solver import DivergenceCheck, Solver
 from . import wetting_model as wm
@@ -121,7 +121,7 @@ def bulk_pressure(solver, center, radius: float, depth: float) -> dict:
             "rho": float(np.mean(P.rho[:nf][m]))}
 
 
-class DropRecorder(Observer):
+class DropRecorder(SampleRecorder):
     """Samples shape and bulk pressure of a drop every ``every`` steps once ``t >= t_start``."""
 
     def __init__(self, spacing: float, depth: float, t_start: float, every: int = 10) -> None:

@@ -28,7 +28,7 @@ from ..forces.interfacial_viscosity import InterfacialViscosity
 from ..forces.pairwise import PairwiseForce
 from ..forces.wall_repulsion import WallRepulsion
 from ..kernels import make_kernel
-from ..observers import Observer
+from ..observers import SampleRecorder
 from ..particles import Particles, jitter, lattice, wall_layers
 from ..solver import DivergenceCheck, Solver
 from . import wetting_model as wm
@@ -46,7 +46,7 @@ def surface_mask(x: np.ndarray, spacing: float, others=None) -> np.ndarray:
     return free_surface(x, spacing, others=others, radius_factor=3.0, threshold=0.6)
 
 
-class AngleRecorder(Observer):
+class AngleRecorder(SampleRecorder):
     """Samples the sessile contact angle every ``every`` steps once ``t >= t_start``."""
 
     def __init__(self, spacing: float, wall_y: float, exclude_layers: float, t_start: float, every: int) -> None:
