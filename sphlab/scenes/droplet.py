@@ -112,11 +112,13 @@ def bulk_pressure(solver, center, radius: float, depth: float) -> dict:
     V = float(vol.sum())
     p_eos = float(np.sum(vol * P.p[:nf][m]) / V)
     cache = solver.ctx.cache.get(CACHE_KEY) if solver.ctx is not None else None
-    if cache is None:
+    if cache is not None:
+        p_vir = float(np.asarray(cache["virial"])[:nf][m].sum() / (P.dim * V))
+    elif not any(isinstance(f, PairwiseForce) and f.active for f in solver.forces):
+        p_vir = 0.0                     # no pair force (e.g. alpha1 = 0): the EOS pressure is all there is
+    else:
         raise ParameterError("bulk_pressure needs the pairwise virial of the last step (PairwiseForce with "
                              "store_virial=True)")
-    vir = np.asarray(cache["virial"])[:nf][m]
-    p_vir = float(vir.sum() / (P.dim * V))
     return {"p": p_eos + p_vir, "p_eos": p_eos, "p_virial": p_vir, "n": int(m.sum()),
             "rho": float(np.mean(P.rho[:nf][m]))}
 
