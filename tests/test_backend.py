@@ -406,3 +406,26 @@ def test_result_does_not_depend_on_the_thread_count(numba):
     assert chunk_count(len(s.neighbours.candidates("ff")[0])) > 1
     for a, b in zip(*out):
         np.testing.assert_array_equal(a, b)
+
+
+@pytest.mark.skipif(InterfacialViscosity is None, reason="paper forces not available")
+def test_interfacial_viscosity_pairs_at_exactly_L0_agree(numba):
+    """Liquid rows exactly L0 above the solids (a lattice): Eq. 19's r <= L0 holds the same in both backends.
+
+    r is computed from positions, so a pair at r = L0 lands a rounding error either side of L0; both
+    backends count it (a tolerance of 1e-9 relative), as Eq. 19's "<=" intends.
+    """
+    y0 = 4.066351196e-3                                  # here every (y + L0) - y rounds to just above L0
+    wall = wall_layers([0.0, y0 - 3 * L0], [12 * L0, y0], L0, [0.0, 1.0], 3, RHO0)
+    fluid = Particles.create(wall.x[wall.x[:, 1] > y0 - L0] + [0.0, L0], mass=RHO0 * L0 ** 2, rho0=RHO0)
+    rng = np.random.default_rng(5)
+    fluid.v[:, 0] = rng.normal(0.0, 0.02, fluid.n)
+    P = Particles.concatenate([fluid, wall])
+    dy = P.x[:fluid.n, 1] - wall.x[wall.x[:, 1] > y0 - L0, 1]
+    assert np.all(dy > L0)                               # the round-off the tolerance is for
+    a, b = pair(P, lambda: [InterfacialViscosity(eta_star=0.003, L0=L0)], "summation")
+    acc_a, acc_b = a.derivatives()[0], b.derivatives()[0]
+    # each liquid particle has exactly one solid at r = L0 (the next are at sqrt(2) L0): the Eq. 19 drag
+    expected = -(L0 * 0.003 / (0.5 * L0)) * fluid.v[:, 0] / fluid.m
+    np.testing.assert_allclose(acc_a[:fluid.n, 0], expected, rtol=1e-12)
+    np.testing.assert_allclose(acc_b[:fluid.n, 0], expected, rtol=1e-12)

@@ -108,9 +108,14 @@ class InterfacialViscosity(Force):
     def active(self) -> bool:
         return self.eta_star > 0
 
-    def cutoff(self, kernel) -> float:
-        # a hair above L0 so that solids at exactly r = L0 (Eq. 19's "<=") are in the list
+    @property
+    def pair_cut(self) -> float:
+        """Largest pair distance (m) the force acts on: L0, plus 1e-9 relative so that solids at
+        exactly r = L0 (Eq. 19's "<=", e.g. a lattice) count whichever way r rounds."""
         return self.L0 * (1.0 + 1e-9)
+
+    def cutoff(self, kernel) -> float:
+        return self.pair_cut
 
     def setup(self, particles, kernel, eos) -> None:
         if particles.n_solid == 0:
@@ -136,7 +141,7 @@ class InterfacialViscosity(Force):
         fs = ctx.group("fs")
         if fs is None or len(fs) == 0:
             return None
-        k = np.flatnonzero(fs.r <= self.L0 * (1.0 + 1e-9))   # Eq. 19: r <= L0 (robust to round-off)
+        k = np.flatnonzero(fs.r <= self.pair_cut)             # Eq. 19: r <= L0 (robust to round-off)
         if k.size == 0:
             return None
         P = ctx.particles
