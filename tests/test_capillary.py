@@ -94,6 +94,22 @@ def test_eta_star_zero_drops_interfacial_force():
     assert "InterfacialViscosity" not in [f.name for f in solver.forces]
 
 
+def test_meniscus_fit_leaves_out_exclude_layers(monkeypatch):
+    import sphlab.measure as meas
+    seen = []
+    real = meas.capillary_contact_angles
+
+    def spy(*args, **kw):
+        seen.append(kw["exclude_layers"])
+        return real(*args, **kw)
+    monkeypatch.setattr(meas, "capillary_contact_angles", spy)
+    sc = get_scene("capillary")(**{**TINY, "relax_time": 0.0}, start="relaxed", exclude_layers=1.5, cache="none")
+    sc.build()                                       # measures the start's meniscus
+    assert seen == [1.5]
+    with pytest.raises(ParameterError, match="exclude_layers"):
+        get_scene("capillary")(exclude_layers=-1.0)
+
+
 def test_bad_capillary_parameters():
     cls = get_scene("capillary")
     with pytest.raises(ParameterError, match="speed"):

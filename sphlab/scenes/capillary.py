@@ -105,6 +105,8 @@ class Capillary(Scene):
         Param("qs_speed", 1.0e-2, "m/s", "substrate speed of the quasi-static step", lo=1e-5, hi=0.1),
         Param("qs_rest", 0.015, "s", "rest after the quasi-static step (damped over its first half)", lo=0.0, hi=1.0),
         Param("sample_dt", 2.5e-4, "s", "meniscus sampling interval", lo=1e-7, hi=1.0),
+        Param("exclude_layers", 3.0, "L0", "liquid layers next to each wall left out of the meniscus fit (paper: 3)",
+              lo=0.0, hi=20.0),
         Param("smooth", 0.0, "s", "velocity smoothing window; 0 = 20 samples", lo=0.0, hi=10.0),
         Param("steady_window", 0.0, "s", "sliding window of the steady-window detector; 0 = a quarter of the run",
               lo=0.0, hi=1e3),
@@ -380,7 +382,7 @@ class Capillary(Scene):
         try:
             mask = surface_mask(P.x[f], self.p.L0, others=P.x[~f])
             r = capillary_contact_angles(P.x[f], self.p.L0, self.walls_x[0], self.walls_x[1],
-                                         surface_mask=mask, others=P.x[~f])
+                                         exclude_layers=self.p.exclude_layers, surface_mask=mask, others=P.x[~f])
         except Exception:  # a transient shape the fit cannot handle: record a gap
             return {k: np.nan for k in ("left", "right", "angle", "contact_left", "contact_right", "apex",
                                         "curvature")}
