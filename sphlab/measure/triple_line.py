@@ -80,9 +80,9 @@ def steady_window(t, signal, window: float, rel_tol: float = 0.02, abs_tol: floa
     samples) with standard deviation σ·√(1/n1 + 1/n2), a drift in full. σ is
     the sample noise, estimated robustly from the successive differences
     (1.4826·MAD/√2, which a smooth trend does not inflate); the ``noise_k``
-    term keeps a noise excursion from passing for a drift (about 1 window in
-    700 at 3σ for Gaussian noise). ``noise_k = 0`` compares the means with the
-    tolerance alone.
+    term keeps a noise excursion from passing for a drift (at 3σ, one
+    comparison in 370 for Gaussian noise; overlapping windows are strongly
+    correlated). ``noise_k = 0`` compares the means with the tolerance alone.
 
     Parameters
     ----------
