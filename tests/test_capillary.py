@@ -94,6 +94,21 @@ def test_eta_star_zero_drops_interfacial_force():
     assert "InterfacialViscosity" not in [f.name for f in solver.forces]
 
 
+def test_cli_run_capillary_json_reports_angles_speed_ca_and_window(tmp_path, capsys):
+    from sphlab.cli import main
+    sets = [f"{k}={v}" for k, v in {**TINY, "start": "relaxed", "cache": str(tmp_path)}.items()]
+    assert main(["run", "capillary", *sum((["--set", a] for a in sets), []), "--no-progress", "--json"]) == 0
+    m = json.loads(capsys.readouterr().out.strip().splitlines()[-1])      # the measured values, flat
+    for k in ("theta", "theta_left_final", "theta_right_final", "v_t", "Ca", "steady", "window_start",
+              "window_end", "n_steady"):
+        assert k in m, k
+    assert 0.0 < m["theta"] < 180.0
+    # Ca is the mean of eta |v| / gamma over the samples, v_t the mean of v: mean |v| >= |mean v|
+    assert m["Ca"] >= 0.04 * abs(m["v_t"]) / 0.28 * (1 - 1e-12) and m["Ca"] > 0
+    assert (m["window_start"] is None) == (not m["steady"])
+    assert m["window_end"] is None or m["window_start"] < m["window_end"] <= m["t_end"]
+
+
 def test_meniscus_fit_leaves_out_exclude_layers(monkeypatch):
     import sphlab.measure as meas
     seen = []
