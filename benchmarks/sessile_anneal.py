@@ -1,15 +1,18 @@
 """Does thermal agitation free the pinned paper-size sessile drop? (a lever tried for docs/model.md §6)
 
     python benchmarks/sessile_anneal.py [--vth 0.2] [--kappa 2e3] [--t-anneal 3e-3] [--t-end 7e-3]
+                                        [--hold] [--starts semicircle,rectangle]
 
 The 2.5 mm² drop at L0 = 25 µm pins on both sides of its equilibrium (84.7°
 from a semicircle, 53.8° from a flat rectangle). This script adds, for the
 first ``--t-anneal`` seconds, a Langevin thermostat to the liquid — a
 friction −κ v and a random acceleration of variance 2κ v_th²(t)/Δt per
 component, v_th ramped linearly to 0 — and then lets the drop settle; the
-angle is averaged over the last millisecond. Both starts run one after the
-other (≈ 150 s each with numba on this machine). The thermostat is an
-experiment device, not part of sphlab's model.
+angle is averaged over the last millisecond. With ``--hold`` v_th stays
+constant while the thermostat is on (with ``--t-anneal`` = ``--t-end`` the
+angle is then measured in the agitated, "warm" liquid). The starts run one
+after the other (≈ 150 s each with numba on this machine). The thermostat is
+an experiment device, not part of sphlab's model.
 """
 from __future__ import annotations
 
@@ -24,12 +27,12 @@ from sphlab.scenes.sessile import Sessile
 
 
 class LangevinAgitation(Force):
-    """``a_i += −κ v_i + sqrt(2κ v_th(t)²/Δt) ξ_i`` for t < t_end, v_th(t) = v_th (1 − t/t_end)."""
+    """``a_i += −κ v_i + sqrt(2κ v_th(t)²/Δt) ξ_i`` for t < t_end, v_th(t) = v_th (1 − t/t_end) (or v_th: hold)."""
 
     groups = ()
 
-    def __init__(self, kappa: float, v_th: float, t_end: float, seed: int = 0) -> None:
-        self.kappa, self.v_th, self.t_end = kappa, v_th, t_end
+    def __init__(self, kappa: float, v_th: float, t_end: float, seed: int = 0, hold: bool = False) -> None:
+        self.kappa, self.v_th, self.t_end, self.hold = kappa, v_th, t_end, hold
         self.rng = np.random.default_rng(seed)
         self.solver = None                      # for the step's Δt
 
@@ -45,7 +48,7 @@ class LangevinAgitation(Force):
         acc[f] -= self.kappa * v
         dt = self.solver.dt if self.solver is not None and np.isfinite(self.solver.dt) else None
         if dt:
-            vth = self.v_th * (1.0 - ctx.t / self.t_end)
+            vth = self.v_th if self.hold else self.v_th * (1.0 - ctx.t / self.t_end)
             acc[f] += np.sqrt(2.0 * self.kappa * vth ** 2 / dt) * self.rng.standard_normal(v.shape)
 
     def timestep_limit(self, ctx):
@@ -55,7 +58,7 @@ class LangevinAgitation(Force):
 def run(start: str, args) -> dict:
     class Annealed(Sessile):
         def forces(self):
-            self.agitation = LangevinAgitation(args.kappa, args.vth, args.t_anneal)
+            self.agitation = LangevinAgitation(args.kappa, args.vth, args.t_anneal, hold=args.hold)
             return super().forces() + [self.agitation]
 
         def build(self):
@@ -78,9 +81,12 @@ def main(argv=None) -> int:
     ap.add_argument("--kappa", type=float, default=2e3, help="thermostat friction (1/s)")
     ap.add_argument("--t-anneal", type=float, default=3e-3, help="thermostat on for this long (s)")
     ap.add_argument("--t-end", type=float, default=7e-3, help="simulated time (s)")
+    ap.add_argument("--hold", action="store_true", help="constant thermal speed while on (no ramp)")
+    ap.add_argument("--starts", default="semicircle,rectangle", help="start shapes to run, comma-separated")
     args = ap.parse_args(argv)
-    out = [run(s, args) for s in ("semicircle", "rectangle")]
-    print(json.dumps({"vth": args.vth, "kappa": args.kappa, "t_anneal": args.t_anneal, "runs": out}, indent=1))
+    out = [run(s, args) for s in args.starts.split(",")]
+    print(json.dumps({"vth": args.vth, "kappa": args.kappa, "t_anneal": args.t_anneal, "hold": args.hold,
+                      "runs": out}, indent=1))
     return 0
 
 
