@@ -83,7 +83,7 @@ def scatter_gradient(out: np.ndarray, pg, s: np.ndarray, mi, mj, symmetric: bool
     if len(pg) == 0:
         return
     # ∇W not needed on its own: s·F once, then one product per component (one temporary at a time)
-    sf, g = (s * pg.F, pg.dx) if pg._gradW is None else (s, pg.gradW)
+    sf, g = (s, pg.gradW) if pg.has_gradW else (s * pg.F, pg.dx)
     for k in range(out.shape[1]):
         fk = sf * g[:, k]
         scatter_weighted(out[:, k], pg.i, fk, mj, -1.0)

@@ -236,3 +236,28 @@ def test_float32_pair_precision_in_the_wetting_scenes(scene, params, monkeypatch
     f = slice(0, a.n_fluid)
     assert b.ctx.pairs["ff"].dx.dtype == np.float32
     assert 0 < rel(acc_b[f], acc_a[f]) < 1e-6
+
+
+def test_scatter_gradient_same_with_or_without_a_formed_gradW():
+    """scatter_gradient uses ∇W when a force formed it already, (s·F)·dx otherwise: the same sums."""
+    from sphlab._scatter import scatter_gradient
+    from sphlab.kernels import make_kernel
+    from sphlab.neighbours import PairGroup
+    rng = np.random.default_rng(2)
+    n, m = 30, 200
+    i = np.sort(rng.integers(0, n, m))
+    j = rng.integers(0, n, m)
+    dx = rng.normal(0.0, 1e-3, (m, 2))
+    kern = make_kernel("gaussian", 1.5e-3, 2)
+    s = rng.normal(size=m)
+    out = []
+    for form in (False, True):
+        pg = PairGroup("ff", i, j, np.asfortranarray(dx), None, kern, r2=np.einsum("ij,ij->i", dx, dx))
+        if form:
+            pg.gradW
+        assert pg.has_gradW == form
+        a = np.zeros((n, 2))
+        scatter_gradient(a, pg, s, 2.0, 3.0, True)
+        out.append(a)
+    np.testing.assert_allclose(out[0], out[1], rtol=1e-12, atol=1e-12 * np.abs(out[1]).max())
+    assert np.abs(out[0]).max() > 0
