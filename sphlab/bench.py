@@ -472,9 +472,8 @@ def pareto_png(path: str, rows: list[Row]) -> bool:
     pts = [r for r in rows if math.isfinite(r.error) and math.isfinite(r.run_s) and r.error > 0]
     if not pts:
         return False
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from ._mpl import pyplot
+    plt = pyplot()
     scenes = sorted({r.scene for r in pts})
     ncol = min(3, len(scenes))
     nrow = -(-len(scenes) // ncol)

@@ -172,9 +172,8 @@ def calibrate_contact_angle(alphas2, out_dir: str | None = None, plot: bool = Tr
 
 
 def _plot(out_dir, name, x, y, yerr, xlabel, ylabel, fit, title) -> str:
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from ._mpl import pyplot
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(5, 3.6))
     ax.errorbar(x, y, yerr=yerr, fmt="o", capsize=3, label="sphlab")
     if fit is not None:

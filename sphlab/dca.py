@@ -23,6 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ._mpl import pyplot
 from .errors import ParameterError
 from .measure import cos_difference, fit_power_law
 from .measure.powerlaw import bracke_1989, jiang_1979, seebergh_berg_1992
@@ -192,19 +193,9 @@ def summary_table(cases: list[CaseSamples]) -> list[dict]:
 
 # --- figures -------------------------------------------------------------------
 
-def _plt():
-    import sys
-
-    import matplotlib
-    if "matplotlib.pyplot" not in sys.modules:   # keep a backend already chosen (e.g. Jupyter's inline)
-        matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
-    return plt
-
-
 def fig_theta_vs_ca(cases: list[CaseSamples], path: str | None = None, ax=None):
     """θd against Ca (log axis) for every direction and η* (paper Figs. 6 and 8)."""
-    plt = _plt()
+    plt = pyplot()
     if ax is None:
         fig, ax = plt.subplots(figsize=(6, 4.2))
     else:
@@ -236,7 +227,7 @@ def fig_theta_vs_ca(cases: list[CaseSamples], path: str | None = None, ax=None):
 
 def fig_power_law_density(cases: list[CaseSamples], direction: str, eta_star: float, path: str | None = None):
     """2D density histogram of (Ca, |cos θd − cos θs|) with the fitted power law (paper Figs. 7, 10)."""
-    plt = _plt()
+    plt = pyplot()
     fit, theta_s, method = power_law(cases, direction, eta_star)
     sel = [c for c in cases if c.direction == direction and np.isclose(c.eta_star, eta_star)]
     ca = np.concatenate([c.ca for c in sel])
@@ -260,7 +251,7 @@ def fig_power_law_density(cases: list[CaseSamples], direction: str, eta_star: fl
 
 def fig_correlations(cases: list[CaseSamples], eta_stars, path: str | None = None):
     """Normalised advancing data f = (cos θs − cos θd)/(1 + cos θs) vs Ca with the correlations (Fig. 11)."""
-    plt = _plt()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(6, 4.2))
     ca_line = np.logspace(-6, -1, 100)
     for name, fn in (("Jiang et al. 1979", jiang_1979), ("Bracke et al. 1989", bracke_1989),
@@ -324,7 +315,7 @@ def fit_table(cases: list[CaseSamples]) -> list[dict]:
 
 def fig_ab_vs_eta_star(rows: list[dict], path: str | None = None):
     """Fitted A and B against η* (paper Fig. 12)."""
-    plt = _plt()
+    plt = pyplot()
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(8, 3.4))
     for direction, m in (("advance", "o-"), ("recede", "s--")):
         rr = [r for r in rows if r["direction"] == direction and r["eta_star"] > 0 and r["A"] is not None]
@@ -365,7 +356,7 @@ def fig_collapse(cases: list[CaseSamples], ratio: float, reference_eta: float | 
     (``{"advance": deg, "recede": deg}``) gives the quasi-static angles;
     by default :func:`quasi_static` of the reference cases.
     """
-    plt = _plt()
+    plt = pyplot()
     sel = [c for c in cases if c.eta_star > 0 and c.eta > 0 and np.isclose(c.eta_star / c.eta, ratio)]
     etas = sorted({c.eta for c in sel})
     if len(etas) < 2:

@@ -331,9 +331,8 @@ _ABBREV = {"density ratio": "ρ", "speed": "v", "liquid inside solids": "wall", 
 
 def plot_stability_map(runs: list[StabilityRun], path: str) -> str:
     """Scene × integrator (rows) against Δt factor (columns): green stable, red failed (with the reason)."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from ._mpl import pyplot
+    plt = pyplot()
     from matplotlib.colors import ListedColormap
     rows = sorted({(r.scene, r.integrator) for r in runs},
                   key=lambda k: (k[0], INTEGRATOR_ORDER.index(k[1]) if k[1] in INTEGRATOR_ORDER else 9))

@@ -327,3 +327,23 @@ def test_slice_particles_and_sphere_section(tmp_path):
         sphere_section(fit_sphere(pts), axis=1, at=1e-3)
     with pytest.raises(ParameterError, match="axis"):
         slice_particles(P, axis=3)
+
+
+def test_library_png_writers_keep_the_session_backend(tmp_path):
+    """A notebook's backend (here: svg, already in use through pyplot) survives the library's PNG writers."""
+    code = (
+        "import matplotlib; matplotlib.use('svg'); import matplotlib.pyplot as plt\n"
+        "from sphlab.calibrate import _plot\n"
+        f"p = _plot({str(tmp_path)!r}, 'a.png', [1.0, 2.0], [1.0, 2.1], None, 'x', 'y', None, 't')\n"
+        "print(matplotlib.get_backend())\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip().splitlines()[-1] == "svg"
+    assert (tmp_path / "a.png").stat().st_size > 1000
+    # without pyplot in use the writers choose Agg (no display needed)
+    code = ("import sys; from sphlab._mpl import pyplot; plt = pyplot(); import matplotlib\n"
+            "print(matplotlib.get_backend())\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120,
+                         env={k: v for k, v in os.environ.items() if k != "MPLBACKEND"})
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip().splitlines()[-1].lower() == "agg"
