@@ -44,6 +44,8 @@ class CaseSamples:
     #: the angle (deg) of the start state and how it was made ("quasi_static": a static advancing/receding angle)
     theta_start: float = float("nan")
     start: str = "relaxed"
+    #: whether the run's samples come from a detected steady window (False: the second half of the run)
+    steady: bool | None = None
 
 
 def load_records(path: str) -> list[dict]:
@@ -90,7 +92,8 @@ def samples(records: list[dict]) -> list[CaseSamples]:
         out.append(CaseSamples(m["direction"], float(m["speed"]), float(m["eta_star"]),
                                float(r["params"].get("eta", 0.04)), np.asarray(m["steady_ca"], float),
                                np.asarray(m["steady_theta"], float), float(m["theta"]), float(m["Ca"]),
-                               float("nan") if ts is None else float(ts), m.get("start", "relaxed")))
+                               float("nan") if ts is None else float(ts), m.get("start", "relaxed"),
+                               m.get("steady")))
     return out
 
 
@@ -185,9 +188,9 @@ def power_law(cases: list[CaseSamples], direction: str, eta_star: float, theta_s
 
 
 def summary_table(cases: list[CaseSamples]) -> list[dict]:
-    """One row per case: direction, η*, speed, Ca, θ."""
+    """One row per case: direction, η*, speed, Ca, θ, samples, whether a steady window was found."""
     return [{"direction": c.direction, "eta_star": c.eta_star, "speed": c.speed, "Ca": c.ca_mean,
-             "theta": c.theta_mean, "n": int(c.ca.size)}
+             "theta": c.theta_mean, "n": int(c.ca.size), "steady": c.steady}
             for c in sorted(cases, key=lambda c: (c.direction, c.eta_star, c.speed))]
 
 
@@ -437,9 +440,11 @@ def register_cli(sub) -> None:
             from ._json import dumps
             print(dumps(res))
         else:
-            print(f"{'direction':<9} {'eta*':>8} {'speed':>9} {'Ca':>10} {'theta':>7}")
+            print(f"{'direction':<9} {'eta*':>8} {'speed':>9} {'Ca':>10} {'theta':>7}  window")
+            win = {True: "steady", False: "2nd half", None: "-"}
             for r in res["cases"]:
-                print(f"{r['direction']:<9} {r['eta_star']:>8.4g} {r['speed']:>9.3g} {r['Ca']:>10.3g} {r['theta']:>7.2f}")
+                print(f"{r['direction']:<9} {r['eta_star']:>8.4g} {r['speed']:>9.3g} {r['Ca']:>10.3g} {r['theta']:>7.2f}"
+                      f"  {win[r['steady']]}")
             for r in res["fits"]:
                 fit = (f"A={r['A']:.3g}±{r['A_err']:.2g} B={r['B']:.3f}±{r['B_err']:.3f} (n={r['n']})"
                        if r["A"] is not None else "no power-law fit")

@@ -66,6 +66,8 @@ def test_dca_analysis_writes_tables_and_figures(sweep_dir, tmp_path):
     from sphlab.dca import analyse
     res = analyse(str(sweep_dir), str(tmp_path))
     assert len(res["cases"]) == 2
+    recs = {(r["measured"]["speed"]): r["measured"]["steady"] for r in json.load(open(sweep_dir / "results.json"))}
+    assert {r["speed"]: r["steady"] for r in res["cases"]} == recs      # each row says where its samples came from
     assert (tmp_path / "theta_vs_ca.png").stat().st_size > 1000
     assert (tmp_path / "dca_analysis.json").exists()
 
