@@ -66,8 +66,9 @@ def test_drops_are_round_and_static(laplace_runs):
 
 
 @pytest.mark.xfail(strict=True, reason="known departure (docs/model.md): in the fluid regime a large part of "
-                   "gamma is carried by the SPH pressure at the summation-density surface and grows like "
-                   "alpha1^0.4 at small alpha1; gamma(alpha1) is monotone and tabulated, but not linear")
+                   "gamma is carried by the SPH pressure at the summation-density surface (0.056 N/m with no pair "
+                   "force at all) and grows like alpha1^0.4 at small alpha1; gamma(alpha1) is monotone over the "
+                   "paper's range and tabulated, but not linear")
 def test_gamma_linear_in_alpha1(laplace_runs):
     alphas = [2e-5, 2.7e-4, 5.42e-4]
     g = [_drop(alpha1=a)["gamma"] for a in alphas[:2]] + [laplace_runs[1.325e-3]["gamma"]]
