@@ -93,3 +93,25 @@ def test_bad_inputs():
         smoothed_derivative([0, 0, 1, 2], [0, 1, 2, 3], 0.1)
     with pytest.raises(ParameterError, match="window"):
         smoothed_derivative([0, 1, 2, 3], [0, 1, 2, 3], -1)
+
+
+@pytest.mark.parametrize("theta", [40.0, 60.0, 80.0, 110.0])
+def test_meniscus_curvature_drift_matches_fitted_menisci(theta):
+    """The steady-window tolerance: fitted menisci 1 deg apart differ in curvature by the predicted drift."""
+    from sphlab.measure import capillary_contact_angles, meniscus_curvature_drift
+    L0, W = 25e-6, 1.2e-3
+
+    def fitted_curvature(th):
+        c = np.cos(np.radians(th))
+        R = W / (2 * abs(c))
+        x = np.linspace(3.2 * L0, W - 3.2 * L0, 150)
+        yc = 1e-3 + (W / 2) * np.tan(np.radians(th))     # centre above (wetting) or below the contact line
+        y = yc - np.sign(c) * np.sqrt(R * R - (x - W / 2) ** 2)
+        res = capillary_contact_angles(np.column_stack([x, y]), L0, 0.0, W, surface_mask=np.ones(x.size, bool))
+        assert res.angle == pytest.approx(th, abs=1e-3)
+        return np.sign(np.cos(np.radians(res.angle))) / res.circle.radius
+
+    dk = abs(fitted_curvature(theta + 0.5) - fitted_curvature(theta - 0.5))
+    assert dk == pytest.approx(meniscus_curvature_drift(theta, W, 1.0), rel=1e-3)
+    with pytest.raises(ParameterError, match="width"):
+        meniscus_curvature_drift(theta, 0.0, 1.0)

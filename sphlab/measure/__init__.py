@@ -21,6 +21,7 @@ Statistics (:mod:`.stats`)
     :func:`windowed`, :func:`bootstrap`, :class:`Measured`
 Triple line (:mod:`.triple_line`)
     :func:`capillary_number`, :func:`smoothed_derivative`, :func:`steady_window`,
+    :func:`meniscus_curvature_drift`,
     :func:`dynamic_angle_samples`, :class:`DynamicAngleSamples`
 """
 from .circle import CircleFit, SphereFit, circle_distances, fit_circle, fit_sphere
@@ -33,7 +34,7 @@ from .powerlaw import (PowerLawFit, bracke_1989, cos_difference, cox_1986, fit_p
 from .stats import Measured, bootstrap, windowed
 from .surface import free_surface, surface_indicators
 from .triple_line import (DynamicAngleSamples, capillary_number, dynamic_angle_samples,
-                          smoothed_derivative, steady_window)
+                          meniscus_curvature_drift, smoothed_derivative, steady_window)
 
 __all__ = [
     "CircleFit", "SphereFit", "fit_circle", "fit_sphere", "circle_distances",
@@ -45,6 +46,7 @@ __all__ = [
     "fit_power_law", "PowerLawFit", "cos_difference", "jiang_1979", "bracke_1989",
     "seebergh_berg_1992", "cox_1986",
     "windowed", "bootstrap", "Measured",
-    "capillary_number", "smoothed_derivative", "steady_window", "dynamic_angle_samples",
+    "capillary_number", "smoothed_derivative", "steady_window", "meniscus_curvature_drift",
+    "dynamic_angle_samples",
     "DynamicAngleSamples",
 ]

@@ -120,11 +120,11 @@ def steady_window(t, signal, window: float, rel_tol: float = 0.02, abs_tol: floa
     mid = np.searchsorted(t, t[starts] + 0.5 * window, side="right")
     end = np.searchsorted(t, t[starts] + window, side="right")
     valid = (mid > starts) & (end > mid)
-    a = np.where(valid, (cs[mid] - cs[starts]) / np.maximum(mid - starts, 1), 0.0)
-    b = np.where(valid, (cs[end] - cs[mid]) / np.maximum(end - mid, 1), 0.0)
+    n1, n2 = np.maximum(mid - starts, 1), np.maximum(end - mid, 1)
+    a = np.where(valid, (cs[mid] - cs[starts]) / n1, 0.0)
+    b = np.where(valid, (cs[end] - cs[mid]) / n2, 0.0)
     d = np.diff(s)
     sigma = 1.4826 * float(np.median(np.abs(d - np.median(d)))) / math.sqrt(2.0)
-    n1, n2 = np.maximum(mid - starts, 1), np.maximum(end - mid, 1)
     tol = rel_tol * np.abs(0.5 * (a + b)) + abs_tol + noise_k * sigma * np.sqrt(1.0 / n1 + 1.0 / n2)
     steady = ~valid | (np.abs(b - a) <= tol)
     bad = np.flatnonzero(~steady)
@@ -132,6 +132,18 @@ def steady_window(t, signal, window: float, rel_tol: float = 0.02, abs_tol: floa
     if start >= starts.size:
         return None
     return float(t[start]), float(t[-1])
+
+
+def meniscus_curvature_drift(theta: float, width: float, dtheta: float) -> float:
+    """Change of meniscus curvature (1/m) that a change ``dtheta`` (deg) of the contact angle makes.
+
+    A circular 2D meniscus meeting walls ``width`` (m) apart at ``theta``
+    (deg) has curvature κ = 2 cos θ / width, so |dκ| = 2 |sin θ| / width · dθ
+    (dθ in rad): the tolerance, in curvature, of a steady window asked for as
+    an angle drift.
+    """
+    width = check_positive("width", width, "m")
+    return 2.0 * abs(math.sin(math.radians(theta))) / width * math.radians(dtheta)
 
 
 @dataclass

@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import math
 import os
 
 import numpy as np
@@ -26,6 +25,7 @@ from ..boundaries import MovingWall
 from ..eos import TaitEOS
 from ..errors import ParameterError
 from ..forces import ArtificialViscosity, Gravity, PressureGradient
+from ..forces.interfacial_viscosity import eta_star_to_slip, slip_to_eta_star
 from ..kernels import make_kernel
 from ..observers import TimeSeries
 from ..particles import SOLID, Particles, box, jitter, lattice
@@ -137,7 +137,7 @@ class Capillary(Scene):
         """η* (Pa·s) as given: ``eta_star``, or Eq. 18 at this L0 from ``slip_length``."""
         p = self.p
         if p.slip_length >= 0:
-            return p.eta * p.L0 / (p.L0 + 2.0 * p.slip_length)
+            return slip_to_eta_star(p.eta, p.L0, p.slip_length)
         return p.eta_star
 
     @property
@@ -158,8 +158,7 @@ class Capillary(Scene):
         if p.slip_length >= 0 or not p.similarity or es <= 0 or p.L0 == p.L0_ref:
             return es
         if es < p.eta:
-            Ls = 0.5 * p.L0_ref * (p.eta / es - 1.0)
-            return p.eta * p.L0 / (p.L0 + 2.0 * Ls)
+            return slip_to_eta_star(p.eta, p.L0, eta_star_to_slip(p.eta, es, p.L0_ref))
         return es * self.scale
 
     @property
@@ -204,8 +203,11 @@ class Capillary(Scene):
 
     @property
     def velocity(self) -> np.ndarray:
-        p = self.p
-        return np.array([0.0, p.speed if p.direction == "advance" else -p.speed])
+        return self._substrate_velocity(self.p.speed)
+
+    def _substrate_velocity(self, speed: float) -> np.ndarray:
+        """Substrate velocity (m/s) at ``speed`` in the run's direction (up: advance, down: recede)."""
+        return np.array([0.0, speed if self.p.direction == "advance" else -speed])
 
     # --- construction -----------------------------------------------------------
     def _layers(self, thickness: float, spacing: float) -> int:
@@ -279,6 +281,17 @@ class Capillary(Scene):
         base = os.path.expanduser("~/.cache/sphlab/capillary") if p.cache == "auto" else p.cache
         return os.path.join(base, name)
 
+    def _cached_state(self, name: str, meta: dict, make) -> Particles:
+        """Particles of the cached state file ``name``, or of ``make()`` (a solver that has run), saved there."""
+        from ..io import load_snapshot, save_snapshot
+        path = self._cache_file(name)
+        if path and os.path.isfile(path):
+            return load_snapshot(path)[0]
+        solver = make()
+        if path:
+            save_snapshot(path, solver, meta={"scene": "capillary", **meta})
+        return solver.particles
+
     def _solver(self, P: Particles, kernel, forces: list, boundaries: list, name: str) -> Solver:
         """A solver of this scene's model (integrator, density, time step) over ``P``."""
         p = self.p
@@ -288,13 +301,12 @@ class Capillary(Scene):
 
     def relaxed_state(self) -> Particles:
         """The static meniscus every run starts from (cached on disk)."""
-        from ..forces.damping import RelaxationDamping
-        from ..io import load_snapshot, save_snapshot
-        p = self.p
         key = self._relax_key()
-        path = self._cache_file(f"relaxed_{key}.npz")
-        if path and os.path.isfile(path):
-            return load_snapshot(path)[0]
+        return self._cached_state(f"relaxed_{key}.npz", {"relax_key": key}, self._relax)
+
+    def _relax(self) -> Solver:
+        from ..forces.damping import RelaxationDamping
+        p = self.p
         P = self.geometry()
         kernel = self._kernel()
         forces = self.forces(kernel, relax=True)
@@ -303,11 +315,8 @@ class Capillary(Scene):
         solver = self._solver(P, kernel, forces, [], "capillary-relax")
         if p.relax_time > 0:
             solver.run(t_end=p.relax_time)
-        P = solver.particles
-        P.v[P.is_fluid] = 0.0
-        if path:
-            save_snapshot(path, solver, meta={"scene": "capillary", "relax_key": key})
-        return P
+        solver.particles.v[solver.particles.is_fluid] = 0.0
+        return solver
 
     def start_state(self) -> Particles:
         """The state a run starts from: the relaxed meniscus, or (``start="quasi_static"``) the static
@@ -319,8 +328,6 @@ class Capillary(Scene):
         has then advanced or receded and pinned: the angle of this state is
         the static advancing or receding angle (the model's hysteresis).
         """
-        from ..forces.damping import RelaxationDamping
-        from ..io import load_snapshot, save_snapshot
         p = self.p
         P = self.relaxed_state()
         if p.start == "relaxed":
@@ -328,23 +335,23 @@ class Capillary(Scene):
         sub = json.dumps({"relax": self._relax_key(), "direction": p.direction, "qs_travel": p.qs_travel,
                           "qs_speed": p.qs_speed, "qs_rest": p.qs_rest}, sort_keys=True)
         key = hashlib.sha1(sub.encode()).hexdigest()[:12]
-        path = self._cache_file(f"static_{p.direction}_{key}.npz")
-        if path and os.path.isfile(path):
-            return load_snapshot(path)[0]
+        return self._cached_state(f"static_{p.direction}_{key}.npz", {"start": "quasi_static", "key": sub},
+                                  lambda: self._quasi_static_step(P))
+
+    def _quasi_static_step(self, P: Particles) -> Solver:
+        from ..forces.damping import RelaxationDamping
+        p = self.p
         kernel = self._kernel()
         t_move = p.qs_travel * p.L0 / p.qs_speed
-        v = np.array([0.0, p.qs_speed if p.direction == "advance" else -p.qs_speed])
         forces = self.forces(kernel, relax=True)
         if p.qs_rest > 0 and p.relax_damping > 0:
             forces.append(RelaxationDamping(p.relax_damping, t_move + 0.5 * p.qs_rest, t_start=t_move))
-        solver = self._solver(P, kernel, forces, [MovingWall(SUBSTRATE_TAG, v, t_stop=t_move)],
+        solver = self._solver(P, kernel, forces,
+                              [MovingWall(SUBSTRATE_TAG, self._substrate_velocity(p.qs_speed), t_stop=t_move)],
                               "capillary-quasi-static-step")
         solver.run(t_end=t_move + p.qs_rest)
-        P = solver.particles
-        P.v[:] = 0.0
-        if path:
-            save_snapshot(path, solver, meta={"scene": "capillary", "start": "quasi_static", "key": sub})
-        return P
+        solver.particles.v[:] = 0.0
+        return solver
 
     def _relax_key(self) -> str:
         p = self.p
@@ -403,7 +410,7 @@ class Capillary(Scene):
         return super().run(*args, **kwargs)
 
     def measure(self, solver) -> dict:
-        from ..measure import dynamic_angle_samples
+        from ..measure import dynamic_angle_samples, meniscus_curvature_drift
         p = self.p
         d = self._series.data
         t = np.asarray(d["t"])
@@ -418,11 +425,8 @@ class Capillary(Scene):
         good = np.isfinite(theta) & np.isfinite(yl) & np.isfinite(yr)
         if good.sum() >= 5:
             smooth = p.smooth if p.smooth > 0 else 20 * p.sample_dt
-            # a circular meniscus meets walls W apart at theta where curvature = 2 cos(theta) / W, so
-            # a drift of steady_tol degrees in theta is a drift of 2 sin(theta) / W * steady_tol in curvature
-            W = self.walls_x[1] - self.walls_x[0]
-            curv_tol = 2.0 * abs(math.sin(math.radians(float(np.median(theta[good]))))) / W \
-                * math.radians(p.steady_tol)
+            curv_tol = meniscus_curvature_drift(float(np.median(theta[good])), self.walls_x[1] - self.walls_x[0],
+                                                p.steady_tol)
             tg = t[good]
             s = dynamic_angle_samples(tg, 0.5 * (yl + yr)[good], theta[good], p.eta, p.gamma, smooth,
                                       curvature=curv[good], steady=p.steady_window or 0.25 * (tg[-1] - tg[0]),

@@ -114,8 +114,8 @@ def bulk_pressure(solver, center, radius: float, depth: float) -> dict:
     cache = solver.ctx.cache.get(CACHE_KEY) if solver.ctx is not None else None
     if cache is not None:
         p_vir = float(np.asarray(cache["virial"])[:nf][m].sum() / (P.dim * V))
-    elif not any(isinstance(f, PairwiseForce) and f.active for f in solver.forces):
-        p_vir = 0.0                     # no pair force (e.g. alpha1 = 0): the EOS pressure is all there is
+    elif not any(isinstance(f, PairwiseForce) for f in solver.forces):
+        p_vir = 0.0    # no pair force (the solver drops one with alpha1 = 0): the EOS pressure is all there is
     else:
         raise ParameterError("bulk_pressure needs the pairwise virial of the last step (PairwiseForce with "
                              "store_virial=True)")
