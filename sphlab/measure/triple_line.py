@@ -138,7 +138,7 @@ def meniscus_curvature_drift(theta: float, width: float, dtheta: float) -> float
     """Change of meniscus curvature (1/m) that a change ``dtheta`` (deg) of the contact angle makes.
 
     A circular 2D meniscus meeting walls ``width`` (m) apart at ``theta``
-    (deg) has curvature κ = 2 cos θ / width, so |dκ| = 2 |sin θ| / width · dθ
+    (deg) has curvature ``κ = 2 cos θ / width``, so ``abs(dκ) = 2 abs(sin θ) / width · dθ``
     (dθ in rad): the tolerance, in curvature, of a steady window asked for as
     an angle drift.
     """
