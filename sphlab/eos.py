@@ -45,17 +45,26 @@ class TaitEOS(EquationOfState):
         Exponent χ (the paper's χ = 7).
     p_background : float
         Background pressure p_b (Pa), 0 by default.
+    p_min : float or None
+        Pressure floor (Pa): pressures below it are raised to it. ``p_min = 0``
+        removes all tension (a common tensile-instability remedy; at a
+        summation-density free surface it also removes the surface's own
+        tension, docs/model.md §3). None (default): the plain Tait law.
+        :meth:`density` stays the inverse of the unclamped law.
     """
 
-    def __init__(self, rho0: float, c0: float, chi: float = 7.0, p_background: float = 0.0) -> None:
+    def __init__(self, rho0: float, c0: float, chi: float = 7.0, p_background: float = 0.0,
+                 p_min: float | None = None) -> None:
         self.rho0 = check_positive("rho0", rho0, "kg/m^d")
         self.c0 = check_positive("c0", c0, "m/s")
         self.chi = check_positive("chi", chi)
         self.p_background = check_real("p_background", p_background, "Pa")
+        self.p_min = None if p_min is None else check_real("p_min", p_min, "Pa")
         self.B = self.c0 ** 2 * self.rho0 / self.chi
 
     def pressure(self, rho):
-        return self.B * ((np.asarray(rho) / self.rho0) ** self.chi - 1.0) + self.p_background
+        p = self.B * ((np.asarray(rho) / self.rho0) ** self.chi - 1.0) + self.p_background
+        return p if self.p_min is None else np.maximum(p, self.p_min)
 
     def density(self, p):
         arg = np.maximum((np.asarray(p) - self.p_background) / self.B + 1.0, 1e-12)
@@ -65,7 +74,8 @@ class TaitEOS(EquationOfState):
         return self.c0 * (np.asarray(rho) / self.rho0) ** (0.5 * (self.chi - 1.0))
 
     def __repr__(self) -> str:
-        return f"TaitEOS(rho0={self.rho0:g}, c0={self.c0:g}, chi={self.chi:g})"
+        floor = "" if self.p_min is None else f", p_min={self.p_min:g}"
+        return f"TaitEOS(rho0={self.rho0:g}, c0={self.c0:g}, chi={self.chi:g}{floor})"
 
 
 class LinearEOS(EquationOfState):

@@ -302,3 +302,50 @@ def test_quasi_static_angle_is_the_static_start_when_every_run_has_one():
     (row,) = fit_table(cases)
     assert row["span"] == pytest.approx(-10.0) and row["max_dev"] == pytest.approx(11.4)
     assert row["speeds"] == 3 and row["B"] is not None
+
+
+def test_wall_shear_is_eq19_on_each_wall(tmp_path):
+    """The F_vis diagnostic sums Eq. 19 over each wall's pairs: checked against a brute-force pair loop."""
+    sc = get_scene("capillary")(**{**TINY, "t_end": 5e-4, "speed": 0.02, "cache": str(tmp_path)})
+    s = sc.build()
+    s.run(t_end=s.t + 5e-4)
+    s.derivatives()                                   # the diagnostic reads the last evaluation: make it now
+    got = sc.wall_shear(s)
+    P, nf = s.particles, s.n_fluid
+    L0, es = sc.p.L0, sc.eta_star_applied
+    xs, vs, ns = P.x[nf:], P.v[nf:], P.fields["normal"][nf:]
+    w = np.sqrt(P.m[nf:] / sc.p.rho0) / L0            # contact area of each solid, S_j = s_j (2D)
+    want = {"left": 0.0, "right": 0.0}
+    top = {"left": -np.inf, "right": -np.inf}
+    per = {"left": [], "right": []}
+    for i in range(nf):
+        r = np.linalg.norm(xs - P.x[i], axis=1)
+        for j in np.flatnonzero(r <= L0 * (1 + 1e-9)):
+            side = "left" if ns[j, 0] > 0.5 else "right" if ns[j, 0] < -0.5 else None
+            if side is None:
+                continue
+            dv = P.v[i] - vs[j]
+            dvt = dv - (dv @ ns[j]) * ns[j]
+            fy = -w[j] * L0 * es / (0.5 * L0) * dvt[1]
+            want[side] += fy
+            per[side].append((P.x[i, 1], fy))
+            top[side] = max(top[side], P.x[i, 1])
+    for side in ("left", "right"):
+        assert per[side], side
+        assert got[side] == pytest.approx(want[side], rel=1e-9, abs=1e-15)
+        band = sum(f for y, f in per[side] if y >= top[side] - sc.p.shear_band * L0)
+        assert got[side + "_cl"] == pytest.approx(band, rel=1e-9, abs=1e-15)
+    # the liquid moves up past still walls: the drag on it points down
+    assert got["left"] < 0 and got["right"] < 0
+
+
+def test_wall_shear_recorded_and_zero_without_fvis(sweep_dir, tmp_path):
+    recs = json.load(open(sweep_dir / "results.json"))
+    fast = next(r["measured"] for r in recs if r["params"]["speed"] == 0.02)
+    assert fast["fvis_wall"] < 0 and fast["fvis_contact"] <= 0        # resists the motion
+    assert abs(fast["fvis_contact"]) <= abs(fast["fvis_wall"]) + 1e-15
+    assert len(fast["series_fvis_wall"]) == fast["samples"]
+    th, ts = fast["theta"], fast["theta_start"]
+    assert fast["young_imbalance"] == pytest.approx(0.28 * (np.cos(np.radians(ts)) - np.cos(np.radians(th))))
+    m = get_scene("capillary")(**{**TINY, "t_end": 1e-3, "eta_star": 0.0, "cache": str(tmp_path)}).run().measured
+    assert m["fvis_wall"] == 0.0 and m["fvis_contact"] == 0.0

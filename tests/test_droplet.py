@@ -101,3 +101,23 @@ def test_paper_resolution_surface_tension():
     print(f"gamma = {m['gamma']:.4f} ± {m['gamma_std']:.4f} N/m, R = {m['radius']:.4g} m")
     assert m["gamma"] == pytest.approx(0.28, rel=0.05)
     assert not math.isnan(m["gamma_std"])
+
+
+def test_eos_choices_of_the_drop():
+    """The EOS lever of docs/model.md: a clamped Tait law has no tension, the linear law follows c0² (ρ − ρ0)."""
+    from sphlab.eos import TaitEOS
+    from sphlab.errors import ParameterError
+    e = TaitEOS(1000.0, 12.5, p_min=0.0)
+    rho = np.array([600.0, 1000.0, 1010.0])
+    assert e.pressure(rho).tolist() == [0.0, 0.0, TaitEOS(1000.0, 12.5).pressure(1010.0)]
+    with pytest.raises(ParameterError, match="p_min"):
+        TaitEOS(1000.0, 12.5, p_min=float("nan"))
+    with pytest.raises(ParameterError, match="eos"):
+        Droplet(eos="ideal_gas")
+    for eos, check in (("tait_clamped", lambda p, rho: np.all(p >= 0.0) and np.any(rho < 1000.0)),
+                       ("linear", lambda p, rho: np.allclose(p, 12.5 ** 2 * (rho - 1000.0)))):
+        sc = Droplet(side=14 * L0, start="circle", damping=0.0, eos=eos, measure_start=2e-5, t_end=5e-5)
+        s = sc.build()
+        s.run(t_end=5e-5)
+        P = s.particles
+        assert check(P.p, P.rho), eos

@@ -108,6 +108,8 @@ class Capillary(Scene):
         Param("exclude_layers", 3.0, "L0", "liquid layers next to each wall left out of the meniscus fit (paper: 3)",
               lo=0.0, hi=20.0),
         Param("smooth", 0.0, "s", "velocity smoothing window; 0 = 20 samples", lo=0.0, hi=10.0),
+        Param("shear_band", 6.0, "L0", "F_vis diagnostic: the contact-line part is the force on liquid particles "
+              "within this height below the wall's highest wetting particle", lo=0.0, lo_open=True, hi=200.0),
         Param("steady_window", 0.0, "s", "sliding window of the steady-window detector; 0 = a quarter of the run",
               lo=0.0, hi=1e3),
         Param("steady_tol", 1.0, "deg", "steady window: the meniscus curvature drifts by less than this contact "
@@ -398,8 +400,38 @@ class Capillary(Scene):
                 "contact_right": r.contact_y_right, "apex": r.apex_y,
                 "curvature": sign / r.circle.radius if np.isfinite(r.circle.radius) else 0.0}
 
+    def wall_shear(self, solver) -> dict:
+        """The interfacial viscous force (Eq. 19) on the liquid, per wall, now (N/m, + = up).
+
+        ``left``/``right``: the force's component along the wall (y) summed
+        over every liquid particle of the wall's F_vis pairs; ``left_cl``/
+        ``right_cl``: the part on particles within ``shear_band`` L0 below the
+        highest of them (the contact-line region). Zero without F_vis. Read
+        from the solver's last force evaluation (its pair geometry, the current
+        velocities), so it costs one pair pass per sample, not per step.
+        """
+        from ..forces.interfacial_viscosity import InterfacialViscosity
+        out = {"left": 0.0, "right": 0.0, "left_cl": 0.0, "right_cl": 0.0}
+        fv = next((f for f in solver.forces if isinstance(f, InterfacialViscosity) and f.active), None)
+        if fv is None or solver.ctx is None:
+            return out
+        pf = fv.pair_forces(solver.ctx)
+        if pf is None:
+            return out
+        i, j, F = pf
+        P = solver.particles
+        nx = P.fields["normal"][j, 0]
+        band = self.p.shear_band * self.p.L0
+        for side, on in (("left", nx > 0.5), ("right", nx < -0.5)):   # the left wall's normal points to +x
+            if not on.any():
+                continue
+            y = P.x[i[on], 1]
+            out[side] = float(F[on, 1].sum())
+            out[side + "_cl"] = float(F[on, 1][y >= y.max() - band].sum())
+        return out
+
     def observers(self, solver) -> list:
-        self._series = TimeSeries({"meniscus": self.meniscus,
+        self._series = TimeSeries({"meniscus": self.meniscus, "wall_shear": self.wall_shear,
                                    "substrate": lambda s: float(np.mean(
                                        s.particles.x[s.particles.fields["tag"] == SUBSTRATE_TAG, 1]))},
                                   interval=self.p.sample_dt)
@@ -433,6 +465,8 @@ class Capillary(Scene):
                                       rel_tol=0.0, abs_tol=curv_tol, t_min=0.5 * tg[-1])
             out["steady"] = s.window is not None
             out["steady_curvature_tol"] = curv_tol
+            out.update(self._shear_balance(t, d["wall_shear"], s.t, s.summary.get("theta_mean"),
+                                           out["theta_start"]))
             out.update({"theta": s.summary.get("theta_mean"), "theta_std": s.summary.get("theta_std"),
                         "v_t": s.summary.get("v_t_mean"), "v_t_std": s.summary.get("v_t_std"),
                         "Ca": s.summary.get("ca_mean"), "window_start": s.summary.get("window_start"),
@@ -443,4 +477,29 @@ class Capillary(Scene):
                         "series_contact_y": (0.5 * (yl + yr)).tolist(), "series_curvature": curv.tolist()})
         else:
             out["theta"] = None
+        return out
+
+    def _shear_balance(self, t, shear, t_steady, theta, theta_s) -> dict:
+        """Mean F_vis per wall over the measured samples, against the unbalanced Young force.
+
+        ``fvis_wall`` / ``fvis_contact`` (N/m): the mean over both walls and
+        the samples at ``t_steady`` of the along-wall F_vis on the whole wetted
+        wall / on the contact-line region (:meth:`wall_shear`), signed along
+        the liquid's motion (negative: it resists). ``young_imbalance`` (N/m):
+        γ (cos θs − cos θd) signed the same way, the net capillary pull a contact
+        line moving at θd ≠ θs exerts; a contact line held back by F_vis alone
+        would have ``young_imbalance + fvis_contact = 0``.
+        """
+        sgn = 1.0 if self.p.direction == "advance" else -1.0
+        keep = np.isin(np.asarray(t), np.asarray(t_steady))
+        get = lambda k: np.array([r[k] for r in shear], dtype=float)[keep]  # noqa: E731
+        wall = 0.5 * (get("left") + get("right")) * sgn
+        cl = 0.5 * (get("left_cl") + get("right_cl")) * sgn
+        out = {"fvis_wall": float(wall.mean()) if wall.size else None,
+               "fvis_contact": float(cl.mean()) if cl.size else None,
+               "series_fvis_wall": (0.5 * (np.array([r["left"] for r in shear]) +
+                                           np.array([r["right"] for r in shear]))).tolist()}
+        ok = theta is not None and np.isfinite(theta_s)
+        out["young_imbalance"] = (float(sgn * self.p.gamma * (np.cos(np.radians(theta_s)) - np.cos(np.radians(theta))))
+                                  if ok else None)
         return out

@@ -19,7 +19,7 @@ import math
 
 import numpy as np
 
-from ..eos import TaitEOS
+from ..eos import LinearEOS, TaitEOS
 from ..errors import ParameterError
 from ..forces import ArtificialViscosity, PressureGradient
 from ..forces.damping import RelaxationDamping
@@ -170,6 +170,9 @@ class Droplet(Scene):
         Param("rho0", 1000.0, "kg/m^3", "reference density", lo=0.0, lo_open=True),
         Param("c0", wm.C0, "m/s", "artificial sound speed (Table 1: 3; see docs/model.md)", lo=0.0, lo_open=True),
         Param("chi", 7.0, "", "Tait exponent", lo=1.0, hi=10.0),
+        Param("eos", "tait", "", "equation of state: tait (Eq. 5), tait_clamped (Tait with p >= 0: no tension) or "
+              "linear (p = c0^2 (rho - rho0)); the levers of docs/model.md §3-4", kind="str",
+              choices=("tait", "tait_clamped", "linear")),
         Param("alpha1", 5.42e-4, "J", "liquid-liquid pair strength (Table 1: 5.42e-4)", lo=0.0),
         *wm.PAIR_PARAMS,
         Param("av_alpha", 1.0, "", "artificial viscosity alpha (paper: 1)", lo=0.0, hi=10.0),
@@ -222,7 +225,8 @@ class Droplet(Scene):
     def build(self) -> Solver:
         p = self.p
         kernel = make_kernel(p.kernel, self.h, 2)
-        eos = TaitEOS(p.rho0, p.c0, p.chi)
+        eos = (LinearEOS(p.rho0, p.c0) if p.eos == "linear" else
+               TaitEOS(p.rho0, p.c0, p.chi, p_min=0.0 if p.eos == "tait_clamped" else None))
         fluid = Particles.create(self.positions(), mass=p.rho0 * p.L0 ** 2, rho0=p.rho0)
         # the jittered start has corner particles far below rho0 (summation density): widen the range
         checks = DivergenceCheck(rho_ratio=(0.05, 5.0), max_mach=1.0)
