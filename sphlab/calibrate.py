@@ -122,6 +122,58 @@ def calibrate_surface_tension(alphas, out_dir: str | None = None, plot: bool = T
     return out
 
 
+def droplet_protocol(side: float) -> dict:
+    """:data:`DROPLET_PRESET` for a drop of initial side ``side`` (m): damping and window stretched ∝ side.
+
+    A drop breathes with a period ∝ R after its damped relaxation, so a larger
+    drop needs proportionally longer damping to be static in its window
+    (docs/model.md §4: with the unstretched protocol a 45 L0 drop still breathed ±2 %).
+    """
+    side = check_positive("side", side, "m")
+    f = side / DROPLET_PRESET["side"]
+    d = DROPLET_PRESET["damp_end"] * f
+    return {**DROPLET_PRESET, "side": side, "damp_end": d, "measure_start": d + 5e-5, "t_end": d + 2.5e-4}
+
+
+def laplace_consistency(alpha1: float, sides=(1.325e-3, 1.6e-3, 1.9e-3), progress: bool = False,
+                        **scene_params) -> dict:
+    """Young–Laplace over several drop sizes: ΔP against 1/R, its slope against the single-drop γ.
+
+    Parameters
+    ----------
+    alpha1 : float
+        Liquid–liquid pair strength (J), >= 0.
+    sides : sequence of float
+        Initial sides (m) of >= 3 drops (circle starts of the same area), each run with
+        :func:`droplet_protocol`. The bulk must lie > 6.5 h below the surface: R ≳ 30 L0.
+    **scene_params
+        ``droplet`` parameters (e.g. ``c0``, ``pair_D``, ``eos``); they override the protocol.
+
+    Returns
+    -------
+    dict
+        ``sides``, ``pressure`` (Pa), ``radius`` (m), ``gamma`` (single drops, N/m), the
+        :class:`~sphlab.measure.LaplaceFit` fields ``slope_gamma`` (N/m), ``intercept`` (Pa),
+        ``r2``, and ``wall_seconds``.
+    """
+    from .measure import laplace_slope
+    a = check_real("alpha1", alpha1, "J")
+    if a < 0:
+        raise ParameterError(f"alpha1 must be >= 0 J, got {a:g}")
+    sides = [float(check_positive("sides", x, "m")) for x in sides]
+    if len(sides) < 3:
+        raise ParameterError(f"parameter 'sides' needs >= 3 drop sizes (valid range: n >= 3), got {len(sides)}")
+    t0 = time.perf_counter()
+    rows = [_run_scene("droplet", {**droplet_protocol(x), **scene_params, "alpha1": a}, progress) for x in sides]
+    P = np.array([r["pressure"] for r in rows])
+    R = np.array([r["radius"] for r in rows])
+    fit = laplace_slope(P, R, 2)
+    return {"alpha1": a, "sides": sides, "pressure": P.tolist(), "radius": R.tolist(),
+            "gamma": [r["gamma"] for r in rows], "gamma_std": [r["gamma_std"] for r in rows],
+            "circularity": [r["circularity"] for r in rows], "slope_gamma": fit.gamma, "intercept": fit.intercept,
+            "r2": fit.r2, "runs": rows, "wall_seconds": time.perf_counter() - t0}
+
+
 def calibrate_contact_angle(alphas2, out_dir: str | None = None, plot: bool = True, progress: bool = False,
                             **scene_params) -> dict:
     """θs(α2) from sessile drops (paper Fig. 4b).
@@ -252,8 +304,19 @@ def _scene_overrides(name: str, assignments) -> dict:
 
 
 def _cmd(args) -> int:
-    scene = "droplet" if args.what == "surface-tension" else "sessile"
+    scene = "sessile" if args.what == "contact-angle" else "droplet"
     params = _scene_overrides(scene, args.set)
+    if args.what == "laplace":
+        res = laplace_consistency(args.alpha1, args.sides, progress=bool(args.progress), **params)
+        if args.json:
+            print(json.dumps({k: v for k, v in res.items() if k != "runs"}, default=float))
+            return 0
+        print("side (m)      R (m)         dP (Pa)      gamma = dP R (N/m)")
+        for x, r, p, g in zip(res["sides"], res["radius"], res["pressure"], res["gamma"]):
+            print(f"{x:<13.4g} {r:<13.5g} {p:<12.5g} {g:.5g}")
+        print(f"dP = gamma/R + b: gamma = {res['slope_gamma']:.5g} N/m, b = {res['intercept']:.4g} Pa "
+              f"(R^2 = {res['r2']:.4f})")
+        return 0
     if args.what == "surface-tension":
         res = calibrate_surface_tension(args.alphas, out_dir=args.out, progress=bool(args.progress), **params)
         rows = zip(res["alpha1"], res["gamma"], res["gamma_std"])
@@ -279,7 +342,7 @@ def _cmd(args) -> int:
 
 
 def register_cli(subparsers) -> None:
-    """Add ``sphlab calibrate surface-tension|contact-angle`` to the CLI."""
+    """Add ``sphlab calibrate surface-tension|contact-angle|laplace`` to the CLI."""
     p = subparsers.add_parser("calibrate", help="calibrate alpha1 -> gamma or alpha2 -> contact angle",
                               description="Run droplets (surface-tension) or sessile drops (contact-angle) over "
                                           "a list of pair strengths and fit/tabulate the result.")
@@ -294,3 +357,14 @@ def register_cli(subparsers) -> None:
         q.add_argument("--set", action="append", metavar="NAME=VALUE", help=f"a {scene} scene parameter; repeatable")
         q.add_argument("--progress", action="store_true", help="show progress bars")
         q.set_defaults(func=_cmd)
+    q = sub.add_parser("laplace", help="Young-Laplace consistency: dP against 1/R over several drop sizes",
+                       description="Run droplets of one alpha1 at several sizes (circle starts, the calibration "
+                                   "protocol stretched with the size) and fit dP = gamma/R + b; scene parameters: "
+                                   "`sphlab list droplet`")
+    q.add_argument("--alpha1", type=float, default=5.42e-4, metavar="J", help="pair strength (J; Table 1: 5.42e-4)")
+    q.add_argument("--sides", type=float, nargs="+", default=[1.325e-3, 1.6e-3, 1.9e-3], metavar="M",
+                   help="initial sides of >= 3 drops (m); R >~ 30 L0 each")
+    q.add_argument("--json", action="store_true", help="print one JSON object")
+    q.add_argument("--set", action="append", metavar="NAME=VALUE", help="a droplet scene parameter; repeatable")
+    q.add_argument("--progress", action="store_true", help="show progress bars")
+    q.set_defaults(func=_cmd)

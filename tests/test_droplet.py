@@ -10,7 +10,7 @@ import math
 import numpy as np
 import pytest
 
-from sphlab.calibrate import DROPLET_PRESET, linear_fit
+from sphlab.calibrate import DROPLET_PRESET, droplet_protocol, laplace_consistency, linear_fit
 from sphlab.measure import laplace_slope
 from sphlab.scenes.droplet import Droplet, drop_shape
 
@@ -32,30 +32,44 @@ def test_square_relaxes_to_a_circle():
     assert m["radius_final"] == pytest.approx(m["radius_area"], rel=0.05)
 
 
-def _scaled(side):
-    """The preset's damping and window stretched with the drop size (its breathing period ∝ R)."""
-    f = side / DROPLET_PRESET["side"]
-    d = DROPLET_PRESET["damp_end"] * f
-    return {"side": side, "damp_end": d, "measure_start": d + 5e-5, "t_end": d + 2.5e-4}
+SIDES = (1.325e-3, 1.6e-3, 1.9e-3)
 
 
 @pytest.fixture(scope="module")
-def laplace_runs():
-    """α1 = 5.42e-4 J drops of three radii (≈ 29, 35, 42 L0)."""
-    return {side: _drop(**_scaled(side)) for side in (1.325e-3, 1.6e-3, 1.9e-3)}
+def laplace_set():
+    """α1 = 5.42e-4 J drops of three radii (≈ 29, 35, 42 L0), :func:`sphlab.calibrate.laplace_consistency`."""
+    return laplace_consistency(5.42e-4, SIDES)
 
 
-def test_young_laplace_consistency(laplace_runs):
+@pytest.fixture(scope="module")
+def laplace_runs(laplace_set):
+    return dict(zip(SIDES, laplace_set["runs"]))
+
+
+def test_young_laplace_consistency(laplace_set, laplace_runs):
     runs = list(laplace_runs.values())
     P = np.array([r["pressure"] for r in runs])
     R = np.array([r["radius"] for r in runs])
     fit = laplace_slope(P, R, 2)
     print(f"dP = {P.round(1).tolist()} Pa, R = {R.round(7).tolist()} m, single gamma = "
           f"{[round(r['gamma'], 4) for r in runs]}, slope {fit.gamma:.4f} N/m, intercept {fit.intercept:.1f} Pa")
+    assert (laplace_set["slope_gamma"], laplace_set["intercept"], laplace_set["r2"]) == (fit.gamma, fit.intercept,
+                                                                                          fit.r2)
     assert fit.r2 >= 0.99                                            # ΔP linear in 1/R
     for r in runs:
         assert fit.gamma == pytest.approx(r["gamma"], rel=0.05)      # slope = single-drop γ
     assert abs(fit.intercept) < 0.05 * P.min()
+
+
+def test_droplet_protocol_stretches_with_size():
+    q = droplet_protocol(2 * DROPLET_PRESET["side"])
+    assert q["damp_end"] == pytest.approx(2 * DROPLET_PRESET["damp_end"])
+    assert q["t_end"] - q["damp_end"] == pytest.approx(2.5e-4) and q["start"] == "circle"
+    from sphlab.errors import ParameterError
+    with pytest.raises(ParameterError, match="sides"):
+        laplace_consistency(5.42e-4, [1e-3, 1.2e-3])
+    with pytest.raises(ParameterError, match="side"):
+        droplet_protocol(-1e-3)
 
 
 def test_drops_are_round_and_static(laplace_runs):
