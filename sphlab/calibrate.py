@@ -303,11 +303,24 @@ def _scene_overrides(name: str, assignments) -> dict:
     return get_scene(name).parse_assignments(assignments)
 
 
+def _floats(values, name: str, unit: str) -> list[float]:
+    """Numbers given space- or comma-separated on the command line (``1e-4 3e-4`` or ``1e-4,3e-4``)."""
+    out = []
+    for v in values:
+        for tok in str(v).split(","):
+            if tok.strip():
+                try:
+                    out.append(float(tok))
+                except ValueError:
+                    raise ParameterError(f"parameter '{name}': {tok!r} is not a number ({unit})") from None
+    return out
+
+
 def _cmd(args) -> int:
     scene = "sessile" if args.what == "contact-angle" else "droplet"
     params = _scene_overrides(scene, args.set)
     if args.what == "laplace":
-        res = laplace_consistency(args.alpha1, args.sides, progress=bool(args.progress), **params)
+        res = laplace_consistency(args.alpha1, _floats(args.sides, "sides", "m"), progress=bool(args.progress), **params)
         if args.json:
             print(json.dumps({k: v for k, v in res.items() if k != "runs"}, default=float))
             return 0
@@ -318,11 +331,11 @@ def _cmd(args) -> int:
               f"(R^2 = {res['r2']:.4f})")
         return 0
     if args.what == "surface-tension":
-        res = calibrate_surface_tension(args.alphas, out_dir=args.out, progress=bool(args.progress), **params)
+        res = calibrate_surface_tension(_floats(args.alphas, "alphas", "J"), out_dir=args.out, progress=bool(args.progress), **params)
         rows = zip(res["alpha1"], res["gamma"], res["gamma_std"])
         head = "alpha1 (J)     gamma (N/m)   std"
     else:
-        res = calibrate_contact_angle(args.alphas, out_dir=args.out, progress=bool(args.progress), **params)
+        res = calibrate_contact_angle(_floats(args.alphas, "alphas", "J"), out_dir=args.out, progress=bool(args.progress), **params)
         rows = zip(res["alpha2"], res["theta"], res["theta_std"])
         head = "alpha2 (J)     theta (deg)   std"
     if args.json:
@@ -350,8 +363,8 @@ def register_cli(subparsers) -> None:
     for what, scene, hlp in (("surface-tension", "droplet", "gamma(alpha1) from droplets (paper Fig. 3b)"),
                              ("contact-angle", "sessile", "theta_s(alpha2) from sessile drops (paper Fig. 4b)")):
         q = sub.add_parser(what, help=hlp, description=f"{hlp}; scene parameters: `sphlab list {scene}`")
-        q.add_argument("--alphas", type=float, nargs="+", required=True, metavar="J",
-                       help="pair strengths (J)")
+        q.add_argument("--alphas", nargs="+", required=True, metavar="J",
+                       help="pair strengths (J), space- or comma-separated")
         q.add_argument("--out", metavar="DIR", help="write the table (JSON) and the figure (PNG) here")
         q.add_argument("--json", action="store_true", help="print one JSON object")
         q.add_argument("--set", action="append", metavar="NAME=VALUE", help=f"a {scene} scene parameter; repeatable")
@@ -362,8 +375,8 @@ def register_cli(subparsers) -> None:
                                    "protocol stretched with the size) and fit dP = gamma/R + b; scene parameters: "
                                    "`sphlab list droplet`")
     q.add_argument("--alpha1", type=float, default=5.42e-4, metavar="J", help="pair strength (J; Table 1: 5.42e-4)")
-    q.add_argument("--sides", type=float, nargs="+", default=[1.325e-3, 1.6e-3, 1.9e-3], metavar="M",
-                   help="initial sides of >= 3 drops (m); R >~ 30 L0 each")
+    q.add_argument("--sides", nargs="+", default=["1.325e-3", "1.6e-3", "1.9e-3"], metavar="M",
+                   help="initial sides of >= 3 drops (m), space- or comma-separated; R >~ 30 L0 each")
     q.add_argument("--json", action="store_true", help="print one JSON object")
     q.add_argument("--set", action="append", metavar="NAME=VALUE", help="a droplet scene parameter; repeatable")
     q.add_argument("--progress", action="store_true", help="show progress bars")

@@ -64,7 +64,7 @@ def test_calibrate_bad_input_names_alpha():
 def test_cli_surface_tension_small_run(tmp_path, capsys):
     # two tiny circle drops: a smoke test of the pipeline (table, fit, PNG, JSON), not a calibration
     out = tmp_path / "st"
-    rc = main(["calibrate", "surface-tension", "--alphas", "2e-4", "5.42e-4", "--out", str(out), "--json",
+    rc = main(["calibrate", "surface-tension", "--alphas", "2e-4,5.42e-4", "--out", str(out), "--json",  # README form
                "--set", "side=5e-4", "--set", "t_end=2.5e-4", "--set", "damp_end=1.5e-4",
                "--set", "measure_start=1.8e-4", "--set", "bulk_depth=1"])
     assert rc == 0
@@ -79,3 +79,24 @@ def test_cli_surface_tension_small_run(tmp_path, capsys):
 def test_cli_rejects_unknown_scene_parameter(capsys):
     assert main(["calibrate", "surface-tension", "--alphas", "1e-4", "2e-4", "--set", "nonsense=1"]) == 2
     assert "nonsense" in capsys.readouterr().err
+
+
+def test_cli_malformed_alpha_names_the_parameter(capsys):
+    assert main(["calibrate", "surface-tension", "--alphas", "1e-4,abc"]) == 2
+    assert "alphas" in capsys.readouterr().err
+
+
+def test_cli_laplace_small_run(capsys):
+    # three small drops, short protocol: the pipeline (runs, dP-vs-1/R fit, JSON), not a measurement
+    rc = main(["calibrate", "laplace", "--alpha1", "5.42e-4", "--sides", "5e-4,6e-4", "7e-4", "--json",
+               "--set", "t_end=2.5e-4", "--set", "damp_end=1.5e-4", "--set", "measure_start=1.8e-4",
+               "--set", "bulk_depth=1"])
+    assert rc == 0
+    res = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert res["sides"] == [5e-4, 6e-4, 7e-4] and len(res["pressure"]) == 3
+    from sphlab.measure import laplace_slope
+    import numpy as np
+    fit = laplace_slope(np.array(res["pressure"]), np.array(res["radius"]), 2)
+    assert res["slope_gamma"] == pytest.approx(fit.gamma) and res["r2"] == pytest.approx(fit.r2)
+    assert main(["calibrate", "laplace", "--sides", "1e-3", "2e-3"]) == 2
+    assert "sides" in capsys.readouterr().err
