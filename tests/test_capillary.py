@@ -316,6 +316,7 @@ def test_wall_shear_is_eq19_on_each_wall(tmp_path):
     xs, vs, ns = P.x[nf:], P.v[nf:], P.fields["normal"][nf:]
     w = np.sqrt(P.m[nf:] / sc.p.rho0) / L0            # contact area of each solid, S_j = s_j (2D)
     want = {"left": 0.0, "right": 0.0}
+    drag = {"left": 0.0, "right": 0.0}
     top = {"left": -np.inf, "right": -np.inf}
     per = {"left": [], "right": []}
     for i in range(nf):
@@ -328,6 +329,7 @@ def test_wall_shear_is_eq19_on_each_wall(tmp_path):
             dvt = dv - (dv @ ns[j]) * ns[j]
             fy = -w[j] * L0 * es / (0.5 * L0) * dvt[1]
             want[side] += fy
+            drag[side] += w[j] * L0 * es / (0.5 * L0)
             per[side].append((P.x[i, 1], fy))
             top[side] = max(top[side], P.x[i, 1])
     for side in ("left", "right"):
@@ -335,6 +337,7 @@ def test_wall_shear_is_eq19_on_each_wall(tmp_path):
         assert got[side] == pytest.approx(want[side], rel=1e-9, abs=1e-15)
         band = sum(f for y, f in per[side] if y >= top[side] - sc.p.shear_band * L0)
         assert got[side + "_cl"] == pytest.approx(band, rel=1e-9, abs=1e-15)
+        assert got[side + "_drag"] == pytest.approx(drag[side], rel=1e-12)
     # the liquid moves up past still walls: the drag on it points down
     assert got["left"] < 0 and got["right"] < 0
 
@@ -345,6 +348,9 @@ def test_wall_shear_recorded_and_zero_without_fvis(sweep_dir, tmp_path):
     assert fast["fvis_wall"] < 0 and fast["fvis_contact"] <= 0        # resists the motion
     assert abs(fast["fvis_contact"]) <= abs(fast["fvis_wall"]) + 1e-15
     assert len(fast["series_fvis_wall"]) == fast["samples"]
+    # the wall layer slides along the motion (drag-weighted mean slip speed)
+    assert fast["fvis_slip"] > 0
+    assert fast["fvis_slip"] == pytest.approx(-fast["fvis_wall"] / fast["fvis_drag"], rel=1e-12)
     th, ts = fast["theta"], fast["theta_start"]
     assert fast["young_imbalance"] == pytest.approx(0.28 * (np.cos(np.radians(ts)) - np.cos(np.radians(th))))
     m = get_scene("capillary")(**{**TINY, "t_end": 1e-3, "eta_star": 0.0, "cache": str(tmp_path)}).run().measured

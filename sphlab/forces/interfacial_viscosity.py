@@ -149,10 +149,12 @@ class InterfacialViscosity(Force):
         n = P.fields["normal"][j]
         dv = P.v[i] - P.v[j]
         dvt = dv - np.einsum("ij,ij->i", dv, n)[:, None] * n
-        d = P.dim
-        w = self._weights[j] if self._weights is not None else np.ones(j.size)
-        coef = w * (self.L0 ** (d - 1) * self.eta_star / (0.5 * self.L0))
-        return i, j, -coef[:, None] * dvt
+        return i, j, -self.drag_coefficients(j, P.dim)[:, None] * dvt
+
+    def drag_coefficients(self, j: np.ndarray, dim: int) -> np.ndarray:
+        """Eq. 19's ``S_j η*/(L0/2)`` of pairs with solids ``j``: F = −coef·Δv_t (N·s/m² in 2D, N·s/m in 3D)."""
+        w = self._weights[j] if self._weights is not None else np.ones(np.size(j))
+        return w * (self.L0 ** (dim - 1) * self.eta_star / (0.5 * self.L0))
 
     def accelerate(self, ctx, acc):
         out = self.pair_forces(ctx)
@@ -163,10 +165,7 @@ class InterfacialViscosity(Force):
         P = ctx.particles
         scatter_vector(acc, i, f / P.m[i][:, None])
         # drag rate per liquid particle, for the time-step limit
-        d = P.dim
-        w = self._weights[j] if self._weights is not None else np.ones(j.size)
-        rate = np.bincount(i, weights=w * self.L0 ** (d - 1) * self.eta_star / (0.5 * self.L0) / P.m[i],
-                           minlength=P.n)
+        rate = np.bincount(i, weights=self.drag_coefficients(j, P.dim) / P.m[i], minlength=P.n)
         self._kmax = float(rate.max())
 
     def timestep_limit(self, ctx):

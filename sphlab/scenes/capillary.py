@@ -406,12 +406,14 @@ class Capillary(Scene):
         ``left``/``right``: the force's component along the wall (y) summed
         over every liquid particle of the wall's F_vis pairs; ``left_cl``/
         ``right_cl``: the part on particles within ``shear_band`` L0 below the
-        highest of them (the contact-line region). Zero without F_vis. Read
+        highest of them (the contact-line region); ``left_drag``/``right_drag``:
+        the sum of the pairs' drag coefficients (N·s/m², so that ``−F/drag`` is
+        the wall layer's mean slip velocity). Zero without F_vis. Read
         from the solver's last force evaluation (its pair geometry, the current
         velocities), so it costs one pair pass per sample, not per step.
         """
         from ..forces.interfacial_viscosity import InterfacialViscosity
-        out = {"left": 0.0, "right": 0.0, "left_cl": 0.0, "right_cl": 0.0}
+        out = {"left": 0.0, "right": 0.0, "left_cl": 0.0, "right_cl": 0.0, "left_drag": 0.0, "right_drag": 0.0}
         fv = next((f for f in solver.forces if isinstance(f, InterfacialViscosity) and f.active), None)
         if fv is None or solver.ctx is None:
             return out
@@ -427,6 +429,7 @@ class Capillary(Scene):
                 continue
             y = P.x[i[on], 1]
             out[side] = float(F[on, 1].sum())
+            out[side + "_drag"] = float(fv.drag_coefficients(j[on], P.dim).sum())
             out[side + "_cl"] = float(F[on, 1][y >= y.max() - band].sum())
         return out
 
@@ -495,7 +498,10 @@ class Capillary(Scene):
         get = lambda k: np.array([r[k] for r in shear], dtype=float)[keep]  # noqa: E731
         wall = 0.5 * (get("left") + get("right")) * sgn
         cl = 0.5 * (get("left_cl") + get("right_cl")) * sgn
+        drag = 0.5 * (get("left_drag") + get("right_drag"))
         out = {"fvis_wall": float(wall.mean()) if wall.size else None,
+               "fvis_drag": float(drag.mean()) if drag.size else None,
+               "fvis_slip": float(-wall.mean() / drag.mean()) if drag.size and drag.mean() > 0 else 0.0,
                "fvis_contact": float(cl.mean()) if cl.size else None,
                "series_fvis_wall": (0.5 * (np.array([r["left"] for r in shear]) +
                                            np.array([r["right"] for r in shear]))).tolist()}
