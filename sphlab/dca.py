@@ -46,6 +46,8 @@ class CaseSamples:
     start: str = "relaxed"
     #: whether the run's samples come from a detected steady window (False: the second half of the run)
     steady: bool | None = None
+    #: the run's F_vis force balance (N/m, m/s; ``Capillary._shear_balance``), None for older records
+    shear: dict | None = None
 
 
 def load_records(path: str) -> list[dict]:
@@ -79,6 +81,10 @@ def load_records(path: str) -> list[dict]:
     return list(records.values())
 
 
+#: the force-balance fields of a capillary record (see ``sphlab.scenes.capillary.Capillary._shear_balance``)
+SHEAR_KEYS = ("fvis_wall", "fvis_contact", "fvis_drag", "fvis_slip", "young_imbalance")
+
+
 def samples(records: list[dict]) -> list[CaseSamples]:
     """The finished capillary cases that produced steady-window samples."""
     out = []
@@ -93,7 +99,8 @@ def samples(records: list[dict]) -> list[CaseSamples]:
                                float(r["params"].get("eta", 0.04)), np.asarray(m["steady_ca"], float),
                                np.asarray(m["steady_theta"], float), float(m["theta"]), float(m["Ca"]),
                                float("nan") if ts is None else float(ts), m.get("start", "relaxed"),
-                               m.get("steady")))
+                               m.get("steady"),
+                               {k: m[k] for k in SHEAR_KEYS if m.get(k) is not None} if "fvis_wall" in m else None))
     return out
 
 
@@ -188,9 +195,10 @@ def power_law(cases: list[CaseSamples], direction: str, eta_star: float, theta_s
 
 
 def summary_table(cases: list[CaseSamples]) -> list[dict]:
-    """One row per case: direction, η*, speed, Ca, θ, samples, whether a steady window was found."""
+    """One row per case: direction, η*, speed, Ca, θ, samples, whether a steady window was found,
+    and the F_vis force balance where the record has it (:data:`SHEAR_KEYS`, N/m and m/s)."""
     return [{"direction": c.direction, "eta_star": c.eta_star, "speed": c.speed, "Ca": c.ca_mean,
-             "theta": c.theta_mean, "n": int(c.ca.size), "steady": c.steady}
+             "theta": c.theta_mean, "n": int(c.ca.size), "steady": c.steady, **(c.shear or {})}
             for c in sorted(cases, key=lambda c: (c.direction, c.eta_star, c.speed))]
 
 
@@ -223,6 +231,53 @@ def fig_theta_vs_ca(cases: list[CaseSamples], path: str | None = None, ax=None):
     ax.set_ylabel("dynamic contact angle θd (deg)")
     ax.legend(fontsize=7)
     ax.grid(alpha=0.3, which="both")
+    if path:
+        fig.savefig(path, dpi=130, bbox_inches="tight")
+    return fig, ax
+
+
+def force_balance(cases: list[CaseSamples]) -> list[dict]:
+    """F_vis against the change of the unbalanced Young force it causes, per case with F_vis.
+
+    For each case with η* > 0 and a force-balance record, and its η* = 0 partner
+    (same direction and speed): ``fvis_wall`` (N/m, the F_vis of one whole wetted
+    wall, negative: resisting), ``d_young`` (N/m), the increase of
+    γ (cos θs − cos θd) over the partner's, and ``ratio`` = d_young / −fvis_wall.
+    """
+    zero = {(c.direction, c.speed): c.shear for c in cases if c.eta_star == 0 and c.shear}
+    rows = []
+    for c in sorted(cases, key=lambda c: (c.direction, c.speed, c.eta_star)):
+        z = zero.get((c.direction, c.speed))
+        if c.eta_star <= 0 or not c.shear or z is None or c.shear.get("young_imbalance") is None \
+                or z.get("young_imbalance") is None:
+            continue
+        f = c.shear["fvis_wall"]
+        dy = c.shear["young_imbalance"] - z["young_imbalance"]
+        rows.append({"direction": c.direction, "speed": c.speed, "eta_star": c.eta_star, "fvis_wall": f,
+                     "fvis_contact": c.shear.get("fvis_contact"), "fvis_slip": c.shear.get("fvis_slip"),
+                     "d_young": dy, "ratio": dy / -f if f < 0 else None})
+    return rows
+
+
+def fig_force_balance(rows: list[dict], path: str | None = None):
+    """Change of the unbalanced Young force against the wall's F_vis (:func:`force_balance`)."""
+    plt = pyplot()
+    fig, ax = plt.subplots(figsize=(5.2, 4.2))
+    speeds = sorted({r["speed"] for r in rows})
+    cmap = plt.get_cmap("plasma")
+    for direction, marker in (("advance", "o"), ("recede", "s")):
+        for k, v in enumerate(speeds):
+            sel = [r for r in rows if r["direction"] == direction and r["speed"] == v]
+            if sel:
+                ax.plot([-1e3 * r["fvis_wall"] for r in sel], [1e3 * r["d_young"] for r in sel], marker=marker,
+                        ls="-", lw=0.8, color=cmap(0.8 * k / max(len(speeds) - 1, 1)),
+                        label=f"{direction}, {1e3 * v:g} mm/s")
+    top = max([1.0] + [-1e3 * r["fvis_wall"] for r in rows] + [1e3 * r["d_young"] for r in rows])
+    ax.plot([0, top], [0, top], "k--", lw=0.8, label="Δ(Young) = F_vis of one wall")
+    ax.set_xlabel("F_vis on one wetted wall (mN/m, resisting)")
+    ax.set_ylabel("Δ γ(cos θs − cos θd) vs η* = 0 (mN/m)")
+    ax.legend(fontsize=7)
+    ax.grid(alpha=0.3)
     if path:
         fig.savefig(path, dpi=130, bbox_inches="tight")
     return fig, ax
@@ -421,7 +476,11 @@ def analyse(sweep_dir: str, out_dir: str | None = None) -> dict:
     groups = collapse_groups(cases)
     for ratio in groups:
         fig_collapse(cases, ratio, path=os.path.join(out_dir, f"collapse_ratio_{ratio:g}.png"))
-    result = {"cases": table, "fits": rows, "collapse_groups": {f"{r:g}": e for r, e in groups.items()}}
+    balance = force_balance(cases)
+    if balance:
+        fig_force_balance(balance, os.path.join(out_dir, "force_balance.png"))
+    result = {"cases": table, "fits": rows, "collapse_groups": {f"{r:g}": e for r, e in groups.items()},
+              "force_balance": balance}
     from ._json import dumps
     with open(os.path.join(out_dir, "dca_analysis.json"), "w") as fh:
         fh.write(dumps(result, indent=1))
@@ -440,11 +499,15 @@ def register_cli(sub) -> None:
             from ._json import dumps
             print(dumps(res))
         else:
-            print(f"{'direction':<9} {'eta*':>8} {'speed':>9} {'Ca':>10} {'theta':>7}  window")
+            print(f"{'direction':<9} {'eta*':>8} {'speed':>9} {'Ca':>10} {'theta':>7}  {'window':<8}"
+                  f" {'Fvis/wall':>10} {'contact':>8} {'Young':>8} (mN/m) {'slip':>8} (m/s)")
             win = {True: "steady", False: "2nd half", None: "-"}
+            mn = lambda r, k: f"{1e3 * r[k]:>8.2f}" if r.get(k) is not None else f"{'-':>8}"  # noqa: E731
             for r in res["cases"]:
+                slip = f"{r['fvis_slip']:>8.4f}" if r.get("fvis_slip") is not None else f"{'-':>8}"
                 print(f"{r['direction']:<9} {r['eta_star']:>8.4g} {r['speed']:>9.3g} {r['Ca']:>10.3g} {r['theta']:>7.2f}"
-                      f"  {win[r['steady']]}")
+                      f"  {win[r['steady']]:<8} {mn(r, 'fvis_wall'):>10} {mn(r, 'fvis_contact')} "
+                      f"{mn(r, 'young_imbalance')}        {slip}")
             for r in res["fits"]:
                 fit = (f"A={r['A']:.3g}±{r['A_err']:.2g} B={r['B']:.3f}±{r['B_err']:.3f} (n={r['n']})"
                        if r["A"] is not None else "no power-law fit")

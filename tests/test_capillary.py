@@ -68,6 +68,8 @@ def test_dca_analysis_writes_tables_and_figures(sweep_dir, tmp_path):
     assert len(res["cases"]) == 2
     recs = {(r["measured"]["speed"]): r["measured"]["steady"] for r in json.load(open(sweep_dir / "results.json"))}
     assert {r["speed"]: r["steady"] for r in res["cases"]} == recs      # each row says where its samples came from
+    fv = {r["measured"]["speed"]: r["measured"]["fvis_wall"] for r in json.load(open(sweep_dir / "results.json"))}
+    assert {r["speed"]: r["fvis_wall"] for r in res["cases"]} == fv    # and carries the F_vis force balance
     assert (tmp_path / "theta_vs_ca.png").stat().st_size > 1000
     assert (tmp_path / "dca_analysis.json").exists()
 
@@ -355,3 +357,21 @@ def test_wall_shear_recorded_and_zero_without_fvis(sweep_dir, tmp_path):
     assert fast["young_imbalance"] == pytest.approx(0.28 * (np.cos(np.radians(ts)) - np.cos(np.radians(th))))
     m = get_scene("capillary")(**{**TINY, "t_end": 1e-3, "eta_star": 0.0, "cache": str(tmp_path)}).run().measured
     assert m["fvis_wall"] == 0.0 and m["fvis_contact"] == 0.0
+
+
+def test_force_balance_pairs_each_case_with_its_eta_star_zero_run(tmp_path):
+    from sphlab.dca import CaseSamples, fig_force_balance, force_balance
+
+    def case(es, shear, speed=0.02, direction="recede"):
+        return CaseSamples(direction, speed, es, 0.04, np.array([1e-3]), np.array([70.0]), 70.0, 1e-3,
+                           79.0, "quasi_static", True, shear)
+    z = {"fvis_wall": 0.0, "fvis_contact": 0.0, "young_imbalance": 0.002}
+    a = {"fvis_wall": -0.01, "fvis_contact": -0.004, "young_imbalance": 0.032, "fvis_slip": 0.015}
+    rows = force_balance([case(0.0, z), case(0.03, a), case(0.03, a, speed=0.005),   # no partner at 5 mm/s
+                          case(0.009, None)])                                         # an old record
+    assert len(rows) == 1
+    r = rows[0]
+    assert (r["eta_star"], r["fvis_wall"], r["fvis_slip"]) == (0.03, -0.01, 0.015)
+    assert r["d_young"] == pytest.approx(0.030) and r["ratio"] == pytest.approx(3.0)
+    fig_force_balance(rows, str(tmp_path / "fb.png"))
+    assert (tmp_path / "fb.png").stat().st_size > 1000
