@@ -204,6 +204,17 @@ def summary_table(cases: list[CaseSamples]) -> list[dict]:
 
 # --- figures -------------------------------------------------------------------
 
+def _finish(fig, ax, path, xlabel: str, ylabel: str, which: str = "both"):
+    """Labels, legend and grid of one panel; save the figure as PNG when ``path`` is given."""
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.legend(fontsize=7)
+    ax.grid(alpha=0.3, which=which)
+    if path:
+        fig.savefig(path, dpi=130, bbox_inches="tight")
+    return fig, ax
+
+
 def fig_theta_vs_ca(cases: list[CaseSamples], path: str | None = None, ax=None):
     """θd against Ca (log axis) for every direction and η* (paper Figs. 6 and 8)."""
     plt = pyplot()
@@ -227,13 +238,7 @@ def fig_theta_vs_ca(cases: list[CaseSamples], path: str | None = None, ax=None):
             ax.plot([m[0] for m in means], [m[1] for m in means], marker=marker, color=col, lw=1,
                     label=f"{direction}, η* = {es:g} Pa·s")
     ax.set_xscale("log")
-    ax.set_xlabel("Ca = η v_t / γ")
-    ax.set_ylabel("dynamic contact angle θd (deg)")
-    ax.legend(fontsize=7)
-    ax.grid(alpha=0.3, which="both")
-    if path:
-        fig.savefig(path, dpi=130, bbox_inches="tight")
-    return fig, ax
+    return _finish(fig, ax, path, "Ca = η v_t / γ", "dynamic contact angle θd (deg)")
 
 
 def force_balance(cases: list[CaseSamples]) -> list[dict]:
@@ -274,13 +279,8 @@ def fig_force_balance(rows: list[dict], path: str | None = None):
                         label=f"{direction}, {1e3 * v:g} mm/s")
     top = max([1.0] + [-1e3 * r["fvis_wall"] for r in rows] + [1e3 * r["d_young"] for r in rows])
     ax.plot([0, top], [0, top], "k--", lw=0.8, label="Δ(Young) = F_vis of one wall")
-    ax.set_xlabel("F_vis on one wetted wall (mN/m, resisting)")
-    ax.set_ylabel("Δ γ(cos θs − cos θd) vs η* = 0 (mN/m)")
-    ax.legend(fontsize=7)
-    ax.grid(alpha=0.3)
-    if path:
-        fig.savefig(path, dpi=130, bbox_inches="tight")
-    return fig, ax
+    return _finish(fig, ax, path, "F_vis on one wetted wall (mN/m, resisting)",
+                   "Δ γ(cos θs − cos θd) vs η* = 0 (mN/m)", which="major")
 
 
 def fig_power_law_density(cases: list[CaseSamples], direction: str, eta_star: float, path: str | None = None):
@@ -330,13 +330,7 @@ def fig_correlations(cases: list[CaseSamples], eta_stars, path: str | None = Non
         ax.scatter(ca, f, s=5, alpha=0.3, label=f"sphlab η* = {es:g} Pa·s")
     ax.set_xscale("log")
     ax.set_yscale("symlog", linthresh=1e-3)
-    ax.set_xlabel("Ca")
-    ax.set_ylabel("(cos θs − cos θd)/(1 + cos θs)")
-    ax.legend(fontsize=7)
-    ax.grid(alpha=0.3, which="both")
-    if path:
-        fig.savefig(path, dpi=130, bbox_inches="tight")
-    return fig, ax
+    return _finish(fig, ax, path, "Ca", "(cos θs − cos θd)/(1 + cos θs)")
 
 
 def fit_table(cases: list[CaseSamples]) -> list[dict]:
