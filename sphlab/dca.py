@@ -82,7 +82,7 @@ def load_records(path: str) -> list[dict]:
 
 
 #: the force-balance fields of a capillary record (see ``sphlab.scenes.capillary.Capillary._shear_balance``)
-SHEAR_KEYS = ("fvis_wall", "fvis_contact", "fvis_drag", "fvis_slip", "young_imbalance")
+SHEAR_KEYS = ("fvis_wall", "fvis_contact", "fvis_drag", "fvis_slip", "wall_slip", "young_imbalance")
 
 
 def samples(records: list[dict]) -> list[CaseSamples]:
@@ -260,6 +260,7 @@ def force_balance(cases: list[CaseSamples]) -> list[dict]:
         dy = c.shear["young_imbalance"] - z["young_imbalance"]
         rows.append({"direction": c.direction, "speed": c.speed, "eta_star": c.eta_star, "fvis_wall": f,
                      "fvis_contact": c.shear.get("fvis_contact"), "fvis_slip": c.shear.get("fvis_slip"),
+                     "wall_slip": c.shear.get("wall_slip"),
                      "d_young": dy, "ratio": dy / -f if f < 0 else None})
     return rows
 
@@ -498,7 +499,8 @@ def register_cli(sub) -> None:
             win = {True: "steady", False: "2nd half", None: "-"}
             mn = lambda r, k: f"{1e3 * r[k]:>8.2f}" if r.get(k) is not None else f"{'-':>8}"  # noqa: E731
             for r in res["cases"]:
-                slip = f"{r['fvis_slip']:>8.4f}" if r.get("fvis_slip") is not None else f"{'-':>8}"
+                sl = r.get("wall_slip", r.get("fvis_slip"))          # older records: the F_vis-weighted slip only
+                slip = f"{sl:>8.4f}" if sl is not None else f"{'-':>8}"
                 print(f"{r['direction']:<9} {r['eta_star']:>8.4g} {r['speed']:>9.3g} {r['Ca']:>10.3g} {r['theta']:>7.2f}"
                       f"  {win[r['steady']]:<8} {mn(r, 'fvis_wall'):>10} {mn(r, 'fvis_contact')} "
                       f"{mn(r, 'young_imbalance')}        {slip}")

@@ -306,9 +306,12 @@ def test_quasi_static_angle_is_the_static_start_when_every_run_has_one():
     assert row["speeds"] == 3 and row["B"] is not None
 
 
-def test_wall_shear_is_eq19_on_each_wall(tmp_path):
-    """The F_vis diagnostic sums Eq. 19 over each wall's pairs: checked against a brute-force pair loop."""
-    sc = get_scene("capillary")(**{**TINY, "t_end": 5e-4, "speed": 0.02, "cache": str(tmp_path)})
+@pytest.mark.parametrize("eta_star", [0.003, 0.0])
+def test_wall_shear_is_eq19_on_each_wall(tmp_path, eta_star):
+    """The F_vis diagnostic sums Eq. 19 over each wall's pairs: checked against a brute-force pair loop
+    (without F_vis: zero force, and the same pairs' slip)."""
+    sc = get_scene("capillary")(**{**TINY, "t_end": 5e-4, "speed": 0.02, "cache": str(tmp_path),
+                                   "eta_star": eta_star})
     s = sc.build()
     s.run(t_end=s.t + 5e-4)
     s.derivatives()                                   # the diagnostic reads the last evaluation: make it now
@@ -321,6 +324,7 @@ def test_wall_shear_is_eq19_on_each_wall(tmp_path):
     drag = {"left": 0.0, "right": 0.0}
     top = {"left": -np.inf, "right": -np.inf}
     per = {"left": [], "right": []}
+    slip = {"left": [0.0, 0.0], "right": [0.0, 0.0]}
     for i in range(nf):
         r = np.linalg.norm(xs - P.x[i], axis=1)
         for j in np.flatnonzero(r <= L0 * (1 + 1e-9)):
@@ -332,6 +336,8 @@ def test_wall_shear_is_eq19_on_each_wall(tmp_path):
             fy = -w[j] * L0 * es / (0.5 * L0) * dvt[1]
             want[side] += fy
             drag[side] += w[j] * L0 * es / (0.5 * L0)
+            slip[side][0] += w[j] * dvt[1]
+            slip[side][1] += w[j]
             per[side].append((P.x[i, 1], fy))
             top[side] = max(top[side], P.x[i, 1])
     for side in ("left", "right"):
@@ -340,8 +346,13 @@ def test_wall_shear_is_eq19_on_each_wall(tmp_path):
         band = sum(f for y, f in per[side] if y >= top[side] - sc.p.shear_band * L0)
         assert got[side + "_cl"] == pytest.approx(band, rel=1e-9, abs=1e-15)
         assert got[side + "_drag"] == pytest.approx(drag[side], rel=1e-12)
-    # the liquid moves up past still walls: the drag on it points down
-    assert got["left"] < 0 and got["right"] < 0
+        assert got[side + "_slip"] == pytest.approx(slip[side][0] / slip[side][1], rel=1e-9)
+    # the liquid moves up past still walls: it slides up, and the drag on it points down
+    assert got["left_slip"] > 0 and got["right_slip"] > 0
+    if eta_star > 0:
+        assert got["left"] < 0 and got["right"] < 0
+    else:
+        assert got["left"] == got["right"] == got["left_drag"] == 0.0
 
 
 def test_wall_shear_recorded_and_zero_without_fvis(sweep_dir, tmp_path):
@@ -355,8 +366,10 @@ def test_wall_shear_recorded_and_zero_without_fvis(sweep_dir, tmp_path):
     assert fast["fvis_slip"] == pytest.approx(-fast["fvis_wall"] / fast["fvis_drag"], rel=1e-12)
     th, ts = fast["theta"], fast["theta_start"]
     assert fast["young_imbalance"] == pytest.approx(0.28 * (np.cos(np.radians(ts)) - np.cos(np.radians(th))))
+    assert fast["wall_slip"] > 0
     m = get_scene("capillary")(**{**TINY, "t_end": 1e-3, "eta_star": 0.0, "cache": str(tmp_path)}).run().measured
-    assert m["fvis_wall"] == 0.0 and m["fvis_contact"] == 0.0
+    assert m["fvis_wall"] == 0.0 and m["fvis_contact"] == 0.0 and m["fvis_drag"] == 0.0
+    assert np.isfinite(m["wall_slip"])                                # the slip is measured without F_vis too
 
 
 def test_force_balance_pairs_each_case_with_its_eta_star_zero_run(tmp_path):

@@ -136,8 +136,13 @@ class InterfacialViscosity(Force):
         self._weights = w
         self._dim = d
 
-    def pair_forces(self, ctx):
-        """Liquid indices, solid indices and forces on the liquid (N/m in 2D) of the interacting pairs."""
+    def slip_pairs(self, ctx):
+        """Liquid indices, solid indices and relative tangential velocities Δv_t (m/s) of Eq. 19's pairs.
+
+        The pairs are the liquid–solid pairs with ``r <= L0``, whatever η* (also 0),
+        so a measurement can read how fast the liquid slides along the wall; None
+        when there are none.
+        """
         fs = ctx.group("fs")
         if fs is None or len(fs) == 0:
             return None
@@ -148,13 +153,23 @@ class InterfacialViscosity(Force):
         i, j = fs.i[k], fs.j[k]
         n = P.fields["normal"][j]
         dv = P.v[i] - P.v[j]
-        dvt = dv - np.einsum("ij,ij->i", dv, n)[:, None] * n
-        return i, j, -self.drag_coefficients(j, P.dim)[:, None] * dvt
+        return i, j, dv - np.einsum("ij,ij->i", dv, n)[:, None] * n
+
+    def contact_weights(self, j: np.ndarray) -> np.ndarray:
+        """Each pair's contact area in units of ``L0^(d−1)`` (1 without ``area_weighting``)."""
+        return self._weights[j] if self._weights is not None else np.ones(np.size(j))
+
+    def pair_forces(self, ctx):
+        """Liquid indices, solid indices and forces on the liquid (N/m in 2D) of the interacting pairs."""
+        pairs = self.slip_pairs(ctx)
+        if pairs is None:
+            return None
+        i, j, dvt = pairs
+        return i, j, -self.drag_coefficients(j, ctx.particles.dim)[:, None] * dvt
 
     def drag_coefficients(self, j: np.ndarray, dim: int) -> np.ndarray:
         """Eq. 19's ``S_j η*/(L0/2)`` of pairs with solids ``j``: F = −coef·Δv_t (N·s/m² in 2D, N·s/m in 3D)."""
-        w = self._weights[j] if self._weights is not None else np.ones(np.size(j))
-        return w * (self.L0 ** (dim - 1) * self.eta_star / (0.5 * self.L0))
+        return self.contact_weights(j) * (self.L0 ** (dim - 1) * self.eta_star / (0.5 * self.L0))
 
     def accelerate(self, ctx, acc):
         out = self.pair_forces(ctx)

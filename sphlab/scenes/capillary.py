@@ -401,36 +401,47 @@ class Capillary(Scene):
                 "curvature": sign / r.circle.radius if np.isfinite(r.circle.radius) else 0.0}
 
     def wall_shear(self, solver) -> dict:
-        """The interfacial viscous force (Eq. 19) on the liquid, per wall, now (N/m, + = up).
+        """The interfacial viscous force (Eq. 19) on the liquid and the wall layer's slip, per wall, now.
 
-        ``left``/``right``: the force's component along the wall (y) summed
-        over every liquid particle of the wall's F_vis pairs; ``left_cl``/
-        ``right_cl``: the part on particles within ``shear_band`` L0 below the
-        highest of them (the contact-line region); ``left_drag``/``right_drag``:
-        the sum of the pairs' drag coefficients (N·s/m², so that ``−F/drag`` is
-        the wall layer's mean slip velocity). Zero without F_vis. Read
-        from the solver's last force evaluation (its pair geometry, the current
-        velocities), so it costs one pair pass per sample, not per step.
+        ``left``/``right``: the force's component along the wall (y, N/m, + = up)
+        summed over every liquid particle of the wall's Eq. 19 pairs (r <= L0);
+        ``left_cl``/``right_cl``: the part on particles within ``shear_band`` L0
+        below the highest of them (the contact-line region); ``left_drag``/
+        ``right_drag``: the sum of the pairs' drag coefficients (N·s/m²) — all
+        zero without F_vis; ``left_slip``/``right_slip``: the contact-area
+        weighted mean of the pairs' relative velocity along the wall (m/s, + = up),
+        measured with and without F_vis. Read from the solver's last force
+        evaluation (its pair geometry, the current velocities), so it costs one
+        pair pass per sample, not per step.
         """
         from ..forces.interfacial_viscosity import InterfacialViscosity
-        out = {"left": 0.0, "right": 0.0, "left_cl": 0.0, "right_cl": 0.0, "left_drag": 0.0, "right_drag": 0.0}
+        out = {k: 0.0 for k in ("left", "right", "left_cl", "right_cl", "left_drag", "right_drag",
+                                "left_slip", "right_slip")}
         fv = next((f for f in solver.forces if isinstance(f, InterfacialViscosity) and f.active), None)
-        if fv is None or solver.ctx is None:
+        if fv is None:                      # no F_vis: its pair geometry still tells how the liquid slides
+            fv = getattr(self, "_slip_probe", None)
+            if fv is None or fv._weights is None or fv._weights.size != solver.particles.n:
+                fv = InterfacialViscosity(0.0, self.p.L0)
+                fv.setup(solver.particles, solver.kernel, solver.eos)
+                self._slip_probe = fv
+        pairs = fv.slip_pairs(solver.ctx) if solver.ctx is not None else None
+        if pairs is None:
             return out
-        pf = fv.pair_forces(solver.ctx)
-        if pf is None:
-            return out
-        i, j, F = pf
+        i, j, dvt = pairs
         P = solver.particles
+        coef = fv.drag_coefficients(j, P.dim)
+        w = fv.contact_weights(j)
         nx = P.fields["normal"][j, 0]
         band = self.p.shear_band * self.p.L0
         for side, on in (("left", nx > 0.5), ("right", nx < -0.5)):   # the left wall's normal points to +x
             if not on.any():
                 continue
             y = P.x[i[on], 1]
-            out[side] = float(F[on, 1].sum())
-            out[side + "_drag"] = float(fv.drag_coefficients(j[on], P.dim).sum())
-            out[side + "_cl"] = float(F[on, 1][y >= y.max() - band].sum())
+            F = -coef[on] * dvt[on, 1]
+            out[side] = float(F.sum())
+            out[side + "_drag"] = float(coef[on].sum())
+            out[side + "_cl"] = float(F[y >= y.max() - band].sum())
+            out[side + "_slip"] = float(np.sum(w[on] * dvt[on, 1]) / np.sum(w[on]))
         return out
 
     def observers(self, solver) -> list:
@@ -499,9 +510,12 @@ class Capillary(Scene):
         wall = 0.5 * (get("left") + get("right")) * sgn
         cl = 0.5 * (get("left_cl") + get("right_cl")) * sgn
         drag = 0.5 * (get("left_drag") + get("right_drag"))
+        slip = 0.5 * (get("left_slip") + get("right_slip")) * sgn if all("left_slip" in r for r in shear) \
+            else np.array([])
         out = {"fvis_wall": float(wall.mean()) if wall.size else None,
                "fvis_drag": float(drag.mean()) if drag.size else None,
                "fvis_slip": float(-wall.mean() / drag.mean()) if drag.size and drag.mean() > 0 else 0.0,
+               "wall_slip": float(slip.mean()) if slip.size else None,
                "fvis_contact": float(cl.mean()) if cl.size else None,
                "series_fvis_wall": (0.5 * (np.array([r["left"] for r in shear]) +
                                            np.array([r["right"] for r in shear]))).tolist()}
