@@ -419,11 +419,12 @@ class Capillary(Scene):
                                 "left_slip", "right_slip")}
         fv = next((f for f in solver.forces if isinstance(f, InterfacialViscosity) and f.active), None)
         if fv is None:                      # no F_vis: its pair geometry still tells how the liquid slides
-            fv = getattr(self, "_slip_probe", None)
-            if fv is None or fv._weights is None or fv._weights.size != solver.particles.n:
+            probe = getattr(self, "_slip_probe", None)
+            if probe is None or probe[0] is not solver:
                 fv = InterfacialViscosity(0.0, self.p.L0)
                 fv.setup(solver.particles, solver.kernel, solver.eos)
-                self._slip_probe = fv
+                self._slip_probe = (solver, fv)
+            fv = self._slip_probe[1]
         pairs = fv.slip_pairs(solver.ctx) if solver.ctx is not None else None
         if pairs is None:
             return out
@@ -510,8 +511,7 @@ class Capillary(Scene):
         wall = 0.5 * (get("left") + get("right")) * sgn
         cl = 0.5 * (get("left_cl") + get("right_cl")) * sgn
         drag = 0.5 * (get("left_drag") + get("right_drag"))
-        slip = 0.5 * (get("left_slip") + get("right_slip")) * sgn if all("left_slip" in r for r in shear) \
-            else np.array([])
+        slip = 0.5 * (get("left_slip") + get("right_slip")) * sgn
         out = {"fvis_wall": float(wall.mean()) if wall.size else None,
                "fvis_drag": float(drag.mean()) if drag.size else None,
                "fvis_slip": float(-wall.mean() / drag.mean()) if drag.size and drag.mean() > 0 else 0.0,
