@@ -208,7 +208,8 @@ def _finish(fig, ax, path, xlabel: str, ylabel: str, which: str = "both"):
     """Labels, legend and grid of one panel; save the figure as PNG when ``path`` is given."""
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
-    ax.legend(fontsize=7)
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(fontsize=7)
     ax.grid(alpha=0.3, which=which)
     if path:
         fig.savefig(path, dpi=130, bbox_inches="tight")
@@ -382,8 +383,11 @@ def fig_ab_vs_eta_star(rows: list[dict], path: str | None = None):
     a2.set_xlabel("η* (Pa·s)")
     a2.set_ylabel("B")
     a2.axhspan(0.2, 1.0, color="0.9", zorder=0, label="B range of experiments")
+    if not a1.get_legend_handles_labels()[0]:
+        a1.text(0.5, 0.5, "no power-law fit with η* > 0", transform=a1.transAxes, ha="center", va="center")
     for a in (a1, a2):
-        a.legend(fontsize=7)
+        if a.get_legend_handles_labels()[0]:
+            a.legend(fontsize=7)
         a.grid(alpha=0.3)
     if path:
         fig.savefig(path, dpi=130, bbox_inches="tight")

@@ -388,3 +388,13 @@ def test_force_balance_pairs_each_case_with_its_eta_star_zero_run(tmp_path):
     assert r["d_young"] == pytest.approx(0.030) and r["ratio"] == pytest.approx(3.0)
     fig_force_balance(rows, str(tmp_path / "fb.png"))
     assert (tmp_path / "fb.png").stat().st_size > 1000
+
+
+def test_ab_figure_without_fvis_fits_draws_quietly(tmp_path):
+    import warnings
+    from sphlab.dca import fig_ab_vs_eta_star
+    rows = [{"direction": "recede", "eta_star": 0.0, "A": 0.02, "A_err": 0.01, "B": 0.1, "B_err": 0.05}]
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")                       # matplotlib's "no artists with labels" warning
+        fig_ab_vs_eta_star(rows, str(tmp_path / "ab.png"))
+    assert (tmp_path / "ab.png").stat().st_size > 1000
