@@ -56,7 +56,8 @@ def load_records(path: str) -> list[dict]:
     For a directory, every finished case file under ``cases/`` is read as
     well, so that sweeps run one after another into the same directory
     (e.g. more η* values added later) are analysed together; a case is
-    taken once, by its id.
+    taken once, by its id, from its case file where there is one (the table
+    of an interrupted or earlier sweep may hold an older record of it).
     """
     records: dict = {}
     if os.path.isdir(path):
@@ -77,7 +78,7 @@ def load_records(path: str) -> list[dict]:
                 r = json.load(fh)
         except (OSError, ValueError):
             continue                      # a case being written right now, or damaged: skip it
-        records.setdefault(r.get("id", f), r)
+        records[r.get("id", f)] = r       # a case file is written as its case finishes: newer than the table
     return list(records.values())
 
 

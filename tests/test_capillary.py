@@ -228,6 +228,9 @@ def test_load_records_merges_sweeps_run_into_one_directory(tmp_path):
         (tmp_path / "cases" / f"{r['id']}.json").write_text(json.dumps(r))
     (tmp_path / "cases" / "partial.json").write_text("{")            # being written: skipped
     assert sorted(r["id"] for r in load_records(str(tmp_path))) == ["a", "b"]
+    # the table holds an older record of b (it failed then); its case file, written when it finished, wins
+    (tmp_path / "results.json").write_text(json.dumps([{**b, "status": "error"}]))
+    assert {r["id"]: r["status"] for r in load_records(str(tmp_path))} == {"a": "ok", "b": "ok"}
     with pytest.raises(ParameterError, match="no sweep results"):
         load_records(str(tmp_path / "nothing"))
 
