@@ -28,7 +28,7 @@ from importlib import resources
 import numpy as np
 
 from .errors import ParameterError
-from .validation import check_array, check_positive, check_real
+from .validation import check_array, check_nonnegative, check_positive, check_real
 
 #: droplet settings of the calibration runs (a circle start of radius ≈ 29 L0 at the default L0 =
 #: 25 µm, damped relaxation, short averaging window); user parameters override them
@@ -157,9 +157,7 @@ def laplace_consistency(alpha1: float, sides=(1.325e-3, 1.6e-3, 1.9e-3), progres
         ``r2``, and ``wall_seconds``.
     """
     from .measure import laplace_slope
-    a = check_real("alpha1", alpha1, "J")
-    if a < 0:
-        raise ParameterError(f"alpha1 must be >= 0 J, got {a:g}")
+    a = check_nonnegative("alpha1", alpha1, "J")
     sides = [float(check_positive("sides", x, "m")) for x in sides]
     if len(sides) < 3:
         raise ParameterError(f"parameter 'sides' needs >= 3 drop sizes (valid range: n >= 3), got {len(sides)}")

@@ -205,12 +205,17 @@ def summary_table(cases: list[CaseSamples]) -> list[dict]:
 
 # --- figures -------------------------------------------------------------------
 
+def _legend(ax, **kw) -> None:
+    """A legend, when the panel has labelled artists (matplotlib warns on an empty one)."""
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(**{"fontsize": 7, **kw})
+
+
 def _finish(fig, ax, path, xlabel: str, ylabel: str, which: str = "both"):
     """Labels, legend and grid of one panel; save the figure as PNG when ``path`` is given."""
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
-    if ax.get_legend_handles_labels()[0]:
-        ax.legend(fontsize=7)
+    _legend(ax)
     ax.grid(alpha=0.3, which=which)
     if path:
         fig.savefig(path, dpi=130, bbox_inches="tight")
@@ -387,8 +392,7 @@ def fig_ab_vs_eta_star(rows: list[dict], path: str | None = None):
     if not a1.get_legend_handles_labels()[0]:
         a1.text(0.5, 0.5, "no power-law fit with η* > 0", transform=a1.transAxes, ha="center", va="center")
     for a in (a1, a2):
-        if a.get_legend_handles_labels()[0]:
-            a.legend(fontsize=7)
+        _legend(a)
         a.grid(alpha=0.3)
     if path:
         fig.savefig(path, dpi=130, bbox_inches="tight")

@@ -563,7 +563,7 @@ def _cfg_interfacial(f, ff, fs) -> bool:
     d = f._dim
     fs["flags"][F_IV] = 1
     # the NumPy force's cut (Eq. 19's r <= L0, a hair above L0 so that lattice pairs at r = L0 count)
-    fs["params"][[P_IV_COEF, P_IV_L0]] = (f.L0 ** (d - 1) * f.eta_star / (0.5 * f.L0), f.pair_cut)
+    fs["params"][[P_IV_COEF, P_IV_L0]] = (f.unit_coefficient(d), f.pair_cut)
     fs["interfacial"] = f
     return True
 

@@ -167,20 +167,25 @@ class InterfacialViscosity(Force):
         i, j, dvt = pairs
         return i, j, -self.drag_coefficients(j, ctx.particles.dim)[:, None] * dvt
 
+    def unit_coefficient(self, dim: int) -> float:
+        """Eq. 19's ``L0^(d−1) η*/(L0/2)`` for a pair of unit contact weight (N·s/m² in 2D, N·s/m in 3D)."""
+        return self.L0 ** (dim - 1) * self.eta_star / (0.5 * self.L0)
+
     def drag_coefficients(self, j: np.ndarray, dim: int) -> np.ndarray:
         """Eq. 19's ``S_j η*/(L0/2)`` of pairs with solids ``j``: F = −coef·Δv_t (N·s/m² in 2D, N·s/m in 3D)."""
-        return self.contact_weights(j) * (self.L0 ** (dim - 1) * self.eta_star / (0.5 * self.L0))
+        return self.contact_weights(j) * self.unit_coefficient(dim)
 
     def accelerate(self, ctx, acc):
-        out = self.pair_forces(ctx)
-        if out is None:
+        pairs = self.slip_pairs(ctx)
+        if pairs is None:
             self._kmax = None
             return
-        i, j, f = out
+        i, j, dvt = pairs
         P = ctx.particles
-        scatter_vector(acc, i, f / P.m[i][:, None])
+        coef = self.drag_coefficients(j, P.dim)          # once: the force and its drag rate
+        scatter_vector(acc, i, (-coef[:, None] * dvt) / P.m[i][:, None])
         # drag rate per liquid particle, for the time-step limit
-        rate = np.bincount(i, weights=self.drag_coefficients(j, P.dim) / P.m[i], minlength=P.n)
+        rate = np.bincount(i, weights=coef / P.m[i], minlength=P.n)
         self._kmax = float(rate.max())
 
     def timestep_limit(self, ctx):

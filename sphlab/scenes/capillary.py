@@ -414,17 +414,9 @@ class Capillary(Scene):
         evaluation (its pair geometry, the current velocities), so it costs one
         pair pass per sample, not per step.
         """
-        from ..forces.interfacial_viscosity import InterfacialViscosity
         out = {k: 0.0 for k in ("left", "right", "left_cl", "right_cl", "left_drag", "right_drag",
                                 "left_slip", "right_slip")}
-        fv = next((f for f in solver.forces if isinstance(f, InterfacialViscosity) and f.active), None)
-        if fv is None:                      # no F_vis: its pair geometry still tells how the liquid slides
-            probe = getattr(self, "_slip_probe", None)
-            if probe is None or probe[0] is not solver:
-                fv = InterfacialViscosity(0.0, self.p.L0)
-                fv.setup(solver.particles, solver.kernel, solver.eos)
-                self._slip_probe = (solver, fv)
-            fv = self._slip_probe[1]
+        fv = self._eq19(solver)
         pairs = fv.slip_pairs(solver.ctx) if solver.ctx is not None else None
         if pairs is None:
             return out
@@ -444,6 +436,22 @@ class Capillary(Scene):
             out[side + "_cl"] = float(F[y >= y.max() - band].sum())
             out[side + "_slip"] = float(np.sum(w[on] * dvt[on, 1]) / np.sum(w[on]))
         return out
+
+    def _eq19(self, solver):
+        """This run's Eq. 19 set up on ``solver``'s particles, for :meth:`wall_shear`.
+
+        Built by the scene rather than taken from the solver, which drops an
+        inactive (η* = 0) force before setting it up: the diagnostic reads its pair
+        geometry and contact weights with or without F_vis (with η* = 0 every
+        drag coefficient is 0).
+        """
+        from ..forces.interfacial_viscosity import InterfacialViscosity
+        cached = getattr(self, "_eq19_for", None)
+        if cached is None or cached[0] is not solver:
+            fv = InterfacialViscosity(self.eta_star_applied, self.p.L0)
+            fv.setup(solver.particles, solver.kernel, solver.eos)
+            self._eq19_for = (solver, fv)
+        return self._eq19_for[1]
 
     def observers(self, solver) -> list:
         self._series = TimeSeries({"meniscus": self.meniscus, "wall_shear": self.wall_shear,
@@ -507,18 +515,21 @@ class Capillary(Scene):
         """
         sgn = 1.0 if self.p.direction == "advance" else -1.0
         keep = np.isin(np.asarray(t), np.asarray(t_steady))
-        get = lambda k: np.array([r[k] for r in shear], dtype=float)[keep]  # noqa: E731
-        wall = 0.5 * (get("left") + get("right")) * sgn
-        cl = 0.5 * (get("left_cl") + get("right_cl")) * sgn
-        drag = 0.5 * (get("left_drag") + get("right_drag"))
-        slip = 0.5 * (get("left_slip") + get("right_slip")) * sgn
+
+        def walls(k):                   # per sample, the mean of both walls
+            return 0.5 * (np.array([r["left" + k] for r in shear], dtype=float)
+                          + np.array([r["right" + k] for r in shear], dtype=float))
+        series = walls("")
+        wall = series[keep] * sgn
+        cl = walls("_cl")[keep] * sgn
+        drag = walls("_drag")[keep]
+        slip = walls("_slip")[keep] * sgn
         out = {"fvis_wall": float(wall.mean()) if wall.size else None,
                "fvis_drag": float(drag.mean()) if drag.size else None,
                "fvis_slip": float(-wall.mean() / drag.mean()) if drag.size and drag.mean() > 0 else 0.0,
                "wall_slip": float(slip.mean()) if slip.size else None,
                "fvis_contact": float(cl.mean()) if cl.size else None,
-               "series_fvis_wall": (0.5 * (np.array([r["left"] for r in shear]) +
-                                           np.array([r["right"] for r in shear]))).tolist()}
+               "series_fvis_wall": series.tolist()}
         ok = theta is not None and np.isfinite(theta_s)
         out["young_imbalance"] = (float(sgn * self.p.gamma * (np.cos(np.radians(theta_s)) - np.cos(np.radians(theta))))
                                   if ok else None)
