@@ -52,6 +52,9 @@ class DivergenceCheck:
        normal to the solid's ``normal`` field (i.e. more than half a spacing
        inside the wall face). It reads the ``"fs"`` pair group of the last
        evaluation, so it costs nothing when the scene has no fluid–solid pairs.
+       A force that stands for a wall without solid particles (e.g.
+       :class:`~sphlab.forces.planar_wall.PlanarWall`) reports its own
+       penetrating particles through a ``penetrating(solver)`` method.
 
     Every check is a handful of vectorised reductions over the fluid (and the
     fluid–solid pairs); the full set costs well under 5 % of a step
@@ -165,6 +168,15 @@ class DivergenceCheck:
         Uses the ``"fs"`` pair group of the solver's last evaluation and the solid
         ``normal`` field (if present; solids without normals get only the distance test).
         """
+        own = [f.penetrating(solver) for f in solver.forces if callable(getattr(f, "penetrating", None))]
+        by_pairs = DivergenceCheck._pair_penetration(solver, min_wall_distance)
+        if not own:
+            return by_pairs
+        found = np.concatenate(own + ([] if by_pairs is None else [by_pairs])).astype(np.int64)
+        return np.unique(found)
+
+    @staticmethod
+    def _pair_penetration(solver: "Solver", min_wall_distance: float) -> np.ndarray | None:
         ctx = solver.ctx
         fs = ctx.group("fs") if ctx is not None else None
         if fs is None or len(fs) == 0:

@@ -26,6 +26,7 @@ from ..forces import ArtificialViscosity, Gravity, PressureGradient
 from ..forces.damping import RelaxationDamping
 from ..forces.interfacial_viscosity import InterfacialViscosity
 from ..forces.pairwise import PairwiseForce
+from ..forces.planar_wall import PlanarWall
 from ..forces.wall_repulsion import WallRepulsion
 from ..kernels import make_kernel
 from ..observers import SampleRecorder
@@ -131,6 +132,9 @@ class Sessile(Scene):
         Param("substrate_thickness", 1.0e-4, "m", "substrate thickness (paper: 0.1 mm)", lo=0.0, lo_open=True),
         Param("substrate_width", 0.0, "m", "substrate width; 0 = 2.5 x the width of a 30-degree cap", lo=0.0),
         Param("wall_spacing", wm.WALL_SPACING, "L0", "solid particle spacing in units of L0", lo=0.2, hi=1.0),
+        Param("wall_model", "particles", "", "how the substrate acts on the liquid: 'particles' (pair sums over the "
+              "solid lattice) or 'smooth' (their lateral average, PlanarWall: no corrugation)", kind="str",
+              choices=("particles", "smooth")),
         Param("rho0", 1000.0, "kg/m^3", "reference density", lo=0.0, lo_open=True),
         Param("c0", wm.C0, "m/s", "artificial sound speed (Table 1: 3; see docs/model.md)", lo=0.0, lo_open=True),
         Param("chi", 7.0, "", "Tait exponent", lo=1.0, hi=10.0),
@@ -199,19 +203,30 @@ class Sessile(Scene):
             x[:, 1] = np.maximum(x[:, 1], 0.5 * L0 - 0.1 * L0)   # keep the first row clear of the wall
         return x
 
+    def substrate_layers(self) -> int:
+        """Solid rows of the substrate: its thickness over the wall spacing (at least 1)."""
+        p = self.p
+        return max(1, int(round(p.substrate_thickness / (p.wall_spacing * p.L0))))
+
     def substrate(self) -> Particles:
         p = self.p
         s = p.wall_spacing * p.L0
-        layers = max(1, int(round(p.substrate_thickness / s)))
+        layers = self.substrate_layers()
         W = self.substrate_width()
         return wall_layers([-0.5 * W, -layers * s], [0.5 * W, 0.0], s, [0.0, 1.0], layers, p.rho0)
 
     def forces(self) -> list:
         p = self.p
         s = p.wall_spacing * p.L0
-        out = [PressureGradient(solids=p.wall_pressure), ArtificialViscosity(p.av_alpha), Gravity([0.0, -p.g]),
-               PairwiseForce(p.alpha1, p.alpha2, **wm.pair_arguments(p, self.h), h=self.h),
-               WallRepulsion(p.mk_factor * p.c0 ** 2, p.mk_range * p.L0, beta=p.L0 / s)]
+        smooth = p.wall_model == "smooth"
+        pair = PairwiseForce(p.alpha1, 0.0 if smooth else p.alpha2, **wm.pair_arguments(p, self.h), h=self.h)
+        K, h_mk, beta = p.mk_factor * p.c0 ** 2, p.mk_range * p.L0, p.L0 / s
+        out = [PressureGradient(solids=p.wall_pressure), ArtificialViscosity(p.av_alpha), Gravity([0.0, -p.g]), pair]
+        if smooth:
+            out.append(PlanarWall([0.0, 0.0], [0.0, 1.0], p.alpha2, pair.potential, s, self.substrate_layers(),
+                                  K=K, h_mk=h_mk, beta=beta, solid_density=p.rho0))
+        else:
+            out.append(WallRepulsion(K, h_mk, beta=beta))
         if p.eta_star > 0:
             out.append(InterfacialViscosity(p.eta_star, p.L0))
         if p.damping > 0 and p.damp_end > 0:
