@@ -240,3 +240,24 @@ def test_contact_angle_functions_bad_input():
         capillary_contact_angles(p, L0, 0.0, 4 * L0, surface_mask=m)
     with pytest.raises(ParameterError, match="depth"):
         capillary_contact_angles(p, L0, XL, XR, surface_mask=m, depth=-1.0)
+
+
+@pytest.mark.parametrize("theta", [60, 85, 120])
+def test_sessile_outer_only_drops_bulk_particles_flagged_as_surface(theta):
+    # a disordered drop's surface detector also flags bulk particles a few spacings inside; one-sided
+    # outliers pull the fit inwards, the outermost-per-sector filter removes them
+    rng = np.random.default_rng(theta)
+    R = 50 * L0
+    p, _ = sessile_arc(theta, R, n=600, rng=rng)
+    yc = -R * np.cos(np.radians(theta))
+    r_in = R - rng.uniform(1.0, 4.0, 150) * L0
+    phi = rng.uniform(0.0, np.pi, 150)
+    inner = np.column_stack([r_in * np.cos(phi), yc + r_in * np.sin(phi)])
+    inner = inner[inner[:, 1] > 3.5 * L0]
+    pts = np.vstack([p, inner])
+    mask = np.ones(len(pts), bool)
+    plain = sessile_contact_angle(pts, L0, 0.0, surface_mask=mask)
+    outer = sessile_contact_angle(pts, L0, 0.0, surface_mask=mask, outer_only=True)
+    assert abs(outer.angle - theta) < 1.0
+    assert outer.rms < 0.2 * L0 < plain.rms
+    assert outer.n < plain.n

@@ -95,3 +95,40 @@ def test_paper_resolution_contact_angle():
     assert 60.0 <= m["angle"] <= 72.0
     assert m["watch"].min_y > 0.0
 
+
+
+def test_wetting_model_sets_its_values_unless_given():
+    from sphlab.scenes import wetting_model as wm
+    s = Sessile(wetting_model="fluid")
+    for k, v in wm.MODELS["fluid"].items():
+        assert s.p[k] == v
+    assert Sessile(wetting_model="fluid", c0=15.0).p.c0 == 15.0         # an explicit value wins
+    std = Sessile()
+    assert std.p.wetting_model == "standard" and std.p.c0 == wm.C0 and std.p.wall_spacing == wm.WALL_SPACING
+    with pytest.raises(ParameterError, match="wetting_model"):
+        Sessile(wetting_model="soap")
+
+
+def test_film_particles_counts_the_first_layers_outside_the_contact_points():
+    from sphlab.scenes.sessile import film_particles
+    L0 = 2.5e-5
+    drop = np.array([[0.0, 0.5 * L0], [1e-4, 0.5 * L0], [0.0, 10 * L0]])
+    film = np.array([[-3e-4, 0.5 * L0], [3e-4, 1.5 * L0], [3e-4, 2.5 * L0]])   # the last one is too high
+    x = np.vstack([drop, film])
+    assert film_particles(x, L0, 0.0, -1.5e-4, 1.5e-4) == 2
+    assert film_particles(x, L0, 0.0, -4e-4, 4e-4) == 0
+
+
+def test_smooth_wall_replaces_the_solid_pair_sums():
+    from sphlab.forces import PairwiseForce, WallRepulsion
+    from sphlab.forces.planar_wall import PlanarWall
+    sc = Sessile(**{**SESSILE_PRESET, "wall_model": "smooth"})
+    solver = sc.build()
+    kinds = {type(f) for f in solver.forces}
+    assert PlanarWall in kinds and WallRepulsion not in kinds
+    pair = next(f for f in solver.forces if isinstance(f, PairwiseForce))
+    assert pair.alpha2 == 0.0 and pair.groups == ("ff",)
+    assert "fs" not in solver.neighbours.groups                # no fluid-solid pair search at all
+    wall = next(f for f in solver.forces if isinstance(f, PlanarWall))
+    assert wall.alpha2 == sc.p.alpha2 and wall.layers == sc.substrate_layers()
+    assert wall.spacing == pytest.approx(sc.p.wall_spacing * sc.p.L0)

@@ -6,7 +6,7 @@ Circle and sphere fits (:mod:`.circle`)
     :func:`fit_circle`, :func:`fit_sphere`, :class:`CircleFit`, :class:`SphereFit`,
     :func:`circle_distances`
 Free surface (:mod:`.surface`)
-    :func:`free_surface`, :func:`surface_indicators`
+    :func:`free_surface`, :func:`surface_indicators`, :func:`boundary_ring`
 Contact angles (:mod:`.contact_angle`)
     :func:`contact_angle_from_circle`, :func:`sessile_contact_angle`,
     :func:`capillary_contact_angles`, :func:`sessile_contact_angle_3d` (sphere fit),
@@ -32,13 +32,13 @@ from .laplace import (LaplaceFit, bulk_mask, laplace_slope, virial_pressure,
 from .powerlaw import (PowerLawFit, bracke_1989, cos_difference, cox_1986, fit_power_law,
                        jiang_1979, seebergh_berg_1992)
 from .stats import Measured, bootstrap, windowed
-from .surface import free_surface, surface_indicators
+from .surface import boundary_ring, free_surface, surface_indicators
 from .triple_line import (DynamicAngleSamples, capillary_number, dynamic_angle_samples,
                           meniscus_curvature_drift, smoothed_derivative, steady_window)
 
 __all__ = [
     "CircleFit", "SphereFit", "fit_circle", "fit_sphere", "circle_distances",
-    "free_surface", "surface_indicators",
+    "free_surface", "surface_indicators", "boundary_ring",
     "contact_angle_from_circle", "sessile_contact_angle", "capillary_contact_angles",
     "sessile_contact_angle_3d", "SessileResult3D",
     "SessileResult", "CapillaryResult",

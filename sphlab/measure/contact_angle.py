@@ -13,6 +13,7 @@ Lengths in metres, angles in degrees.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -21,7 +22,7 @@ from ..errors import ParameterError
 from ..validation import (check_array, check_choice, check_nonnegative, check_positive,
                           check_real, check_vector)
 from .circle import CircleFit, SphereFit, fit_circle, fit_sphere
-from .surface import free_surface
+from .surface import boundary_ring, free_surface
 
 __all__ = ["contact_angle_from_circle", "sessile_contact_angle", "capillary_contact_angles",
            "sessile_contact_angle_3d", "SessileResult", "SessileResult3D", "CapillaryResult"]
@@ -216,7 +217,8 @@ def _need_points(sel: np.ndarray, what: str, n_min: int = 3) -> None:
 def sessile_contact_angle(positions, spacing: float, wall_y: float, exclude_layers: float = 3,
                           surface_mask=None, others=None, fit_height: float | None = None,
                           side: str = "both", surface_offset: float = 0.0,
-                          method: str = "taubin+geometric", loss: str = "linear") -> SessileResult:
+                          method: str = "taubin+geometric", loss: str = "linear",
+                          outer_only: bool = False) -> SessileResult:
     """Contact angle of a 2D drop resting on the substrate surface ``y = wall_y``.
 
     Parameters
@@ -249,6 +251,12 @@ def sessile_contact_angle(positions, spacing: float, wall_y: float, exclude_laye
         paper's measurement, a circle through the particle centres.
     method, loss : str
         Passed to :func:`~sphlab.measure.circle.fit_circle`.
+    outer_only : bool
+        Keep only the outermost selected particle of each angular sector (one
+        spacing of arc wide) about the centre of a first fit, then fit again:
+        drops the bulk particles a surface detector flags in a disordered
+        liquid (they pull the circle inwards). Default False: all flagged
+        particles, the paper's measurement.
 
     Returns
     -------
@@ -275,6 +283,11 @@ def sessile_contact_angle(positions, spacing: float, wall_y: float, exclude_laye
     _need_points(sel, "sessile-drop")
     pts = pos[sel]
     circle = fit_circle(pts, method=method, loss=loss)
+    if outer_only and np.isfinite(circle.radius):
+        ring, _ = boundary_ring(pts, circle.center, max(8, int(2.0 * math.pi * circle.radius / h)))
+        _need_points(np.ones(ring.size, bool), "outer-ring")
+        pts = pts[ring]
+        circle = fit_circle(pts, method=method, loss=loss)
     if side != "both":
         xc = circle.center[0] if np.isfinite(circle.radius) else circle.anchor[0]
         half = pts[:, 0] < xc if side == "left" else pts[:, 0] > xc

@@ -26,7 +26,7 @@ from scipy.spatial import cKDTree
 from ..errors import ParameterError
 from ..validation import check_array, check_positive, check_range
 
-__all__ = ["free_surface", "surface_indicators"]
+__all__ = ["free_surface", "surface_indicators", "boundary_ring"]
 
 # Radii are enlarged by this relative amount so that lattice neighbours lying
 # exactly at radius_factor*spacing are counted deterministically.
@@ -137,3 +137,33 @@ def free_surface(positions, spacing: float, others=None, radius_factor: float = 
     rf = float(radius_factor)
     bulk = (math.pi * rf**2 if dim == 2 else 4.0 / 3.0 * math.pi * rf**3) - 1.0
     return (offset > thr) | (count < cf * bulk)
+
+
+def boundary_ring(x, center, n_bins: int) -> tuple[np.ndarray, np.ndarray]:
+    """Outermost particle of each of ``n_bins`` angular sectors around ``center`` (2D).
+
+    Parameters
+    ----------
+    x : array_like, shape (n, 2)
+        Positions (m).
+    center : array_like, shape (2,)
+        Centre of the sectors (m).
+    n_bins : int
+        Number of equal angular sectors, >= 1.
+
+    Returns
+    -------
+    idx, radius : numpy.ndarray
+        Indices of the outermost particles (one per non-empty sector) and
+        their distances (m) to ``center``. Sectors without a particle are skipped.
+    """
+    from ..validation import check_int
+    n_bins = check_int("n_bins", n_bins, 1)
+    d = np.asarray(x, dtype=float) - np.asarray(center, dtype=float)
+    ang = np.arctan2(d[:, 1], d[:, 0])
+    rad = np.hypot(d[:, 0], d[:, 1])
+    b = np.minimum(((ang + math.pi) / (2 * math.pi) * n_bins).astype(np.int64), n_bins - 1)
+    order = np.lexsort((rad, b))            # by sector, then radius
+    last = np.flatnonzero(np.r_[b[order][1:] != b[order][:-1], True])
+    idx = order[last]
+    return idx, rad[idx]

@@ -25,6 +25,7 @@ from ..forces import ArtificialViscosity, PressureGradient
 from ..forces.damping import RelaxationDamping
 from ..forces.pairwise import CACHE_KEY, PairwiseForce
 from ..kernels import make_kernel
+from ..measure.surface import boundary_ring
 from ..observers import SampleRecorder
 from ..particles import Particles, jitter, lattice
 from ..solver import DivergenceCheck, Solver
@@ -33,22 +34,6 @@ from .base import Param, Scene, register
 
 
 # --- measurement helpers (also used by calibrate and the sessile scenes) -------------------------
-
-def boundary_ring(x: np.ndarray, center, n_bins: int) -> tuple[np.ndarray, np.ndarray]:
-    """Outermost particle of each of ``n_bins`` angular sectors around ``center``.
-
-    Returns the indices of those particles and their distances (m) to the centre.
-    Sectors without a particle are skipped.
-    """
-    d = np.asarray(x, dtype=float) - np.asarray(center, dtype=float)
-    ang = np.arctan2(d[:, 1], d[:, 0])
-    rad = np.hypot(d[:, 0], d[:, 1])
-    b = np.minimum(((ang + math.pi) / (2 * math.pi) * n_bins).astype(np.int64), n_bins - 1)
-    order = np.lexsort((rad, b))            # by sector, then radius
-    last = np.flatnonzero(np.r_[b[order][1:] != b[order][:-1], True])
-    idx = order[last]
-    return idx, rad[idx]
-
 
 def drop_shape(x: np.ndarray, spacing: float) -> dict:
     """Shape of a 2D drop: fitted radius, circularity, boundary-radius spread.
@@ -175,6 +160,7 @@ class Droplet(Scene):
               choices=("tait", "tait_clamped", "linear")),
         Param("alpha1", 5.42e-4, "J", "liquid-liquid pair strength (Table 1: 5.42e-4)", lo=0.0),
         *wm.PAIR_PARAMS,
+        wm.MODEL_PARAM,
         Param("av_alpha", 1.0, "", "artificial viscosity alpha (paper: 1)", lo=0.0, hi=10.0),
         Param("jitter", wm.JITTER, "L0", "initial disorder: uniform displacement up to +-jitter*L0", lo=0.0, hi=0.45),
         Param("damping", 3.0e4, "1/s", "relaxation damping rate during [damp_start, damp_end]", lo=0.0),
@@ -185,6 +171,9 @@ class Droplet(Scene):
         Param("bulk_depth", 6.5, "h", "bulk = particles deeper than bulk_depth*h below the surface (see docs/model.md)", lo=0.0),
         Param("t_end", 1.6e-3, "s", "simulated time", lo=0.0, lo_open=True),
     )
+
+    def __init__(self, **overrides) -> None:
+        super().__init__(**wm.with_model(type(self), overrides))
 
     def check(self):
         p = self.p

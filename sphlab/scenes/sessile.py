@@ -47,6 +47,19 @@ def surface_mask(x: np.ndarray, spacing: float, others=None) -> np.ndarray:
     return free_surface(x, spacing, others=others, radius_factor=3.0, threshold=0.6)
 
 
+def film_particles(x: np.ndarray, spacing: float, wall_y: float, left: float, right: float) -> int:
+    """Liquid particles of a wetting film: within 2 L0 of the wall and over 3 L0 outside the contact points.
+
+    A wall whose first-layer adhesion beats the liquid's cohesion pulls a
+    monolayer out of the drop across the whole substrate; the drop then
+    shrinks and its "angle" is not a static one. Positions in m; the last
+    axis is "up" (2D: the contact points ``left < right`` along x).
+    """
+    low = x[:, -1] < wall_y + 2.0 * spacing
+    out = (x[:, 0] < left - 3.0 * spacing) | (x[:, 0] > right + 3.0 * spacing)
+    return int(np.count_nonzero(low & out))
+
+
 class AngleRecorder(SampleRecorder):
     """Samples the sessile contact angle every ``every`` steps once ``t >= t_start``."""
 
@@ -74,8 +87,12 @@ class AngleRecorder(SampleRecorder):
         x, mask = self.liquid_surface(solver)
         res = sessile_contact_angle(x, self.spacing, self.wall_y, exclude_layers=self.exclude_layers,
                                     surface_mask=mask)
+        outer = sessile_contact_angle(x, self.spacing, self.wall_y, exclude_layers=self.exclude_layers,
+                                      surface_mask=mask, outer_only=True)
         return {"t": solver.t, "angle": res.angle, "left": res.left, "right": res.right,
+                "angle_outer": outer.angle, "rms_outer": outer.rms,
                 "base": res.base_width, "rms": res.rms, "n_fit": res.n,
+                "film": film_particles(x, self.spacing, self.wall_y, res.contact_left[0], res.contact_right[0]),
                 "height": float(x[:, 1].max() - self.wall_y + 0.5 * self.spacing),
                 "min_gap": float(x[:, 1].min() - self.wall_y),
                 "max_speed": float(np.sqrt(np.max(np.einsum("ij,ij->i", P.v[:nf], P.v[:nf]))))}
@@ -142,6 +159,7 @@ class Sessile(Scene):
         Param("alpha1", 5.42e-4, "J", "liquid-liquid pair strength (Table 1: 5.42e-4)", lo=0.0),
         Param("alpha2", 5.69e-4, "J", "liquid-solid pair strength (Table 1: 5.69e-4)", lo=0.0),
         *wm.PAIR_PARAMS,
+        wm.MODEL_PARAM,
         Param("wall_density", wm.WALL_DENSITY, "", "solids contribute their mass to the liquid's summation density (Eq. 8)", kind="bool"),
         Param("wall_pressure", wm.WALL_PRESSURE, "", "fluid-solid pairs in the pressure gradient (Eq. 9), solids at p = 0", kind="bool"),
         Param("mk_factor", wm.KMK, "", "Monaghan-Kajtar strength K = mk_factor c0^2", lo=0.0),
@@ -161,6 +179,9 @@ class Sessile(Scene):
         Param("dt_safety", 1.5, "", "safety factor on the adaptive time step (1.5 here: see docs/performance.md)",
               lo=0.0, hi=2.0, lo_open=True),
     )
+
+    def __init__(self, **overrides) -> None:
+        super().__init__(**wm.with_model(type(self), overrides))
 
     def check(self):
         p = self.p
@@ -266,7 +287,10 @@ class Sessile(Scene):
                "left": float(np.mean([s["left"] for s in S])), "right": float(np.mean([s["right"] for s in S])),
                "base_width": base, "height": float(np.mean([s["height"] for s in S])),
                "cap_angle": _cap_angle(p.area, base), "fit_rms_L0": float(np.mean([s["rms"] for s in S])) / p.L0,
-               "min_gap_L0": float(min(s["min_gap"] for s in S)) / p.L0}
+               "min_gap_L0": float(min(s["min_gap"] for s in S)) / p.L0,
+               "film_particles": int(S[-1]["film"]),
+               "angle_outer": float(np.mean([s["angle_outer"] for s in S])),
+               "fit_rms_outer_L0": float(np.mean([s["rms_outer"] for s in S])) / p.L0}
         P = solver.particles
         out["max_speed"] = float(np.sqrt(np.max(np.sum(P.v[:solver.n_fluid] ** 2, axis=1))))
         return out

@@ -7,6 +7,7 @@ the sessile drop's θ calibrate the same model the capillary tube runs.
 """
 from __future__ import annotations
 
+from ..errors import ParameterError
 from .base import Param
 
 #: pair potential shape (un-normalised cubic spline, w(0) = 1): h1 = K1·h, h2 = K2·h
@@ -26,6 +27,33 @@ WALL_SPACING = 0.76
 #: solids take part in the liquid's summation density (Eq. 8) / in the pressure gradient (Eq. 9, solids at p = 0)
 WALL_DENSITY = False
 WALL_PRESSURE = False
+
+
+#: named parameter sets of the wetting model (docs/model.md §6c): a scene applies the chosen set's values
+#: to the parameters it has, unless the user sets them
+MODELS = {
+    # the model of the shipped calibration tables, the CI-sized drops and the capillary tube (the constants above)
+    "standard": {},
+    # a more fluid liquid (c0 = 20 m/s, a weaker pair force) on a denser wall: the paper-size (2.5 mm²) sessile
+    # drop settles to one angle from either start, where the standard model pins it (docs/model.md §6c)
+    "fluid": {"c0": 20.0, "pair_D": 0.0025, "wall_spacing": 0.5},
+}
+
+MODEL_PARAM = Param("wetting_model", "standard", "", "named wetting-model parameter set: standard (the calibrated "
+                    "tables) or fluid (paper-size sessile drops; docs/model.md §6c); explicit values win",
+                    kind="str", choices=tuple(MODELS))
+
+
+def with_model(scene_cls, overrides: dict) -> dict:
+    """``overrides`` completed with the values of the wetting model it names (``wetting_model``).
+
+    Only parameters the scene class has are set; the user's own values win.
+    """
+    name = overrides.get("wetting_model", "standard")
+    if name not in MODELS:
+        raise ParameterError(f"parameter 'wetting_model': unknown value {name!r}; valid: {{{', '.join(MODELS)}}}")
+    table = scene_cls.param_table()
+    return {**{k: v for k, v in MODELS[name].items() if k in table}, **overrides}
 
 
 def defaults(L0: float, h: float, c0: float) -> dict:
