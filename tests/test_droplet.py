@@ -32,6 +32,17 @@ def test_square_relaxes_to_a_circle():
     assert m["radius_final"] == pytest.approx(m["radius_area"], rel=0.05)
 
 
+
+def test_fluid_model_relaxes_and_keeps_the_papers_gamma():
+    # the wetting model for paper-size sessile drops (docs/model.md §6c): still a liquid, still γ(5.42e-4 J) = 0.28
+    sq = Droplet(wetting_model="fluid", side=30 * L0, start="square", damping=0.0, measure_start=0.7e-3,
+                 t_end=0.8e-3, sample_every=20).run().measured
+    assert sq["circularity"] >= 0.97 and sq["spread_L0"] < 1.5
+    m = _drop(wetting_model="fluid")
+    print(f"fluid model: gamma = {m['gamma']:.4f} ± {m['gamma_std']:.4f} N/m")
+    assert m["gamma"] == pytest.approx(0.28, rel=0.05)
+
+
 SIDES = (1.325e-3, 1.6e-3, 1.9e-3)
 
 

@@ -132,3 +132,24 @@ def test_smooth_wall_replaces_the_solid_pair_sums():
     wall = next(f for f in solver.forces if isinstance(f, PlanarWall))
     assert wall.alpha2 == sc.p.alpha2 and wall.layers == sc.substrate_layers()
     assert wall.spacing == pytest.approx(sc.p.wall_spacing * sc.p.L0)
+
+
+@pytest.fixture(scope="module")
+def fluid_runs():
+    """The fluid wetting model (c0 = 20 m/s, D = 0.0025, smooth wall at 0.51 L0) on the CI-sized drop."""
+    return {"semicircle": _run(wetting_model="fluid", start="semicircle"),
+            "rectangle": _run(wetting_model="fluid", start="rectangle"),
+            "a1e-4": _run(wetting_model="fluid", alpha2=1e-4)}
+
+
+def test_fluid_model_angle_in_the_paper_window_from_both_starts(fluid_runs):
+    s, r = fluid_runs["semicircle"], fluid_runs["rectangle"]
+    print(f"fluid model: semicircle {s['angle']:.1f} ± {s['angle_std']:.1f} deg, rectangle {r['angle']:.1f} ± "
+          f"{r['angle_std']:.1f} deg")
+    assert abs(s["angle"] - r["angle"]) <= 12.0
+    for m in (s, r):
+        assert 60.0 <= m["angle"] <= 72.0                     # alpha2 = 5.69e-4 J, Table 1
+        assert m["angle_max"] - m["angle_min"] < 6.0 and m["film_particles"] == 0
+        assert m["watch"].min_y > 0.0 and m["watch"].steps > 1000   # never below the smooth wall's face
+    assert abs(s["angle"] - 90.0) > 5.0                       # the contact line moved from its start
+    assert fluid_runs["a1e-4"]["angle"] - s["angle"] >= 50.0  # and theta_s falls with alpha2
