@@ -4,10 +4,11 @@ from .damping import RelaxationDamping
 from .gravity import Gravity
 from .interfacial_viscosity import InterfacialViscosity, eta_star_to_slip, slip_to_eta_star
 from .pairwise import PairPotential, PairwiseForce
+from .planar_wall import PlanarWall
 from .pressure import PressureGradient
 from .viscosity import ArtificialViscosity, LaminarViscosity
 from .wall_repulsion import WallRepulsion
 
 __all__ = ["Force", "Gravity", "PressureGradient", "ArtificialViscosity", "LaminarViscosity",
-           "PairwiseForce", "PairPotential", "WallRepulsion", "InterfacialViscosity", "slip_to_eta_star",
+           "PairwiseForce", "PairPotential", "WallRepulsion", "PlanarWall", "InterfacialViscosity", "slip_to_eta_star",
            "eta_star_to_slip", "RelaxationDamping"]

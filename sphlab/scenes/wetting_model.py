@@ -37,7 +37,7 @@ MODELS = {
     # a more fluid liquid (c0 = 20 m/s, a weaker pair force: γ(5.42e-4 J) = 0.276 N/m) on a denser, smooth wall
     # (PlanarWall): the paper-size (2.5 mm²) sessile drop settles within 10.3° from either start, where the
     # standard model pins it 31° apart (docs/model.md §6c)
-    "fluid": {"c0": 20.0, "pair_D": 0.0025, "wall_spacing": 0.51, "wall_model": "smooth"},
+    "fluid": {"c0": 20.0, "pair_D": 0.0025, "wall_spacing": 0.5, "wall_model": "smooth"},
 }
 
 MODEL_PARAM = Param("wetting_model", "standard", "", "named wetting-model parameter set: standard (the calibrated "
