@@ -172,4 +172,5 @@ def test_paper_resolution_contact_angle_fluid_model():
     for m in (s, r):
         assert m["angle_max"] - m["angle_min"] < 3.0 and m["film_particles"] == 0
         assert m["watch"].min_y > 0.0
-    assert s["base_width"] > 2.6e-3 and r["base_width"] < 3.1e-3     # both contact lines moved (starts 2.52, 3.16 mm)
+    # both contact lines moved: from the starts' 2.52 mm (semicircle) and 3.16 mm (rectangle) bases
+    assert s["base_width"] > 2.6e-3 and abs(r["base_width"] - 3.16e-3) > 0.1e-3
