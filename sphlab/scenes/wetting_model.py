@@ -35,9 +35,10 @@ MODELS = {
     # the model of the shipped calibration tables, the CI-sized drops and the capillary tube (the constants above)
     "standard": {},
     # a more fluid liquid (c0 = 20 m/s, a weaker pair force: γ(5.42e-4 J) = 0.276 N/m) on a denser, smooth wall
-    # (PlanarWall): the paper-size (2.5 mm²) sessile drop settles within 10.3° from either start, where the
-    # standard model pins it 31° apart (docs/model.md §6c)
-    "fluid": {"c0": 20.0, "pair_D": 0.0025, "wall_spacing": 0.5, "wall_model": "smooth"},
+    # (PlanarWall; 0.52 L0 is the densest that leaves no wetting film): the contact lines of the paper-size
+    # (2.5 mm²) sessile drop advance and recede (73.3° advanced, 53.1° receded), where the standard model
+    # pins them (docs/model.md §6c)
+    "fluid": {"c0": 20.0, "pair_D": 0.0025, "wall_spacing": 0.52, "wall_model": "smooth"},
 }
 
 MODEL_PARAM = Param("wetting_model", "standard", "", "named wetting-model parameter set: standard (the calibrated "
