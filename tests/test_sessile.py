@@ -46,6 +46,7 @@ def _run(**kw):
 @pytest.fixture(scope="module")
 def runs():
     return {"semicircle": _run(start="semicircle"), "rectangle": _run(start="rectangle"),
+            "receding": _run(start="rectangle", aspect=8.0),
             "a1e-4": _run(alpha2=1e-4), "a3.5e-4": _run(alpha2=3.5e-4)}
 
 
@@ -58,6 +59,17 @@ def test_angle_does_not_depend_on_the_start(runs):
     assert s["angle_max"] - s["angle_min"] < 6.0 and r["angle_max"] - r["angle_min"] < 6.0
     # and the semicircle's contact line did move (its start is 90 degrees)
     assert abs(s["angle"] - 90.0) > 5.0
+
+
+def test_a_receding_start_settles_near_the_advancing_ones(runs):
+    # the aspect-2 rectangle spreads like the semicircle (its cap on its own base would be at ~106 deg); a flat
+    # aspect-8 start (base 2.19 mm, ~20 deg) must recede: measured 64.4 deg against the semicircle's 70.6
+    s, r = runs["semicircle"], runs["receding"]
+    print(f"semicircle {s['angle']:.1f} deg (base {s['base_width'] * 1e3:.2f} mm), aspect-8 start "
+          f"{r['angle']:.1f} deg (base {r['base_width'] * 1e3:.2f} mm)")
+    assert r["base_width"] < 2.19e-3 - 0.5e-3                      # its contact lines receded
+    assert abs(s["angle"] - r["angle"]) <= 12.0
+    assert r["angle_max"] - r["angle_min"] < 6.0
 
 
 def test_angle_decreases_with_alpha2(runs):
@@ -154,6 +166,15 @@ def test_fluid_model_angle_does_not_depend_on_the_start(fluid_runs):
         assert m["watch"].min_y > 0.0 and m["watch"].steps > 1000   # never below the smooth wall's face
     assert abs(s["angle"] - 90.0) > 5.0                       # the contact line moved from its start
     assert fluid_runs["a1e-4"]["angle"] - s["angle"] >= 50.0  # and theta_s falls with alpha2
+
+
+@pytest.mark.xfail(strict=True, reason="measured (docs/model.md §6c): under the fluid model a thin flat layer "
+                   "(0.6 mm^2 at aspect 8, 11 L0 high) spreads over the substrate (8.3 deg; 5.7-7.0 deg on walls "
+                   "of 0.55-0.6 L0): its surface tension, mostly SPH-borne, fades in thin layers")
+def test_fluid_model_thin_flat_start_recedes(fluid_runs):
+    r = _run(wetting_model="fluid", start="rectangle", aspect=8.0)
+    assert r["base_width"] < 2.19e-3
+    assert abs(fluid_runs["semicircle"]["angle"] - r["angle"]) <= 12.0
 
 
 @pytest.mark.slow

@@ -37,12 +37,14 @@ MODELS = {
     # a more fluid liquid (c0 = 20 m/s, a weaker pair force: γ(5.42e-4 J) = 0.276 N/m) on a denser, smooth wall
     # (PlanarWall; 0.52 L0 is the densest that leaves no wetting film): the contact lines of the paper-size
     # (2.5 mm²) sessile drop advance and recede (73.3° advanced, 53.1° receded), where the standard model
-    # pins them (docs/model.md §6c)
+    # pins them (docs/model.md §6c). Experimental: a thin flat layer of this liquid (≲ 11 L0) spreads over any
+    # wall tried, its mostly SPH-borne surface tension fading in thin layers
     "fluid": {"c0": 20.0, "pair_D": 0.0025, "wall_spacing": 0.52, "wall_model": "smooth"},
 }
 
 MODEL_PARAM = Param("wetting_model", "standard", "", "named wetting-model parameter set: standard (the calibrated "
-                    "tables) or fluid (paper-size sessile drops; docs/model.md §6c); explicit values win",
+                    "tables) or fluid (experimental, paper-size sessile drops; thin layers spread; "
+                    "docs/model.md §6c); explicit values win",
                     kind="str", choices=tuple(MODELS))
 
 
