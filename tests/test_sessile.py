@@ -170,7 +170,7 @@ def test_fluid_model_angle_does_not_depend_on_the_start(fluid_runs):
 
 @pytest.mark.xfail(strict=True, reason="measured (docs/model.md §6c): under the fluid model a thin flat layer "
                    "(0.6 mm^2 at aspect 8, 11 L0 high) spreads over the substrate (8.3 deg; 5.7-7.0 deg on walls "
-                   "of 0.55-0.6 L0): its surface tension, mostly SPH-borne, fades in thin layers")
+                   "of 0.55-0.6 L0)")
 def test_fluid_model_thin_flat_start_recedes(fluid_runs):
     r = _run(wetting_model="fluid", start="rectangle", aspect=8.0)
     assert r["base_width"] < 2.19e-3

@@ -38,7 +38,7 @@ MODELS = {
     # (PlanarWall; 0.52 L0 is the densest that leaves no wetting film): the contact lines of the paper-size
     # (2.5 mm²) sessile drop advance and recede (73.3° advanced, 53.1° receded), where the standard model
     # pins them (docs/model.md §6c). Experimental: a thin flat layer of this liquid (≲ 11 L0) spreads over any
-    # wall tried, its mostly SPH-borne surface tension fading in thin layers
+    # wall tried (0.52-0.60 L0)
     "fluid": {"c0": 20.0, "pair_D": 0.0025, "wall_spacing": 0.52, "wall_model": "smooth"},
 }
 
