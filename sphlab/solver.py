@@ -54,7 +54,8 @@ class DivergenceCheck:
        evaluation, so it costs nothing when the scene has no fluid–solid pairs.
        A force that stands for a wall without solid particles (e.g.
        :class:`~sphlab.forces.planar_wall.PlanarWall`) reports its own
-       penetrating particles through a ``penetrating(solver)`` method.
+       penetrating particles through :meth:`Force.penetrating
+       <sphlab.forces.base.Force.penetrating>`.
 
     Every check is a handful of vectorised reductions over the fluid (and the
     fluid–solid pairs); the full set costs well under 5 % of a step
@@ -168,7 +169,7 @@ class DivergenceCheck:
         Uses the ``"fs"`` pair group of the solver's last evaluation and the solid
         ``normal`` field (if present; solids without normals get only the distance test).
         """
-        own = [f.penetrating(solver) for f in solver.forces if callable(getattr(f, "penetrating", None))]
+        own = [idx for idx in (f.penetrating(solver) for f in solver.forces) if idx is not None]
         by_pairs = DivergenceCheck._pair_penetration(solver, min_wall_distance)
         if not own:
             return by_pairs

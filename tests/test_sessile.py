@@ -62,8 +62,8 @@ def test_angle_does_not_depend_on_the_start(runs):
 
 
 def test_a_receding_start_settles_near_the_advancing_ones(runs):
-    # the aspect-2 rectangle spreads like the semicircle (its cap on its own base would be at ~106 deg); a flat
-    # aspect-8 start (base 2.19 mm, ~20 deg) must recede: measured 64.4 deg against the semicircle's 70.6
+    # the aspect-2 rectangle spreads like the semicircle (its cap on its own base would be at 100.5 deg); a flat
+    # aspect-8 start (base 2.19 mm, a 40.1 deg cap) must recede: measured 64.4 deg against the semicircle's 70.6
     s, r = runs["semicircle"], runs["receding"]
     print(f"semicircle {s['angle']:.1f} deg (base {s['base_width'] * 1e3:.2f} mm), aspect-8 start "
           f"{r['angle']:.1f} deg (base {r['base_width'] * 1e3:.2f} mm)")

@@ -53,6 +53,14 @@ class Force(ABC):
         """A stability limit on Δt (s) this force imposes, or ``None``."""
         return None
 
+    def penetrating(self, solver) -> np.ndarray | None:
+        """Fluid particles inside the solid this force stands for, or ``None`` (the force is not a wall).
+
+        Read by :class:`~sphlab.solver.DivergenceCheck`; a wall made of solid
+        particles is checked through its fluid–solid pairs instead.
+        """
+        return None
+
     def __repr__(self) -> str:
         return f"{self.name}()"
 

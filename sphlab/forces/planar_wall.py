@@ -44,7 +44,7 @@ from ..errors import ParameterError
 from ..validation import check_array, check_int, check_nonnegative, check_positive
 from .base import Force
 from .pairwise import PairPotential
-from .wall_repulsion import mk_wendland
+from .wall_repulsion import WallRepulsion
 
 
 def _row_average_2d(f, z: np.ndarray, radius: float, n: int) -> np.ndarray:
@@ -137,9 +137,9 @@ class PlanarWall(Force):
         self.potential = potential
         self.spacing = check_positive("spacing", spacing, "m")
         self.layers = check_int("layers", layers, 1, 50)
-        self.K = check_nonnegative("K", K, "m^2/s^2")
-        self.h_mk = check_positive("h_mk", h_mk, "m")
-        self.beta = check_positive("beta", beta)
+        # the Monaghan–Kajtar force this wall averages: its checks and its radial law (one formula)
+        self._mk = WallRepulsion(K, h_mk, beta)
+        self.K, self.h_mk, self.beta = self._mk.K, self._mk.h_mk, self._mk.beta
         self.solid_density = None if solid_density is None else check_positive("solid_density", solid_density,
                                                                                "kg/m^d")
         self.table_points = check_int("table_points", table_points, 50, 100000)
@@ -170,13 +170,11 @@ class PlanarWall(Force):
         rp = self.potential.range
         rm = 2.0 * self.h_mk
         pot = self.potential
-        Kb = self.K / self.beta
 
         def fp(r):  # radial pair force per unit α (N/J): -u'(r)
             return -pot.du(r)
 
-        def amk_2d(r):  # MK acceleration magnitude along r̂ (m/s²): (K/β) W/r
-            return Kb * mk_wendland(r / self.h_mk) / r
+        amk = self._mk.radial  # MK acceleration along r̂ (m/s²) between equal masses: (K/β) W/r
 
         F = np.zeros_like(d)
         A = np.zeros_like(d)
@@ -186,12 +184,12 @@ class PlanarWall(Force):
                 if self.alpha2 > 0:
                     F += _row_average_2d(fp, z, rp, 200) / s
                 if self.K > 0:
-                    A += _row_average_2d(amk_2d, z, rm, 200) / s
+                    A += _row_average_2d(amk, z, rm, 200) / s
             else:
                 if self.alpha2 > 0:
                     F += 2.0 * math.pi * z * np.where(np.abs(z) < rp, pot.u(np.abs(z)), 0.0) / s ** 2
                 if self.K > 0:
-                    A += 2.0 * math.pi * z * _radial_tail(amk_2d, z, rm, 200) / s ** 2
+                    A += 2.0 * math.pi * z * _radial_tail(amk, z, rm, 200) / s ** 2
         return d, F, A
 
     def setup(self, particles, kernel, eos) -> None:

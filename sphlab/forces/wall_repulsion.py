@@ -70,6 +70,12 @@ class WallRepulsion(Force):
     def cutoff(self, kernel) -> float:
         return 2.0 * self.h_mk
 
+    def radial(self, r) -> np.ndarray:
+        """``(K/β)·W(r/h_mk)/r`` (m/s²): the acceleration along ``r̂`` between equal masses (0 at r = 0)."""
+        r = np.asarray(r, dtype=float)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return np.where(r > 0, (self.K / self.beta) * mk_wendland(r / self.h_mk) / np.where(r > 0, r, 1.0), 0.0)
+
     def accelerations(self, dx: np.ndarray, r: np.ndarray, mi: np.ndarray, mj: np.ndarray) -> np.ndarray:
         """Per-pair accelerations (m/s²) of liquid particles at ``dx = x_i − x_j``, ``r = |dx|``."""
         with np.errstate(invalid="ignore", divide="ignore"):
@@ -97,7 +103,7 @@ class WallRepulsion(Force):
         if self._closest is None or self._closest <= 0:
             return None
         r = self._closest
-        a = (self.K / self.beta) * 2.0 * float(mk_wendland(r / self.h_mk)) / r
+        a = 2.0 * float(self.radial(r))
         if a <= 0:
             return None
         return 0.25 * math.sqrt(r / a)

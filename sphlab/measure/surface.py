@@ -24,7 +24,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from ..errors import ParameterError
-from ..validation import check_array, check_positive, check_range
+from ..validation import check_array, check_int, check_positive, check_range
 
 __all__ = ["free_surface", "surface_indicators", "boundary_ring"]
 
@@ -157,7 +157,6 @@ def boundary_ring(x, center, n_bins: int) -> tuple[np.ndarray, np.ndarray]:
         Indices of the outermost particles (one per non-empty sector) and
         their distances (m) to ``center``. Sectors without a particle are skipped.
     """
-    from ..validation import check_int
     n_bins = check_int("n_bins", n_bins, 1)
     d = np.asarray(x, dtype=float) - np.asarray(center, dtype=float)
     ang = np.arctan2(d[:, 1], d[:, 0])

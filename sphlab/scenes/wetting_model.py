@@ -7,7 +7,6 @@ the sessile drop's θ calibrate the same model the capillary tube runs.
 """
 from __future__ import annotations
 
-from ..errors import ParameterError
 from .base import Param
 
 #: pair potential shape (un-normalised cubic spline, w(0) = 1): h1 = K1·h, h2 = K2·h
@@ -54,10 +53,9 @@ def with_model(scene_cls, overrides: dict) -> dict:
     Only parameters the scene class has are set; the user's own values win.
     """
     name = overrides.get("wetting_model", "standard")
-    if name not in MODELS:
-        raise ParameterError(f"parameter 'wetting_model': unknown value {name!r}; valid: {{{', '.join(MODELS)}}}")
+    values = MODELS.get(name, {}) if isinstance(name, str) else {}   # a bad value: the Param says so
     table = scene_cls.param_table()
-    return {**{k: v for k, v in MODELS[name].items() if k in table}, **overrides}
+    return {**{k: v for k, v in values.items() if k in table}, **overrides}
 
 
 def defaults(L0: float, h: float, c0: float) -> dict:
