@@ -93,11 +93,9 @@ def calibrate_surface_tension(alphas, out_dir: str | None = None, plot: bool = T
         ``alpha1`` (J), ``gamma`` and ``gamma_std`` (N/m), ``radius`` (m), ``fit``
         (``k`` in N/(m·J), ``b`` in N/m, ``r2``), ``L0``, ``h`` (m), ``params``, ``wall_seconds``.
     """
-    alphas = [float(check_real("alphas", a, "J")) for a in alphas]
+    alphas = [check_nonnegative("alpha1", a, "J") for a in alphas]
     if len(alphas) < 2:
         raise ParameterError(f"calibrate_surface_tension needs >= 2 alpha values, got {len(alphas)}")
-    if min(alphas) < 0:
-        raise ParameterError(f"alpha1 must be >= 0 J, got {min(alphas):g}")
     rows = []
     t0 = time.perf_counter()
     params = {**DROPLET_PRESET, **scene_params}
@@ -192,11 +190,9 @@ def calibrate_contact_angle(alphas2, out_dir: str | None = None, plot: bool = Tr
         ``alpha2`` (J), ``theta`` and ``theta_std`` (degrees), ``L0``, ``h`` (m), ``params``,
         ``monotonic`` (θ decreasing with α2), ``span`` (degrees), ``wall_seconds``.
     """
-    alphas2 = [float(check_real("alphas2", a, "J")) for a in alphas2]
+    alphas2 = [check_nonnegative("alpha2", a, "J") for a in alphas2]
     if len(alphas2) < 2:
         raise ParameterError(f"calibrate_contact_angle needs >= 2 alpha values, got {len(alphas2)}")
-    if min(alphas2) < 0:
-        raise ParameterError(f"alpha2 must be >= 0 J, got {min(alphas2):g}")
     t0 = time.perf_counter()
     params = {**SESSILE_PRESET, **scene_params}
     rows = [_run_scene("sessile", {**params, "alpha2": a}, progress) for a in alphas2]
@@ -251,6 +247,60 @@ def load_table(name: str) -> dict:
     return json.loads(text)
 
 
+#: per quantity: shipped file, scene, calibration preset, swept parameter, measured columns (rounding digits)
+_SHIPPED = {"surface_tension": (SURFACE_TENSION_TABLE, "droplet", DROPLET_PRESET, "alpha1",
+                                {"gamma": 5, "gamma_std": 5, "radius": 10}),
+            "contact_angle": (CONTACT_ANGLE_TABLE, "sessile", SESSILE_PRESET, "alpha2",
+                              {"theta": 3, "theta_std": 3, "base_width": 10})}
+
+
+def shipped_entry(result: dict, command: str) -> dict:
+    """The shipped-table entry (one resolution) of a calibration ``result`` and the ``command`` that made it.
+
+    Measured columns are rounded (γ to 1e-5 N/m, θ to 1e-3 deg); the entry
+    records the scene parameters the runs used, so that
+    ``tests/test_calibrate.py`` can check that ``command`` still reproduces
+    them under the current scene defaults.
+    """
+    try:
+        _, _, _, x, cols = _SHIPPED[result["quantity"]]
+    except KeyError:
+        raise ParameterError(f"result quantity {result.get('quantity')!r} is not a shipped calibration; valid: "
+                             f"{{{', '.join(_SHIPPED)}}}") from None
+    out = {"L0": result["L0"], "h": result["h"], x: [float(a) for a in result[x]]}
+    for c, nd in cols.items():
+        out[c] = [round(float(v), nd) for v in result[c]]
+    if "fit" in result:
+        out["fit"] = {k: round(float(v), 6) for k, v in result["fit"].items()}
+    out.update({"scene": _SHIPPED[result["quantity"]][1], "params": dict(result["params"]), "command": command,
+                "wall_seconds": round(float(result["wall_seconds"]), 1)})
+    return out
+
+
+def ship_table(result: dict, command: str, path: str | None = None) -> str:
+    """Write ``result`` into its shipped calibration file, replacing the entry of the same (L0, h).
+
+    ``path`` defaults to the installed package's ``sphlab/data`` file (an
+    editable install writes into the source tree). Returns the path written.
+    """
+    entry = shipped_entry(result, command)
+    name = _SHIPPED[result["quantity"]][0]
+    if path is None:
+        path = str(resources.files("sphlab").joinpath("data", name))
+    with open(path) as fh:
+        data = json.load(fh)
+    keep = [t for t in data["tables"] if not (math.isclose(t["L0"], entry["L0"], rel_tol=1e-6)
+                                               and math.isclose(t["h"], entry["h"], rel_tol=1e-6))]
+    data["tables"] = sorted([*keep, entry], key=lambda t: (t["L0"], t["h"]))
+    try:
+        with open(path, "w") as fh:
+            json.dump(data, fh, indent=1)
+            fh.write("\n")
+    except OSError as exc:
+        raise ParameterError(f"cannot write the shipped table {path}: {exc}") from None
+    return path
+
+
 def _table_for(name: str, L0: float, h: float) -> dict:
     L0 = check_positive("L0", L0, "m")
     h = check_positive("h", h, "m")
@@ -301,16 +351,19 @@ def _scene_overrides(name: str, assignments) -> dict:
     return get_scene(name).parse_assignments(assignments)
 
 
+def _tokens(values) -> list[str]:
+    """Items given space- or comma-separated on the command line (``1e-4 3e-4`` or ``1e-4,3e-4``)."""
+    return [tok.strip() for v in values for tok in str(v).split(",") if tok.strip()]
+
+
 def _floats(values, name: str, unit: str) -> list[float]:
-    """Numbers given space- or comma-separated on the command line (``1e-4 3e-4`` or ``1e-4,3e-4``)."""
+    """Numbers given space- or comma-separated on the command line."""
     out = []
-    for v in values:
-        for tok in str(v).split(","):
-            if tok.strip():
-                try:
-                    out.append(float(tok))
-                except ValueError:
-                    raise ParameterError(f"parameter '{name}': {tok!r} is not a number ({unit})") from None
+    for tok in _tokens(values):
+        try:
+            out.append(float(tok))
+        except ValueError:
+            raise ParameterError(f"parameter '{name}': {tok!r} is not a number ({unit})") from None
     return out
 
 
@@ -349,7 +402,17 @@ def _cmd(args) -> int:
         print(f"monotonic: {res['monotonic']}, span {res['span']:.1f} deg")
     if args.out:
         print(f"table and figure in {args.out}")
+    if args.ship:
+        print(f"shipped table updated: {ship_table(res, _command_line(args))}")
     return 0
+
+
+def _command_line(args) -> str:
+    """The ``sphlab calibrate`` command of ``args``, as recorded in a shipped table."""
+    parts = ["sphlab calibrate", args.what, "--alphas", *_tokens(args.alphas)]
+    for a in args.set or ():
+        parts += ["--set", a]
+    return " ".join(parts)
 
 
 def register_cli(subparsers) -> None:
@@ -367,6 +430,9 @@ def register_cli(subparsers) -> None:
         q.add_argument("--json", action="store_true", help="print one JSON object")
         q.add_argument("--set", action="append", metavar="NAME=VALUE", help=f"a {scene} scene parameter; repeatable")
         q.add_argument("--progress", action="store_true", help="show progress bars")
+        q.add_argument("--ship", action="store_true",
+                       help="write the result into the package's shipped table (maintainers; the entry of the same "
+                            "L0 and h is replaced and the command recorded)")
         q.set_defaults(func=_cmd)
     q = sub.add_parser("laplace", help="Young-Laplace consistency: dP against 1/R over several drop sizes",
                        description="Run droplets of one alpha1 at several sizes (circle starts, the calibration "

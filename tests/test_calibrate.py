@@ -100,3 +100,48 @@ def test_cli_laplace_small_run(capsys):
     assert res["slope_gamma"] == pytest.approx(fit.gamma) and res["r2"] == pytest.approx(fit.r2)
     assert main(["calibrate", "laplace", "--sides", "1e-3", "2e-3"]) == 2
     assert "sides" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("name", [cal.SURFACE_TENSION_TABLE, cal.CONTACT_ANGLE_TABLE])
+def test_shipped_tables_record_what_their_command_runs_today(name):
+    """Each shipped table's recorded command, under today's scene defaults, runs the parameters it records.
+
+    A changed scene default (the sessile scene's dt_safety went from 1.0 to
+    1.5 after its table was made) makes a table no longer reproducible; this
+    catches it. Re-make the table with the recorded command and ``--ship``.
+    """
+    import shlex
+
+    from sphlab.cli import build_parser
+    from sphlab.scenes import get_scene
+    for t in cal.load_table(name)["tables"]:
+        argv = shlex.split(t["command"])
+        assert argv[:2] == ["sphlab", "calibrate"]
+        args = build_parser().parse_args(argv[1:])
+        _, scene, preset, x, _ = cal._SHIPPED["surface_tension" if name == cal.SURFACE_TENSION_TABLE
+                                              else "contact_angle"]
+        assert t["scene"] == scene
+        alphas = cal._floats(args.alphas, "alphas", "J")
+        assert alphas == t[x]
+        params = {**preset, **get_scene(scene).parse_assignments(args.set)}
+        p = get_scene(scene)(**{**params, x: alphas[0]}).p
+        today = json.loads(json.dumps({k: v for k, v in p.items() if k != x}))
+        assert today == t["params"], {k: (t["params"].get(k), v) for k, v in today.items() if t["params"].get(k) != v}
+
+
+def test_ship_table_replaces_the_entry_of_its_resolution(tmp_path):
+    path = tmp_path / "ca.json"
+    other = {"L0": 5e-5, "h": 1.5e-4, "alpha2": [1e-4, 2e-4], "theta": [120.0, 90.0]}
+    old = {"L0": L0, "h": H, "alpha2": [1e-4, 2e-4], "theta": [1.0, 2.0]}
+    path.write_text(json.dumps({"version": 1, "tables": [other, old]}))
+    res = {"quantity": "contact_angle", "L0": L0, "h": H, "alpha2": [1e-4, 3e-4], "theta": [130.12345, 80.0],
+           "theta_std": [0.5, 0.25], "base_width": [1e-3, 2e-3], "params": {"seed": 1}, "wall_seconds": 12.345}
+    cal.ship_table(res, "sphlab calibrate contact-angle --alphas 1e-4 3e-4", str(path))
+    data = json.loads(path.read_text())
+    assert data["version"] == 1 and len(data["tables"]) == 2
+    new = next(t for t in data["tables"] if t["L0"] == L0)
+    assert new["theta"] == [130.123, 80.0] and new["alpha2"] == [1e-4, 3e-4] and new["scene"] == "sessile"
+    assert new["params"] == {"seed": 1} and new["command"].endswith("1e-4 3e-4") and new["wall_seconds"] == 12.3
+    assert next(t for t in data["tables"] if t["L0"] == 5e-5) == other
+    with pytest.raises(ParameterError, match="quantity"):
+        cal.shipped_entry({**res, "quantity": "laplace"}, "x")

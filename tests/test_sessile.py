@@ -99,7 +99,7 @@ def test_bad_input():
 @pytest.mark.slow
 @pytest.mark.xfail(strict=True, reason="measured (docs/model.md): the 2.5 mm^2 drop at paper resolution stays pinned: "
                    "semicircle start 84.7 deg, flat (aspect 4) start 53.8 deg, 6 ms; only the CI-sized 0.6 mm^2 drop "
-                   "is liquid enough (71.4 / 68.0 deg); under the 'fluid' wetting model the contact lines move but "
+                   "is liquid enough (70.6 / 67.0 deg); under the 'fluid' wetting model the contact lines move but "
                    "the semicircle settles at 73.3 deg and the flat starts at 60.1 (aspect 4) / 53.1 (aspect 8) deg")
 def test_paper_resolution_contact_angle():
     """α2 = 5.69e-4 J (Table 1) on the paper's 2.5 mm² drop gives θs in 60°–72°."""
