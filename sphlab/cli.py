@@ -16,7 +16,7 @@ import warnings
 from .errors import SimulationDiverged, SphlabError
 
 #: modules that may add sub-commands through ``register_cli(subparsers)``
-PLUGIN_MODULES = ("sphlab.calibrate", "sphlab.sweep", "sphlab.dca", "sphlab.bench", "sphlab.stress")
+PLUGIN_MODULES = ("sphlab.calibrate", "sphlab.rheology", "sphlab.sweep", "sphlab.dca", "sphlab.bench", "sphlab.stress")
 
 
 class _Parser(argparse.ArgumentParser):

@@ -190,14 +190,17 @@ def test_collapse_figure_at_equal_eta_star_over_eta(tmp_path):
 
 
 def test_av_from_eta_gives_the_liquid_the_bulk_viscosity():
-    """alpha = 8 eta/(rho0 h c): the AV's shear viscosity rho0 alpha h c/8 is eta (Fig. 13 needs three etas)."""
+    """alpha = 16 eta/(rho0 h c): the switched AV's shear viscosity rho0 alpha h c/16 is eta (Fig. 13 needs three etas).
+
+    The factor itself is measured by Kolmogorov flow (tests/test_kolmogorov.py).
+    """
     from sphlab.forces import ArtificialViscosity
     from sphlab.kernels import make_kernel
     cls = get_scene("capillary")
     for eta in (0.013, 0.04, 0.185):
         sc = cls(preset="tiny", av_from_eta=True, eta=eta)
         h = sc.p.h_factor * sc.p.L0
-        assert sc.p.rho0 * sc.alpha_av * h * sc.c0 / 8.0 == pytest.approx(eta, rel=1e-12)
+        assert sc.p.rho0 * sc.alpha_av * h * sc.c0 / 16.0 == pytest.approx(eta, rel=1e-12)
         av = [f for f in sc.forces(make_kernel("gaussian", h, 2)) if isinstance(f, ArtificialViscosity)]
         assert av[0].alpha == pytest.approx(sc.alpha_av)
     # the relaxed start depends on eta only when eta sets the AV

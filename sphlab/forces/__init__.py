@@ -2,13 +2,14 @@
 from .base import Force
 from .damping import RelaxationDamping
 from .gravity import Gravity
+from .kolmogorov import KolmogorovForcing
 from .interfacial_viscosity import InterfacialViscosity, eta_star_to_slip, slip_to_eta_star
 from .pairwise import PairPotential, PairwiseForce
 from .planar_wall import PlanarWall
 from .pressure import PressureGradient
-from .viscosity import ArtificialViscosity, LaminarViscosity
+from .viscosity import ArtificialViscosity, LaminarViscosity, av_alpha_for_viscosity, av_shear_viscosity
 from .wall_repulsion import WallRepulsion
 
 __all__ = ["Force", "Gravity", "PressureGradient", "ArtificialViscosity", "LaminarViscosity",
            "PairwiseForce", "PairPotential", "WallRepulsion", "PlanarWall", "InterfacialViscosity", "slip_to_eta_star",
-           "eta_star_to_slip", "RelaxationDamping"]
+           "eta_star_to_slip", "RelaxationDamping", "KolmogorovForcing", "av_shear_viscosity", "av_alpha_for_viscosity"]

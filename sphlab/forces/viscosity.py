@@ -8,6 +8,42 @@ from ..validation import check_nonnegative, check_positive
 from .base import Force, GradientForce
 
 
+def av_shear_viscosity(alpha: float, h: float, c: float, rho0: float, dim: int = 2) -> float:
+    """Shear viscosity η (Pa·s) of :class:`ArtificialViscosity` (β = 0) in the continuum limit.
+
+    ``η = ρ0 α h c / (4 (d + 2))``: ρ0 α h c/16 in 2D, /20 in 3D. Monaghan's
+    familiar ``ν = α h c/(2(d + 2))`` (α h c/8 in 2D; Monaghan 2005) is the
+    viscosity of Π applied to *every* pair; Eq. 10 damps only approaching
+    pairs (v_ij·r_ij < 0), which in a shear flow are the pairs of half the
+    directions, so the shear stress — and η — halves (for any kernel: the
+    kernel drops out of the continuum integral when ε → 0). Measured by
+    Kolmogorov flow (``sphlab run kolmogorov --set alpha1=0``, docs/model.md §6d):
+    within 4 % of this value.
+
+    Parameters
+    ----------
+    alpha : float
+        AV coefficient α, >= 0.
+    h : float
+        Smoothing length (m), > 0.
+    c : float
+        Sound speed (m/s), > 0.
+    rho0 : float
+        Density (kg/m^d), > 0.
+    dim : int
+        2 or 3.
+    """
+    from ..validation import check_int
+    d = check_int("dim", dim, 2, 3)
+    return (check_positive("rho0", rho0, "kg/m^d") * check_nonnegative("alpha", alpha) * check_positive("h", h, "m")
+            * check_positive("c", c, "m/s") / (4.0 * (d + 2)))
+
+
+def av_alpha_for_viscosity(eta: float, h: float, c: float, rho0: float, dim: int = 2) -> float:
+    """The AV coefficient α whose shear viscosity (:func:`av_shear_viscosity`) is ``eta`` (Pa·s, >= 0)."""
+    return check_nonnegative("eta", eta, "Pa s") / av_shear_viscosity(1.0, h, c, rho0, dim)
+
+
 class ArtificialViscosity(GradientForce):
     """Monaghan artificial viscosity, paper Eqs. 10–12.
 
@@ -56,7 +92,8 @@ class ArtificialViscosity(GradientForce):
         return s
 
     def timestep_limit(self, ctx):
-        # Monaghan (1992): the AV acts like a kinematic viscosity ν ≈ α h c / 8.
+        # ν = α h c/8, the viscosity of Π on every pair (twice the shear viscosity of the switched form,
+        # av_shear_viscosity): a conservative bound, since a compression damps every approaching direction
         if self.alpha <= 0:
             return None
         nu = self.alpha * ctx.kernel.h * float(np.max(ctx.c[ctx.fluid])) / 8.0

@@ -26,6 +26,7 @@ from ..eos import TaitEOS
 from ..errors import ParameterError
 from ..forces import ArtificialViscosity, Gravity, PressureGradient
 from ..forces.interfacial_viscosity import eta_star_to_slip, slip_to_eta_star
+from ..forces.viscosity import av_alpha_for_viscosity
 from ..kernels import make_kernel
 from ..observers import TimeSeries
 from ..particles import SOLID, Particles, box, jitter, lattice
@@ -75,7 +76,7 @@ class Capillary(Scene):
               "docs/model.md)", lo=0.01, hi=1000.0),
         Param("alpha_av", 1.0, "", "artificial viscosity alpha (paper: 1, beta = 0); see av_from_eta", lo=0.0,
               hi=10.0),
-        Param("av_from_eta", False, "", "set alpha_av so that the AV's shear viscosity rho0 alpha h c/8 equals eta "
+        Param("av_from_eta", False, "", "set alpha_av so that the AV's shear viscosity rho0 alpha h c/16 equals eta "
               "(the bulk viscosity of the model then follows eta, e.g. for Fig. 13)", kind="bool"),
         Param("eta", 0.04, "Pa s", "bulk viscosity used for Ca (Table 1: 0.04)", lo=0.0, lo_open=True, hi=100.0),
         Param("eta_star", 0.003, "Pa s", "interfacial viscosity eta* (Eq. 19); 0 removes F_vis", lo=0.0, hi=10.0),
@@ -175,17 +176,17 @@ class Capillary(Scene):
 
     @property
     def alpha_av(self) -> float:
-        """Artificial-viscosity α: ``alpha_av``, or 8 η/(ρ0 h c) with ``av_from_eta``.
+        """Artificial-viscosity α: ``alpha_av``, or the α whose shear viscosity is η with ``av_from_eta``.
 
-        Monaghan's estimate of the AV's shear viscosity in 2D, ν ≈ α h c/8
-        (Monaghan 2005), inverted: α = 8 η/(ρ0 h c). The estimate is not
-        measured in sphlab (for the truncated Gaussian the factor differs);
-        it sets the bulk viscosity in proportion to η, which is what an
-        equal-η*/η comparison (Fig. 13) needs.
+        :func:`~sphlab.forces.viscosity.av_alpha_for_viscosity`: α = 16 η/(ρ0 h c)
+        in 2D, the inverse of the switched AV's shear viscosity ρ0 α h c/16,
+        measured by Kolmogorov flow within 4 % (docs/model.md §6d). Until the
+        seventh session this used Monaghan's α h c/8, the viscosity of an AV
+        on every pair, which gave the liquid half the intended η.
         """
         p = self.p
         if p.av_from_eta:
-            return 8.0 * p.eta / (p.rho0 * p.h_factor * p.L0 * self.c0)
+            return av_alpha_for_viscosity(p.eta, p.h_factor * p.L0, self.c0, p.rho0)
         return p.alpha_av
 
     @property

@@ -1,0 +1,175 @@
+"""Flow curves of the model's liquid from Kolmogorov flow: viscosity and yield stress.
+
+``flow_curve`` runs :class:`~sphlab.scenes.kolmogorov.Kolmogorov` at a list of
+shear-stress amplitudes τ0 and returns the forced shear rate ``k U`` of each;
+a liquid flows at every stress, a glass (an amorphous solid) only above its
+yield stress, which ``flow_curve`` brackets. ``plot_flow_curve`` draws it.
+
+CLI::
+
+    sphlab rheology --stresses 10 30 100 300 [--set NAME=VALUE] [--out DIR] [--json]
+"""
+from __future__ import annotations
+
+import json
+import os
+import time
+
+import numpy as np
+
+from .calibrate import _floats, _run_scene
+from .errors import ParameterError
+from .validation import check_nonnegative, check_range
+
+#: a case "flows" when its shear rate exceeds this fraction of the Newtonian rate τ0/η of its viscous terms
+FLOWING_FRACTION = 0.2
+
+
+def yield_bracket(stresses, flowing) -> tuple[float, float]:
+    """``(τ_lo, τ_hi)`` (Pa): the largest stress that did not flow below the smallest that did.
+
+    ``(0, τ_min)`` when every stress flowed, ``(τ_max, inf)`` when none did.
+    A non-flowing stress above a flowing one (noise) is reported by
+    :func:`flow_curve` as ``monotone = False``.
+    """
+    s = np.asarray(stresses, dtype=float)
+    f = np.asarray(flowing, dtype=bool)
+    if s.shape != f.shape or s.ndim != 1 or s.size == 0:
+        raise ParameterError(f"stresses and flowing must be 1D of one length, got {s.shape} and {f.shape}")
+    if not f.any():
+        return float(s.max()), float("inf")
+    hi = float(s[f].min())
+    below = s[(~f) & (s < hi)]
+    return (float(below.max()) if below.size else 0.0), hi
+
+
+def _scene_params(scene_params: dict) -> dict:
+    from .scenes import get_scene
+    return dict(get_scene("kolmogorov")(**scene_params).p)
+
+
+def flow_curve(stresses, flowing_fraction: float = FLOWING_FRACTION, out_dir: str | None = None,
+               plot: bool = True, progress: bool = False, **scene_params) -> dict:
+    """Run Kolmogorov flow at each stress amplitude τ0 (Pa); shear rates, apparent viscosities, yield stress.
+
+    Parameters
+    ----------
+    stresses : sequence of float
+        Shear-stress amplitudes τ0 (Pa, >= 0), at least 2.
+    flowing_fraction : float
+        A case flows when ``k U > flowing_fraction · τ0/η`` with η the
+        scene's Newtonian viscosity (artificial + physical), in (0, 1].
+    out_dir : str, optional
+        Where to write ``flow_curve.json`` and ``flow_curve.png``.
+    plot : bool
+        Write the PNG (needs ``out_dir``).
+    **scene_params
+        Parameters of the ``kolmogorov`` scene (``sphlab list kolmogorov``), e.g.
+        ``wetting_model``, ``alpha1``, ``c0``.
+
+    Returns
+    -------
+    dict
+        ``stress`` (Pa), ``shear_rate`` (1/s), ``U`` and ``U_std`` (m/s),
+        ``eta_apparent`` (Pa·s), ``newtonian_rate`` (1/s), ``flowing``,
+        ``yield_stress`` (the bracket ``[τ_lo, τ_hi]``, Pa), ``monotone``,
+        ``eta_expected`` (Pa·s), ``params``, ``wall_seconds``.
+    """
+    stresses = [check_nonnegative("stress", s, "Pa") for s in stresses]
+    if len(stresses) < 2:
+        raise ParameterError(f"flow_curve needs >= 2 stresses, got {len(stresses)}")
+    frac = check_range("flowing_fraction", flowing_fraction, 0.0, 1.0, lo_open=True)
+    t0 = time.perf_counter()
+    rows = [_run_scene("kolmogorov", {**scene_params, "stress": s}, progress) for s in stresses]
+    eta = rows[0]["eta_expected"]
+    rate = [r["shear_rate"] for r in rows]
+    newt = [s / eta if eta > 0 else float("inf") for s in stresses]
+    flowing = [bool(r > frac * n) for r, n in zip(rate, newt)]
+    order = np.argsort(stresses)
+    fl = np.asarray(flowing)[order]
+    out = {"quantity": "flow_curve", "stress": stresses, "shear_rate": rate,
+           "U": [r["U"] for r in rows], "U_std": [r["U_std"] for r in rows],
+           "eta_apparent": [r["eta_apparent"] for r in rows], "newtonian_rate": newt, "flowing": flowing,
+           "yield_stress": list(yield_bracket(stresses, flowing)),
+           "monotone": bool(np.all(np.diff(fl.astype(int)) >= 0)), "eta_expected": eta,
+           "flowing_fraction": frac, "params": {k: v for k, v in _scene_params(scene_params).items() if k != "stress"},
+           "wall_seconds": time.perf_counter() - t0}
+    if out_dir:
+        os.makedirs(out_dir, exist_ok=True)
+        with open(os.path.join(out_dir, "flow_curve.json"), "w") as fh:
+            json.dump(out, fh, indent=1, default=float)
+        if plot:
+            out["png"] = plot_flow_curve([out], os.path.join(out_dir, "flow_curve.png"))
+    return out
+
+
+def plot_flow_curve(curves, path: str, labels=None) -> str:
+    """Shear rate against stress amplitude (log–log) for one or more :func:`flow_curve` results; PNG at ``path``.
+
+    Non-flowing cases (an elastic solid: the window-mean rate is ≈ 0 or
+    negative) are drawn as open markers at the plot's floor; the dashed line
+    of each curve is its Newtonian rate τ0/η.
+    """
+    from ._mpl import pyplot
+    plt = pyplot()
+    fig, ax = plt.subplots(figsize=(5.6, 4.0))
+    rates = [r for c in curves for r, f in zip(c["shear_rate"], c["flowing"]) if f and r > 0]
+    floor = 0.3 * min(rates) if rates else 1.0
+    for k, c in enumerate(curves):
+        lab = labels[k] if labels else f"curve {k + 1}"
+        s = np.asarray(c["stress"], dtype=float)
+        r = np.asarray(c["shear_rate"], dtype=float)
+        f = np.asarray(c["flowing"], dtype=bool)
+        line, = ax.plot(s[f], r[f], "o-", label=lab)
+        if (~f).any():
+            ax.plot(s[~f], np.full((~f).sum(), floor), "o", mfc="none", color=line.get_color())
+        if np.isfinite(c["eta_expected"]) and c["eta_expected"] > 0:
+            ax.plot(s, s / c["eta_expected"], "--", lw=0.8, color=line.get_color())
+        lo, hi = c["yield_stress"]
+        if lo > 0 and np.isfinite(hi):
+            ax.axvspan(lo, hi, color=line.get_color(), alpha=0.12)
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel(r"shear-stress amplitude $\tau_0$ (Pa)")
+    ax.set_ylabel(r"shear-rate amplitude $kU$ (1/s)")
+    ax.set_title("Kolmogorov flow: open markers did not flow\n(shaded: yield-stress bracket; dashed: Newtonian AV)",
+                 fontsize=9)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def _cmd(args) -> int:
+    from .scenes import get_scene
+    params = get_scene("kolmogorov").parse_assignments(args.set)
+    res = flow_curve(_floats(args.stresses, "stresses", "Pa"), out_dir=args.out, progress=bool(args.progress),
+                     **params)
+    if args.json:
+        print(json.dumps(res, default=float))
+        return 0
+    print("stress (Pa)   shear rate (1/s)   eta_app (Pa s)   flows")
+    for s, r, e, f in zip(res["stress"], res["shear_rate"], res["eta_apparent"], res["flowing"]):
+        print(f"{s:<13.4g} {r:<18.4g} {e:<16.4g} {'yes' if f else 'no'}")
+    lo, hi = res["yield_stress"]
+    print(f"Newtonian viscosity of the viscous terms: {res['eta_expected']:.4g} Pa s; "
+          f"yield stress in [{lo:g}, {hi:g}] Pa" + ("" if res["monotone"] else " (not monotone: noisy)"))
+    if args.out:
+        print(f"table and figure in {args.out}")
+    return 0
+
+
+def register_cli(subparsers) -> None:
+    """Add ``sphlab rheology`` to the CLI."""
+    q = subparsers.add_parser("rheology", help="flow curve of the model's liquid (Kolmogorov flow): yield stress",
+                              description="Run the kolmogorov scene at several shear-stress amplitudes and report "
+                                          "shear rates, apparent viscosities and the yield-stress bracket; scene "
+                                          "parameters: `sphlab list kolmogorov`")
+    q.add_argument("--stresses", nargs="+", required=True, metavar="PA",
+                   help="shear-stress amplitudes (Pa), space- or comma-separated")
+    q.add_argument("--out", metavar="DIR", help="write the table (JSON) and the figure (PNG) here")
+    q.add_argument("--json", action="store_true", help="print one JSON object")
+    q.add_argument("--set", action="append", metavar="NAME=VALUE", help="a kolmogorov scene parameter; repeatable")
+    q.add_argument("--progress", action="store_true", help="show progress bars")
+    q.set_defaults(func=_cmd)

@@ -1,0 +1,193 @@
+"""Kolmogorov flow in a doubly periodic box: the viscosity and the yield stress of the model's liquid.
+
+A square box of liquid, periodic along x and y (no walls, no free surface),
+is driven by the body force ``a_x = F sin(k y)``, ``k = 2π/L``
+(:class:`~sphlab.forces.kolmogorov.KolmogorovForcing`). Whatever the liquid,
+the steady shear stress is ``σ_xy(y) = τ0 cos(k y)`` with the amplitude
+``τ0 = ρ0 F/k`` (Pa), the scene's ``stress`` parameter. A Newtonian liquid of
+viscosity η answers with the velocity ``u_x = τ0/(η k) (1 − exp(−η k² t/ρ0))
+sin(k y)``; the scene reports the first Fourier mode ``U`` of the measured
+``v_x`` over a late window, the shear-rate amplitude ``k U`` and the apparent
+viscosity ``η_app = τ0/(k U)``.
+
+Two uses. (1) A check of the artificial viscosity's continuum limit: with
+the pair force off (``alpha1 = 0``) the SPH liquid is Newtonian with the
+artificial viscosity's shear viscosity ``η_AV = ρ0 α h c0/16`` in 2D
+(:func:`~sphlab.forces.viscosity.av_shear_viscosity`: half of Monaghan's
+α h c/8, because Eq. 10 damps only approaching pairs), reported as ``eta_av``.
+(2) The rheology of the wetting model's liquid (Eq. 13's pair force on):
+a liquid flows at any stress, a glass only above its yield stress, so the
+flow curve ``k U(τ0)`` (:func:`flow_curve`) tells whether the model is a
+liquid, and its yield stress, compared with the capillary stress γ/R of a
+drop, says which drops can reach their equilibrium shape (docs/model.md §6d).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..eos import TaitEOS
+from ..errors import ParameterError
+from ..forces import ArtificialViscosity, LaminarViscosity, PressureGradient
+from ..forces.viscosity import av_shear_viscosity
+from ..forces.kolmogorov import KolmogorovForcing
+from ..forces.pairwise import PairwiseForce
+from ..kernels import make_kernel
+from ..observers import SampleRecorder
+from ..particles import Particles, jitter, lattice
+from ..solver import DivergenceCheck, Solver
+from ..boundaries import Periodic
+from . import wetting_model as wm
+from .base import Param, Scene, register
+
+
+def fourier_mode(x: np.ndarray, v: np.ndarray, k: float, axis: int = 0, across: int = 1) -> tuple[float, float]:
+    """The sine and cosine amplitudes (m/s) of ``v[:, axis]`` along ``x[:, across]`` at wavenumber ``k`` (1/m).
+
+    ``v_x ≈ U_s sin(k y) + U_c cos(k y)`` for particles spread uniformly over
+    whole wavelengths: ``U_s = 2⟨v_x sin(k y)⟩``, ``U_c = 2⟨v_x cos(k y)⟩``.
+    """
+    y = x[:, across]
+    u = v[:, axis]
+    return float(2.0 * np.mean(u * np.sin(k * y))), float(2.0 * np.mean(u * np.cos(k * y)))
+
+
+class ModeRecorder(SampleRecorder):
+    """Samples the forced velocity mode (and the box's state) every ``every`` steps."""
+
+    def __init__(self, k: float, every: int) -> None:
+        super().__init__(every=every)
+        self.k = k
+        self.samples: list[dict] = []
+
+    def __call__(self, solver):
+        P, nf = solver.particles, solver.n_fluid
+        us, uc = fourier_mode(P.x[:nf], P.v[:nf], self.k)
+        self.samples.append({"t": float(solver.t), "U": us, "U_cos": uc, "mean_vx": float(np.mean(P.v[:nf, 0])),
+                             "mean_vy": float(np.mean(P.v[:nf, 1])), "rho": float(np.mean(P.rho[:nf])),
+                             "p_eos": float(np.mean(P.p[:nf]))})
+
+
+@register
+class Kolmogorov(Scene):
+    """Doubly periodic Kolmogorov flow: the flow curve of the model's liquid (viscosity, yield stress).
+
+    Defaults: the standard wetting model's liquid (c0 = 12.5 m/s, Eq. 13 with
+    α1 = 5.42e-4 J, D = 0.009) in a 1 mm box at L0 = 25 µm (1600 particles),
+    a stress amplitude of 300 Pa, averaged over 2–3 ms (4.6–7 viscous times
+    ρ0/(η_AV k²) of the artificial viscosity at this box size: the Newtonian
+    transient is below 1 %).
+    """
+
+    name = "kolmogorov"
+    description = "doubly periodic Kolmogorov flow: viscosity and yield stress of the model's liquid"
+    params = (
+        Param("L0", 2.5e-5, "m", "particle spacing", lo=0.0, lo_open=True, hi=1.0),
+        Param("h_factor", 3.0, "", "smoothing length h / L0 (Table 1: 3)", lo=1.0, hi=5.0),
+        Param("n", 40, "", "particles per side of the periodic box (box side n L0 = the forcing wavelength)",
+              kind="int", lo=8, hi=400),
+        Param("stress", 300.0, "Pa", "shear-stress amplitude tau0 = rho0 F / k of the forcing", lo=0.0),
+        Param("rho0", 1000.0, "kg/m^3", "reference density", lo=0.0, lo_open=True),
+        Param("c0", wm.C0, "m/s", "artificial sound speed (Table 1: 3; see docs/model.md)", lo=0.0, lo_open=True),
+        Param("chi", 7.0, "", "Tait exponent", lo=1.0, hi=10.0),
+        Param("alpha1", 5.42e-4, "J", "liquid-liquid pair strength (Table 1: 5.42e-4; 0 = SPH liquid only)", lo=0.0),
+        *wm.PAIR_PARAMS,
+        wm.MODEL_PARAM,
+        Param("av_alpha", 1.0, "", "artificial viscosity alpha (paper: 1)", lo=0.0, hi=10.0),
+        Param("eta", 0.0, "Pa s", "a physical (Morris) viscosity added to the artificial one; 0 = none", lo=0.0),
+        Param("jitter", wm.JITTER, "L0", "initial disorder: uniform displacement up to +-jitter*L0", lo=0.0, hi=0.45),
+        Param("measure_start", 2.0e-3, "s", "start of the averaging window", lo=0.0),
+        Param("sample_every", 10, "", "steps between samples of the velocity mode", kind="int", lo=1),
+        Param("t_end", 3.0e-3, "s", "simulated time", lo=0.0, lo_open=True),
+    )
+
+    def __init__(self, **overrides) -> None:
+        super().__init__(**wm.with_model(type(self), overrides))
+
+    def check(self):
+        p = self.p
+        if p.measure_start >= p.t_end:
+            raise ParameterError(f"measure_start ({p.measure_start:g} s) must be < t_end ({p.t_end:g} s)")
+        kernel = make_kernel(p.kernel, self.h, 2)
+        if self.side < 2.0 * kernel.support:
+            need = int(math.ceil(2.0 * kernel.support / p.L0))
+            raise ParameterError(f"parameter 'n' = {p.n} is too small for the periodic box: needs >= {need} "
+                                 f"(two kernel supports) at kernel={p.kernel}, h_factor={p.h_factor:g}")
+
+    @property
+    def h(self) -> float:
+        return self.p.h_factor * self.p.L0
+
+    @property
+    def side(self) -> float:
+        """Box side = forcing wavelength (m)."""
+        return self.p.n * self.p.L0
+
+    @property
+    def k(self) -> float:
+        """Forcing wavenumber 2π/side (1/m)."""
+        return 2.0 * math.pi / self.side
+
+    @property
+    def eta_av(self) -> float:
+        """Shear viscosity of the artificial viscosity, ρ0 α h c0/16 in 2D (Pa·s; :func:`av_shear_viscosity`)."""
+        p = self.p
+        return av_shear_viscosity(p.av_alpha, self.h, p.c0, p.rho0) if p.av_alpha > 0 else 0.0
+
+    def newtonian_mode(self, t, eta: float | None = None) -> np.ndarray:
+        """Forced-mode amplitude (m/s) of a Newtonian liquid of viscosity ``eta`` (Pa·s) at time(s) ``t`` (s)."""
+        p = self.p
+        eta = self.eta_av + p.eta if eta is None else eta
+        t = np.asarray(t, dtype=float)
+        return p.stress / (eta * self.k) * (1.0 - np.exp(-eta * self.k ** 2 * t / p.rho0))
+
+    def build(self) -> Solver:
+        p = self.p
+        L = self.side
+        kernel = make_kernel(p.kernel, self.h, 2)
+        x = lattice([0.0, 0.0], [L, L], p.L0)
+        if p.jitter > 0:
+            x = np.mod(jitter(x, p.jitter * p.L0, self.rng()), L)
+        fluid = Particles.create(x, mass=p.rho0 * p.L0 ** 2, rho0=p.rho0)
+        forces = [PressureGradient(), ArtificialViscosity(p.av_alpha),
+                  PairwiseForce(p.alpha1, 0.0, **wm.pair_arguments(p, self.h), h=self.h),
+                  KolmogorovForcing(p.stress * self.k / p.rho0, L)]
+        if p.eta > 0:
+            forces.append(LaminarViscosity(p.eta))
+        return Solver(fluid, kernel, forces, TaitEOS(p.rho0, p.c0, p.chi),
+                      boundaries=[Periodic(0, 0.0, L), Periodic(1, 0.0, L)], density="summation",
+                      timestep=self.timestep(), checks=DivergenceCheck(rho_ratio=(0.5, 2.0), max_mach=1.0),
+                      name=self.name)
+
+    def observers(self, solver):
+        self.recorder = ModeRecorder(self.k, self.p.sample_every)
+        return [self.recorder]
+
+    def measure(self, solver) -> dict:
+        p = self.p
+        S = [s for s in self.recorder.samples if s["t"] >= p.measure_start * (1 - 1e-12)]
+        if not S:
+            self.recorder(solver)
+            S = self.recorder.samples[-1:]
+        U = np.array([s["U"] for s in S])
+        u_mean = float(U.mean())
+        eta_exp = self.eta_av + p.eta
+        u_newt = float(np.mean(self.newtonian_mode([s["t"] for s in S], eta_exp)))
+        P, nf = solver.particles, solver.n_fluid
+        y = P.x[:nf, 1]
+        nb = max(4, min(20, p.n // 2))
+        b = np.minimum((y / self.side * nb).astype(int), nb - 1)
+        cnt = np.bincount(b, minlength=nb)
+        prof = np.bincount(b, weights=P.v[:nf, 0], minlength=nb) / np.maximum(cnt, 1)
+        return {"stress": p.stress, "U": u_mean, "U_std": float(U.std(ddof=1)) if U.size > 1 else 0.0,
+                "shear_rate": self.k * u_mean,
+                "eta_apparent": p.stress / (self.k * u_mean) if u_mean > 0 else float("inf"),
+                "eta_av": self.eta_av, "eta_expected": eta_exp, "U_newtonian": u_newt,
+                "U_over_newtonian": u_mean / u_newt if u_newt > 0 else float("nan"),
+                "U_cos": float(np.mean([s["U_cos"] for s in S])),
+                "mean_vx": float(np.mean([s["mean_vx"] for s in S])),
+                "rho_mean": float(np.mean([s["rho"] for s in S])), "p_eos_mean": float(np.mean([s["p_eos"] for s in S])),
+                "profile_y": ((np.arange(nb) + 0.5) * self.side / nb).tolist(), "profile_vx": prof.tolist(),
+                "window": [S[0]["t"], S[-1]["t"]], "n_samples": len(S), "k": self.k, "side": self.side,
+                "n_particles": int(nf)}

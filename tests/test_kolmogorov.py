@@ -1,0 +1,104 @@
+"""Kolmogorov flow: the Newtonian analytic mode, the artificial viscosity's shear viscosity, the yield stress."""
+import math
+
+import numpy as np
+import pytest
+
+from sphlab.errors import ParameterError
+from sphlab.forces import KolmogorovForcing, av_alpha_for_viscosity, av_shear_viscosity
+from sphlab.rheology import flow_curve, yield_bracket
+from sphlab.scenes import get_scene
+from sphlab.scenes.kolmogorov import fourier_mode
+
+Kolmogorov = get_scene("kolmogorov")
+#: a Newtonian run: its analytic mode carries the transient, so a short window is exact
+SHORT = dict(t_end=1.5e-3, measure_start=1.0e-3)
+#: a 24 L0 box (8 h): its elastic oscillation and its flow show within 1.2 ms
+SMALL = dict(n=24, t_end=1.2e-3, measure_start=0.8e-3)
+
+
+def _ratio(**kw) -> dict:
+    return Kolmogorov(**kw).run().measured
+
+
+def test_fourier_mode_of_a_sampled_profile():
+    rng = np.random.default_rng(3)
+    y = rng.uniform(0.0, 2.0, 20000)
+    x = np.column_stack([rng.uniform(0, 1, y.size), y])
+    k = 2 * math.pi / 2.0
+    v = np.column_stack([0.3 * np.sin(k * y) - 0.1 * np.cos(k * y) + 0.02, np.zeros_like(y)])
+    us, uc = fourier_mode(x, v, k)
+    assert us == pytest.approx(0.3, abs=0.01) and uc == pytest.approx(-0.1, abs=0.01)
+
+
+def test_newtonian_liquid_follows_the_analytic_mode():
+    """Morris viscosity alone (no AV, no pair force): U(t) = τ0/(η k)(1 − exp(−η k² t/ρ0)) within 5 %."""
+    m = _ratio(alpha1=0.0, av_alpha=0.0, eta=0.05, stress=30.0, **SHORT)
+    assert m["eta_av"] == 0.0 and m["eta_expected"] == 0.05
+    assert m["U_over_newtonian"] == pytest.approx(1.0, abs=0.05)          # measured 1.03
+    assert abs(m["U_cos"]) < 0.01 * m["U"] and abs(m["mean_vx"]) < 0.01 * m["U"]
+
+
+def test_artificial_viscosity_shears_with_half_of_monaghans_viscosity():
+    """Eq. 10 damps approaching pairs only: η_AV = ρ0 α h c/16 in 2D, not α h c/8 (Kolmogorov flow vs Morris)."""
+    morris = _ratio(alpha1=0.0, av_alpha=0.0, eta=0.05, stress=30.0, **SHORT)["U_over_newtonian"]
+    m = _ratio(alpha1=0.0, stress=30.0, **SHORT)
+    sc = Kolmogorov()
+    assert m["eta_av"] == pytest.approx(1000.0 * 1.0 * sc.h * 12.5 / 16.0)
+    # the same discretisation error as the Morris run: the ratio of the two within 3 % (measured 1.00)
+    assert m["U_over_newtonian"] / morris == pytest.approx(1.0, abs=0.03)
+    # Monaghan's α h c/8 would predict half the measured shear rate
+    assert m["shear_rate"] / (30.0 / (2 * m["eta_av"])) == pytest.approx(2.0, rel=0.05)
+
+
+def test_sph_liquid_is_linear_in_the_stress():
+    a = _ratio(alpha1=0.0, stress=30.0, **SMALL)
+    b = _ratio(alpha1=0.0, stress=90.0, **SMALL)
+    assert b["U"] / a["U"] == pytest.approx(3.0, rel=0.02)
+
+
+def test_wetting_model_liquid_has_a_yield_stress():
+    """The standard model's liquid (Eq. 13 on) is an elastic solid at 30 Pa and flows at 300 Pa (docs/model.md §6d)."""
+    res = flow_curve([30.0, 300.0], **SMALL)
+    assert res["flowing"] == [False, True] and res["yield_stress"] == [30.0, 300.0] and res["monotone"]
+    assert res["shear_rate"][0] < 0.2 * 30.0 / res["eta_expected"]
+    assert res["shear_rate"][1] > 0.5 * 300.0 / res["eta_expected"]
+
+
+def test_flow_curve_writes_table_and_figure(tmp_path):
+    res = flow_curve([10.0, 30.0], out_dir=str(tmp_path), alpha1=0.0, n=20, t_end=4e-4, measure_start=3e-4)
+    assert res["flowing"] == [True, True] and res["yield_stress"] == [0.0, 10.0]
+    assert (tmp_path / "flow_curve.json").exists() and (tmp_path / "flow_curve.png").stat().st_size > 1000
+    assert res["params"]["alpha1"] == 0.0 and "stress" not in res["params"]
+
+
+def test_yield_bracket_cases():
+    assert yield_bracket([10, 30, 100], [False, False, True]) == (30.0, 100.0)
+    assert yield_bracket([10, 30], [True, True]) == (0.0, 10.0)
+    assert yield_bracket([10, 30], [False, False]) == (30.0, math.inf)
+    with pytest.raises(ParameterError, match="one length"):
+        yield_bracket([10, 30], [True])
+
+
+def test_av_viscosity_helpers_invert_each_other():
+    eta = av_shear_viscosity(0.7, 7.5e-5, 12.5, 1000.0)
+    assert eta == pytest.approx(1000.0 * 0.7 * 7.5e-5 * 12.5 / 16.0)
+    assert av_alpha_for_viscosity(eta, 7.5e-5, 12.5, 1000.0) == pytest.approx(0.7)
+    assert av_shear_viscosity(1.0, 1.0, 1.0, 1.0, dim=3) == pytest.approx(1.0 / 20.0)
+    with pytest.raises(ParameterError, match="eta"):
+        av_alpha_for_viscosity(-1.0, 7.5e-5, 12.5, 1000.0)
+
+
+def test_bad_input_names_the_parameter():
+    with pytest.raises(ParameterError, match="'n'"):
+        Kolmogorov(n=12)
+    with pytest.raises(ParameterError, match="measure_start"):
+        Kolmogorov(measure_start=2e-3, t_end=1e-3)
+    with pytest.raises(ParameterError, match="stress"):
+        Kolmogorov(stress=-1.0)
+    with pytest.raises(ParameterError, match="wavelength"):
+        KolmogorovForcing(1.0, 0.0)
+    with pytest.raises(ParameterError, match="differ"):
+        KolmogorovForcing(1.0, 1e-3, axis=1, across=1)
+    with pytest.raises(ParameterError, match=">= 2 stresses"):
+        flow_curve([10.0])
