@@ -21,8 +21,23 @@ from .calibrate import _floats, _run_scene
 from .errors import ParameterError
 from .validation import check_nonnegative, check_range
 
-#: a case "flows" when its shear rate exceeds this fraction of the Newtonian rate τ0/η of its viscous terms
+#: a case "flows" when its shear rate exceeds this fraction of the Newtonian rate τ0/η of its viscous terms ...
 FLOWING_FRACTION = 0.2
+#: ... and its forced mode over the window's last third is at least this fraction of the first third's
+CREEP_RATIO = 0.7
+
+
+def is_flowing(measured: dict, flowing_fraction: float = FLOWING_FRACTION) -> bool:
+    """Whether one ``kolmogorov`` run flowed: fast enough, and not creeping to rest over its window.
+
+    ``k U > flowing_fraction · τ0/η`` (η: the run's Newtonian viscosity,
+    artificial + physical) and ``U_late >= CREEP_RATIO · U_early`` (a soft
+    solid's rate decays over the window; a flowing liquid's stays).
+    """
+    eta = measured["eta_expected"]
+    newt = measured["stress"] / eta if eta > 0 else float("inf")
+    return bool(measured["shear_rate"] > flowing_fraction * newt
+                and measured["U_late"] >= CREEP_RATIO * measured["U_early"])
 
 
 def yield_bracket(stresses, flowing) -> tuple[float, float]:
@@ -58,7 +73,10 @@ def flow_curve(stresses, flowing_fraction: float = FLOWING_FRACTION, out_dir: st
         Shear-stress amplitudes τ0 (Pa, >= 0), at least 2.
     flowing_fraction : float
         A case flows when ``k U > flowing_fraction · τ0/η`` with η the
-        scene's Newtonian viscosity (artificial + physical), in (0, 1].
+        scene's Newtonian viscosity (artificial + physical), in (0, 1], and
+        ``U_late >= CREEP_RATIO · U_early`` (a soft solid creeping to rest
+        under the stress fails this; the window must be long against its creep
+        time η/G).
     out_dir : str, optional
         Where to write ``flow_curve.json`` and ``flow_curve.png``.
     plot : bool
@@ -84,7 +102,7 @@ def flow_curve(stresses, flowing_fraction: float = FLOWING_FRACTION, out_dir: st
     eta = rows[0]["eta_expected"]
     rate = [r["shear_rate"] for r in rows]
     newt = [s / eta if eta > 0 else float("inf") for s in stresses]
-    flowing = [bool(r > frac * n) for r, n in zip(rate, newt)]
+    flowing = [is_flowing(row, frac) for row in rows]
     order = np.argsort(stresses)
     fl = np.asarray(flowing)[order]
     out = {"quantity": "flow_curve", "stress": stresses, "shear_rate": rate,
@@ -157,7 +175,27 @@ def _cmd(args) -> int:
           f"yield stress in [{lo:g}, {hi:g}] Pa" + ("" if res["monotone"] else " (not monotone: noisy)"))
     if args.out:
         print(f"table and figure in {args.out}")
+        if args.compare:
+            curves = [res]
+            for path in args.compare:
+                try:
+                    with open(path) as fh:
+                        curves.append(json.load(fh))
+                except (OSError, ValueError) as exc:
+                    raise ParameterError(f"--compare: cannot read a flow_curve.json from {path!r}: {exc}") from None
+            png = plot_flow_curve(curves, os.path.join(args.out, "flow_curve_compare.png"),
+                                  labels=[curve_label(c) for c in curves])
+            print(f"comparison figure: {png}")
     return 0
+
+
+def curve_label(curve: dict) -> str:
+    """A legend label for a :func:`flow_curve` result from its parameters (model, α1, c0, D)."""
+    p = curve.get("params", {})
+    if p.get("alpha1", 1.0) == 0:
+        return f"SPH only (alpha1 = 0, c0 = {p.get('c0', float('nan')):g} m/s)"
+    return (f"{p.get('wetting_model', '?')}: c0 = {p.get('c0', float('nan')):g} m/s, "
+            f"D = {p.get('pair_D', float('nan')):g}")
 
 
 def register_cli(subparsers) -> None:
@@ -171,5 +209,7 @@ def register_cli(subparsers) -> None:
     q.add_argument("--out", metavar="DIR", help="write the table (JSON) and the figure (PNG) here")
     q.add_argument("--json", action="store_true", help="print one JSON object")
     q.add_argument("--set", action="append", metavar="NAME=VALUE", help="a kolmogorov scene parameter; repeatable")
+    q.add_argument("--compare", nargs="+", metavar="JSON",
+                   help="also draw these earlier flow_curve.json results in DIR/flow_curve_compare.png (needs --out)")
     q.add_argument("--progress", action="store_true", help="show progress bars")
     q.set_defaults(func=_cmd)

@@ -65,6 +65,36 @@ def test_wetting_model_liquid_has_a_yield_stress():
     assert res["shear_rate"][1] > 0.5 * 300.0 / res["eta_expected"]
 
 
+def test_solid_box_reports_its_strain_and_shear_modulus():
+    """Below the yield stress the strain amplitude k∫U dt settles; G = τ0/strain is the box's shear modulus."""
+    sc = Kolmogorov(stress=30.0, **SMALL)
+    m = sc.run().measured
+    S = sc.recorder.samples
+    t = np.array([s["t"] for s in S])
+    U = np.array([s["U"] for s in S])
+    X = np.concatenate([[S[0]["U"] * S[0]["t"] / 2], S[0]["U"] * S[0]["t"] / 2 + np.cumsum(0.5 * (U[1:] + U[:-1]) * np.diff(t))])
+    np.testing.assert_allclose([s["X"] for s in S], X, rtol=1e-12, atol=1e-15)
+    assert 0.0 < m["strain"] < 0.5 and m["G_apparent"] == pytest.approx(30.0 / m["strain"])
+    # a solid: its strain is far below what the Newtonian AV liquid would accumulate over the run
+    assert m["strain"] < 0.2 * sc.k * m["U_newtonian"] * 1.2e-3
+
+
+def test_rheology_cli_compares_curves(tmp_path, capsys):
+    from sphlab.cli import main
+    a = tmp_path / "a"
+    assert main(["rheology", "--stresses", "10,30", "--set", "alpha1=0", "--set", "n=20", "--set", "t_end=4e-4",
+                 "--set", "measure_start=3e-4", "--out", str(a)]) == 0
+    b = tmp_path / "b"
+    assert main(["rheology", "--stresses", "10", "20", "--set", "alpha1=0", "--set", "n=20", "--set", "t_end=4e-4",
+                 "--set", "measure_start=3e-4", "--set", "av_alpha=0.5", "--out", str(b),
+                 "--compare", str(a / "flow_curve.json")]) == 0
+    out = capsys.readouterr().out
+    assert "yield stress in [0, 10] Pa" in out and (b / "flow_curve_compare.png").stat().st_size > 1000
+    assert main(["rheology", "--stresses", "10,20", "--set", "alpha1=0", "--set", "n=20", "--set", "t_end=4e-4",
+                 "--set", "measure_start=3e-4", "--out", str(b), "--compare", str(tmp_path / "missing.json")]) != 0
+    assert "--compare: cannot read" in capsys.readouterr().err
+
+
 def test_flow_curve_writes_table_and_figure(tmp_path):
     res = flow_curve([10.0, 30.0], out_dir=str(tmp_path), alpha1=0.0, n=20, t_end=4e-4, measure_start=3e-4)
     assert res["flowing"] == [True, True] and res["yield_stress"] == [0.0, 10.0]

@@ -7,8 +7,12 @@ the steady shear stress is ``σ_xy(y) = τ0 cos(k y)`` with the amplitude
 ``τ0 = ρ0 F/k`` (Pa), the scene's ``stress`` parameter. A Newtonian liquid of
 viscosity η answers with the velocity ``u_x = τ0/(η k) (1 − exp(−η k² t/ρ0))
 sin(k y)``; the scene reports the first Fourier mode ``U`` of the measured
-``v_x`` over a late window, the shear-rate amplitude ``k U`` and the apparent
-viscosity ``η_app = τ0/(k U)``.
+``v_x`` over a late window (and its means over the window's first and last
+thirds, ``U_early`` and ``U_late``: a solid creeping to rest has ``U_late``
+well below ``U_early``), the shear-rate amplitude ``k U``, the apparent
+viscosity ``η_app = τ0/(k U)``, and the window-mean shear-strain amplitude
+``k X`` (``X = ∫ U dt``) with ``G_apparent = τ0/(k X)``: the shear modulus of a
+box that does not flow (Pa).
 
 Two uses. (1) A check of the artificial viscosity's continuum limit: with
 the pair force off (``alpha1 = 0``) the SPH liquid is Newtonian with the
@@ -64,7 +68,10 @@ class ModeRecorder(SampleRecorder):
     def __call__(self, solver):
         P, nf = solver.particles, solver.n_fluid
         us, uc = fourier_mode(P.x[:nf], P.v[:nf], self.k)
-        self.samples.append({"t": float(solver.t), "U": us, "U_cos": uc, "mean_vx": float(np.mean(P.v[:nf, 0])),
+        # displacement amplitude of the forced mode, X = ∫ U dt (trapezoid over the samples)
+        last = self.samples[-1] if self.samples else {"t": 0.0, "U": 0.0, "X": 0.0}
+        X = last["X"] + 0.5 * (us + last["U"]) * (float(solver.t) - last["t"])
+        self.samples.append({"t": float(solver.t), "U": us, "X": X, "U_cos": uc, "mean_vx": float(np.mean(P.v[:nf, 0])),
                              "mean_vy": float(np.mean(P.v[:nf, 1])), "rho": float(np.mean(P.rho[:nf])),
                              "p_eos": float(np.mean(P.p[:nf]))})
 
@@ -180,7 +187,12 @@ class Kolmogorov(Scene):
         b = np.minimum((y / self.side * nb).astype(int), nb - 1)
         cnt = np.bincount(b, minlength=nb)
         prof = np.bincount(b, weights=P.v[:nf, 0], minlength=nb) / np.maximum(cnt, 1)
+        third = max(1, U.size // 3)
+        # shear-strain amplitude k X over the window: a solid's settles at τ0/G, a liquid's grows
+        strain = float(self.k * np.mean([s["X"] for s in S]))
         return {"stress": p.stress, "U": u_mean, "U_std": float(U.std(ddof=1)) if U.size > 1 else 0.0,
+                "U_early": float(U[:third].mean()), "U_late": float(U[-third:].mean()),
+                "strain": strain, "G_apparent": p.stress / strain if strain > 0 else float("inf"),
                 "shear_rate": self.k * u_mean,
                 "eta_apparent": p.stress / (self.k * u_mean) if u_mean > 0 else float("inf"),
                 "eta_av": self.eta_av, "eta_expected": eta_exp, "U_newtonian": u_newt,
