@@ -208,6 +208,10 @@ def test_av_from_eta_gives_the_liquid_the_bulk_viscosity():
     assert (cls(preset="tiny", eta=0.013, av_from_eta=True)._relax_key()
             != cls(preset="tiny", eta=0.185, av_from_eta=True)._relax_key())
     assert cls(preset="tiny").alpha_av == 1.0
+    # the bulk viscosity the liquid has: eta itself with av_from_eta, the AV's rho0 alpha h c/16 without
+    assert cls(preset="tiny", av_from_eta=True, eta=0.04).eta_model == pytest.approx(0.04, rel=1e-12)
+    sc = cls(preset="tiny")
+    assert sc.eta_model == pytest.approx(sc.p.rho0 * sc.p.h_factor * sc.p.L0 * sc.c0 / 16.0, rel=1e-12)
 
 
 def test_quasi_static_averages_runs_at_one_speed():

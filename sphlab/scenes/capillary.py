@@ -26,7 +26,7 @@ from ..eos import TaitEOS
 from ..errors import ParameterError
 from ..forces import ArtificialViscosity, Gravity, PressureGradient
 from ..forces.interfacial_viscosity import eta_star_to_slip, slip_to_eta_star
-from ..forces.viscosity import av_alpha_for_viscosity
+from ..forces.viscosity import av_alpha_for_viscosity, av_shear_viscosity
 from ..kernels import make_kernel
 from ..observers import TimeSeries
 from ..particles import SOLID, Particles, box, jitter, lattice
@@ -188,6 +188,18 @@ class Capillary(Scene):
         if p.av_from_eta:
             return av_alpha_for_viscosity(p.eta, p.h_factor * p.L0, self.c0, p.rho0)
         return p.alpha_av
+
+    @property
+    def eta_model(self) -> float:
+        """The bulk shear viscosity the model's liquid has (Pa·s): the artificial viscosity's ρ0 α h c/16.
+
+        :func:`~sphlab.forces.viscosity.av_shear_viscosity`, measured by
+        Kolmogorov flow (docs/model.md §6d). ``Ca`` uses the parameter ``eta``
+        (the paper's definition); with ``av_from_eta`` the two are equal.
+        """
+        p = self.p
+        a = self.alpha_av
+        return av_shear_viscosity(a, p.h_factor * p.L0, self.c0, p.rho0) if a > 0 else 0.0
 
     @property
     def c0(self) -> float:
@@ -475,7 +487,7 @@ class Capillary(Scene):
         left, right = get("left"), get("right")
         yl, yr, curv = get("contact_left"), get("contact_right"), get("curvature")
         theta = np.nanmean(np.vstack([left, right]), axis=0) if t.size else np.array([])
-        out = {"direction": p.direction, "speed": p.speed, "eta_star": self.eta_star,
+        out = {"direction": p.direction, "speed": p.speed, "eta_star": self.eta_star, "eta_model": self.eta_model,
                "eta_star_applied": self.eta_star_applied, "start": p.start,
                "theta_start": getattr(self, "theta_start", float("nan")), "samples": int(t.size)}
         good = np.isfinite(theta) & np.isfinite(yl) & np.isfinite(yr)
