@@ -28,7 +28,7 @@ from importlib import resources
 import numpy as np
 
 from .errors import ParameterError
-from .validation import check_array, check_nonnegative, check_positive, check_real
+from .validation import check_array, check_nonnegative, check_positive, check_real, split_list
 
 #: droplet settings of the calibration runs (a circle start of radius ≈ 29 L0 at the default L0 =
 #: 25 µm, damped relaxation, short averaging window); user parameters override them
@@ -353,7 +353,7 @@ def _scene_overrides(name: str, assignments) -> dict:
 
 def _tokens(values) -> list[str]:
     """Items given space- or comma-separated on the command line (``1e-4 3e-4`` or ``1e-4,3e-4``)."""
-    return [tok.strip() for v in values for tok in str(v).split(",") if tok.strip()]
+    return [tok for v in values for tok in split_list(v)]
 
 
 def _floats(values, name: str, unit: str) -> list[float]:

@@ -59,6 +59,7 @@ from .errors import ParameterError, SimulationDiverged, SphlabError
 from .integrators import INTEGRATORS, make_integrator
 from .observers import Observer
 from .solver import DivergenceCheck
+from .validation import split_list
 
 #: Δt factors of the sweep (× the computed limit)
 FACTORS = (0.1, 0.25, 0.5, 1.0, 1.5, 2.0, 3.0)
@@ -633,7 +634,7 @@ def check_overhead(scene: str = "hydrostatic", params: dict | None = None, steps
 
 def _csv_list(text: str, conv=str) -> list:
     try:
-        return [conv(t.strip()) for t in text.split(",") if t.strip()]
+        return [conv(t) for t in split_list(text)]
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected a comma-separated list, got {text!r}") from None
 

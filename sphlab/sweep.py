@@ -24,6 +24,7 @@ from dataclasses import dataclass
 from typing import Any, Iterable
 
 from .errors import ParameterError
+from .validation import split_list
 
 
 def case_id(scene: str, params: dict) -> str:
@@ -224,7 +225,7 @@ def flatten(rec: dict) -> dict:
 # --- CLI -----------------------------------------------------------------------
 
 def _split_values(param, text: str) -> list:
-    return [param.parse(v) for v in text.split(",") if v.strip()]
+    return [param.parse(v) for v in split_list(text)]
 
 
 def cmd_sweep(args, extra: list[str]) -> int:

@@ -100,3 +100,8 @@ def check_vector(name: str, value, dim: int, unit: str = "") -> np.ndarray:
     """A finite vector of length ``dim``."""
     arr = check_array(name, value, shape=(dim,))
     return arr
+
+
+def split_list(text: str) -> list[str]:
+    """The items of a comma-separated command-line list, stripped, empty items dropped (``"a, b,,c"`` → 3)."""
+    return [t.strip() for t in str(text).split(",") if t.strip()]

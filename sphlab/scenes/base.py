@@ -282,6 +282,19 @@ class Scene(ABC):
 REGISTRY: dict[str, type[Scene]] = {}
 
 
+def with_named_set(scene_cls: type[Scene], overrides: dict, param: str, sets: dict, default: str) -> dict:
+    """``overrides`` completed with the values of the named parameter set ``overrides[param]`` (e.g. a preset).
+
+    Only parameters the scene class has are set, and the user's own values
+    win. An unknown name adds nothing: the scene's ``param`` (a ``Param`` with
+    ``choices``) then rejects it with the valid names.
+    """
+    name = overrides.get(param, default)
+    values = sets.get(name, {}) if isinstance(name, str) else {}
+    table = scene_cls.param_table()
+    return {**{k: v for k, v in values.items() if k in table}, **overrides}
+
+
 def register(cls: type[Scene]) -> type[Scene]:
     """Class decorator adding a scene to :data:`REGISTRY`."""
     REGISTRY[cls.name] = cls

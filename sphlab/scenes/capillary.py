@@ -32,7 +32,7 @@ from ..observers import TimeSeries
 from ..particles import SOLID, Particles, box, jitter, lattice
 from ..solver import Solver
 from . import wetting_model as wm
-from .base import Param, Scene, register
+from .base import Param, Scene, register, with_named_set
 
 SUBSTRATE_TAG = 2
 WALL_TAG = 1
@@ -59,7 +59,7 @@ class Capillary(Scene):
     params = (
         Param("preset", "coarse", "", "paper: Table 1 exactly; model: L0 = 25 um with the calibrated model; "
               "coarse: 50 um; tiny: 75 um (tests); explicit --set values win", kind="str",
-              choices=("paper", "model", "coarse", "tiny")),
+              choices=tuple(PRESETS)),
         Param("L0", 5.0e-5, "m", "particle spacing", lo=1e-6, hi=5e-4),
         Param("h_factor", 3.0, "", "smoothing length h / L0 (Table 1: 3)", lo=1.0, hi=4.0),
         Param("inner_width", 1.2e-3, "m", "tube inner width", lo=1e-4, hi=1e-2),
@@ -121,11 +121,7 @@ class Capillary(Scene):
     )
 
     def __init__(self, **overrides) -> None:
-        preset = overrides.get("preset", "coarse")
-        if preset not in PRESETS:
-            raise ParameterError(f"parameter 'preset': unknown value {preset!r}; valid: {{{', '.join(PRESETS)}}}")
-        merged = {**PRESETS[preset], **overrides}
-        super().__init__(**merged)
+        super().__init__(**with_named_set(type(self), overrides, "preset", PRESETS, "coarse"))
 
     def check(self):
         p = self.p

@@ -7,7 +7,7 @@ the sessile drop's θ calibrate the same model the capillary tube runs.
 """
 from __future__ import annotations
 
-from .base import Param
+from .base import Param, with_named_set
 
 #: pair potential shape (un-normalised cubic spline, w(0) = 1): h1 = K1·h, h2 = K2·h
 C_OVER_D = 2.8
@@ -52,10 +52,7 @@ def with_model(scene_cls, overrides: dict) -> dict:
 
     Only parameters the scene class has are set; the user's own values win.
     """
-    name = overrides.get("wetting_model", "standard")
-    values = MODELS.get(name, {}) if isinstance(name, str) else {}   # a bad value: the Param says so
-    table = scene_cls.param_table()
-    return {**{k: v for k, v in values.items() if k in table}, **overrides}
+    return with_named_set(scene_cls, overrides, "wetting_model", MODELS, "standard")
 
 
 def defaults(L0: float, h: float, c0: float) -> dict:
