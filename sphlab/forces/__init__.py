@@ -7,9 +7,10 @@ from .interfacial_viscosity import InterfacialViscosity, eta_star_to_slip, slip_
 from .pairwise import PairPotential, PairwiseForce
 from .planar_wall import PlanarWall
 from .pressure import PressureGradient
+from .thermostat import DPDThermostat
 from .viscosity import ArtificialViscosity, LaminarViscosity, av_alpha_for_viscosity, av_shear_viscosity
 from .wall_repulsion import WallRepulsion
 
 __all__ = ["Force", "Gravity", "PressureGradient", "ArtificialViscosity", "LaminarViscosity",
            "PairwiseForce", "PairPotential", "WallRepulsion", "PlanarWall", "InterfacialViscosity", "slip_to_eta_star",
-           "eta_star_to_slip", "RelaxationDamping", "KolmogorovForcing", "av_shear_viscosity", "av_alpha_for_viscosity"]
+           "eta_star_to_slip", "RelaxationDamping", "KolmogorovForcing", "DPDThermostat", "av_shear_viscosity", "av_alpha_for_viscosity"]

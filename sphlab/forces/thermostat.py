@@ -1,0 +1,89 @@
+"""A pairwise (DPD) thermostat: a finite temperature for the pair-force liquid (not part of the paper's model)."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..validation import check_int, check_nonnegative, check_positive
+from .base import Force
+
+
+class DPDThermostat(Force):
+    """Dissipative and random pair forces of dissipative particle dynamics (Groot & Warren 1997).
+
+    For each fluid pair closer than ``r_c``, along ``e = r_ij/r_ij`` with
+    ``w = 1 − r/r_c``, the acceleration of ``i`` (and the opposite momentum on
+    ``j``) is ::
+
+        a_ij = [−κ w² (e·v_ij) + √(2κ) u w ξ_ij / √Δt] e
+
+    with ``ξ_ij`` standard normal per pair and step. The fluctuation–
+    dissipation balance holds the relative motion of neighbours at the
+    "temperature" ``k_B T/m = u²`` (u: the rms thermal speed per component,
+    m/s) without touching the mean flow: the forces are central and conserve
+    momentum (Galilean invariant, unlike a Langevin thermostat). Not part of
+    the paper's model: Eq. 13's pair force makes a zero-temperature solid
+    (docs/model.md §6d); a temperature is the one lever that melts such a
+    solid. Δt is the time since the previous evaluation (one evaluation per
+    step: ``euler``, ``kdk``); an evaluation repeated at the same time reuses
+    its noise.
+
+    Parameters
+    ----------
+    speed : float
+        Thermal speed u (m/s), >= 0; 0 makes the force inactive.
+    rate : float
+        Pair friction rate κ (1/s), > 0.
+    cutoff : float
+        Range r_c (m), > 0.
+    seed : int
+        Seed of the ``numpy.random.Generator`` drawing ξ, >= 0.
+    """
+
+    groups = ("ff",)
+
+    def __init__(self, speed: float, rate: float, cutoff: float, seed: int = 0) -> None:
+        self.speed = check_nonnegative("speed", speed, "m/s")
+        self.rate = check_positive("rate", rate, "1/s")
+        self.rc = check_positive("cutoff", cutoff, "m")
+        self.seed = check_int("seed", seed, 0)
+        self.rng = np.random.default_rng(self.seed)
+        self._last: tuple[float, np.ndarray] | None = None
+
+    @property
+    def active(self) -> bool:
+        return self.speed > 0
+
+    def cutoff(self, kernel) -> float:
+        return self.rc
+
+    def accelerate(self, ctx, acc):
+        from .._scatter import scatter_pair_weighted
+        pg = ctx.group("ff")
+        if pg is None or len(pg) == 0:
+            return
+        t = float(ctx.t)
+        r = pg.r
+        w = np.clip(1.0 - r / self.rc, 0.0, None)
+        e = pg.dx / np.maximum(r, 1e-300)[:, None]
+        dv = ctx.velocity_difference(pg)
+        ev = np.einsum("ij,ij->i", e, dv)
+        last = self._last
+        if last is not None and last[0] == t and last[1].shape == r.shape:
+            xi = last[1]
+        else:
+            dt = t - last[0] if last is not None and t > last[0] else 0.0
+            xi = self.rng.standard_normal(r.shape) / math.sqrt(dt) if dt > 0 else np.zeros_like(r)
+            self._last = (t, xi)
+        a = (-self.rate * w * w * ev + math.sqrt(2.0 * self.rate) * self.speed * w * xi)[:, None] * e
+        mi, mj = ctx.pair_masses(pg)
+        # i gets a, j gets −(m_i/m_j) a: the pair's momentum is conserved for any masses
+        scatter_pair_weighted(acc, pg, a / np.asarray(mj if np.ndim(mj) == 0 else np.asarray(mj)[:, None]),
+                              mi, mj, symmetric=True)
+
+    def timestep_limit(self, ctx):
+        return 0.2 / self.rate
+
+    def __repr__(self) -> str:
+        return f"DPDThermostat(speed={self.speed:g} m/s, rate={self.rate:g} 1/s, cutoff={self.rc:g} m)"
