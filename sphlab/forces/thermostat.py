@@ -64,11 +64,14 @@ class DPDThermostat(Force):
         if pg is None or len(pg) == 0:
             return
         t = float(ctx.t)
-        r = pg.r
-        w = np.clip(1.0 - r / self.rc, 0.0, None)
-        e = pg.dx / np.maximum(r, 1e-300)[:, None]
-        dv = ctx.velocity_difference(pg)
-        ev = np.einsum("ij,ij->i", e, dv)
+        # the pair list is cut at the kernel support (3 h): keep the few pairs inside r_c
+        near = np.flatnonzero(pg.r2 < self.rc * self.rc)
+        i, j = np.asarray(pg.i)[near], np.asarray(pg.j)[near]
+        r = pg.r[near]
+        w = 1.0 - r / self.rc
+        e = pg.dx[near] / np.maximum(r, 1e-300)[:, None]
+        v = ctx.particles.v
+        ev = np.einsum("ij,ij->i", e, v[i] - v[j])
         last = self._last
         if last is not None and last[0] == t and last[1].shape == r.shape:
             xi = last[1]
@@ -77,10 +80,13 @@ class DPDThermostat(Force):
             xi = self.rng.standard_normal(r.shape) / math.sqrt(dt) if dt > 0 else np.zeros_like(r)
             self._last = (t, xi)
         a = (-self.rate * w * w * ev + math.sqrt(2.0 * self.rate) * self.speed * w * xi)[:, None] * e
-        mi, mj = ctx.pair_masses(pg)
+        m = ctx.particles.m
         # i gets a, j gets −(m_i/m_j) a: the pair's momentum is conserved for any masses
-        scatter_pair_weighted(acc, pg, a / np.asarray(mj if np.ndim(mj) == 0 else np.asarray(mj)[:, None]),
-                              mi, mj, symmetric=True)
+        n = acc.shape[0]
+        ratio = m[i] / m[j]
+        for k in range(a.shape[1]):
+            acc[:, k] += np.bincount(i, weights=a[:, k], minlength=n)[:n]
+            acc[:, k] -= np.bincount(j, weights=a[:, k] * ratio, minlength=n)[:n]
 
     def timestep_limit(self, ctx):
         return 0.2 / self.rate
