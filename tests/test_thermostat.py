@@ -30,3 +30,33 @@ def test_thermostat_is_inactive_at_zero_speed_and_checks_input():
         DPDThermostat(-0.5, 1e5, 5e-5)
     with pytest.raises(ParameterError, match="thermal_speed"):
         Kolmogorov(thermal_speed=-1.0)
+
+
+def test_thermostat_melts_the_pair_force_solid():
+    """At 30 Pa the standard liquid is an elastic solid; at a thermal speed of 1 m/s it flows (docs/model.md §6d)."""
+    from sphlab.rheology import is_flowing
+    box = dict(stress=30.0, n=24, t_end=2e-3, measure_start=1.2e-3)
+    cold = Kolmogorov(**box).run().measured
+    hot = Kolmogorov(thermal_speed=1.0, **box).run().measured
+    assert not is_flowing(cold) and is_flowing(hot)
+
+
+def test_bulk_pressure_has_the_kinetic_term():
+    """P_kin = Σ m |v − v̄|² / (d V) over the bulk particles: the thermal pressure of a drop under a thermostat."""
+    from types import SimpleNamespace
+
+    from sphlab.eos import TaitEOS
+    from sphlab.particles import Particles, lattice
+    from sphlab.scenes.droplet import bulk_pressure
+    rng = np.random.default_rng(5)
+    L0 = 2.5e-5
+    x = lattice([-20 * L0, -20 * L0], [20 * L0, 20 * L0], L0)
+    P = Particles.create(x, mass=1000.0 * L0 ** 2, rho0=1000.0)
+    P.v[:] = 0.3 * rng.standard_normal(P.v.shape) + [0.1, -0.2]
+    solver = SimpleNamespace(particles=P, n_fluid=P.n, ctx=None, forces=[], eos=TaitEOS(1000.0, 12.5))
+    out = bulk_pressure(solver, [0.0, 0.0], 20 * L0, 10 * L0)
+    m = np.linalg.norm(x, axis=1) < 10 * L0
+    dv = P.v[m] - P.v[m].mean(axis=0)
+    assert out["p_kinetic"] == pytest.approx(np.sum(P.m[m] * np.sum(dv * dv, axis=1)) / (2 * m.sum() * L0 ** 2))
+    assert out["p_kinetic"] == pytest.approx(1000.0 * 0.3 ** 2, rel=0.25)
+    assert out["p"] == pytest.approx(out["p_eos"] + out["p_kinetic"])

@@ -75,13 +75,16 @@ def drop_shape(x: np.ndarray, spacing: float) -> dict:
 
 
 def bulk_pressure(solver, center, radius: float, depth: float) -> dict:
-    """Bulk pressure of a drop: EOS pressure + pair-force virial, over particles deeper than ``depth``.
+    """Bulk pressure of a drop: EOS pressure + pair-force virial + kinetic term, over particles deeper than ``depth``.
 
-    ``P = Σ_i V_i p_i / V + Σ_i ½Σ_j r_ij·F_ij / (d V)`` over the liquid
+    ``P = Σ_i V_i p_i / V + Σ_i ½Σ_j r_ij·F_ij / (d V) + Σ_i m_i |v_i − v̄|² / (d V)`` over the liquid
     particles with ``|x_i − center| < radius − depth``, ``V_i = m_i/ρ_i``,
     ``V = Σ V_i`` (formulas.md, "Pressure of a pairwise-force fluid").
 
-    Returns ``p`` (Pa), ``p_eos`` (Pa), ``p_virial`` (Pa), ``n`` (particles), ``rho`` (mean ρ, kg/m^d).
+    The kinetic term (v̄: the bulk's mean velocity) is ≈ 0 for a drop at rest; it is the thermal pressure of a
+    drop under :class:`~sphlab.forces.thermostat.DPDThermostat`.
+
+    Returns ``p`` (Pa), ``p_eos``, ``p_virial``, ``p_kinetic`` (Pa), ``n`` (particles), ``rho`` (mean ρ, kg/m^d).
     """
     P = solver.particles
     nf = solver.n_fluid
@@ -92,10 +95,16 @@ def bulk_pressure(solver, center, radius: float, depth: float) -> dict:
         rb = 0.5 * radius
     m = r < rb
     if not m.any():
-        return {"p": float("nan"), "p_eos": float("nan"), "p_virial": float("nan"), "n": 0, "rho": float("nan")}
+        return {"p": float("nan"), "p_eos": float("nan"), "p_virial": float("nan"), "p_kinetic": float("nan"), "n": 0,
+                "rho": float("nan")}
     vol = P.m[:nf][m] / P.rho[:nf][m]
     V = float(vol.sum())
     p_eos = float(np.sum(vol * P.p[:nf][m]) / V)
+    # the momentum flux of the particles' own motion about the bulk's mean velocity (the virial's kinetic term;
+    # ≈ 0 for a drop at rest, the thermal pressure under a thermostat)
+    vb = P.v[:nf][m]
+    dvb = vb - vb.mean(axis=0)
+    p_kin = float(np.sum(P.m[:nf][m] * np.einsum("ij,ij->i", dvb, dvb)) / (P.dim * V))
     cache = solver.ctx.cache.get(CACHE_KEY) if solver.ctx is not None else None
     if cache is not None:
         p_vir = float(np.asarray(cache["virial"])[:nf][m].sum() / (P.dim * V))
@@ -104,7 +113,7 @@ def bulk_pressure(solver, center, radius: float, depth: float) -> dict:
     else:
         raise ParameterError("bulk_pressure needs the pairwise virial of the last step (PairwiseForce with "
                              "store_virial=True)")
-    return {"p": p_eos + p_vir, "p_eos": p_eos, "p_virial": p_vir, "n": int(m.sum()),
+    return {"p": p_eos + p_vir + p_kin, "p_eos": p_eos, "p_virial": p_vir, "p_kinetic": p_kin, "n": int(m.sum()),
             "rho": float(np.mean(P.rho[:nf][m]))}
 
 
@@ -163,6 +172,7 @@ class Droplet(Scene):
         wm.MODEL_PARAM,
         Param("av_alpha", 1.0, "", "artificial viscosity alpha (paper: 1)", lo=0.0, hi=10.0),
         Param("jitter", wm.JITTER, "L0", "initial disorder: uniform displacement up to +-jitter*L0", lo=0.0, hi=0.45),
+        *wm.THERMOSTAT_PARAMS,
         Param("damping", 3.0e4, "1/s", "relaxation damping rate during [damp_start, damp_end]", lo=0.0),
         Param("damp_start", 6.0e-4, "s", "start of the relaxation damping", lo=0.0),
         Param("damp_end", 1.2e-3, "s", "end of the relaxation damping", lo=0.0),
@@ -209,6 +219,7 @@ class Droplet(Scene):
                   PairwiseForce(p.alpha1, 0.0, **wm.pair_arguments(p, self.h), h=self.h)]
         if p.damping > 0 and p.damp_end > p.damp_start:
             forces.append(RelaxationDamping(p.damping, p.damp_end, t_start=p.damp_start))
+        forces += wm.thermostat_forces(p)
         return forces
 
     def build(self) -> Solver:
@@ -237,7 +248,7 @@ class Droplet(Scene):
         g, gs = _stat(S, "gamma")
         out = {"gamma": g, "gamma_std": gs, "n_samples": len(S),
                "window": [p.measure_start, float(solver.t)]}
-        for k in ("p", "p_eos", "p_virial", "radius", "rho"):
+        for k in ("p", "p_eos", "p_virial", "p_kinetic", "radius", "rho"):
             out[{"p": "pressure", "rho": "bulk_density"}.get(k, k)] = _stat(S, k)[0]
         out["pressure_std"] = _stat(S, "p")[1]
         out["bulk_particles"] = int(np.mean([s["n"] for s in S]))

@@ -36,7 +36,6 @@ from ..errors import ParameterError
 from ..forces import ArtificialViscosity, LaminarViscosity, PressureGradient
 from ..forces.viscosity import av_shear_viscosity
 from ..forces.kolmogorov import KolmogorovForcing
-from ..forces.thermostat import DPDThermostat
 from ..forces.pairwise import PairwiseForce
 from ..kernels import make_kernel
 from ..observers import SampleRecorder
@@ -105,10 +104,7 @@ class Kolmogorov(Scene):
         Param("av_alpha", 1.0, "", "artificial viscosity alpha (paper: 1)", lo=0.0, hi=10.0),
         Param("eta", 0.0, "Pa s", "a physical (Morris) viscosity added to the artificial one; 0 = none", lo=0.0),
         Param("jitter", wm.JITTER, "L0", "initial disorder: uniform displacement up to +-jitter*L0", lo=0.0, hi=0.45),
-        Param("thermal_speed", 0.0, "m/s", "DPD thermostat: rms thermal speed u per component (0 = off; not the "
-              "paper's model, docs/model.md §6d)", lo=0.0),
-        Param("thermostat_rate", 1.0e5, "1/s", "DPD thermostat: pair friction rate", lo=0.0, lo_open=True),
-        Param("thermostat_range", 2.0, "L0", "DPD thermostat: pair range r_c", lo=0.5, hi=6.0),
+        *wm.THERMOSTAT_PARAMS,
         Param("measure_start", 2.0e-3, "s", "start of the averaging window", lo=0.0),
         Param("sample_every", 10, "", "steps between samples of the velocity mode", kind="int", lo=1),
         Param("t_end", 3.0e-3, "s", "simulated time", lo=0.0, lo_open=True),
@@ -169,8 +165,7 @@ class Kolmogorov(Scene):
                   KolmogorovForcing(p.stress * self.k / p.rho0, L)]
         if p.eta > 0:
             forces.append(LaminarViscosity(p.eta))
-        if p.thermal_speed > 0:
-            forces.append(DPDThermostat(p.thermal_speed, p.thermostat_rate, p.thermostat_range * p.L0, seed=p.seed))
+        forces += wm.thermostat_forces(p)
         return Solver(fluid, kernel, forces, TaitEOS(p.rho0, p.c0, p.chi),
                       boundaries=[Periodic(0, 0.0, L), Periodic(1, 0.0, L)], density="summation",
                       timestep=self.timestep(), checks=DivergenceCheck(rho_ratio=(0.5, 2.0), max_mach=1.0),

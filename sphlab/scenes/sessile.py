@@ -24,7 +24,6 @@ from ..eos import TaitEOS
 from ..errors import ParameterError
 from ..forces import ArtificialViscosity, Gravity, PressureGradient
 from ..forces.damping import RelaxationDamping
-from ..forces.thermostat import DPDThermostat
 from ..forces.interfacial_viscosity import InterfacialViscosity
 from ..forces.pairwise import PairwiseForce
 from ..forces.planar_wall import PlanarWall
@@ -168,10 +167,7 @@ class Sessile(Scene):
         Param("eta_star", 0.0, "Pa s", "interfacial viscosity (Eq. 19); 0 = off", lo=0.0),
         Param("av_alpha", 1.0, "", "artificial viscosity alpha (paper: 1)", lo=0.0, hi=10.0),
         Param("jitter", wm.JITTER, "L0", "initial disorder: uniform displacement up to +-jitter*L0", lo=0.0, hi=0.45),
-        Param("thermal_speed", 0.0, "m/s", "DPD thermostat on the liquid: rms thermal speed per component (0 = off; "
-              "not the paper's model, docs/model.md §6d)", lo=0.0),
-        Param("thermostat_rate", 1.0e5, "1/s", "DPD thermostat: pair friction rate", lo=0.0, lo_open=True),
-        Param("thermostat_range", 2.0, "L0", "DPD thermostat: pair range r_c", lo=0.5, hi=6.0),
+        *wm.THERMOSTAT_PARAMS,
         Param("damping", 0.0, "1/s", "relaxation damping rate during [0, damp_end]", lo=0.0),
         Param("damp_end", 0.0, "s", "end of the relaxation damping", lo=0.0),
         Param("exclude_layers", 3.0, "", "liquid layers next to the wall left out of the fit (paper: 3)", lo=0.0),
@@ -257,8 +253,7 @@ class Sessile(Scene):
             out.append(InterfacialViscosity(p.eta_star, p.L0))
         if p.damping > 0 and p.damp_end > 0:
             out.append(RelaxationDamping(p.damping, p.damp_end))
-        if p.thermal_speed > 0:
-            out.append(DPDThermostat(p.thermal_speed, p.thermostat_rate, p.thermostat_range * p.L0, seed=p.seed))
+        out += wm.thermostat_forces(p)
         return out
 
     def build(self) -> Solver:

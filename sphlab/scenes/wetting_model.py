@@ -73,3 +73,21 @@ PAIR_PARAMS = (
 def pair_arguments(p, h: float) -> dict:
     """PairwiseForce's C, D, h1, h2 (m) from a scene's resolved ``pair_*`` parameters and h (m)."""
     return {"C": p.pair_C_over_D * p.pair_D, "D": p.pair_D, "h1": p.pair_k1 * h, "h2": p.pair_k2 * h}
+
+
+#: the DPD thermostat's parameters (experimental, not the paper's model: docs/model.md §6d), one table for the
+#: droplet, sessile and kolmogorov scenes
+THERMOSTAT_PARAMS = (
+    Param("thermal_speed", 0.0, "m/s", "DPD thermostat on the liquid: rms thermal speed per component (0 = off; "
+          "not the paper's model, docs/model.md §6d)", lo=0.0),
+    Param("thermostat_rate", 1.0e5, "1/s", "DPD thermostat: pair friction rate", lo=0.0, lo_open=True),
+    Param("thermostat_range", 2.0, "L0", "DPD thermostat: pair range r_c", lo=0.5, hi=6.0),
+)
+
+
+def thermostat_forces(p) -> list:
+    """``[DPDThermostat]`` from a scene's resolved thermostat parameters, or ``[]`` when it is off."""
+    if p.thermal_speed <= 0:
+        return []
+    from ..forces.thermostat import DPDThermostat
+    return [DPDThermostat(p.thermal_speed, p.thermostat_rate, p.thermostat_range * p.L0, seed=p.seed)]
