@@ -102,10 +102,11 @@ def test_gamma_linear_in_alpha1(laplace_runs):
 
 
 def test_drop_without_pair_force_has_eos_pressure_only():
-    # alpha1 = 0 removes the pair force (no virial is cached): the bulk pressure is the EOS pressure alone
+    # alpha1 = 0 removes the pair force (no virial is cached): the bulk pressure is the EOS pressure and the
+    # kinetic term of the still-moving start alone
     r = Droplet(side=12 * L0, damping=0.0, alpha1=0.0, measure_start=5e-5, t_end=1e-4).run().measured
-    assert r["p_virial"] == 0.0
-    assert r["pressure"] == r["p_eos"] and math.isfinite(r["gamma"])
+    assert r["p_virial"] == 0.0 and r["p_kinetic"] >= 0.0
+    assert r["pressure"] == pytest.approx(r["p_eos"] + r["p_kinetic"], rel=1e-12) and math.isfinite(r["gamma"])
 
 
 def test_bad_input_names_the_parameter():

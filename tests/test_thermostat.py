@@ -60,3 +60,15 @@ def test_bulk_pressure_has_the_kinetic_term():
     assert out["p_kinetic"] == pytest.approx(np.sum(P.m[m] * np.sum(dv * dv, axis=1)) / (2 * m.sum() * L0 ** 2))
     assert out["p_kinetic"] == pytest.approx(1000.0 * 0.3 ** 2, rel=0.25)
     assert out["p"] == pytest.approx(out["p_eos"] + out["p_kinetic"])
+
+
+def test_capillary_thermostat_option_and_its_relaxed_start_key():
+    from sphlab.kernels import make_kernel
+    cls = get_scene("capillary")
+    cold, hot = cls(preset="tiny"), cls(preset="tiny", thermal_speed=0.7)
+    k = make_kernel("gaussian", hot.p.h_factor * hot.p.L0, 2)
+    assert not any(isinstance(f, DPDThermostat) for f in cold.forces(k))
+    assert any(isinstance(f, DPDThermostat) for f in hot.forces(k, relax=True))
+    # the thermostat relaxes its own start; cold starts keep the key they had
+    assert cold._relax_key() != hot._relax_key()
+    assert cold._relax_key() == cls(preset="tiny", thermostat_rate=5e4)._relax_key()

@@ -118,6 +118,7 @@ class Capillary(Scene):
         Param("t_end", 0.0, "s", "simulated time after relaxation; 0 = travel / speed", lo=0.0, hi=1e3),
         Param("cache", "auto", "", "relaxed-state cache directory ('auto': ~/.cache/sphlab; 'none': off)",
               kind="str"),
+        *wm.THERMOSTAT_PARAMS,
     )
 
     def __init__(self, **overrides) -> None:
@@ -276,7 +277,7 @@ class Capillary(Scene):
                WallRepulsion(**model["wall"])]
         if not relax:
             out.append(InterfacialViscosity(self.eta_star_applied, p.L0))
-        return out
+        return out + wm.thermostat_forces(p)
 
     def _kernel(self):
         return make_kernel(self.p.kernel, self.p.h_factor * self.p.L0, 2)
@@ -375,6 +376,8 @@ class Capillary(Scene):
         d["travel"] = p.travel
         if p.av_from_eta:                      # the relaxation runs with the derived alpha
             d["alpha_av"] = self.alpha_av
+        if p.thermal_speed > 0:                # ... and with the thermostat (cold starts keep their key)
+            d.update({k: p[k] for k in ("thermal_speed", "thermostat_rate", "thermostat_range")})
         return hashlib.sha1(json.dumps(d, sort_keys=True).encode()).hexdigest()[:12]
 
     def build(self) -> Solver:
