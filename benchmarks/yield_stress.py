@@ -19,6 +19,7 @@ import time
 from sphlab.calibrate import DROPLET_PRESET, _run_scene
 from sphlab.rheology import is_flowing
 from sphlab.scenes import get_scene
+from sphlab.validation import split_list
 
 LADDER = (5.0, 10.0, 20.0, 40.0, 80.0, 160.0, 320.0, 640.0)
 BOX = dict(n=24, t_end=5e-3, measure_start=2e-3)
@@ -29,11 +30,8 @@ R_PAPER = 1.26e-3
 
 
 def parse(cfg: str) -> dict:
-    out = {}
-    for kv in filter(None, cfg.split(",")):
-        k, v = kv.split("=", 1)
-        out[k.strip()] = get_scene("kolmogorov").parse_assignments([f"{k.strip()}={v}"])[k.strip()]
-    return out
+    """``"c0=20,pair_D=0.0025"`` as typed kolmogorov parameters."""
+    return get_scene("kolmogorov").parse_assignments(split_list(cfg))
 
 
 def bracket(params: dict, start: int = 3) -> tuple[float, float, dict]:

@@ -60,6 +60,15 @@ def linear_fit(x, y) -> dict:
 
 # --- runs ----------------------------------------------------------------------------------------
 
+def write_json(out_dir: str, name: str, result: dict) -> str:
+    """Write a calibration-style ``result`` as ``out_dir/name`` (the directory is made); returns the path."""
+    os.makedirs(out_dir, exist_ok=True)
+    path = os.path.join(out_dir, name)
+    with open(path, "w") as fh:
+        json.dump(result, fh, indent=1, default=float)
+    return path
+
+
 def _run_scene(name: str, params: dict, progress: bool = False) -> dict:
     from .scenes import get_scene
     scene = get_scene(name)(**params)
@@ -111,9 +120,7 @@ def calibrate_surface_tension(alphas, out_dir: str | None = None, plot: bool = T
            "wall_seconds": time.perf_counter() - t0}
     out["fit"] = linear_fit(alphas, out["gamma"])
     if out_dir:
-        os.makedirs(out_dir, exist_ok=True)
-        with open(os.path.join(out_dir, "surface_tension.json"), "w") as fh:
-            json.dump(out, fh, indent=1, default=float)
+        write_json(out_dir, "surface_tension.json", out)
         if plot:
             out["png"] = _plot(out_dir, "surface_tension.png", alphas, out["gamma"], out["gamma_std"],
                                r"$\alpha_1$ (J)", r"$\gamma$ (N/m)", out["fit"], "Surface tension (cf. paper Fig. 3b)")
@@ -208,9 +215,7 @@ def calibrate_contact_angle(alphas2, out_dir: str | None = None, plot: bool = Tr
            "monotonic": bool(np.all(np.diff(th) < 0)), "span": float(np.nanmax(th) - np.nanmin(th)),
            "wall_seconds": time.perf_counter() - t0}
     if out_dir:
-        os.makedirs(out_dir, exist_ok=True)
-        with open(os.path.join(out_dir, "contact_angle.json"), "w") as fh:
-            json.dump(out, fh, indent=1, default=float)
+        write_json(out_dir, "contact_angle.json", out)
         if plot:
             out["png"] = _plot(out_dir, "contact_angle.png", alphas2, theta, out["theta_std"],
                                r"$\alpha_2$ (J)", r"$\theta_s$ (deg)", None, "Static contact angle (cf. paper Fig. 4b)")

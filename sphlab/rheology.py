@@ -17,7 +17,7 @@ import time
 
 import numpy as np
 
-from .calibrate import _floats, _run_scene
+from .calibrate import _floats, _run_scene, write_json
 from .errors import ParameterError
 from .validation import check_nonnegative, check_range
 
@@ -113,9 +113,7 @@ def flow_curve(stresses, flowing_fraction: float = FLOWING_FRACTION, out_dir: st
            "flowing_fraction": frac, "params": {k: v for k, v in _scene_params(scene_params).items() if k != "stress"},
            "wall_seconds": time.perf_counter() - t0}
     if out_dir:
-        os.makedirs(out_dir, exist_ok=True)
-        with open(os.path.join(out_dir, "flow_curve.json"), "w") as fh:
-            json.dump(out, fh, indent=1, default=float)
+        write_json(out_dir, "flow_curve.json", out)
         if plot:
             out["png"] = plot_flow_curve([out], os.path.join(out_dir, "flow_curve.png"))
     return out

@@ -132,3 +132,10 @@ def test_bad_input_names_the_parameter():
         KolmogorovForcing(1.0, 1e-3, axis=1, across=1)
     with pytest.raises(ParameterError, match=">= 2 stresses"):
         flow_curve([10.0])
+
+
+def test_av_shear_viscosity_law_holds_for_another_kernel():
+    """ρ0 α h c/16 is kernel-independent in the continuum limit: the cubic spline against its own Morris control."""
+    morris = _ratio(kernel="cubic", alpha1=0.0, av_alpha=0.0, eta=0.05, stress=30.0, **SHORT)["U_over_newtonian"]
+    av = _ratio(kernel="cubic", alpha1=0.0, stress=30.0, **SHORT)["U_over_newtonian"]
+    assert av / morris == pytest.approx(1.0, abs=0.03)                 # measured 1.028 / 1.023

@@ -5,6 +5,7 @@ import math
 
 import numpy as np
 
+from ..errors import ParameterError
 from ..validation import check_int, check_positive, check_real
 from .base import Force
 
@@ -38,7 +39,6 @@ class KolmogorovForcing(Force):
         self.axis = check_int("axis", axis, 0, 2)
         self.across = check_int("across", across, 0, 2)
         if self.axis == self.across:
-            from ..errors import ParameterError
             raise ParameterError(f"axis and across must differ, both are {self.axis}")
 
     @property
@@ -52,7 +52,6 @@ class KolmogorovForcing(Force):
 
     def setup(self, particles, kernel, eos):
         if max(self.axis, self.across) >= particles.dim:
-            from ..errors import ParameterError
             raise ParameterError(f"axis and across must be < dim = {particles.dim}, got {self.axis}, {self.across}")
 
     def accelerate(self, ctx, acc):

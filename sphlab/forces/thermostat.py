@@ -59,7 +59,6 @@ class DPDThermostat(Force):
         return self.rc
 
     def accelerate(self, ctx, acc):
-        from .._scatter import scatter_pair_weighted
         pg = ctx.group("ff")
         if pg is None or len(pg) == 0:
             return
@@ -67,7 +66,7 @@ class DPDThermostat(Force):
         # the pair list is cut at the kernel support (3 h): keep the few pairs inside r_c
         near = np.flatnonzero(pg.r2 < self.rc * self.rc)
         i, j = np.asarray(pg.i)[near], np.asarray(pg.j)[near]
-        r = pg.r[near]
+        r = np.sqrt(pg.r2[near])           # not pg.r: that would take the root of every pair in the list
         w = 1.0 - r / self.rc
         e = pg.dx[near] / np.maximum(r, 1e-300)[:, None]
         v = ctx.particles.v

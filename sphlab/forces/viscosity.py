@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 
 from .._scatter import scatter_pair_weighted
-from ..validation import check_nonnegative, check_positive
+from ..validation import check_int, check_nonnegative, check_positive
 from .base import Force, GradientForce
 
 
@@ -33,7 +33,6 @@ def av_shear_viscosity(alpha: float, h: float, c: float, rho0: float, dim: int =
     dim : int
         2 or 3.
     """
-    from ..validation import check_int
     d = check_int("dim", dim, 2, 3)
     return (check_positive("rho0", rho0, "kg/m^d") * check_nonnegative("alpha", alpha) * check_positive("h", h, "m")
             * check_positive("c", c, "m/s") / (4.0 * (d + 2)))

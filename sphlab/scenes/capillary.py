@@ -195,8 +195,7 @@ class Capillary(Scene):
         (the paper's definition); with ``av_from_eta`` the two are equal.
         """
         p = self.p
-        a = self.alpha_av
-        return av_shear_viscosity(a, p.h_factor * p.L0, self.c0, p.rho0) if a > 0 else 0.0
+        return av_shear_viscosity(self.alpha_av, p.h_factor * p.L0, self.c0, p.rho0)
 
     @property
     def c0(self) -> float:

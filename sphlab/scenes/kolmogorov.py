@@ -141,7 +141,7 @@ class Kolmogorov(Scene):
     def eta_av(self) -> float:
         """Shear viscosity of the artificial viscosity, ρ0 α h c0/16 in 2D (Pa·s; :func:`av_shear_viscosity`)."""
         p = self.p
-        return av_shear_viscosity(p.av_alpha, self.h, p.c0, p.rho0) if p.av_alpha > 0 else 0.0
+        return av_shear_viscosity(p.av_alpha, self.h, p.c0, p.rho0)
 
     def newtonian_mode(self, t, eta: float | None = None) -> np.ndarray:
         """Forced-mode amplitude (m/s) of a Newtonian liquid of viscosity ``eta`` (Pa·s) at time(s) ``t`` (s)."""
