@@ -74,7 +74,7 @@ def drop_shape(x: np.ndarray, spacing: float) -> dict:
             "ring_rms": float(np.std(rad) / spacing)}
 
 
-def bulk_pressure(solver, center, radius: float, depth: float) -> dict:
+def bulk_pressure(solver, center, radius: float, depth: float, method: str = "eos") -> dict:
     """Bulk pressure of a drop: EOS pressure + pair-force virial + kinetic term, over particles deeper than ``depth``.
 
     ``P = Σ_i V_i p_i / V + Σ_i ½Σ_j r_ij·F_ij / (d V) + Σ_i m_i |v_i − v̄|² / (d V)`` over the liquid
@@ -84,8 +84,17 @@ def bulk_pressure(solver, center, radius: float, depth: float) -> dict:
     The kinetic term (v̄: the bulk's mean velocity) is ≈ 0 for a drop at rest; it is the thermal pressure of a
     drop under :class:`~sphlab.forces.thermostat.DPDThermostat`.
 
-    Returns ``p`` (Pa), ``p_eos``, ``p_virial``, ``p_kinetic`` (Pa), ``n`` (particles), ``rho`` (mean ρ, kg/m^d).
+    ``method="mechanical"`` replaces the EOS pressure by the virial of the SPH pair forces themselves
+    (pressure gradient and artificial viscosity, :func:`sphlab.measure.virial.mechanical_pressure`): the same
+    number for a drop at rest, the only right one under a thermostat, where the artificial viscosity's
+    one-sided damping of the thermal motion is a pressure the EOS does not see (docs/model.md §6e).
+
+    Returns ``p`` (Pa), ``p_eos``, ``p_virial``, ``p_kinetic`` (Pa), ``n`` (particles), ``rho`` (mean ρ, kg/m^d);
+    with ``method="mechanical"`` also ``p_sph`` (the pressure gradient's virial) and ``p_av`` (the artificial
+    viscosity's), Pa.
     """
+    from ..validation import check_choice
+    check_choice("method", method, ("eos", "mechanical"))
     P = solver.particles
     nf = solver.n_fluid
     x = P.x[:nf]
@@ -113,18 +122,25 @@ def bulk_pressure(solver, center, radius: float, depth: float) -> dict:
     else:
         raise ParameterError("bulk_pressure needs the pairwise virial of the last step (PairwiseForce with "
                              "store_virial=True)")
-    return {"p": p_eos + p_vir + p_kin, "p_eos": p_eos, "p_virial": p_vir, "p_kinetic": p_kin, "n": int(m.sum()),
-            "rho": float(np.mean(P.rho[:nf][m]))}
+    out = {"p": p_eos + p_vir + p_kin, "p_eos": p_eos, "p_virial": p_vir, "p_kinetic": p_kin, "n": int(m.sum()),
+           "rho": float(np.mean(P.rho[:nf][m]))}
+    if method == "mechanical":
+        from ..measure.virial import mechanical_pressure
+        mp = mechanical_pressure(solver, m)
+        out.update(p=mp["p"], p_virial=mp.get("p_PairwiseForce", 0.0), p_sph=mp.get("p_PressureGradient", 0.0),
+                   p_av=mp.get("p_ArtificialViscosity", 0.0))
+    return out
 
 
 class DropRecorder(SampleRecorder):
     """Samples shape and bulk pressure of a drop every ``every`` steps once ``t >= t_start``."""
 
-    def __init__(self, spacing: float, depth: float, t_start: float, every: int = 10) -> None:
+    def __init__(self, spacing: float, depth: float, t_start: float, every: int = 10, method: str = "eos") -> None:
         super().__init__(every=every)
         self.spacing = spacing
         self.depth = depth
         self.t_start = t_start
+        self.method = method
         self.samples: list[dict] = []
 
     def __call__(self, solver):
@@ -132,7 +148,7 @@ class DropRecorder(SampleRecorder):
             return
         x = solver.particles.x[:solver.n_fluid]
         shape = drop_shape(x, self.spacing)
-        pr = bulk_pressure(solver, shape["center"], shape["radius"], self.depth)
+        pr = bulk_pressure(solver, shape["center"], shape["radius"], self.depth, self.method)
         self.samples.append({"t": solver.t, **{k: v for k, v in shape.items() if k != "center"}, **pr,
                              "gamma": pr["p"] * shape["radius"]})
 
@@ -173,6 +189,9 @@ class Droplet(Scene):
         Param("av_alpha", 1.0, "", "artificial viscosity alpha (paper: 1)", lo=0.0, hi=10.0),
         Param("jitter", wm.JITTER, "L0", "initial disorder: uniform displacement up to +-jitter*L0", lo=0.0, hi=0.45),
         *wm.THERMOSTAT_PARAMS,
+        Param("pressure", "auto", "", "bulk pressure for Young-Laplace: eos (EOS + pair virial), mechanical (virial "
+              "of every pair force, docs/model.md §6e) or auto (mechanical when the thermostat is on)", kind="str",
+              choices=("auto", "eos", "mechanical")),
         Param("damping", 3.0e4, "1/s", "relaxation damping rate during [damp_start, damp_end]", lo=0.0),
         Param("damp_start", 6.0e-4, "s", "start of the relaxation damping", lo=0.0),
         Param("damp_end", 1.2e-3, "s", "end of the relaxation damping", lo=0.0),
@@ -233,8 +252,17 @@ class Droplet(Scene):
         return Solver(fluid, kernel, self.forces(), eos, density="summation", timestep=self.timestep(),
                       checks=checks, name=self.name)
 
+    @property
+    def pressure_method(self) -> str:
+        """The bulk-pressure method in use ("eos" or "mechanical"; see the ``pressure`` parameter)."""
+        p = self.p
+        if p.pressure == "auto":
+            return "mechanical" if p.thermal_speed > 0 else "eos"
+        return p.pressure
+
     def observers(self, solver):
-        self.recorder = DropRecorder(self.p.L0, self.p.bulk_depth * self.h, self.p.measure_start, self.p.sample_every)
+        self.recorder = DropRecorder(self.p.L0, self.p.bulk_depth * self.h, self.p.measure_start, self.p.sample_every,
+                                     self.pressure_method)
         return [self.recorder]
 
     def measure(self, solver) -> dict:
@@ -248,8 +276,10 @@ class Droplet(Scene):
         g, gs = _stat(S, "gamma")
         out = {"gamma": g, "gamma_std": gs, "n_samples": len(S),
                "window": [p.measure_start, float(solver.t)]}
-        for k in ("p", "p_eos", "p_virial", "p_kinetic", "radius", "rho"):
-            out[{"p": "pressure", "rho": "bulk_density"}.get(k, k)] = _stat(S, k)[0]
+        for k in ("p", "p_eos", "p_virial", "p_kinetic", "p_sph", "p_av", "radius", "rho"):
+            if k in S[0]:
+                out[{"p": "pressure", "rho": "bulk_density"}.get(k, k)] = _stat(S, k)[0]
+        out["pressure_method"] = self.pressure_method
         out["pressure_std"] = _stat(S, "p")[1]
         out["bulk_particles"] = int(np.mean([s["n"] for s in S]))
         out.update({"radius_final": shape["radius"], "radius_area": shape["radius_area"],

@@ -1,0 +1,93 @@
+"""Mechanical (virial) pressure: the SPH pair forces return the EOS pressure, the AV's bulk viscosity, the pair force's own virial."""
+import numpy as np
+import pytest
+
+from sphlab.eos import TaitEOS
+from sphlab.errors import ParameterError
+from sphlab.forces import ArtificialViscosity, PressureGradient
+from sphlab.forces.pairwise import CACHE_KEY, PairwiseForce
+from sphlab.kernels import make_kernel
+from sphlab.boundaries import Periodic
+from sphlab.measure.virial import force_virials, mechanical_pressure
+from sphlab.particles import Particles, lattice
+from sphlab.scenes import get_scene
+from sphlab.solver import Solver
+
+L0, RHO0, C0 = 2.5e-5, 1000.0, 12.5
+
+
+def _periodic_box(squeeze=1.0, n=24, forces=None, velocity=None):
+    """A periodic square lattice of n×n particles of mass ρ0 L0² at spacing squeeze·L0 (ρ ≈ ρ0/squeeze²)."""
+    a = squeeze * L0
+    L = n * a
+    x = lattice([0.0, 0.0], [L, L], a)
+    P = Particles.create(x, mass=RHO0 * L0 ** 2, rho0=RHO0)
+    if velocity is not None:
+        P.v[:] = velocity(x - 0.5 * L)
+    kernel = make_kernel("gaussian", 3 * L0, 2)
+    s = Solver(P, kernel, forces or [PressureGradient()], TaitEOS(RHO0, C0, 7.0),
+               boundaries=[Periodic(0, 0.0, L), Periodic(1, 0.0, L)], density="summation", backend="numpy")
+    s.acc, _ = s.derivatives()
+    return s
+
+
+def test_pressure_gradient_virial_is_the_eos_pressure_of_a_uniform_state():
+    """Σ_j V_j r|W'| = d (a kernel moment): the virial of Eq. 9 over a compressed lattice is its Tait pressure."""
+    s = _periodic_box(squeeze=0.99)
+    mp = mechanical_pressure(s, np.ones(s.n_fluid, bool))
+    p_eos = float(np.mean(s.particles.p))
+    assert p_eos > 1000.0                                           # ≈ 0.15 B: a real compression
+    assert mp["p_PressureGradient"] == pytest.approx(p_eos, rel=2e-3)
+    assert mp["p_kinetic"] == 0.0 and mp["p"] == pytest.approx(mp["p_PressureGradient"])
+
+
+def test_artificial_viscosity_virial_is_its_bulk_pressure_under_compression():
+    """v = −ε x (uniform compression): every pair approaches and Π's virial is ½ ρ α h c ε (1 − O(ε_AV h²/r²)).
+
+    From Eq. 10 with β = 0: Π_ij = α h c ε r²/(ρ (r² + 0.01 h²)); Eq. 9's coefficient is 2p/ρ² for a
+    uniform p, so by the same kernel moment (Σ_j V_j r|W'| = d) P_AV = ½ ρ² Π = ½ ρ α h c ε ⟨r²/(r² + 0.01 h²)⟩,
+    the bracket 0.99-1 over the kernel's pairs (measured 0.989).
+    """
+    eps = 50.0                                                       # 1/s
+    s = _periodic_box(forces=[PressureGradient(), ArtificialViscosity(1.0)], velocity=lambda x: -eps * x, n=40)
+    # the periodic image of the linear field jumps at the box edge: keep particles well inside
+    x = s.particles.x - 0.5 * 40 * L0
+    inner = np.all(np.abs(x) < 10 * L0, axis=1)
+    mp = mechanical_pressure(s, inner)
+    expected = 0.5 * RHO0 * 1.0 * 3 * L0 * C0 * eps
+    assert mp["p_ArtificialViscosity"] == pytest.approx(expected, rel=0.02)
+    # expansion: no pair approaches, no AV pressure
+    s2 = _periodic_box(forces=[PressureGradient(), ArtificialViscosity(1.0)], velocity=lambda x: eps * x, n=40)
+    assert abs(mechanical_pressure(s2, inner)["p_ArtificialViscosity"]) < 1e-9 * expected
+
+
+def test_pair_force_virial_matches_the_forces_own_record():
+    """force_virials re-searches the pairs at the current state: it gives the virial PairwiseForce stored in its step."""
+    sc = get_scene("droplet")(side=5e-4, L0=5e-5, t_end=2e-5, damping=0.0, measure_start=1e-5)
+    sc.run()
+    s = sc.solver
+    vir = force_virials(s)
+    stored = np.asarray(s.ctx.cache[CACHE_KEY]["virial"])[:s.n_fluid]
+    assert np.allclose(vir["PairwiseForce"], stored, rtol=1e-9, atol=1e-12 * np.abs(stored).max())
+    assert set(vir) == {"PressureGradient", "ArtificialViscosity", "PairwiseForce"}
+
+
+def test_mechanical_and_eos_bulk_pressures_agree_for_a_drop_at_rest():
+    """Without a thermostat the two Young–Laplace readings of the calibration drop agree (docs/model.md §6e)."""
+    from sphlab.calibrate import DROPLET_PRESET
+    eos = get_scene("droplet")(**{**DROPLET_PRESET, "pressure": "eos"}).run().measured
+    mech = get_scene("droplet")(**{**DROPLET_PRESET, "pressure": "mechanical"}).run().measured
+    assert mech["pressure_method"] == "mechanical" and eos["pressure_method"] == "eos"
+    assert mech["p_sph"] == pytest.approx(eos["p_eos"], rel=2e-3)        # measured 680.34 vs 680.15 Pa
+    assert abs(mech["p_av"]) < 0.02 * eos["pressure"]                    # the residual motion's: 4 Pa of 396
+    assert mech["gamma"] == pytest.approx(eos["gamma"], rel=0.02)        # 0.2916 vs 0.2886 N/m
+
+
+def test_bad_input():
+    s = _periodic_box(n=20)
+    with pytest.raises(ParameterError, match="mask"):
+        mechanical_pressure(s, np.ones(3, bool))
+    with pytest.raises(ParameterError, match="mask"):
+        mechanical_pressure(s, np.zeros(s.n_fluid, bool))
+    with pytest.raises(ParameterError, match="pressure"):
+        get_scene("droplet")(pressure="virial")
