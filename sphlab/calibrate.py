@@ -99,7 +99,8 @@ def calibrate_surface_tension(alphas, out_dir: str | None = None, plot: bool = T
     Returns
     -------
     dict
-        ``alpha1`` (J), ``gamma`` and ``gamma_std`` (N/m), ``radius`` (m), ``fit``
+        ``alpha1`` (J), ``gamma``, ``gamma_std`` (spread of the samples) and ``gamma_sem`` (error of the
+        mean, block averages) (N/m), ``radius`` (m), ``fit``
         (``k`` in N/(m·J), ``b`` in N/m, ``r2``), ``L0``, ``h`` (m), ``params``, ``wall_seconds``.
     """
     alphas = [check_nonnegative("alpha1", a, "J") for a in alphas]
@@ -114,8 +115,8 @@ def calibrate_surface_tension(alphas, out_dir: str | None = None, plot: bool = T
     from .scenes import get_scene
     p = get_scene("droplet")(**{**params, "alpha1": alphas[0]}).p
     out = {"quantity": "surface_tension", "alpha1": alphas, "gamma": [r["gamma"] for r in rows],
-           "gamma_std": [r["gamma_std"] for r in rows], "radius": [r["radius"] for r in rows],
-           "circularity": [r["circularity"] for r in rows], "L0": p.L0, "h": p.h_factor * p.L0,
+           "gamma_std": [r["gamma_std"] for r in rows], "gamma_sem": [r["gamma_sem"] for r in rows],
+           "radius": [r["radius"] for r in rows], "circularity": [r["circularity"] for r in rows], "L0": p.L0, "h": p.h_factor * p.L0,
            "params": {k: v for k, v in p.items() if k != "alpha1"},
            "wall_seconds": time.perf_counter() - t0}
     out["fit"] = linear_fit(alphas, out["gamma"])
@@ -388,8 +389,8 @@ def _cmd(args) -> int:
         return 0
     if args.what == "surface-tension":
         res = calibrate_surface_tension(_floats(args.alphas, "alphas", "J"), out_dir=args.out, progress=bool(args.progress), **params)
-        rows = zip(res["alpha1"], res["gamma"], res["gamma_std"])
-        head = "alpha1 (J)     gamma (N/m)   std"
+        rows = zip(res["alpha1"], res["gamma"], res["gamma_sem"])
+        head = "alpha1 (J)     gamma (N/m)   s.e.m."
     else:
         res = calibrate_contact_angle(_floats(args.alphas, "alphas", "J"), out_dir=args.out, progress=bool(args.progress), **params)
         rows = zip(res["alpha2"], res["theta"], res["theta_std"])

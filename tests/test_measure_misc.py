@@ -209,3 +209,23 @@ def test_windowed_and_bootstrap():
         bootstrap(x, rng=np.random.RandomState(0))
     with pytest.raises(ParameterError, match="n_boot"):
         bootstrap(x, n_boot=1, rng=np.random.default_rng(0))
+
+
+def test_block_sem_of_a_correlated_series():
+    """AR(1) with φ = 0.9: the error of the mean is σ/√n·√((1+φ)/(1−φ)) = 4.36 × the naive σ/√n."""
+    from sphlab.measure import block_sem
+    rng = np.random.default_rng(7)
+    phi, n, reps = 0.9, 4000, 200
+    e = rng.standard_normal((reps, n))
+    x = np.empty_like(e)
+    x[:, 0] = e[:, 0] / np.sqrt(1 - phi ** 2)
+    for k in range(1, n):
+        x[:, k] = phi * x[:, k - 1] + e[:, k]
+    sigma = 1 / np.sqrt(1 - phi ** 2)
+    true_sem = sigma / np.sqrt(n) * np.sqrt((1 + phi) / (1 - phi))
+    est = np.array([block_sem(xi, 8) for xi in x])
+    # the mean over 200 series of an 8-block estimate: within 10 % of the exact value (its own spread is ≈ 27 %/√200)
+    assert np.mean(est) == pytest.approx(true_sem, rel=0.10)
+    assert np.std(x.mean(axis=1)) == pytest.approx(true_sem, rel=0.15)     # the estimate estimates the real scatter
+    with pytest.raises(ParameterError, match="n_blocks"):
+        block_sem(np.ones(10), 8)

@@ -18,7 +18,9 @@ Dynamic contact angle (:mod:`.powerlaw`)
     :func:`fit_power_law`, :class:`PowerLawFit`, :func:`cos_difference`,
     :func:`jiang_1979`, :func:`bracke_1989`, :func:`seebergh_berg_1992`, :func:`cox_1986`
 Statistics (:mod:`.stats`)
-    :func:`windowed`, :func:`bootstrap`, :class:`Measured`
+    :func:`windowed`, :func:`bootstrap`, :func:`block_sem`, :class:`Measured`
+Mechanical pressure (:mod:`.virial`)
+    :func:`force_virials`, :func:`mechanical_pressure`
 Triple line (:mod:`.triple_line`)
     :func:`capillary_number`, :func:`smoothed_derivative`, :func:`steady_window`,
     :func:`meniscus_curvature_drift`,
@@ -31,8 +33,9 @@ from .laplace import (LaplaceFit, bulk_mask, laplace_slope, virial_pressure,
                       young_laplace_surface_tension)
 from .powerlaw import (PowerLawFit, bracke_1989, cos_difference, cox_1986, fit_power_law,
                        jiang_1979, seebergh_berg_1992)
-from .stats import Measured, bootstrap, windowed
+from .stats import Measured, block_sem, bootstrap, windowed
 from .surface import boundary_ring, free_surface, surface_indicators
+from .virial import force_virials, mechanical_pressure
 from .triple_line import (DynamicAngleSamples, capillary_number, dynamic_angle_samples,
                           meniscus_curvature_drift, smoothed_derivative, steady_window)
 
@@ -45,7 +48,7 @@ __all__ = [
     "virial_pressure", "bulk_mask", "young_laplace_surface_tension", "laplace_slope", "LaplaceFit",
     "fit_power_law", "PowerLawFit", "cos_difference", "jiang_1979", "bracke_1989",
     "seebergh_berg_1992", "cox_1986",
-    "windowed", "bootstrap", "Measured",
+    "windowed", "bootstrap", "block_sem", "Measured", "force_virials", "mechanical_pressure",
     "capillary_number", "smoothed_derivative", "steady_window", "meniscus_curvature_drift",
     "dynamic_angle_samples",
     "DynamicAngleSamples",

@@ -109,3 +109,33 @@ def bootstrap(values, stat: Callable = np.mean, n_boot: int = 1000, *,
     except TypeError:
         boots = np.array([stat(v[i]) for i in idx], dtype=float)
     return float(np.asarray(stat(v), dtype=float)), float(np.std(boots, ddof=1))
+
+
+def block_sem(values, n_blocks: int = 8) -> float:
+    """Standard error of the mean of a correlated time series, from the spread of block means.
+
+    The series is cut into ``n_blocks`` contiguous blocks of equal length; when
+    the blocks are longer than the correlation time their means are
+    independent and ``std(block means)/√n_blocks`` is the error of the overall
+    mean (Flyvbjerg & Petersen 1989). The naive ``std/√n`` of correlated
+    samples is too small by √(2τ/Δt).
+
+    Parameters
+    ----------
+    values : array_like, shape (n,)
+        Samples in time order, n >= 2·n_blocks; a remainder shorter than a block is dropped.
+    n_blocks : int
+        Number of blocks, >= 2.
+
+    Returns
+    -------
+    float
+        The standard error (the unit of ``values``).
+    """
+    v = check_array("values", values, shape=(-1,))
+    nb = check_int("n_blocks", n_blocks, 2)
+    if v.size < 2 * nb:
+        raise ParameterError(f"values must hold at least 2*n_blocks = {2 * nb} samples, got {v.size}")
+    m = v.size // nb
+    means = v[:m * nb].reshape(nb, m).mean(axis=1)
+    return float(np.std(means, ddof=1) / np.sqrt(nb))

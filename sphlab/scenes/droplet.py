@@ -25,6 +25,7 @@ from ..forces import ArtificialViscosity, PressureGradient
 from ..forces.damping import RelaxationDamping
 from ..forces.pairwise import CACHE_KEY, PairwiseForce
 from ..kernels import make_kernel
+from ..measure.stats import block_sem
 from ..measure.surface import boundary_ring
 from ..observers import SampleRecorder
 from ..particles import Particles, jitter, lattice
@@ -274,7 +275,11 @@ class Droplet(Scene):
             self.recorder(solver)
             S = self.recorder.samples
         g, gs = _stat(S, "gamma")
-        out = {"gamma": g, "gamma_std": gs, "n_samples": len(S),
+        gv = np.array([s["gamma"] for s in S], dtype=float)
+        gv = gv[np.isfinite(gv)]
+        # the error of the mean from block means: samples 10 steps apart are correlated (breathing, thermal noise)
+        sem = block_sem(gv) if gv.size >= 16 else (gs / math.sqrt(gv.size) if gv.size > 1 else float("nan"))
+        out = {"gamma": g, "gamma_std": gs, "gamma_sem": sem, "n_samples": len(S),
                "window": [p.measure_start, float(solver.t)]}
         for k in ("p", "p_eos", "p_virial", "p_kinetic", "p_sph", "p_av", "radius", "rho"):
             if k in S[0]:
