@@ -129,6 +129,18 @@ def test_paper_resolution_surface_tension():
     assert not math.isnan(m["gamma_std"])
 
 
+@pytest.mark.slow
+def test_paper_resolution_surface_tension_of_the_thermal_model():
+    """The `thermal` wetting model: γ(5.42e-4 J) = 0.28 N/m within 5 % by the mechanical pressure (measured 0.285 ±
+    0.004, docs/model.md §6e; the calibration drop with a 2.45 ms window, ≈ 3 min)."""
+    from sphlab.calibrate import DROPLET_PRESET
+    m = Droplet(**{**DROPLET_PRESET, "wetting_model": "thermal", "t_end": 3e-3}).run().measured
+    print(f"gamma = {m['gamma']:.4f} ± {m['gamma_sem']:.4f} N/m (p_av {m['p_av']:.0f} Pa)")
+    assert m["pressure_method"] == "mechanical"
+    assert m["gamma"] == pytest.approx(0.28, rel=0.05)
+    assert m["gamma_sem"] < 0.01
+
+
 def test_eos_choices_of_the_drop():
     """The EOS lever of docs/model.md: a clamped Tait law has no tension, the linear law follows c0² (ρ − ρ0)."""
     from sphlab.eos import TaitEOS

@@ -39,11 +39,17 @@ MODELS = {
     # pins them (docs/model.md §6c). Experimental: a thin flat layer of this liquid (≲ 11 L0) spreads over any
     # wall tried (0.52-0.60 L0)
     "fluid": {"c0": 20.0, "pair_D": 0.0025, "wall_spacing": 0.52, "wall_model": "smooth"},
+    # the fluid liquid at a temperature (DPD thermostat, thermal speed 0.5 m/s; not the paper's model): the pair force
+    # raised to D = 0.0035 for γ(5.42e-4 J) = 0.285 N/m by the mechanical pressure, the smooth wall at 0.55 L0.
+    # The paper-size sessile drop lands at 70.1° (semicircle) and 69.4° (8:1 layer) — no pinning, no film
+    # (docs/model.md §6e). Experimental: ≈ 2.5× the run time of the others, thermal noise in every sample
+    "thermal": {"c0": 20.0, "pair_D": 0.0035, "wall_spacing": 0.55, "wall_model": "smooth", "thermal_speed": 0.5},
 }
 
 MODEL_PARAM = Param("wetting_model", "standard", "", "named wetting-model parameter set: standard (the calibrated "
-                    "tables) or fluid (experimental, paper-size sessile drops; thin layers spread; "
-                    "docs/model.md §6c); explicit values win",
+                    "tables), fluid (experimental, paper-size sessile drops; thin layers spread; "
+                    "docs/model.md §6c) or thermal (fluid at a temperature, DPD thermostat; paper-size drops "
+                    "settle within 1 deg from two starts; docs/model.md §6e); explicit values win",
                     kind="str", choices=tuple(MODELS))
 
 
