@@ -33,14 +33,19 @@ def test_square_relaxes_to_a_circle():
 
 
 
-def test_fluid_model_relaxes_and_keeps_the_papers_gamma():
-    # the wetting model for paper-size sessile drops (docs/model.md §6c): still a liquid, still γ(5.42e-4 J) = 0.28
+def test_fluid_model_relaxes_and_its_gamma_is_depth_converged():
+    """The wetting model for paper-size sessile drops (docs/model.md §6c) is a liquid; its Young–Laplace bulk lies
+    8 h deep (the model's bulk_depth), where single drops and the ΔP-vs-1/R slope agree: γ(5.42e-4 J) = 0.253 N/m
+    (`sphlab calibrate laplace --alpha1 5.42e-4 --sides 1.6e-3 1.9e-3 2.4e-3 --set wetting_model=fluid`: 0.2531,
+    0.2518, 0.2532, slope 0.2528, intercept −0.13 Pa; §6e). At the 6.5 h of the standard model the same drops
+    read 0.276–0.263, falling with size (intercept −44.5 Pa): the depth matters at c0 = 20 m/s."""
     sq = Droplet(wetting_model="fluid", side=30 * L0, start="square", damping=0.0, measure_start=0.7e-3,
                  t_end=0.8e-3, sample_every=20).run().measured
     assert sq["circularity"] >= 0.97 and sq["spread_L0"] < 1.5
-    m = _drop(wetting_model="fluid")
-    print(f"fluid model: gamma = {m['gamma']:.4f} ± {m['gamma_std']:.4f} N/m")
-    assert m["gamma"] == pytest.approx(0.28, rel=0.05)
+    m = Droplet(**droplet_protocol(1.6e-3), wetting_model="fluid").run().measured
+    print(f"fluid model: gamma = {m['gamma']:.4f} ± {m['gamma_sem']:.4f} N/m")
+    assert Droplet(wetting_model="fluid").p.bulk_depth == 8.0
+    assert m["gamma"] == pytest.approx(0.2528, rel=0.02)          # the slope of the three converged drops
 
 
 SIDES = (1.325e-3, 1.6e-3, 1.9e-3)
@@ -131,10 +136,9 @@ def test_paper_resolution_surface_tension():
 
 @pytest.mark.slow
 def test_paper_resolution_surface_tension_of_the_thermal_model():
-    """The `thermal` wetting model: γ(5.42e-4 J) = 0.28 N/m within 5 % by the mechanical pressure (measured 0.285 ±
-    0.004, docs/model.md §6e; the calibration drop with a 2.45 ms window, ≈ 3 min)."""
-    from sphlab.calibrate import DROPLET_PRESET
-    m = Droplet(**{**DROPLET_PRESET, "wetting_model": "thermal", "t_end": 3e-3}).run().measured
+    """The `thermal` wetting model: γ(5.42e-4 J) = 0.28 N/m within 5 % by the mechanical pressure of a bulk 8 h deep
+    (measured 0.280 ± 0.006 N/m; docs/model.md §6e; a 1.6 mm drop with a 2.35 ms window, ≈ 4 min)."""
+    m = Droplet(**{**droplet_protocol(1.6e-3), "wetting_model": "thermal", "t_end": 3e-3}).run().measured
     print(f"gamma = {m['gamma']:.4f} ± {m['gamma_sem']:.4f} N/m (p_av {m['p_av']:.0f} Pa)")
     assert m["pressure_method"] == "mechanical"
     assert m["gamma"] == pytest.approx(0.28, rel=0.05)

@@ -33,23 +33,26 @@ WALL_PRESSURE = False
 MODELS = {
     # the model of the shipped calibration tables, the CI-sized drops and the capillary tube (the constants above)
     "standard": {},
-    # a more fluid liquid (c0 = 20 m/s, a weaker pair force: γ(5.42e-4 J) = 0.276 N/m) on a denser, smooth wall
+    # a more fluid liquid (c0 = 20 m/s, a weaker pair force) on a denser, smooth wall
     # (PlanarWall; 0.52 L0 is the densest that leaves no wetting film): the contact lines of the paper-size
     # (2.5 mm²) sessile drop advance and recede (73.3° advanced, 53.1° receded), where the standard model
     # pins them (docs/model.md §6c). Experimental: a thin flat layer of this liquid (≲ 11 L0) spreads over any
     # wall tried (0.52-0.60 L0)
-    "fluid": {"c0": 20.0, "pair_D": 0.0025, "wall_spacing": 0.52, "wall_model": "smooth"},
+    # Its γ(5.42e-4 J) is 0.253 N/m: at c0 = 20 m/s the summation-density surface's pressure ripple reaches deeper,
+    # and the Young–Laplace bulk must lie 8 h below the surface (6.5 h read 0.276, docs/model.md §6e)
+    "fluid": {"c0": 20.0, "pair_D": 0.0025, "wall_spacing": 0.52, "wall_model": "smooth", "bulk_depth": 8.0},
     # the fluid liquid at a temperature (DPD thermostat, thermal speed 0.5 m/s; not the paper's model): the pair force
-    # raised to D = 0.0035 for γ(5.42e-4 J) = 0.285 N/m by the mechanical pressure, the smooth wall at 0.55 L0.
-    # The paper-size sessile drop lands at 70.1° (semicircle) and 69.4° (8:1 layer) — no pinning, no film
+    # raised to D = 0.0042 for γ(5.42e-4 J) = 0.28 N/m by the mechanical pressure of a bulk 8 h deep (0.280 / 0.273
+    # on drops of 1.6 / 1.9 mm side), the smooth wall at 0.55 L0: the paper-size sessile drop is not pinned
     # (docs/model.md §6e). Experimental: ≈ 2.5× the run time of the others, thermal noise in every sample
-    "thermal": {"c0": 20.0, "pair_D": 0.0035, "wall_spacing": 0.55, "wall_model": "smooth", "thermal_speed": 0.5},
+    "thermal": {"c0": 20.0, "pair_D": 0.0042, "wall_spacing": 0.55, "wall_model": "smooth", "thermal_speed": 0.5,
+                "bulk_depth": 8.0},
 }
 
 MODEL_PARAM = Param("wetting_model", "standard", "", "named wetting-model parameter set: standard (the calibrated "
                     "tables), fluid (experimental, paper-size sessile drops; thin layers spread; "
-                    "docs/model.md §6c) or thermal (fluid at a temperature, DPD thermostat; paper-size drops "
-                    "settle within 1 deg from two starts; docs/model.md §6e); explicit values win",
+                    "docs/model.md §6c) or thermal (fluid at a temperature, DPD thermostat: the paper-size drop "
+                    "is not pinned; docs/model.md §6e); explicit values win",
                     kind="str", choices=tuple(MODELS))
 
 
