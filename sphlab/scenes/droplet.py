@@ -198,7 +198,8 @@ class Droplet(Scene):
         Param("damp_end", 1.2e-3, "s", "end of the relaxation damping", lo=0.0),
         Param("measure_start", 1.25e-3, "s", "start of the averaging window", lo=0.0),
         Param("sample_every", 10, "", "steps between samples in the window", kind="int", lo=1),
-        Param("bulk_depth", 6.5, "h", "bulk = particles deeper than bulk_depth*h below the surface (see docs/model.md)", lo=0.0),
+        Param("bulk_depth", 6.5, "h", "bulk = particles deeper than bulk_depth*h below the surface (6.5 at c0 = 12.5 m/s; the "
+              "c0 = 20 m/s sets use 8: docs/model.md §4, §6e)", lo=0.0),
         Param("t_end", 1.6e-3, "s", "simulated time", lo=0.0, lo_open=True),
     )
 
