@@ -137,7 +137,8 @@ def test_paper_resolution_surface_tension():
 @pytest.mark.slow
 def test_paper_resolution_surface_tension_of_the_thermal_model():
     """The `thermal` wetting model: γ(5.42e-4 J) = 0.28 N/m within 5 % by the mechanical pressure of a bulk 8 h deep
-    (measured 0.280 ± 0.006 N/m; docs/model.md §6e; a 1.6 mm drop with a 2.35 ms window, ≈ 4 min)."""
+    (measured 0.280 ± 0.006 N/m; docs/model.md §6e; a 1.6 mm drop with a 2.35 ms window, ≈ 4 min). Only this
+    drop's: the thermostatted reading falls with size (0.253 N/m at 2.4 mm), so the figure is not size-converged."""
     m = Droplet(**{**droplet_protocol(1.6e-3), "wetting_model": "thermal", "t_end": 3e-3}).run().measured
     print(f"gamma = {m['gamma']:.4f} ± {m['gamma_sem']:.4f} N/m (p_av {m['p_av']:.0f} Pa)")
     assert m["pressure_method"] == "mechanical"
