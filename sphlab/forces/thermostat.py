@@ -5,6 +5,7 @@ import math
 
 import numpy as np
 
+from .._scatter import scatter_pair_vector
 from ..validation import check_int, check_nonnegative, check_positive
 from .base import Force
 
@@ -81,11 +82,7 @@ class DPDThermostat(Force):
         a = (-self.rate * w * w * ev + math.sqrt(2.0 * self.rate) * self.speed * w * xi)[:, None] * e
         m = ctx.particles.m
         # i gets a, j gets −(m_i/m_j) a: the pair's momentum is conserved for any masses
-        n = acc.shape[0]
-        ratio = m[i] / m[j]
-        for k in range(a.shape[1]):
-            acc[:, k] += np.bincount(i, weights=a[:, k], minlength=n)[:n]
-            acc[:, k] -= np.bincount(j, weights=a[:, k] * ratio, minlength=n)[:n]
+        scatter_pair_vector(acc, i, j, a, 1.0, m[i] / m[j])
 
     def timestep_limit(self, ctx):
         return 0.2 / self.rate

@@ -33,15 +33,12 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._scatter import scatter_scalar
 from ..context import StepContext
 from ..errors import ParameterError
 from ..neighbours import NeighbourSearch
 
-__all__ = ["force_virials", "mechanical_pressure"]
-
-#: forces whose pair virial averages to zero in a thermostatted steady state (see the module docstring)
-ZERO_MEAN_VIRIAL = ("DPDThermostat",)
-
+__all__ = ["force_virials", "kinetic_pressure", "mechanical_pressure"]
 
 def force_virials(solver) -> dict[str, np.ndarray]:
     """Per-particle virial ``½ Σ_j r_ij·F_ij`` of each liquid–liquid pair force at the solver's current state.
@@ -85,8 +82,9 @@ def force_virials(solver) -> dict[str, np.ndarray]:
     i, j = np.asarray(pg.i), np.asarray(pg.j)
 
     def per_particle(w, ii, jj):
-        vir = np.bincount(ii, weights=0.5 * w, minlength=nf)[:nf]
-        vir += np.bincount(jj, weights=0.5 * w, minlength=nf)[:nf]
+        vir = np.zeros(nf)
+        scatter_scalar(vir, ii, 0.5 * w)
+        scatter_scalar(vir, jj, 0.5 * w)
         return vir
 
     if grads:
@@ -102,6 +100,18 @@ def force_virials(solver) -> dict[str, np.ndarray]:
         w = np.einsum("ij,ij->i", pg.dx[k], fk)
         out[f.name] = out.get(f.name, 0.0) + per_particle(w, i[k], j[k])
     return out
+
+
+def kinetic_pressure(particles, mask, volume: float) -> float:
+    """The virial's kinetic term ``Σ m_i |v_i − v̄|² / (d V)`` (Pa) over the liquid particles in ``mask``.
+
+    ``v̄`` is their mean velocity: ≈ 0 for a liquid at rest, the thermal pressure under a thermostat.
+    ``volume`` (m^d) is the region's ``Σ m_i/ρ_i``.
+    """
+    n = mask.shape[0]
+    v = particles.v[:n][mask]
+    dv = v - v.mean(axis=0)
+    return float(np.sum(particles.m[:n][mask] * np.einsum("ij,ij->i", dv, dv)) / (particles.dim * volume))
 
 
 def mechanical_pressure(solver, mask) -> dict:
@@ -129,10 +139,9 @@ def mechanical_pressure(solver, mask) -> dict:
         raise ParameterError("mask selects no liquid particle")
     d = P.dim
     V = float(np.sum(P.m[:nf][m] / P.rho[:nf][m]))
-    dv = P.v[:nf][m] - P.v[:nf][m].mean(axis=0)
-    out = {"p_kinetic": float(np.sum(P.m[:nf][m] * np.einsum("ij,ij->i", dv, dv)) / (d * V))}
+    out = {"p_kinetic": kinetic_pressure(P, m, V)}
     for name, vir in force_virials(solver).items():
         out[f"p_{name}"] = float(vir[m].sum() / (d * V))
-    out["p"] = float(sum(v for k, v in out.items()))
+    out["p"] = float(sum(out.values()))
     out["n"] = int(m.sum())
     return out

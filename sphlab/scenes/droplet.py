@@ -27,6 +27,7 @@ from ..forces.pairwise import CACHE_KEY, PairwiseForce
 from ..kernels import make_kernel
 from ..measure.stats import block_sem
 from ..measure.surface import boundary_ring
+from ..measure.virial import kinetic_pressure, mechanical_pressure
 from ..observers import SampleRecorder
 from ..particles import Particles, jitter, lattice
 from ..solver import DivergenceCheck, Solver
@@ -110,11 +111,7 @@ def bulk_pressure(solver, center, radius: float, depth: float, method: str = "eo
     vol = P.m[:nf][m] / P.rho[:nf][m]
     V = float(vol.sum())
     p_eos = float(np.sum(vol * P.p[:nf][m]) / V)
-    # the momentum flux of the particles' own motion about the bulk's mean velocity (the virial's kinetic term;
-    # ≈ 0 for a drop at rest, the thermal pressure under a thermostat)
-    vb = P.v[:nf][m]
-    dvb = vb - vb.mean(axis=0)
-    p_kin = float(np.sum(P.m[:nf][m] * np.einsum("ij,ij->i", dvb, dvb)) / (P.dim * V))
+    p_kin = kinetic_pressure(P, m, V)
     cache = solver.ctx.cache.get(CACHE_KEY) if solver.ctx is not None else None
     if cache is not None:
         p_vir = float(np.asarray(cache["virial"])[:nf][m].sum() / (P.dim * V))
@@ -126,7 +123,6 @@ def bulk_pressure(solver, center, radius: float, depth: float, method: str = "eo
     out = {"p": p_eos + p_vir + p_kin, "p_eos": p_eos, "p_virial": p_vir, "p_kinetic": p_kin, "n": int(m.sum()),
            "rho": float(np.mean(P.rho[:nf][m]))}
     if method == "mechanical":
-        from ..measure.virial import mechanical_pressure
         mp = mechanical_pressure(solver, m)
         out.update(p=mp["p"], p_virial=mp.get("p_PairwiseForce", 0.0), p_sph=mp.get("p_PressureGradient", 0.0),
                    p_av=mp.get("p_ArtificialViscosity", 0.0))
