@@ -104,6 +104,29 @@ def test_restart_is_bit_identical_default_backend(tmp_path):
     assert_same_state(straight.state(), second.state())
 
 
+@pytest.mark.parametrize("integrator", ["kdk", "pc"])
+def test_restart_with_a_thermostat_is_bit_identical(tmp_path, integrator):
+    """The DPD thermostat's noise continues across a checkpoint: its generator travels with it, and the
+    evaluation that rebuilds the context at the checkpoint's time draws nothing (a zero time since the last)."""
+    from sphlab.forces.thermostat import DPDThermostat
+
+    def solver():
+        s = make_solver(integrator, "summation", False)
+        s.forces.append(DPDThermostat(0.05, 50.0, 1.5 * L0, seed=11))
+        return s
+    n = 30
+    straight = solver()
+    straight.run(n_steps=n)
+    first = solver()
+    first.run(n_steps=n // 2)
+    second = solver()
+    load_checkpoint(save_checkpoint(tmp_path / "c.npz", first), second)
+    second.run(n_steps=n - n // 2)
+    assert not np.array_equal(straight.particles.v, make_solver(integrator, "summation", False).run(n_steps=n)
+                              .particles.v)                  # the thermostat acts
+    assert_same_state(straight.state(), second.state())
+
+
 def test_restart_with_fixed_dt_and_checkpointer(tmp_path):
     """The Checkpointer observer's periodic file restores the same state."""
     dt = 2e-4

@@ -62,7 +62,8 @@ def test_artificial_viscosity_virial_is_its_bulk_pressure_under_compression():
 
 
 def test_pair_force_virial_matches_the_forces_own_record():
-    """force_virials re-searches the pairs at the current state: it gives the virial PairwiseForce stored in its step."""
+    """force_virials reads the last evaluation's pairs: it gives the virial PairwiseForce stored in its step, and
+    a fresh pair search (the path taken when the state moved since that evaluation) gives the same numbers."""
     sc = get_scene("droplet")(side=5e-4, L0=5e-5, t_end=2e-5, damping=0.0, measure_start=1e-5)
     sc.run()
     s = sc.solver
@@ -70,6 +71,59 @@ def test_pair_force_virial_matches_the_forces_own_record():
     stored = np.asarray(s.ctx.cache[CACHE_KEY]["virial"])[:s.n_fluid]
     assert np.allclose(vir["PairwiseForce"], stored, rtol=1e-9, atol=1e-12 * np.abs(stored).max())
     assert set(vir) == {"PressureGradient", "ArtificialViscosity", "PairwiseForce"}
+    s.ctx.t = s.t - 1e-9                                             # as if the state had moved on
+    fresh = force_virials(s)
+    for name, v in vir.items():
+        assert np.allclose(fresh[name], v, rtol=1e-9, atol=1e-12 * np.abs(v).max()), name
+
+
+def test_every_fluid_pair_force_declares_its_virial_or_is_named():
+    """A user's pair force with a ``pair_virial`` is summed; one without is left out with a warning naming it."""
+    from sphlab.forces.base import Force
+
+    class Spring(Force):                                            # F_ij = −k r_ij on every pair in the support
+        k = 1e-3
+
+        def accelerate(self, ctx, acc):
+            pass
+
+        def pair_virial(self, ctx, pg):
+            return None, -self.k * pg.r2
+
+    class Silent(Spring):
+        def pair_virial(self, ctx, pg):
+            return Force.pair_virial(self, ctx, pg)
+
+    s = _periodic_box(n=20, forces=[PressureGradient(), Spring()])
+    pg = s.ctx.group("ff")
+    mp = mechanical_pressure(s, np.ones(s.n_fluid, bool))
+    V = float(np.sum(s.particles.m / s.particles.rho))
+    assert mp["p_Spring"] == pytest.approx(-Spring.k * float(pg.r2.sum()) / (2 * V), rel=1e-12)
+    s2 = _periodic_box(n=20, forces=[PressureGradient(), Silent()])
+    with pytest.warns(UserWarning, match="Silent"):
+        vir = force_virials(s2)
+    assert set(vir) == {"PressureGradient"}
+
+
+def test_thermostat_virial_has_zero_mean():
+    """The DPD thermostat's dissipative pairs' virial averages to zero in a thermostatted steady state (Groot &
+    Warren 1997), against a kinetic pressure ρ u² it sustains: the reason the mechanical pressure may ignore it."""
+    from sphlab.forces.thermostat import DPDThermostat
+    u = 0.5
+    s = _periodic_box(n=20, forces=[PressureGradient(), DPDThermostat(u, 1e5, 2 * L0, seed=3)])
+    every = np.ones(s.n_fluid, bool)
+    s.run(t_end=5e-5)                                                # equilibrate: κ⁻¹ = 10 µs
+    p_dpd, p_kin = [], []
+    for _ in range(300):
+        s.step()
+        mp = mechanical_pressure(s, every)
+        p_dpd.append(mp["p_DPDThermostat"])
+        p_kin.append(mp["p_kinetic"])
+    p_dpd, p_kin = np.array(p_dpd), np.array(p_kin)
+    assert np.mean(p_kin) > 0.5 * RHO0 * u ** 2                     # the box is hot (ρ u² = 250 Pa)
+    assert np.std(p_dpd) > 0.05 * np.mean(p_kin)                     # the term is not trivially zero sample by sample
+    from sphlab.measure.stats import block_sem
+    assert abs(np.mean(p_dpd)) < max(4 * block_sem(p_dpd), 0.01 * np.mean(p_kin))
 
 
 def test_mechanical_and_eos_bulk_pressures_agree_for_a_drop_at_rest():

@@ -53,6 +53,19 @@ class Force(ABC):
         """A stability limit on Δt (s) this force imposes, or ``None``."""
         return None
 
+    def pair_virial(self, ctx, pg) -> tuple[np.ndarray | None, np.ndarray] | None:
+        """This force's pair virials ``r_ij·F_ij`` (J; J/m per unit depth in 2D) over the fluid–fluid pairs ``pg``.
+
+        Read by :func:`sphlab.measure.virial.force_virials` (the mechanical
+        pressure). Returns ``(k, w)``: ``k`` the indices into ``pg`` of the
+        pairs the force acts on (``None``: every pair of ``pg``) and ``w`` their
+        ``r_ij·F_ij``, ``F_ij`` the force of ``j`` on ``i`` (N; N/m in 2D). The
+        default ``None`` declares no pair term — right for body forces and
+        walls; a fluid–fluid pair force that keeps it is left out of the
+        mechanical pressure with a warning.
+        """
+        return None
+
     def penetrating(self, solver) -> np.ndarray | None:
         """Fluid particles inside the solid this force stands for, or ``None`` (the force is not a wall).
 
@@ -79,6 +92,12 @@ class GradientForce(Force):
     @abstractmethod
     def coefficient(self, ctx, group: str, pg) -> np.ndarray:
         """``s_ij`` for the pairs of ``pg`` (units of P/ρ²: m⁵ kg⁻¹ s⁻² per unit depth in 2D)."""
+
+    def pair_virial(self, ctx, pg):
+        # r_ij·F_ij = −m_i m_j s_ij r_ij·∇_i W_ij = −m_i m_j s_ij F r² (F = W'/r), inside the kernel's support
+        mi, mj = ctx.pair_masses(pg)
+        within = pg.r2 < ctx.kernel.support ** 2
+        return None, -np.asarray(mi) * np.asarray(mj) * self.coefficient(ctx, "ff", pg) * pg.F * pg.r2 * within
 
     def accelerate(self, ctx, acc: np.ndarray) -> None:
         from .._scatter import scatter_gradient

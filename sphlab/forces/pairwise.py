@@ -250,6 +250,12 @@ class PairwiseForce(Force):
             s = np.where(r > 0.0, -alpha * self.potential.du(r) / np.where(r > 0.0, r, 1.0), 0.0)
         return k, pg.dx[k] * s[:, None]
 
+    def pair_virial(self, ctx, pg):
+        if self.alpha1 <= 0:
+            return np.zeros(0, dtype=np.intp), np.zeros(0)
+        k, f = self.pair_forces(pg, self.alpha1)
+        return k, np.einsum("ij,ij->i", pg.dx[k], f)
+
     def accelerate(self, ctx, acc):
         P = ctx.particles
         n = P.n

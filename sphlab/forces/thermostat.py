@@ -84,6 +84,25 @@ class DPDThermostat(Force):
         # i gets a, j gets −(m_i/m_j) a: the pair's momentum is conserved for any masses
         scatter_pair_vector(acc, i, j, a, 1.0, m[i] / m[j])
 
+    def pair_virial(self, ctx, pg):
+        """The dissipative pairs' ``r_ij·F_ij = −m_i κ w² (e·v_ij) r`` (J; J/m in 2D).
+
+        The random pairs' virial is left out: ξ is drawn independently of the
+        configuration, so its mean is exactly zero and it adds only noise. The
+        dissipative part has zero mean in a steady state too (Groot & Warren
+        1997); it is returned so that a measurement can check that (the
+        ``thermal`` drop, docs/model.md §6e: 0.1 ± 2 Pa against an artificial-
+        viscosity pressure of 1.4 kPa).
+        """
+        near = np.flatnonzero(pg.r2 < self.rc * self.rc)
+        r = np.sqrt(pg.r2[near])
+        w = 1.0 - r / self.rc
+        v = ctx.particles.v
+        i, j = np.asarray(pg.i)[near], np.asarray(pg.j)[near]
+        # r_ij·v_ij = r (e·v_ij)
+        rv = np.einsum("ij,ij->i", pg.dx[near], v[i] - v[j])
+        return near, -ctx.particles.m[i] * self.rate * w * w * rv
+
     def timestep_limit(self, ctx):
         return 0.2 / self.rate
 

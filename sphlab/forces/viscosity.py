@@ -137,6 +137,14 @@ class LaminarViscosity(Force):
             mi, mj = ctx.pair_masses(pg)
             scatter_pair_weighted(acc, pg, f, mi, mj, symmetric=g == "ff")
 
+    def pair_virial(self, ctx, pg):
+        # F_ij = m_i m_j s_ij v_ij is not central: r_ij·F_ij = m_i m_j s_ij (r_ij·v_ij), the viscous stress's share
+        P = ctx.particles
+        h = ctx.kernel.h
+        s = 2.0 * self.eta / (P.rho.take(pg.i) * P.rho.take(pg.j)) * pg.r2 * pg.F / (pg.r2 + self.eps * h * h)
+        mi, mj = ctx.pair_masses(pg)
+        return None, np.asarray(mi) * np.asarray(mj) * s * ctx.velocity_dot_separation(pg)
+
     def timestep_limit(self, ctx):
         rho0 = ctx.eos.rho0
         return 0.125 * ctx.kernel.h ** 2 * rho0 / self.eta

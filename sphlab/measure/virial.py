@@ -16,20 +16,24 @@ only, which is a repulsion on average — a pressure of its own that the EOS
 does not see. This module sums each force's pair term explicitly.
 
 Which forces count
-    Every :class:`~sphlab.forces.base.GradientForce` (the pressure gradient
-    and the artificial viscosity: ``F_ij = −m_i m_j s_ij ∇_i W_ij``) and the
-    :class:`~sphlab.forces.pairwise.PairwiseForce` (Eq. 14). The DPD
-    thermostat's dissipative and random pair forces are left out: their
-    virial has zero mean in a thermostatted steady state (the relative
-    velocity of a pair is as likely to approach as to recede, and the noise
-    is uncorrelated with the geometry; Groot & Warren 1997, §II) and only adds
-    noise. Forces that are not pair forces (gravity, damping, a body force)
-    have no virial. Fluid–solid forces are external to the liquid and are not
+    Every active force reading fluid–fluid pairs, through its own
+    :meth:`~sphlab.forces.base.Force.pair_virial`: each
+    :class:`~sphlab.forces.base.GradientForce` (the pressure gradient and the
+    artificial viscosity: ``F_ij = −m_i m_j s_ij ∇_i W_ij``), the
+    :class:`~sphlab.forces.pairwise.PairwiseForce` (Eq. 14), the laminar
+    viscosity, and the DPD thermostat's dissipative pairs (its random pairs'
+    virial has zero mean exactly: the noise is drawn independently of the
+    configuration; the dissipative part has zero mean in a steady state,
+    Groot & Warren 1997, and measures 0.1 ± 2 Pa in the ``thermal`` drop).
+    Forces that are not pair forces (gravity, damping, a body force) have no
+    virial. Fluid–solid forces are external to the liquid and are not
     counted.
 
 Units SI: Pa; per-particle virials in J (J/m per unit depth in 2D).
 """
 from __future__ import annotations
+
+import warnings
 
 import numpy as np
 
@@ -43,10 +47,14 @@ __all__ = ["force_virials", "kinetic_pressure", "mechanical_pressure"]
 def force_virials(solver) -> dict[str, np.ndarray]:
     """Per-particle virial ``½ Σ_j r_ij·F_ij`` of each liquid–liquid pair force at the solver's current state.
 
-    The pairs are searched afresh at the current positions (the solver's own
-    neighbour lists are not touched); densities, pressures and sound speeds
-    are those of the last evaluation, which for summation density is the
-    current configuration.
+    Every active force that reads fluid–fluid pairs gives its own pair terms
+    (:meth:`sphlab.forces.base.Force.pair_virial`) over the pair geometry of
+    the solver's last evaluation, which all integrators make at the current
+    positions (no neighbour search is repeated); densities, pressures and sound
+    speeds are those of that evaluation, velocities the current ones. A force
+    that reads fluid–fluid pairs but declares no pair virial is left out with
+    a warning naming it. If the solver's state has moved since its last
+    evaluation, the pairs are searched afresh at the current positions.
 
     Parameters
     ----------
@@ -57,49 +65,56 @@ def force_virials(solver) -> dict[str, np.ndarray]:
     -------
     dict[str, numpy.ndarray]
         Force class name → virial (J; J/m in 2D) of the liquid particles,
-        shape ``(n_fluid,)``. Names of forces whose pair terms are summed:
-        every ``GradientForce`` and ``PairwiseForce`` in ``solver.forces``.
+        shape ``(n_fluid,)``, for each force whose pair terms were summed.
     """
-    from ..forces.base import GradientForce
-    from ..forces.pairwise import PairwiseForce
-    P = solver.particles
     nf = solver.n_fluid
     if nf < 2:
         raise ParameterError(f"force_virials needs at least 2 liquid particles, got {nf}")
-    kernel, eos = solver.kernel, solver.eos
-    grads = [f for f in solver.forces if isinstance(f, GradientForce) and "ff" in f.groups and f.active]
-    pairs = [f for f in solver.forces if isinstance(f, PairwiseForce) and f.active and f.alpha1 > 0]
+    ctx = solver.ctx
+    if ctx is None:
+        raise ParameterError("force_virials needs a solver that has evaluated its forces (take a step first)")
+    forces = [f for f in solver.forces if "ff" in f.groups and f.active]
+    if not forces:
+        return {}
+    if ctx.t != solver.t:
+        ctx = _fresh_context(solver, forces)
+    pg = ctx.group("ff")
+    if pg is None or len(pg) == 0:
+        return {}
+    # the virials read the current velocities, not those the last evaluation cached (kdk: the half-step ones)
+    ctx.velocities_changed()
+    i, j = np.asarray(pg.i), np.asarray(pg.j)
     out: dict[str, np.ndarray] = {}
-    if not grads and not pairs:
-        return out
-    radius = max([kernel.support] + [f.cutoff(kernel) for f in pairs])
+    omitted = []
+    for f in forces:
+        term = f.pair_virial(ctx, pg)
+        if term is None:
+            omitted.append(f.name)
+            continue
+        k, w = term
+        ii, jj = (i, j) if k is None else (i[k], j[k])
+        vir = out.get(f.name)
+        if vir is None:
+            vir = out[f.name] = np.zeros(nf)
+        scatter_scalar(vir, ii, 0.5 * w)
+        scatter_scalar(vir, jj, 0.5 * w)
+    ctx.velocities_changed()
+    if omitted:
+        warnings.warn(f"force_virials: {', '.join(omitted)} read(s) fluid-fluid pairs but declare(s) no pair virial "
+                      "(Force.pair_virial); left out of the mechanical pressure", stacklevel=2)
+    return out
+
+
+def _fresh_context(solver, forces) -> StepContext:
+    """A context at the current positions, the pairs searched afresh to the largest fluid–fluid cutoff."""
+    P, nf, kernel = solver.particles, solver.n_fluid, solver.kernel
+    radius = max([kernel.support] + [f.cutoff(kernel) for f in forces])
     search = NeighbourSearch({"ff": radius}, 0.0, solver.domain)
     x = np.array(P.x[:nf], dtype=float)
     search.build(x, nf)
-    pg = search.geometry(x, kernel, "ff")
-    ctx = StepContext(P, {"ff": pg}, kernel, eos, float(solver.t), nf)
-    ctx.c = eos.sound_speed(P.rho)
-    i, j = np.asarray(pg.i), np.asarray(pg.j)
-
-    def per_particle(w, ii, jj):
-        vir = np.zeros(nf)
-        scatter_scalar(vir, ii, 0.5 * w)
-        scatter_scalar(vir, jj, 0.5 * w)
-        return vir
-
-    if grads:
-        within = pg.r2 < kernel.support ** 2
-        mi, mj = ctx.pair_masses(pg)
-        # r_ij·F_ij = −m_i m_j s_ij r_ij·∇_i W_ij = −m_i m_j s_ij (W'/r) r²
-        geom = -np.asarray(mi) * np.asarray(mj) * pg.F * pg.r2 * within
-        for f in grads:
-            s = f.coefficient(ctx, "ff", pg)
-            out[f.name] = out.get(f.name, 0.0) + per_particle(geom * s, i, j)
-    for f in pairs:
-        k, fk = f.pair_forces(pg, f.alpha1)
-        w = np.einsum("ij,ij->i", pg.dx[k], fk)
-        out[f.name] = out.get(f.name, 0.0) + per_particle(w, i[k], j[k])
-    return out
+    ctx = StepContext(P, {"ff": search.geometry(x, kernel, "ff")}, kernel, solver.eos, float(solver.t), nf)
+    ctx.c = solver.eos.sound_speed(P.rho)
+    return ctx
 
 
 def kinetic_pressure(particles, mask, volume: float) -> float:

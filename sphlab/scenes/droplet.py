@@ -92,8 +92,9 @@ def bulk_pressure(solver, center, radius: float, depth: float, method: str = "eo
     one-sided damping of the thermal motion is a pressure the EOS does not see (docs/model.md §6e).
 
     Returns ``p`` (Pa), ``p_eos``, ``p_virial``, ``p_kinetic`` (Pa), ``n`` (particles), ``rho`` (mean ρ, kg/m^d);
-    with ``method="mechanical"`` also ``p_sph`` (the pressure gradient's virial) and ``p_av`` (the artificial
-    viscosity's), Pa.
+    with ``method="mechanical"`` also ``p_sph`` (the pressure gradient's virial), ``p_av`` (the artificial
+    viscosity's) and ``p_thermostat`` (the DPD thermostat's dissipative pairs', ≈ 0), Pa; ``p`` is the sum of every
+    pair force's virial (:func:`sphlab.measure.virial.force_virials`).
     """
     from ..validation import check_choice
     check_choice("method", method, ("eos", "mechanical"))
@@ -125,7 +126,7 @@ def bulk_pressure(solver, center, radius: float, depth: float, method: str = "eo
     if method == "mechanical":
         mp = mechanical_pressure(solver, m)
         out.update(p=mp["p"], p_virial=mp.get("p_PairwiseForce", 0.0), p_sph=mp.get("p_PressureGradient", 0.0),
-                   p_av=mp.get("p_ArtificialViscosity", 0.0))
+                   p_av=mp.get("p_ArtificialViscosity", 0.0), p_thermostat=mp.get("p_DPDThermostat", 0.0))
     return out
 
 
@@ -278,7 +279,7 @@ class Droplet(Scene):
         sem = block_sem(gv) if gv.size >= 16 else (gs / math.sqrt(gv.size) if gv.size > 1 else float("nan"))
         out = {"gamma": g, "gamma_std": gs, "gamma_sem": sem, "n_samples": len(S),
                "window": [p.measure_start, float(solver.t)]}
-        for k in ("p", "p_eos", "p_virial", "p_kinetic", "p_sph", "p_av", "radius", "rho"):
+        for k in ("p", "p_eos", "p_virial", "p_kinetic", "p_sph", "p_av", "p_thermostat", "radius", "rho"):
             if k in S[0]:
                 out[{"p": "pressure", "rho": "bulk_density"}.get(k, k)] = _stat(S, k)[0]
         out["pressure_method"] = self.pressure_method
