@@ -114,6 +114,16 @@ def test_drop_without_pair_force_has_eos_pressure_only():
     assert r["pressure"] == pytest.approx(r["p_eos"] + r["p_kinetic"], rel=1e-12) and math.isfinite(r["gamma"])
 
 
+def test_a_drop_too_small_for_its_bulk_depth_says_so():
+    """R ≈ 6.8 L0 < 6.5 h: the pressure is read over the inner half radius, flagged and warned about."""
+    sc = Droplet(side=12 * L0, damping=0.0, measure_start=5e-5, t_end=1e-4)
+    with pytest.warns(UserWarning, match="bulk_depth"):
+        r = sc.run().measured
+    assert r["bulk_shallow"] is True and r["bulk_particles"] > 0
+    deep = Droplet(**{**DROPLET_PRESET, "t_end": DROPLET_PRESET["measure_start"] + 2e-5}).run().measured
+    assert deep["bulk_shallow"] is False
+
+
 def test_bad_input_names_the_parameter():
     from sphlab.errors import ParameterError
     with pytest.raises(ParameterError, match="alpha1"):

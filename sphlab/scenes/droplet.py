@@ -16,6 +16,7 @@ has been released.
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 
@@ -91,7 +92,11 @@ def bulk_pressure(solver, center, radius: float, depth: float, method: str = "eo
     number for a drop at rest, the only right one under a thermostat, where the artificial viscosity's
     one-sided damping of the thermal motion is a pressure the EOS does not see (docs/model.md §6e).
 
-    Returns ``p`` (Pa), ``p_eos``, ``p_virial``, ``p_kinetic`` (Pa), ``n`` (particles), ``rho`` (mean ρ, kg/m^d);
+    A drop whose radius leaves less than two spacings of bulk is read over its inner half radius instead, and
+    ``shallow`` is True: that reading carries the surface's density ripple (docs/model.md §4).
+
+    Returns ``p`` (Pa), ``p_eos``, ``p_virial``, ``p_kinetic`` (Pa), ``n`` (particles), ``rho`` (mean ρ, kg/m^d),
+    ``shallow`` (bool);
     with ``method="mechanical"`` also ``p_sph`` (the pressure gradient's virial), ``p_av`` (the artificial
     viscosity's) and ``p_thermostat`` (the DPD thermostat's dissipative pairs', ≈ 0), Pa; ``p`` is the sum of every
     pair force's virial (:func:`sphlab.measure.virial.force_virials`).
@@ -103,12 +108,14 @@ def bulk_pressure(solver, center, radius: float, depth: float, method: str = "eo
     x = P.x[:nf]
     r = np.linalg.norm(x - np.asarray(center), axis=1)
     rb = radius - depth
-    if rb < 2.0 * (P.m[0] / solver.eos.rho0) ** (1.0 / P.dim):
+    # a drop too small for a bulk this deep is read over its inner half radius, and says so ("shallow")
+    shallow = rb < 2.0 * (P.m[0] / solver.eos.rho0) ** (1.0 / P.dim)
+    if shallow:
         rb = 0.5 * radius
     m = r < rb
     if not m.any():
         return {"p": float("nan"), "p_eos": float("nan"), "p_virial": float("nan"), "p_kinetic": float("nan"), "n": 0,
-                "rho": float("nan")}
+                "rho": float("nan"), "shallow": True}
     vol = P.m[:nf][m] / P.rho[:nf][m]
     V = float(vol.sum())
     p_eos = float(np.sum(vol * P.p[:nf][m]) / V)
@@ -122,7 +129,7 @@ def bulk_pressure(solver, center, radius: float, depth: float, method: str = "eo
         raise ParameterError("bulk_pressure needs the pairwise virial of the last step (PairwiseForce with "
                              "store_virial=True)")
     out = {"p": p_eos + p_vir + p_kin, "p_eos": p_eos, "p_virial": p_vir, "p_kinetic": p_kin, "n": int(m.sum()),
-           "rho": float(np.mean(P.rho[:nf][m]))}
+           "rho": float(np.mean(P.rho[:nf][m])), "shallow": bool(shallow)}
     if method == "mechanical":
         mp = mechanical_pressure(solver, m)
         out.update(p=mp["p"], p_virial=mp.get("p_PairwiseForce", 0.0), p_sph=mp.get("p_PressureGradient", 0.0),
@@ -285,6 +292,12 @@ class Droplet(Scene):
         out["pressure_method"] = self.pressure_method
         out["pressure_std"] = _stat(S, "p")[1]
         out["bulk_particles"] = int(np.mean([s["n"] for s in S]))
+        out["bulk_shallow"] = any(s.get("shallow", False) for s in S)
+        if out["bulk_shallow"]:
+            warnings.warn(f"droplet: a drop of radius {shape['radius'] / p.L0:.1f} L0 has no bulk {p.bulk_depth:g} h "
+                          f"= {p.bulk_depth * p.h_factor:g} L0 below its surface; its pressure (and gamma) was read "
+                          "over the inner half radius, within the surface's density ripple (docs/model.md §4): "
+                          "enlarge side or lower bulk_depth", stacklevel=2)
         out.update({"radius_final": shape["radius"], "radius_area": shape["radius_area"],
                     "circularity": shape["circularity"], "spread_L0": shape["spread"],
                     "ring_rms_L0": shape["ring_rms"],
