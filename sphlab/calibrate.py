@@ -142,7 +142,7 @@ def droplet_protocol(side: float) -> dict:
 
 
 def laplace_consistency(alpha1: float, sides=(1.325e-3, 1.6e-3, 1.9e-3), progress: bool = False,
-                        **scene_params) -> dict:
+                        out_dir: str | None = None, plot: bool = True, **scene_params) -> dict:
     """Young–Laplace over several drop sizes: ΔP against 1/R, its slope against the single-drop γ.
 
     Parameters
@@ -152,15 +152,17 @@ def laplace_consistency(alpha1: float, sides=(1.325e-3, 1.6e-3, 1.9e-3), progres
     sides : sequence of float
         Initial sides (m) of >= 3 drops (circle starts of the same area), each run with
         :func:`droplet_protocol`. The bulk must lie > 6.5 h below the surface: R ≳ 30 L0.
+    out_dir : str, optional
+        Where to write ``laplace.json`` (with every drop's measurements) and ``laplace.png`` (ΔP against 1/R).
     **scene_params
         ``droplet`` parameters (e.g. ``c0``, ``pair_D``, ``eos``); they override the protocol.
 
     Returns
     -------
     dict
-        ``sides``, ``pressure`` (Pa), ``radius`` (m), ``gamma`` (single drops, N/m), the
-        :class:`~sphlab.measure.LaplaceFit` fields ``slope_gamma`` (N/m), ``intercept`` (Pa),
-        ``r2``, and ``wall_seconds``.
+        ``sides``, ``pressure`` (Pa), ``pressure_std`` (Pa, spread over the window), ``radius`` (m),
+        ``gamma`` (single drops, N/m), the :class:`~sphlab.measure.LaplaceFit` fields ``slope_gamma`` (N/m),
+        ``intercept`` (Pa), ``r2``, ``runs`` and ``wall_seconds``; ``png`` when a figure was written.
     """
     from .measure import laplace_slope
     a = check_nonnegative("alpha1", alpha1, "J")
@@ -172,10 +174,19 @@ def laplace_consistency(alpha1: float, sides=(1.325e-3, 1.6e-3, 1.9e-3), progres
     P = np.array([r["pressure"] for r in rows])
     R = np.array([r["radius"] for r in rows])
     fit = laplace_slope(P, R, 2)
-    return {"alpha1": a, "sides": sides, "pressure": P.tolist(), "radius": R.tolist(),
-            "gamma": [r["gamma"] for r in rows], "gamma_std": [r["gamma_std"] for r in rows],
-            "circularity": [r["circularity"] for r in rows], "slope_gamma": fit.gamma, "intercept": fit.intercept,
-            "r2": fit.r2, "runs": rows, "wall_seconds": time.perf_counter() - t0}
+    out = {"quantity": "laplace", "alpha1": a, "sides": sides, "pressure": P.tolist(),
+           "pressure_std": [r.get("pressure_std", float("nan")) for r in rows], "radius": R.tolist(),
+           "gamma": [r["gamma"] for r in rows], "gamma_std": [r["gamma_std"] for r in rows],
+           "circularity": [r["circularity"] for r in rows], "slope_gamma": fit.gamma, "intercept": fit.intercept,
+           "r2": fit.r2, "runs": rows, "wall_seconds": time.perf_counter() - t0}
+    if out_dir:
+        write_json(out_dir, "laplace.json", out)
+        if plot:
+            out["png"] = _plot(out_dir, "laplace.png", (1.0 / R).tolist(), P.tolist(), out["pressure_std"],
+                               r"$1/R$ (1/m)", r"$\Delta P$ (Pa)",
+                               {"k": fit.gamma, "b": fit.intercept, "r2": fit.r2},
+                               rf"Young–Laplace, $\alpha_1$ = {a:.3g} J: slope = $\gamma$ (N/m)")
+    return out
 
 
 def calibrate_contact_angle(alphas2, out_dir: str | None = None, plot: bool = True, progress: bool = False,
@@ -377,7 +388,8 @@ def _cmd(args) -> int:
     scene = "sessile" if args.what == "contact-angle" else "droplet"
     params = _scene_overrides(scene, args.set)
     if args.what == "laplace":
-        res = laplace_consistency(args.alpha1, _floats(args.sides, "sides", "m"), progress=bool(args.progress), **params)
+        res = laplace_consistency(args.alpha1, _floats(args.sides, "sides", "m"), progress=bool(args.progress),
+                                  out_dir=args.out, **params)
         if args.json:
             print(json.dumps({k: v for k, v in res.items() if k != "runs"}, default=float))
             return 0
@@ -386,6 +398,8 @@ def _cmd(args) -> int:
             print(f"{x:<13.4g} {r:<13.5g} {p:<12.5g} {g:.5g}")
         print(f"dP = gamma/R + b: gamma = {res['slope_gamma']:.5g} N/m, b = {res['intercept']:.4g} Pa "
               f"(R^2 = {res['r2']:.4f})")
+        if args.out:
+            print(f"table and figure in {args.out}")
         return 0
     if args.what == "surface-tension":
         res = calibrate_surface_tension(_floats(args.alphas, "alphas", "J"), out_dir=args.out, progress=bool(args.progress), **params)
@@ -447,6 +461,8 @@ def register_cli(subparsers) -> None:
     q.add_argument("--alpha1", type=float, default=5.42e-4, metavar="J", help="pair strength (J; Table 1: 5.42e-4)")
     q.add_argument("--sides", nargs="+", default=["1.325e-3", "1.6e-3", "1.9e-3"], metavar="M",
                    help="initial sides of >= 3 drops (m), space- or comma-separated; R >~ 30 L0 each")
+    q.add_argument("--out", metavar="DIR", help="write the table (JSON, every drop's measurements) and the figure "
+                                                "(PNG, dP against 1/R) here")
     q.add_argument("--json", action="store_true", help="print one JSON object")
     q.add_argument("--set", action="append", metavar="NAME=VALUE", help="a droplet scene parameter; repeatable")
     q.add_argument("--progress", action="store_true", help="show progress bars")

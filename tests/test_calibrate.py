@@ -86,14 +86,17 @@ def test_cli_malformed_alpha_names_the_parameter(capsys):
     assert "alphas" in capsys.readouterr().err
 
 
-def test_cli_laplace_small_run(capsys):
-    # three small drops, short protocol: the pipeline (runs, dP-vs-1/R fit, JSON), not a measurement
+def test_cli_laplace_small_run(capsys, tmp_path):
+    # three small drops, short protocol: the pipeline (runs, dP-vs-1/R fit, JSON, table and figure), not a measurement
     rc = main(["calibrate", "laplace", "--alpha1", "5.42e-4", "--sides", "5e-4,6e-4", "7e-4", "--json",
                "--set", "t_end=2.5e-4", "--set", "damp_end=1.5e-4", "--set", "measure_start=1.8e-4",
-               "--set", "bulk_depth=1"])
+               "--set", "bulk_depth=1", "--out", str(tmp_path)])
     assert rc == 0
     res = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
     assert res["sides"] == [5e-4, 6e-4, 7e-4] and len(res["pressure"]) == 3
+    saved = json.loads((tmp_path / "laplace.json").read_text())
+    assert saved["pressure"] == res["pressure"] and len(saved["runs"]) == 3
+    assert (tmp_path / "laplace.png").stat().st_size > 0 and res["png"].endswith("laplace.png")
     from sphlab.measure import laplace_slope
     import numpy as np
     fit = laplace_slope(np.array(res["pressure"]), np.array(res["radius"]), 2)
