@@ -35,6 +35,11 @@ class StepContext:
     cache : dict
         Scratch space valid for this evaluation (e.g. pair forces a
         measurement wants to read back).
+    velocity : ndarray (n, d)
+        The velocities (m/s) this evaluation saw, copied when the context is
+        made: the integrator changes ``particles.v`` after the evaluation
+        (kdk: the forces see v_{n+½}, the step ends at v_{n+1}), and a
+        measurement of the exerted forces (the mechanical pressure) needs them.
     """
 
     particles: Particles
@@ -45,6 +50,11 @@ class StepContext:
     n_fluid: int
     c: np.ndarray | None = None
     cache: dict = field(default_factory=dict)
+    velocity: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        if self.velocity is None:
+            self.velocity = np.array(self.particles.v, copy=True)
 
     def group(self, name: str) -> PairGroup | None:
         """The pair group ``name`` or ``None`` when it was not built (e.g. no solids)."""

@@ -62,8 +62,9 @@ def test_artificial_viscosity_virial_is_its_bulk_pressure_under_compression():
 
 
 def test_pair_force_virial_matches_the_forces_own_record():
-    """force_virials reads the last evaluation's pairs: it gives the virial PairwiseForce stored in its step, and
-    a fresh pair search (the path taken when the state moved since that evaluation) gives the same numbers."""
+    """force_virials reads the last evaluation's pairs and velocities: it gives the virial PairwiseForce stored in
+    its step; a fresh pair search (the path taken when the state moved since that evaluation) gives the same
+    velocity-independent terms, and the same AV term once given the evaluation's velocities."""
     sc = get_scene("droplet")(side=5e-4, L0=5e-5, t_end=2e-5, damping=0.0, measure_start=1e-5)
     sc.run()
     s = sc.solver
@@ -72,9 +73,18 @@ def test_pair_force_virial_matches_the_forces_own_record():
     assert np.allclose(vir["PairwiseForce"], stored, rtol=1e-9, atol=1e-12 * np.abs(stored).max())
     assert set(vir) == {"PressureGradient", "ArtificialViscosity", "PairwiseForce"}
     s.ctx.t = s.t - 1e-9                                             # as if the state had moved on
-    fresh = force_virials(s)
-    for name, v in vir.items():
-        assert np.allclose(fresh[name], v, rtol=1e-9, atol=1e-12 * np.abs(v).max()), name
+    fresh = force_virials(s)                                         # ... at the current velocities v_{n+1}
+    for name in ("PressureGradient", "PairwiseForce"):
+        assert np.allclose(fresh[name], vir[name], rtol=1e-9, atol=1e-12 * np.abs(vir[name]).max()), name
+    # the AV is read with the velocities its evaluation saw (kdk: v_{n+1/2}), not the end-of-step ones
+    av = vir["ArtificialViscosity"]
+    assert not np.allclose(fresh["ArtificialViscosity"], av, rtol=1e-3)
+    v_end = s.particles.v.copy()
+    s.particles.v[...] = s.ctx.velocity
+    at_half = force_virials(s)["ArtificialViscosity"]
+    s.particles.v[...] = v_end
+    assert np.allclose(at_half, av, rtol=1e-9, atol=1e-12 * np.abs(av).max())
+    assert np.array_equal(s.particles.v, v_end)                     # the measurement leaves the state alone
 
 
 def test_every_fluid_pair_force_declares_its_virial_or_is_named():

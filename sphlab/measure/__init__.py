@@ -20,7 +20,7 @@ Dynamic contact angle (:mod:`.powerlaw`)
 Statistics (:mod:`.stats`)
     :func:`windowed`, :func:`bootstrap`, :func:`block_sem`, :class:`Measured`
 Mechanical pressure (:mod:`.virial`)
-    :func:`force_virials`, :func:`mechanical_pressure`
+    :func:`force_virials`, :func:`mechanical_pressure`, :func:`evaluation_velocity`
 Triple line (:mod:`.triple_line`)
     :func:`capillary_number`, :func:`smoothed_derivative`, :func:`steady_window`,
     :func:`meniscus_curvature_drift`,
@@ -35,7 +35,7 @@ from .powerlaw import (PowerLawFit, bracke_1989, cos_difference, cox_1986, fit_p
                        jiang_1979, seebergh_berg_1992)
 from .stats import Measured, block_sem, bootstrap, windowed
 from .surface import boundary_ring, free_surface, surface_indicators
-from .virial import force_virials, mechanical_pressure
+from .virial import evaluation_velocity, force_virials, mechanical_pressure
 from .triple_line import (DynamicAngleSamples, capillary_number, dynamic_angle_samples,
                           meniscus_curvature_drift, smoothed_derivative, steady_window)
 
@@ -48,7 +48,7 @@ __all__ = [
     "virial_pressure", "bulk_mask", "young_laplace_surface_tension", "laplace_slope", "LaplaceFit",
     "fit_power_law", "PowerLawFit", "cos_difference", "jiang_1979", "bracke_1989",
     "seebergh_berg_1992", "cox_1986",
-    "windowed", "bootstrap", "block_sem", "Measured", "force_virials", "mechanical_pressure",
+    "windowed", "bootstrap", "block_sem", "Measured", "force_virials", "mechanical_pressure", "evaluation_velocity",
     "capillary_number", "smoothed_derivative", "steady_window", "meniscus_curvature_drift",
     "dynamic_angle_samples",
     "DynamicAngleSamples",

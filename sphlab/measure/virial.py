@@ -29,6 +29,15 @@ Which forces count
     virial. Fluid–solid forces are external to the liquid and are not
     counted.
 
+Which velocities
+    Those of the solver's last force evaluation (:func:`evaluation_velocity`;
+    kdk: v_{n+½}), for the kinetic term and the velocity-dependent forces
+    alike: a force is read as it was exerted, and the leapfrog drifts with
+    v_{n+½}. Read at the end-of-step v_{n+1} instead, which carries half of
+    the next kick, the thermostatted ``thermal`` drop's artificial-viscosity
+    pressure came out 62 Pa (4 %) and its kinetic term 7 Pa (8 %) low — the
+    whole −69 Pa intercept of its Young–Laplace fit (docs/model.md §6f).
+
 Units SI: Pa; per-particle virials in J (J/m per unit depth in 2D).
 """
 from __future__ import annotations
@@ -42,7 +51,7 @@ from ..context import StepContext
 from ..errors import ParameterError
 from ..neighbours import NeighbourSearch
 
-__all__ = ["force_virials", "kinetic_pressure", "mechanical_pressure"]
+__all__ = ["evaluation_velocity", "force_virials", "kinetic_pressure", "mechanical_pressure"]
 
 def force_virials(solver) -> dict[str, np.ndarray]:
     """Per-particle virial ``½ Σ_j r_ij·F_ij`` of each liquid–liquid pair force at the solver's current state.
@@ -50,8 +59,9 @@ def force_virials(solver) -> dict[str, np.ndarray]:
     Every active force that reads fluid–fluid pairs gives its own pair terms
     (:meth:`sphlab.forces.base.Force.pair_virial`) over the pair geometry of
     the solver's last evaluation, which all integrators make at the current
-    positions (no neighbour search is repeated); densities, pressures and sound
-    speeds are those of that evaluation, velocities the current ones. A force
+    positions (no neighbour search is repeated); densities, pressures, sound
+    speeds and velocities are those of that evaluation (``ctx.velocity``), so
+    that each force is read as it was exerted. A force
     that reads fluid–fluid pairs but declares no pair virial is left out with
     a warning naming it. If the solver's state has moved since its last
     evaluation, the pairs are searched afresh at the current positions.
@@ -81,24 +91,31 @@ def force_virials(solver) -> dict[str, np.ndarray]:
     pg = ctx.group("ff")
     if pg is None or len(pg) == 0:
         return {}
-    # the virials read the current velocities, not those the last evaluation cached (kdk: the half-step ones)
-    ctx.velocities_changed()
     i, j = np.asarray(pg.i), np.asarray(pg.j)
     out: dict[str, np.ndarray] = {}
     omitted = []
-    for f in forces:
-        term = f.pair_virial(ctx, pg)
-        if term is None:
-            omitted.append(f.name)
-            continue
-        k, w = term
-        ii, jj = (i, j) if k is None else (i[k], j[k])
-        vir = out.get(f.name)
-        if vir is None:
-            vir = out[f.name] = np.zeros(nf)
-        scatter_scalar(vir, ii, 0.5 * w)
-        scatter_scalar(vir, jj, 0.5 * w)
+    # the velocity-dependent forces (artificial viscosity, thermostat) are read with the velocities the
+    # evaluation saw, i.e. as they were exerted: the step's last half-kick has changed particles.v since
+    P = solver.particles
+    now = P.v.copy()
+    P.v[...] = evaluation_velocity(solver) if ctx is solver.ctx else now
     ctx.velocities_changed()
+    try:
+        for f in forces:
+            term = f.pair_virial(ctx, pg)
+            if term is None:
+                omitted.append(f.name)
+                continue
+            k, w = term
+            ii, jj = (i, j) if k is None else (i[k], j[k])
+            vir = out.get(f.name)
+            if vir is None:
+                vir = out[f.name] = np.zeros(nf)
+            scatter_scalar(vir, ii, 0.5 * w)
+            scatter_scalar(vir, jj, 0.5 * w)
+    finally:
+        P.v[...] = now
+        ctx.velocities_changed()
     if omitted:
         warnings.warn(f"force_virials: {', '.join(omitted)} read(s) fluid-fluid pairs but declare(s) no pair virial "
                       "(Force.pair_virial); left out of the mechanical pressure", stacklevel=2)
@@ -117,14 +134,31 @@ def _fresh_context(solver, forces) -> StepContext:
     return ctx
 
 
-def kinetic_pressure(particles, mask, volume: float) -> float:
+def evaluation_velocity(solver) -> np.ndarray:
+    """The velocities (m/s) of the solver's last force evaluation, or the current ones if its state moved since.
+
+    With the kdk leapfrog they are v_{n+½}: the velocities the forces were
+    evaluated with and the particles drifted with. The end-of-step v_{n+1}
+    carries half of the next kick; under a thermostat that half-kick's noise
+    and damping make an artificial-viscosity pressure read at v_{n+1} 4 % low
+    (docs/model.md §6f).
+    """
+    ctx = solver.ctx
+    v = solver.particles.v
+    if ctx is not None and ctx.t == solver.t and ctx.velocity is not None and ctx.velocity.shape == v.shape:
+        return ctx.velocity
+    return v
+
+
+def kinetic_pressure(particles, mask, volume: float, velocity: np.ndarray | None = None) -> float:
     """The virial's kinetic term ``Σ m_i |v_i − v̄|² / (d V)`` (Pa) over the liquid particles in ``mask``.
 
     ``v̄`` is their mean velocity: ≈ 0 for a liquid at rest, the thermal pressure under a thermostat.
-    ``volume`` (m^d) is the region's ``Σ m_i/ρ_i``.
+    ``volume`` (m^d) is the region's ``Σ m_i/ρ_i``. ``velocity`` (m/s, shape of ``particles.v``) replaces
+    ``particles.v``: the mechanical pressure passes the last evaluation's, with which the leapfrog drifts.
     """
     n = mask.shape[0]
-    v = particles.v[:n][mask]
+    v = (particles.v if velocity is None else np.asarray(velocity))[:n][mask]
     dv = v - v.mean(axis=0)
     return float(np.sum(particles.m[:n][mask] * np.einsum("ij,ij->i", dv, dv)) / (particles.dim * volume))
 
@@ -154,7 +188,7 @@ def mechanical_pressure(solver, mask) -> dict:
         raise ParameterError("mask selects no liquid particle")
     d = P.dim
     V = float(np.sum(P.m[:nf][m] / P.rho[:nf][m]))
-    out = {"p_kinetic": kinetic_pressure(P, m, V)}
+    out = {"p_kinetic": kinetic_pressure(P, m, V, evaluation_velocity(solver))}
     for name, vir in force_virials(solver).items():
         out[f"p_{name}"] = float(vir[m].sum() / (d * V))
     out["p"] = float(sum(out.values()))

@@ -28,7 +28,7 @@ from ..forces.pairwise import CACHE_KEY, PairwiseForce
 from ..kernels import make_kernel
 from ..measure.stats import block_sem
 from ..measure.surface import boundary_ring
-from ..measure.virial import kinetic_pressure, mechanical_pressure
+from ..measure.virial import evaluation_velocity, kinetic_pressure, mechanical_pressure
 from ..observers import SampleRecorder
 from ..particles import Particles, jitter, lattice
 from ..solver import DivergenceCheck, Solver
@@ -119,7 +119,7 @@ def bulk_pressure(solver, center, radius: float, depth: float, method: str = "eo
     vol = P.m[:nf][m] / P.rho[:nf][m]
     V = float(vol.sum())
     p_eos = float(np.sum(vol * P.p[:nf][m]) / V)
-    p_kin = kinetic_pressure(P, m, V)
+    p_kin = kinetic_pressure(P, m, V, evaluation_velocity(solver))
     cache = solver.ctx.cache.get(CACHE_KEY) if solver.ctx is not None else None
     if cache is not None:
         p_vir = float(np.asarray(cache["virial"])[:nf][m].sum() / (P.dim * V))
