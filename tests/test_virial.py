@@ -155,3 +155,33 @@ def test_bad_input():
         mechanical_pressure(s, np.zeros(s.n_fluid, bool))
     with pytest.raises(ParameterError, match="pressure"):
         get_scene("droplet")(pressure="virial")
+
+
+def test_pressure_profile_of_a_drop_is_flat_in_its_bulk_and_reads_the_bulk_pressure():
+    """PressureProfile over the calibration drop: below 6.5 h its volume mean is the drop's own bulk pressure, the
+    bulk is flat (no bin off by more than the sample noise), and the surface bins carry the ripple of §4."""
+    from sphlab.calibrate import DROPLET_PRESET
+    from sphlab.measure.virial import PressureProfile
+    from sphlab.scenes.droplet import Droplet
+
+    class Profiled(Droplet):
+        def observers(self, solver):
+            self.profile = PressureProfile(self.p.L0, self.p.measure_start, self.p.sample_every, n_bins=40)
+            return super().observers(solver) + [self.profile]
+
+    sc = Profiled(**{**DROPLET_PRESET, "pressure": "mechanical"})
+    m = sc.run().measured
+    prof = sc.profile.profile()
+    assert sc.profile.samples == m["n_samples"]
+    depth = sc.p.bulk_depth * sc.h
+    deep = (prof["depth"] > depth + L0) & (prof["n"] > 5)
+    w = prof["n"][deep]
+    bulk = float(np.sum(prof["p"][deep] * w) / np.sum(w))
+    assert bulk == pytest.approx(m["pressure"], rel=0.03)           # the same particles, binned
+    assert np.all(np.abs(prof["p"][deep] - bulk) < 0.25 * bulk)     # flat: ±25 % per 1 L0 bin of ≥ 5 particles
+    surface = prof["depth"] < 4 * L0
+    assert np.max(np.abs(prof["p"][surface])) > 5 * bulk            # the summation-density skin
+    with pytest.raises(ParameterError, match="samples"):
+        PressureProfile(L0, t_start=1.0).profile()
+    with pytest.raises(ParameterError, match="velocities"):
+        force_virials(sc.solver, velocities="midpoint")

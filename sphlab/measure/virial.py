@@ -50,10 +50,14 @@ from .._scatter import scatter_scalar
 from ..context import StepContext
 from ..errors import ParameterError
 from ..neighbours import NeighbourSearch
+from ..observers import Observer
 
-__all__ = ["evaluation_velocity", "force_virials", "kinetic_pressure", "mechanical_pressure"]
+__all__ = ["evaluation_velocity", "force_virials", "kinetic_pressure", "mechanical_pressure", "PressureProfile"]
 
-def force_virials(solver) -> dict[str, np.ndarray]:
+#: the velocities a mechanical pressure can read (see :func:`force_virials`)
+VELOCITIES = ("evaluation", "current")
+
+def force_virials(solver, velocities: str = "evaluation") -> dict[str, np.ndarray]:
     """Per-particle virial ``½ Σ_j r_ij·F_ij`` of each liquid–liquid pair force at the solver's current state.
 
     Every active force that reads fluid–fluid pairs gives its own pair terms
@@ -70,6 +74,10 @@ def force_virials(solver) -> dict[str, np.ndarray]:
     ----------
     solver : Solver
         A solver that has taken at least one step (ρ and P are set).
+    velocities : {"evaluation", "current"}
+        Read the velocity-dependent forces with the velocities of the last
+        evaluation (default: as exerted) or with the current ``particles.v``
+        (the end-of-step velocities; biased under a thermostat, for comparison).
 
     Returns
     -------
@@ -77,6 +85,8 @@ def force_virials(solver) -> dict[str, np.ndarray]:
         Force class name → virial (J; J/m in 2D) of the liquid particles,
         shape ``(n_fluid,)``, for each force whose pair terms were summed.
     """
+    from ..validation import check_choice
+    check_choice("velocities", velocities, VELOCITIES)
     nf = solver.n_fluid
     if nf < 2:
         raise ParameterError(f"force_virials needs at least 2 liquid particles, got {nf}")
@@ -98,7 +108,7 @@ def force_virials(solver) -> dict[str, np.ndarray]:
     # evaluation saw, i.e. as they were exerted: the step's last half-kick has changed particles.v since
     P = solver.particles
     now = P.v.copy()
-    P.v[...] = evaluation_velocity(solver) if ctx is solver.ctx else now
+    P.v[...] = evaluation_velocity(solver) if ctx is solver.ctx and velocities == "evaluation" else now
     ctx.velocities_changed()
     try:
         for f in forces:
@@ -163,7 +173,7 @@ def kinetic_pressure(particles, mask, volume: float, velocity: np.ndarray | None
     return float(np.sum(particles.m[:n][mask] * np.einsum("ij,ij->i", dv, dv)) / (particles.dim * volume))
 
 
-def mechanical_pressure(solver, mask) -> dict:
+def mechanical_pressure(solver, mask, velocities: str = "evaluation") -> dict:
     """Mechanical pressure ``[Σ m|v − v̄|² + Σ ½ r·F] / (d V)`` (Pa) of the liquid particles in ``mask``.
 
     Parameters
@@ -172,6 +182,8 @@ def mechanical_pressure(solver, mask) -> dict:
         After at least one step.
     mask : array_like of bool, shape (n_fluid,)
         The region's liquid particles; V = Σ m_i/ρ_i over them.
+    velocities : {"evaluation", "current"}
+        As in :func:`force_virials`; also for the kinetic term.
 
     Returns
     -------
@@ -188,9 +200,89 @@ def mechanical_pressure(solver, mask) -> dict:
         raise ParameterError("mask selects no liquid particle")
     d = P.dim
     V = float(np.sum(P.m[:nf][m] / P.rho[:nf][m]))
-    out = {"p_kinetic": kinetic_pressure(P, m, V, evaluation_velocity(solver))}
-    for name, vir in force_virials(solver).items():
+    v = evaluation_velocity(solver) if velocities == "evaluation" else None
+    out = {"p_kinetic": kinetic_pressure(P, m, V, v)}
+    for name, vir in force_virials(solver, velocities).items():
         out[f"p_{name}"] = float(vir[m].sum() / (d * V))
     out["p"] = float(sum(out.values()))
     out["n"] = int(m.sum())
     return out
+
+
+class PressureProfile(Observer):
+    """Mechanical pressure of a drop against depth below its surface, averaged over the samples of a window.
+
+    Every ``every`` steps from ``t_start`` (s) the liquid particles are binned by their depth
+    ``R − |x − c|`` below the drop's fitted boundary (:func:`sphlab.scenes.droplet.drop_shape`), in bins
+    ``spacing`` (m) wide, and each bin's kinetic term and pair virials are summed; :meth:`profile` divides
+    by the bins' summed volumes ``Σ m/ρ``. Shows how deep the surface's pressure ripple reaches (where
+    a Young–Laplace bulk may start, docs/model.md §4, §6f) and that the bulk is flat.
+
+    Parameters
+    ----------
+    spacing : float
+        Bin width (m), > 0; the particle spacing L0 is the natural one.
+    t_start : float
+        First sample time (s), >= 0.
+    every : int
+        Steps between samples, >= 1.
+    n_bins : int
+        Bins from the surface inwards, >= 1 (deeper particles go to the last).
+    velocities : {"evaluation", "current"}
+        As in :func:`force_virials`.
+    """
+
+    def __init__(self, spacing: float, t_start: float = 0.0, every: int = 10, n_bins: int = 80,
+                 velocities: str = "evaluation") -> None:
+        from ..validation import check_choice, check_int, check_nonnegative, check_positive
+        super().__init__(every=every)
+        self.spacing = check_positive("spacing", spacing, "m")
+        self.t_start = check_nonnegative("t_start", t_start, "s")
+        self.n_bins = check_int("n_bins", n_bins, 1)
+        self.velocities = check_choice("velocities", velocities, VELOCITIES)
+        self.samples = 0
+        self.dim = 2
+        self._sums: dict[str, np.ndarray] = {}
+
+    def _add(self, key: str, bins: np.ndarray, values: np.ndarray) -> None:
+        acc = self._sums.setdefault(key, np.zeros(self.n_bins))
+        acc += np.bincount(bins, weights=values, minlength=self.n_bins)
+
+    def __call__(self, solver) -> None:
+        if solver.t < self.t_start * (1 - 1e-12):
+            return
+        from ..scenes.droplet import drop_shape
+        P, nf = solver.particles, solver.n_fluid
+        self.dim = P.dim
+        x = P.x[:nf]
+        shape = drop_shape(x, self.spacing)
+        depth = shape["radius"] - np.linalg.norm(x - shape["center"], axis=1)
+        bins = np.clip((depth / self.spacing).astype(int), 0, self.n_bins - 1)
+        v = (evaluation_velocity(solver) if self.velocities == "evaluation" else P.v)[:nf]
+        dv = v - v.mean(axis=0)
+        m = P.m[:nf]
+        self._add("n", bins, np.ones(nf))
+        self._add("volume", bins, m / P.rho[:nf])
+        self._add("rho", bins, P.rho[:nf])
+        self._add("kinetic", bins, m * np.einsum("ij,ij->i", dv, dv))
+        for name, vir in force_virials(solver, self.velocities).items():
+            self._add(f"virial_{name}", bins, vir)
+        self.samples += 1
+
+    def profile(self) -> dict:
+        """``depth`` (m, bin centres), ``n`` (particles per sample), ``rho`` (kg/m^d), ``p`` and ``p_kinetic``,
+        ``p_<Force>`` (Pa) per bin; NaN where a bin stayed empty."""
+        if not self.samples:
+            raise ParameterError("PressureProfile has no samples (did the run reach t_start?)")
+        S = self._sums
+        with np.errstate(invalid="ignore", divide="ignore"):
+            dV = S["volume"] * self.dim
+            out = {"depth": (np.arange(self.n_bins) + 0.5) * self.spacing, "n": S["n"] / self.samples,
+                   "rho": S["rho"] / S["n"], "p_kinetic": S["kinetic"] / dV}
+            total = S["kinetic"].copy()
+            for k, a in S.items():
+                if k.startswith("virial_"):
+                    out["p_" + k[len("virial_"):]] = a / dV
+                    total += a
+            out["p"] = total / dV
+        return out
