@@ -61,8 +61,8 @@ def main(argv=None) -> int:
     profs = {k: p.profile() for k, p in sc.profiles.items()}
     keys = [k for k in profs["evaluation"] if k.startswith("p")]
     if args.json:
-        print(json.dumps({"measured": m, "wall_seconds": wall,
-                          "profiles": {k: {q: np.asarray(a).tolist() for q, a in p.items()} for k, p in profs.items()}}))
+        lists = {k: {q: np.asarray(a).tolist() for q, a in p.items()} for k, p in profs.items()}
+        print(json.dumps({"measured": m, "wall_seconds": wall, "profiles": lists}))
         return 0
     ev = profs["evaluation"]
     print(f"drop: R = {m['radius'] * 1e3:.4f} mm, gamma = {m['gamma']:.4f} +- {m['gamma_sem']:.4f} N/m "

@@ -160,7 +160,8 @@ def laplace_consistency(alpha1: float, sides=(1.325e-3, 1.6e-3, 1.9e-3), progres
     Returns
     -------
     dict
-        ``sides``, ``pressure`` (Pa), ``pressure_std`` (Pa, spread over the window), ``radius`` (m),
+        ``sides``, ``pressure`` (Pa), ``pressure_std`` (Pa, spread over the window), ``pressure_sem`` (Pa, its
+        error of the mean, the drop's ``gamma_sem``/R; the figure's error bars), ``radius`` (m),
         ``gamma`` (single drops, N/m), the :class:`~sphlab.measure.LaplaceFit` fields ``slope_gamma`` (N/m),
         ``intercept`` (Pa), ``r2``, ``runs`` and ``wall_seconds``; ``png`` when a figure was written.
     """
@@ -175,14 +176,15 @@ def laplace_consistency(alpha1: float, sides=(1.325e-3, 1.6e-3, 1.9e-3), progres
     R = np.array([r["radius"] for r in rows])
     fit = laplace_slope(P, R, 2)
     out = {"quantity": "laplace", "alpha1": a, "sides": sides, "pressure": P.tolist(),
-           "pressure_std": [r.get("pressure_std", float("nan")) for r in rows], "radius": R.tolist(),
+           "pressure_std": [r.get("pressure_std", float("nan")) for r in rows],
+           "pressure_sem": [r.get("gamma_sem", float("nan")) / x for r, x in zip(rows, R)], "radius": R.tolist(),
            "gamma": [r["gamma"] for r in rows], "gamma_std": [r["gamma_std"] for r in rows],
            "circularity": [r["circularity"] for r in rows], "slope_gamma": fit.gamma, "intercept": fit.intercept,
            "r2": fit.r2, "runs": rows, "wall_seconds": time.perf_counter() - t0}
     if out_dir:
         write_json(out_dir, "laplace.json", out)
         if plot:
-            out["png"] = _plot(out_dir, "laplace.png", (1.0 / R).tolist(), P.tolist(), out["pressure_std"],
+            out["png"] = _plot(out_dir, "laplace.png", (1.0 / R).tolist(), P.tolist(), out["pressure_sem"],
                                r"$1/R$ (1/m)", r"$\Delta P$ (Pa)",
                                {"k": fit.gamma, "b": fit.intercept, "r2": fit.r2},
                                rf"Young–Laplace, $\alpha_1$ = {a:.3g} J: slope = $\gamma$ (N/m)")
@@ -241,7 +243,7 @@ def _plot(out_dir, name, x, y, yerr, xlabel, ylabel, fit, title) -> str:
     ax.errorbar(x, y, yerr=yerr, fmt="o", capsize=3, label="sphlab")
     if fit is not None:
         xx = np.linspace(0.0, max(x) * 1.05, 50)
-        ax.plot(xx, fit["k"] * xx + fit["b"], "-", label=f"fit: {fit['k']:.4g} x + {fit['b']:.3g} (R² = {fit['r2']:.4f})")
+        ax.plot(xx, fit["k"] * xx + fit["b"], "-", label=f"fit: {fit['k']:.4g} x {fit['b']:+.3g} (R² = {fit['r2']:.4f})")
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
     ax.set_title(title, fontsize=10)

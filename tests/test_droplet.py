@@ -146,14 +146,29 @@ def test_paper_resolution_surface_tension():
 
 @pytest.mark.slow
 def test_paper_resolution_surface_tension_of_the_thermal_model():
-    """The `thermal` wetting model: γ(5.42e-4 J) = 0.28 N/m within 5 % by the mechanical pressure of a bulk 8 h deep
-    (measured 0.280 ± 0.006 N/m; docs/model.md §6e; a 1.6 mm drop with a 2.35 ms window, ≈ 4 min). Only this
-    drop's: the thermostatted reading falls with size (0.253 N/m at 2.4 mm), so the figure is not size-converged."""
+    """The `thermal` wetting model: γ(5.42e-4 J) = 0.28 N/m within 5 % by the mechanical pressure of a bulk 8 h deep,
+    read as the forces were exerted (measured 0.2855 ± 0.0038 N/m; docs/model.md §6f; a 1.6 mm drop with a
+    2.35 ms window, ≈ 4 min)."""
     m = Droplet(**{**droplet_protocol(1.6e-3), "wetting_model": "thermal", "t_end": 3e-3}).run().measured
     print(f"gamma = {m['gamma']:.4f} ± {m['gamma_sem']:.4f} N/m (p_av {m['p_av']:.0f} Pa)")
     assert m["pressure_method"] == "mechanical"
     assert m["gamma"] == pytest.approx(0.28, rel=0.05)
     assert m["gamma_sem"] < 0.01
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason="measured (docs/model.md §6f): single drops 0.2855, 0.2807, 0.2773 N/m against "
+                   "a slope of 0.3012 N/m (5-8 % apart, intercept -18.6 Pa, R^2 0.9998); read at the end-of-step "
+                   "velocities the drops were 11 % apart with a -69 Pa intercept. The rest is not separated (a "
+                   "curvature-dependent gamma of a surface ~3 h thick is one candidate)")
+def test_thermal_model_is_young_laplace_consistent():
+    """Under the thermostat too, ΔP against 1/R over three drops (1.6, 1.9, 2.4 mm) is a line whose slope is every
+    single drop's γ within 5 % (docs/model.md §6f; ≈ 15 min)."""
+    res = laplace_consistency(5.42e-4, (1.6e-3, 1.9e-3, 2.4e-3), wetting_model="thermal", t_end=3e-3)
+    print(res["gamma"], res["slope_gamma"], res["intercept"])
+    assert res["r2"] >= 0.99
+    for g in res["gamma"]:
+        assert g == pytest.approx(res["slope_gamma"], rel=0.05)
 
 
 def test_eos_choices_of_the_drop():

@@ -112,9 +112,10 @@ def test_paper_resolution_contact_angle():
 
 @pytest.mark.slow
 def test_paper_resolution_thermal_model_lands_in_the_papers_window_from_both_starts():
-    """The `thermal` wetting model (fluid liquid at u = 0.5 m/s, D = 0.0042, smooth wall at 0.55 L0) on the paper's
+    """The `thermal` wetting model (fluid liquid at u = 0.5 m/s, D = 0.0026, smooth wall at 0.51 L0) on the paper's
     2.5 mm² drop, α2 = 5.69e-4 J, 12 ms (window 10–12 ms): the semicircle advances, the 8:1 layer recedes, both
-    settle in 60–72° within 12° of each other, no film (measured 62.0° / 62.7°, docs/model.md §6e; ≈ 10 min)."""
+    settle in 60–72° within 12° of each other, no film (measured 66.4° / 65.8°, docs/model.md §6f; ≈ 10 min
+    each)."""
     kw = dict(wetting_model="thermal", area=2.5e-6, measure_start=1.0e-2, t_end=1.2e-2, sample_every=100)
     semi = _run(start="semicircle", **kw)
     flat = _run(start="rectangle", aspect=8.0, **kw)
@@ -136,7 +137,7 @@ def test_wetting_model_sets_its_values_unless_given():
             assert s.p[k] == v
     assert Sessile(wetting_model="fluid", c0=15.0).p.c0 == 15.0         # an explicit value wins
     hot = Sessile(wetting_model="thermal")
-    assert hot.p.thermal_speed == 0.5 and hot.p.pair_D == 0.0042 and hot.p.wall_spacing == 0.55
+    assert hot.p.thermal_speed == 0.5 and hot.p.pair_D == 0.0026 and hot.p.wall_spacing == 0.51
     std = Sessile()
     assert std.p.wetting_model == "standard" and std.p.c0 == wm.C0 and std.p.wall_spacing == wm.WALL_SPACING
     with pytest.raises(ParameterError, match="wetting_model"):

@@ -41,12 +41,12 @@ MODELS = {
     # Its γ(5.42e-4 J) is 0.253 N/m: at c0 = 20 m/s the summation-density surface's pressure ripple reaches deeper,
     # and the Young–Laplace bulk must lie 8 h below the surface (6.5 h read 0.276, docs/model.md §6e)
     "fluid": {"c0": 20.0, "pair_D": 0.0025, "wall_spacing": 0.52, "wall_model": "smooth", "bulk_depth": 8.0},
-    # the fluid liquid at a temperature (DPD thermostat, thermal speed 0.5 m/s; not the paper's model): the pair force
-    # raised to D = 0.0042 for γ(5.42e-4 J) = 0.28 N/m by the mechanical pressure of a bulk 8 h deep (0.280 / 0.273
-    # on drops of 1.6 / 1.9 mm side; 0.253 at 2.4 mm: the reading is not size-converged at a temperature), the smooth
-    # wall at 0.55 L0: the paper-size sessile drop is not pinned
-    # (docs/model.md §6e). Experimental: ≈ 2.5× the run time of the others, thermal noise in every sample
-    "thermal": {"c0": 20.0, "pair_D": 0.0042, "wall_spacing": 0.55, "wall_model": "smooth", "thermal_speed": 0.5,
+    # the fluid liquid at a temperature (DPD thermostat, thermal speed 0.5 m/s; not the paper's model), its pair force
+    # at D = 0.0026 for γ(5.42e-4 J) = 0.28 N/m by the mechanical pressure of a bulk 8 h deep (read as the forces were
+    # exerted: docs/model.md §6f), on the smooth wall at 0.51 L0: the paper-size sessile drop is not pinned and lands
+    # at 66° from a semicircle and from an 8:1 layer (docs/model.md §6e, §6f).
+    # Experimental: ≈ 2.5× the run time of the others, thermal noise in every sample
+    "thermal": {"c0": 20.0, "pair_D": 0.0026, "wall_spacing": 0.51, "wall_model": "smooth", "thermal_speed": 0.5,
                 "bulk_depth": 8.0},
 }
 
