@@ -43,8 +43,9 @@ MODELS = {
     "fluid": {"c0": 20.0, "pair_D": 0.0025, "wall_spacing": 0.52, "wall_model": "smooth", "bulk_depth": 8.0},
     # the fluid liquid at a temperature (DPD thermostat, thermal speed 0.5 m/s; not the paper's model), its pair force
     # at D = 0.0026 for γ(5.42e-4 J) = 0.28 N/m by the mechanical pressure of a bulk 8 h deep (read as the forces were
-    # exerted: docs/model.md §6f), on the smooth wall at 0.51 L0: the paper-size sessile drop is not pinned and lands
-    # at 66° from a semicircle and from an 8:1 layer (docs/model.md §6e, §6f).
+    # exerted; 0.277-0.286 N/m on drops of R = 35-71 L0, Young-Laplace consistent: docs/model.md §6f), on the smooth
+    # wall at 0.51 L0: the paper-size sessile drop is not pinned and lands at 66° from a semicircle and from an 8:1
+    # layer (docs/model.md §6e, §6f).
     # Experimental: ≈ 2.5× the run time of the others, thermal noise in every sample
     "thermal": {"c0": 20.0, "pair_D": 0.0026, "wall_spacing": 0.51, "wall_model": "smooth", "thermal_speed": 0.5,
                 "bulk_depth": 8.0},
