@@ -57,6 +57,7 @@ __all__ = ["evaluation_velocity", "force_virials", "kinetic_pressure", "mechanic
 #: the velocities a mechanical pressure can read (see :func:`force_virials`)
 VELOCITIES = ("evaluation", "current")
 
+
 def force_virials(solver, velocities: str = "evaluation") -> dict[str, np.ndarray]:
     """Per-particle virial ``½ Σ_j r_ij·F_ij`` of each liquid–liquid pair force at the solver's current state.
 
@@ -65,10 +66,10 @@ def force_virials(solver, velocities: str = "evaluation") -> dict[str, np.ndarra
     the solver's last evaluation, which all integrators make at the current
     positions (no neighbour search is repeated); densities, pressures, sound
     speeds and velocities are those of that evaluation (``ctx.velocity``), so
-    that each force is read as it was exerted. A force
-    that reads fluid–fluid pairs but declares no pair virial is left out with
-    a warning naming it. If the solver's state has moved since its last
-    evaluation, the pairs are searched afresh at the current positions.
+    that each force is read as it was exerted. A force that reads fluid–fluid
+    pairs but declares no pair virial is left out with a warning naming it. If
+    the solver's state has moved since its last evaluation, the pairs are
+    searched afresh at the current positions (and the current velocities read).
 
     Parameters
     ----------
