@@ -59,16 +59,19 @@ class DPDThermostat(Force):
     def cutoff(self, kernel) -> float:
         return self.rc
 
+    def _near(self, pg):
+        """Indices into ``pg`` of the pairs inside r_c, their ``i``, ``j``, ``r`` (m) and weight ``w = 1 − r/r_c``."""
+        # the pair list is cut at the kernel support (3 h): keep the few pairs inside r_c
+        near = np.flatnonzero(pg.r2 < self.rc * self.rc)
+        r = np.sqrt(pg.r2[near])           # not pg.r: that would take the root of every pair in the list
+        return near, np.asarray(pg.i)[near], np.asarray(pg.j)[near], r, 1.0 - r / self.rc
+
     def accelerate(self, ctx, acc):
         pg = ctx.group("ff")
         if pg is None or len(pg) == 0:
             return
         t = float(ctx.t)
-        # the pair list is cut at the kernel support (3 h): keep the few pairs inside r_c
-        near = np.flatnonzero(pg.r2 < self.rc * self.rc)
-        i, j = np.asarray(pg.i)[near], np.asarray(pg.j)[near]
-        r = np.sqrt(pg.r2[near])           # not pg.r: that would take the root of every pair in the list
-        w = 1.0 - r / self.rc
+        near, i, j, r, w = self._near(pg)
         e = pg.dx[near] / np.maximum(r, 1e-300)[:, None]
         v = ctx.particles.v
         ev = np.einsum("ij,ij->i", e, v[i] - v[j])
@@ -94,11 +97,8 @@ class DPDThermostat(Force):
         ``thermal`` drop, docs/model.md §6e: 0.1 ± 2 Pa against an artificial-
         viscosity pressure of 1.4 kPa).
         """
-        near = np.flatnonzero(pg.r2 < self.rc * self.rc)
-        r = np.sqrt(pg.r2[near])
-        w = 1.0 - r / self.rc
+        near, i, j, r, w = self._near(pg)
         v = ctx.particles.v
-        i, j = np.asarray(pg.i)[near], np.asarray(pg.j)[near]
         # r_ij·v_ij = r (e·v_ij)
         rv = np.einsum("ij,ij->i", pg.dx[near], v[i] - v[j])
         return near, -ctx.particles.m[i] * self.rate * w * w * rv

@@ -127,23 +127,22 @@ class LaminarViscosity(Force):
         return self.eta > 0
 
     def accelerate(self, ctx, acc):
-        P = ctx.particles
-        h = ctx.kernel.h
         for g, pg in ctx.groups(self.groups):
-            i, j = pg.i, pg.j
-            rdw = pg.r2 * pg.F                       # r_ij·∇_i W_ij = F r²
-            s = 2.0 * self.eta / (P.rho.take(i) * P.rho.take(j)) * rdw / (pg.r ** 2 + self.eps * h * h)
-            f = s[:, None] * ctx.velocity_difference(pg, ghost=g != "ff")
+            f = self._coefficient(ctx, pg)[:, None] * ctx.velocity_difference(pg, ghost=g != "ff")
             mi, mj = ctx.pair_masses(pg)
             scatter_pair_weighted(acc, pg, f, mi, mj, symmetric=g == "ff")
 
-    def pair_virial(self, ctx, pg):
-        # F_ij = m_i m_j s_ij v_ij is not central: r_ij·F_ij = m_i m_j s_ij (r_ij·v_ij), the viscous stress's share
+    def _coefficient(self, ctx, pg) -> np.ndarray:
+        """``s_ij = (μ_i + μ_j)/(ρ_i ρ_j) · r_ij·∇_i W_ij / (r_ij² + ε h²)`` of the pairs of ``pg``."""
         P = ctx.particles
         h = ctx.kernel.h
-        s = 2.0 * self.eta / (P.rho.take(pg.i) * P.rho.take(pg.j)) * pg.r2 * pg.F / (pg.r2 + self.eps * h * h)
+        # r_ij·∇_i W_ij = F r²
+        return 2.0 * self.eta / (P.rho.take(pg.i) * P.rho.take(pg.j)) * pg.r2 * pg.F / (pg.r2 + self.eps * h * h)
+
+    def pair_virial(self, ctx, pg):
+        # F_ij = m_i m_j s_ij v_ij is not central: r_ij·F_ij = m_i m_j s_ij (r_ij·v_ij), the viscous stress's share
         mi, mj = ctx.pair_masses(pg)
-        return None, np.asarray(mi) * np.asarray(mj) * s * ctx.velocity_dot_separation(pg)
+        return None, np.asarray(mi) * np.asarray(mj) * self._coefficient(ctx, pg) * ctx.velocity_dot_separation(pg)
 
     def timestep_limit(self, ctx):
         rho0 = ctx.eos.rho0
