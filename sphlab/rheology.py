@@ -157,11 +157,32 @@ def plot_flow_curve(curves, path: str, labels=None) -> str:
     return path
 
 
+def _read_curves(paths) -> list:
+    """Earlier :func:`flow_curve` results (``flow_curve.json`` files) for ``--compare``."""
+    curves = []
+    for path in paths:
+        try:
+            with open(path) as fh:
+                curves.append(json.load(fh))
+        except (OSError, ValueError) as exc:
+            raise ParameterError(f"--compare: cannot read a flow_curve.json from {path!r}: {exc}") from None
+    return curves
+
+
 def _cmd(args) -> int:
     from .scenes import get_scene
     params = get_scene("kolmogorov").parse_assignments(args.set)
+    # checked before the runs, so that a typo does not cost the whole flow curve
+    if args.compare and not args.out:
+        raise ParameterError("--compare needs --out DIR (the comparison figure is written there)")
+    earlier = _read_curves(args.compare or ())
     res = flow_curve(_floats(args.stresses, "stresses", "Pa"), out_dir=args.out, progress=bool(args.progress),
                      **params)
+    png = None
+    if earlier:
+        curves = [res, *earlier]
+        png = plot_flow_curve(curves, os.path.join(args.out, "flow_curve_compare.png"),
+                              labels=[curve_label(c) for c in curves])
     if args.json:
         print(json.dumps(res, default=float))
         return 0
@@ -173,17 +194,8 @@ def _cmd(args) -> int:
           f"yield stress in [{lo:g}, {hi:g}] Pa" + ("" if res["monotone"] else " (not monotone: noisy)"))
     if args.out:
         print(f"table and figure in {args.out}")
-        if args.compare:
-            curves = [res]
-            for path in args.compare:
-                try:
-                    with open(path) as fh:
-                        curves.append(json.load(fh))
-                except (OSError, ValueError) as exc:
-                    raise ParameterError(f"--compare: cannot read a flow_curve.json from {path!r}: {exc}") from None
-            png = plot_flow_curve(curves, os.path.join(args.out, "flow_curve_compare.png"),
-                                  labels=[curve_label(c) for c in curves])
-            print(f"comparison figure: {png}")
+    if png:
+        print(f"comparison figure: {png}")
     return 0
 
 

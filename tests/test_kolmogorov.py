@@ -95,6 +95,15 @@ def test_rheology_cli_compares_curves(tmp_path, capsys):
     assert "--compare: cannot read" in capsys.readouterr().err
 
 
+def test_rheology_cli_refuses_compare_without_out(tmp_path, capsys, monkeypatch):
+    """``--compare`` writes its figure into ``--out``: without it the command stops before any run."""
+    from sphlab import rheology
+    from sphlab.cli import main
+    monkeypatch.setattr(rheology, "flow_curve", lambda *a, **k: pytest.fail("ran the flow curve"))
+    assert main(["rheology", "--stresses", "10", "--compare", str(tmp_path / "a.json")]) != 0
+    assert "--compare needs --out" in capsys.readouterr().err
+
+
 def test_flow_curve_writes_table_and_figure(tmp_path):
     res = flow_curve([10.0, 30.0], out_dir=str(tmp_path), alpha1=0.0, n=20, t_end=4e-4, measure_start=3e-4)
     assert res["flowing"] == [True, True] and res["yield_stress"] == [0.0, 10.0]
