@@ -171,6 +171,26 @@ def test_thermal_model_is_young_laplace_consistent():
         assert g == pytest.approx(0.28, rel=0.05)
 
 
+@pytest.mark.slow
+@pytest.mark.filterwarnings("ignore:droplet. a drop of radius")        # the square's own γ is not read
+def test_at_seven_metres_per_second_gamma_is_linear_and_the_square_rounds():
+    """The concavity of γ(α1) is the summation-density skin's, whose share falls with c0 (docs/model.md §4, tenth
+    session; `benchmarks/linear_or_liquid.py`): at c0 = 7 m/s, D = 0.02, the paper's seven α1 on 1.6 mm drops give
+    R² = 0.9913 (standard c0 = 12.5 m/s: 0.930), and the 30 × 30 square still rounds (spread 0.75 L0). ≈ 2 min."""
+    from sphlab.calibrate import calibrate_surface_tension
+    model = {"c0": 7.0, "pair_D": 0.02}
+    cal = calibrate_surface_tension((2e-5, 1e-4, 2e-4, 3e-4, 4e-4, 5.42e-4, 5.5e-4), plot=False, start="circle",
+                                    side=1.6e-3, damp_start=0.0, damp_end=6.0377e-4, measure_start=6.5377e-4,
+                                    t_end=9e-4, **model)
+    print(cal["gamma"], cal["fit"])
+    g = cal["gamma"]
+    assert np.all(np.diff(g[:6]) > 0) and g[6] == pytest.approx(g[5], rel=0.02)   # 5.5e-4 J is 1.5 % above 5.42e-4
+    assert cal["fit"]["r2"] >= 0.99
+    sq = Droplet(side=30 * L0, start="square", damping=0.0, measure_start=0.7e-3, t_end=0.8e-3, sample_every=20,
+                 **model).run().measured
+    assert sq["circularity"] >= 0.97 and sq["spread_L0"] < 1.5
+
+
 def test_eos_choices_of_the_drop():
     """The EOS lever of docs/model.md: a clamped Tait law has no tension, the linear law follows c0² (ρ − ρ0)."""
     from sphlab.eos import TaitEOS

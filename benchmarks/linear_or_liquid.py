@@ -1,0 +1,117 @@
+"""Linear γ(α1) or a liquid: the wetting model's trade-off along the sound speed (docs/model.md §4).
+
+For each configuration (droplet/kolmogorov parameters, e.g. ``c0=3,pair_D=0.0252,jitter=0.1``; ``""`` is
+the standard model) the script measures
+
+* γ(α1) over the paper's seven α1 (2e-5 … 5.5e-4 J) on 1.6 mm drops (R ≈ 35 L0; damped from t = 0, which
+  the stiff c0 = 3 m/s pair force needs, window 0.65–0.9 ms) and the linear fit's k, b and R² (the issue's
+  criterion: R² ≥ 0.99);
+* whether it is a liquid: the 30 × 30 square relaxing undamped for 0.8 ms (circularity, boundary spread in
+  L0; the issue's criterion: ≥ 0.97 and < 1.5 L0) and the yield stress bracketed on the ladder of
+  ``yield_stress.py`` (Kolmogorov flow, 24 L0 box), with its figure of merit τ_lo·R/γ for the paper's
+  sessile drop (R = 1.26 mm);
+
+and prints one row per configuration. ``--out DIR`` also writes ``linear_or_liquid.json`` and
+``linear_or_liquid.png`` (R² and the square's spread against c0)::
+
+    python benchmarks/linear_or_liquid.py "c0=3,pair_D=0.0252,jitter=0.1" "c0=8" "" --out runs/lol
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import time
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+
+from yield_stress import DROPLET_KEYS, R_PAPER, bracket, parse  # noqa: E402
+
+from sphlab.calibrate import _run_scene, calibrate_surface_tension  # noqa: E402
+from sphlab.errors import SimulationDiverged  # noqa: E402
+from sphlab.scenes import get_scene  # noqa: E402
+
+ALPHAS = (2e-5, 1e-4, 2e-4, 3e-4, 4e-4, 5.42e-4, 5.5e-4)
+#: 1.6 mm drops, damped from the start (at c0 = 3 m/s a jittered circle otherwise throws a particle past c0)
+GAMMA_PROTOCOL = dict(start="circle", side=1.6e-3, damp_start=0.0, damp_end=6.0377e-4, measure_start=6.5377e-4,
+                      t_end=9e-4)
+#: the issue's square (tests/test_droplet.py::test_square_relaxes_to_a_circle)
+SQUARE = dict(side=30 * 2.5e-5, start="square", damping=0.0, measure_start=7e-4, t_end=8e-4, sample_every=20)
+
+
+def measure(cfg: str) -> dict:
+    """One configuration's row (see the module docstring)."""
+    t0 = time.perf_counter()
+    p = parse(cfg)
+    drop = {k: v for k, v in p.items() if k in DROPLET_KEYS}
+    cal = calibrate_surface_tension(ALPHAS, plot=False, **GAMMA_PROTOCOL, **drop)
+    sq = _run_scene("droplet", {**SQUARE, **drop})
+    lo, hi, seen = bracket(p)
+    g = cal["gamma"][ALPHAS.index(5.42e-4)]
+    resolved = get_scene("droplet")(**drop).p
+    return {"config": cfg, "c0": resolved.c0, "pair_D": resolved.pair_D, "params": {k: float(v) if isinstance(v, (int, float)) else v for k, v in drop.items()},
+            "alpha1": list(ALPHAS), "gamma": cal["gamma"], "gamma_sem": cal["gamma_sem"], "fit": cal["fit"],
+            "gamma_nominal": g, "square_circularity": sq["circularity"], "square_spread_L0": sq["spread_L0"],
+            "yield_lo": lo, "yield_hi": hi, "ladder": {str(k): v for k, v in seen.items()},
+            "merit": lo * R_PAPER / g, "seconds": time.perf_counter() - t0}
+
+
+def plot(rows: list, path: str) -> str:
+    """R² of γ(α1) and the square's boundary spread against c0: the two criteria pull c0 apart."""
+    from sphlab._mpl import pyplot
+    plt = pyplot()
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(9.0, 3.6))
+    for r in rows:
+        c0, lab = r["c0"], f"D = {r['pair_D']:g}" + (f", {r['config']}" if "wetting_model" in r["config"] else "")
+        a1.plot(c0, r["fit"]["r2"], "o", color="tab:blue")
+        a1.annotate(lab, (c0, r["fit"]["r2"]), textcoords="offset points", xytext=(5, 3), fontsize=7)
+        a2.plot(c0, r["square_spread_L0"], "o", color="tab:red")
+        a2.annotate(f"τy {r['yield_lo']:g}–{r['yield_hi']:g} Pa", (c0, r["square_spread_L0"]),
+                    textcoords="offset points", xytext=(5, 3), fontsize=7)
+    a1.axhline(0.99, color="k", ls="--", lw=0.8)
+    a2.axhline(1.5, color="k", ls="--", lw=0.8)
+    for a in (a1, a2):
+        a.set_xscale("log")
+        a.minorticks_off()
+        a.set_xlabel("artificial sound speed c0 (m/s)")
+        a.set_xticks([3, 5, 8, 12.5, 20], ["3", "5", "8", "12.5", "20"])
+    a1.set_ylabel(r"$R^2$ of $\gamma = k\alpha_1 + b$ (7 drops)")
+    a2.set_ylabel(r"30 × 30 square: boundary spread ($L_0$)")
+    a1.set_title("linear γ(α1): R² ≥ 0.99 above the line", fontsize=9)
+    a2.set_title("a liquid: spread < 1.5 L0 below the line", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("configs", nargs="+", help='comma-separated NAME=VALUE lists; "" is the standard model')
+    ap.add_argument("--out", help="directory for linear_or_liquid.json and .png")
+    args = ap.parse_args(argv)
+    print(f"{'configuration':34s} {'gamma(5.42e-4)':>14s} {'k (N/mJ)':>9s} {'b (N/m)':>8s} {'R2':>7s} "
+          f"{'circ':>6s} {'spread':>7s} {'yield (Pa)':>12s} {'tau R/g':>8s} {'s':>5s}")
+    rows = []
+    for cfg in args.configs:
+        try:
+            r = measure(cfg)
+        except SimulationDiverged as exc:          # a configuration too stiff to start: say so, go on
+            print(f"{cfg or '(standard)':34s} diverged: {str(exc).split(';')[0]}", flush=True)
+            continue
+        rows.append(r)
+        ys = f"[{r['yield_lo']:g}, {r['yield_hi']:g}]"
+        print(f"{cfg or '(standard)':34s} {r['gamma_nominal']:14.4f} {r['fit']['k']:9.1f} {r['fit']['b']:8.4f} "
+              f"{r['fit']['r2']:7.4f} {r['square_circularity']:6.3f} {r['square_spread_L0']:7.2f} "
+              f"{ys:>12s} {r['merit']:8.3f} {r['seconds']:5.0f}", flush=True)
+    if args.out and rows:
+        os.makedirs(args.out, exist_ok=True)
+        with open(os.path.join(args.out, "linear_or_liquid.json"), "w") as fh:
+            json.dump(rows, fh, indent=1)
+        print("figure:", plot(rows, os.path.join(args.out, "linear_or_liquid.png")))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
