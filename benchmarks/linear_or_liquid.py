@@ -57,18 +57,29 @@ def measure(cfg: str) -> dict:
             "merit": lo * R_PAPER / g, "seconds": time.perf_counter() - t0}
 
 
+def _offsets(rows: list, values: list) -> list:
+    """Label offsets (points): among the points sharing a c0 the highest is labelled above, the others below."""
+    out = []
+    for r, v in zip(rows, values):
+        rank = sum(1 for q, w in zip(rows, values) if q["c0"] == r["c0"] and w > v)
+        out.append(3 - 11 * rank)
+    return out
+
+
 def plot(rows: list, path: str) -> str:
     """R² of γ(α1) and the square's boundary spread against c0: the two criteria pull c0 apart."""
     from sphlab._mpl import pyplot
     plt = pyplot()
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(9.0, 3.6))
-    for r in rows:
+    r2 = [r["fit"]["r2"] for r in rows]
+    spread = [r["square_spread_L0"] for r in rows]
+    for r, y1, y2, d1, d2 in zip(rows, r2, spread, _offsets(rows, r2), _offsets(rows, spread)):
         c0, lab = r["c0"], f"D = {r['pair_D']:g}" + (f", {r['config']}" if "wetting_model" in r["config"] else "")
-        a1.plot(c0, r["fit"]["r2"], "o", color="tab:blue")
-        a1.annotate(lab, (c0, r["fit"]["r2"]), textcoords="offset points", xytext=(5, 3), fontsize=7)
-        a2.plot(c0, r["square_spread_L0"], "o", color="tab:red")
-        a2.annotate(f"τy {r['yield_lo']:g}–{r['yield_hi']:g} Pa", (c0, r["square_spread_L0"]),
-                    textcoords="offset points", xytext=(5, 3), fontsize=7)
+        a1.plot(c0, y1, "o", color="tab:blue")
+        a1.annotate(lab, (c0, y1), textcoords="offset points", xytext=(5, d1), fontsize=7)
+        a2.plot(c0, y2, "o", color="tab:red")
+        a2.annotate(f"D = {r['pair_D']:g}: τy {r['yield_lo']:g}–{r['yield_hi']:g} Pa", (c0, y2),
+                    textcoords="offset points", xytext=(5, d2), fontsize=7)
     a1.axhline(0.99, color="k", ls="--", lw=0.8)
     a2.axhline(1.5, color="k", ls="--", lw=0.8)
     for a in (a1, a2):
@@ -88,9 +99,18 @@ def plot(rows: list, path: str) -> str:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("configs", nargs="+", help='comma-separated NAME=VALUE lists; "" is the standard model')
+    ap.add_argument("configs", nargs="*", help='comma-separated NAME=VALUE lists; "" is the standard model')
     ap.add_argument("--out", help="directory for linear_or_liquid.json and .png")
+    ap.add_argument("--replot", metavar="JSON", help="only redraw the figure of an earlier run's "
+                    "linear_or_liquid.json (into --out, or beside it)")
     args = ap.parse_args(argv)
+    if args.replot:
+        with open(args.replot) as fh:
+            rows = json.load(fh)
+        print("figure:", plot(rows, os.path.join(args.out or os.path.dirname(args.replot), "linear_or_liquid.png")))
+        return 0
+    if not args.configs:
+        ap.error("give at least one configuration (or --replot JSON)")
     print(f"{'configuration':34s} {'gamma(5.42e-4)':>14s} {'k (N/mJ)':>9s} {'b (N/m)':>8s} {'R2':>7s} "
           f"{'circ':>6s} {'spread':>7s} {'yield (Pa)':>12s} {'tau R/g':>8s} {'s':>5s}")
     rows = []
