@@ -2,8 +2,10 @@
 
     python benchmarks/fig6_capillary.py --out runs/fig6 [--workers 2] [--dask-local N]
 
-Runs η* = 0.003 Pa·s and η* = 0, advancing and receding, at four substrate
-speeds spanning two decades (0.2 … 20 mm/s) on the ``coarse`` preset
+Runs η* = 0.003 Pa·s and η* = 0, advancing and receding, at six substrate
+speeds spanning three decades (0.2 … 300 mm/s; the paper's 0.002–20 mm/s
+reach Ca ≈ 1e-1 there, this model's η = 0.04 Pa·s reaches Ca ≈ 0.04 only at
+300 mm/s; 700 mm/s pushes a particle into the substrate at the start) on the ``coarse`` preset
 (L0 = 50 µm, h = 3 L0), then writes the analysis (`sphlab dca`): the table of
 (speed, Ca, θ), the power-law fits, the rate dependence per direction and η*
 (``span``, ``max_dev``) and the PNG figures. Each case moves the substrate for
@@ -27,7 +29,7 @@ from sphlab.sweep import Sweep, grid
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--out", default="runs/fig6")
-    ap.add_argument("--speeds", default="2e-4,1e-3,5e-3,2e-2", help="substrate speeds (m/s)")
+    ap.add_argument("--speeds", default="2e-4,1e-3,5e-3,2e-2,1e-1,3e-1", help="substrate speeds (m/s)")
     ap.add_argument("--eta-star", default="0.003,0", help="interfacial viscosities (Pa s)")
     ap.add_argument("--preset", default="coarse")
     ap.add_argument("--max-time", type=float, default=0.06, help="longest moving time per case (s)")

@@ -25,6 +25,7 @@ import numpy as np
 
 from ._mpl import pyplot
 from .errors import ParameterError
+from .validation import check_choice
 from .measure import cos_difference, fit_power_law
 from .measure.powerlaw import bracke_1989, jiang_1979, seebergh_berg_1992
 
@@ -174,8 +175,13 @@ def _theta_s_of(cases: list[CaseSamples], direction: str, sel: list[CaseSamples]
     return quasi_static(cases, direction, eta=etas.pop() if len(etas) == 1 else None)
 
 
-def power_law(cases: list[CaseSamples], direction: str, eta_star: float, theta_s: float | None = None):
-    """Fit Eq. 2 to every steady sample of ``direction`` at ``eta_star``; return (fit, θs, method).
+def power_law(cases: list[CaseSamples], direction: str, eta_star: float, theta_s: float | None = None,
+              per: str = "sample"):
+    """Fit Eq. 2 to the steady samples of ``direction`` at ``eta_star``; return (fit, θs, method).
+
+    ``per="sample"`` fits every steady sample (the paper's Fig. 7 histogram); ``per="case"`` fits one point a
+    run, its mean Ca and mean θ, so that the many slow-run samples whose |θ − θs| is the angle's noise
+    (1–3°, a Δcos that does not fall with Ca) do not flatten B.
 
     θs defaults to :func:`quasi_static` over the cases of that direction and
     bulk viscosity η at *every* η*: the quasi-static angle is a static
@@ -183,14 +189,19 @@ def power_law(cases: list[CaseSamples], direction: str, eta_star: float, theta_s
     η* of a sweep — but not other η, whose artificial viscosity (with
     ``av_from_eta``) relaxes the meniscus differently.
     """
+    check_choice("per", per, ("sample", "case"))
     sel = [c for c in cases if c.direction == direction and np.isclose(c.eta_star, eta_star)]
     if not sel:
         raise ParameterError(f"no {direction} cases with eta* = {eta_star}")
     method = "given"
     if theta_s is None:
         theta_s, method = _theta_s_of(cases, direction, sel)
-    ca = np.concatenate([c.ca for c in sel])
-    th = np.concatenate([c.theta for c in sel])
+    if per == "case":
+        ca = np.array([c.ca_mean for c in sel])
+        th = np.array([c.theta_mean for c in sel])
+    else:
+        ca = np.concatenate([c.ca for c in sel])
+        th = np.concatenate([c.theta for c in sel])
     dcos = np.abs(cos_difference(th, theta_s))
     return fit_power_law(ca, dcos), theta_s, method
 
@@ -348,7 +359,9 @@ def fit_table(cases: list[CaseSamples]) -> list[dict]:
     speed and ``max_dev`` = the largest |θ − θs| over the runs (deg): the
     acceptance figures of the Fig. 6 experiment (≥ 10° with F_vis, ±4°
     without). Where the power law cannot be fitted (e.g. no rate
-    dependence at η* = 0) A and B are ``None``.
+    dependence at η* = 0) A and B are ``None``. ``A``, ``B``, ``r2``, ``n``
+    fit every steady sample; ``A_case``, ``B_case``, ``r2_case``, ``n_case``
+    (with ``*_err``) fit one point a run (:func:`power_law`, ``per="case"``).
     """
     rows = []
     for direction in ("advance", "recede"):
@@ -361,14 +374,16 @@ def fit_table(cases: list[CaseSamples]) -> list[dict]:
                 continue
             row = {"direction": direction, "eta_star": es, "theta_s": theta_s, "theta_s_method": method,
                    "span": sel[-1].theta_mean - sel[0].theta_mean,
-                   "max_dev": max(abs(c.theta_mean - theta_s) for c in sel), "speeds": len({c.speed for c in sel}),
-                   "A": None, "A_err": None, "B": None, "B_err": None, "r2": None, "n": 0}
-            try:
-                fit, _, _ = power_law(cases, direction, es, theta_s=theta_s)
-                row.update({"A": fit.A, "A_err": fit.A_err, "B": fit.B, "B_err": fit.B_err, "r2": fit.r2,
-                            "n": fit.n})
-            except (ParameterError, ValueError, FloatingPointError):
-                pass
+                   "max_dev": max(abs(c.theta_mean - theta_s) for c in sel), "speeds": len({c.speed for c in sel})}
+            for per, tag in (("sample", ""), ("case", "_case")):
+                row.update({f"A{tag}": None, f"A{tag}_err": None, f"B{tag}": None, f"B{tag}_err": None,
+                            f"r2{tag}": None, f"n{tag}": 0})
+                try:
+                    fit, _, _ = power_law(cases, direction, es, theta_s=theta_s, per=per)
+                    row.update({f"A{tag}": fit.A, f"A{tag}_err": fit.A_err, f"B{tag}": fit.B,
+                                f"B{tag}_err": fit.B_err, f"r2{tag}": fit.r2, f"n{tag}": fit.n})
+                except (ParameterError, ValueError, FloatingPointError):
+                    pass
             rows.append(row)
     return rows
 
@@ -516,6 +531,9 @@ def register_cli(sub) -> None:
             for r in res["fits"]:
                 fit = (f"A={r['A']:.3g}±{r['A_err']:.2g} B={r['B']:.3f}±{r['B_err']:.3f} (n={r['n']})"
                        if r["A"] is not None else "no power-law fit")
+                if r.get("A_case") is not None:
+                    fit += (f"; per run: A={r['A_case']:.3g}±{r['A_case_err']:.2g} "
+                            f"B={r['B_case']:.3f}±{r['B_case_err']:.3f} (n={r['n_case']})")
                 print(f"{r['direction']} eta*={r['eta_star']:g}: theta_s={r['theta_s']:.2f} ({r['theta_s_method']}); "
                       f"span {r['span']:+.1f} deg, max |theta - theta_s| {r['max_dev']:.1f} deg; {fit}")
         return 0

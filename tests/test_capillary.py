@@ -408,3 +408,26 @@ def test_ab_figure_without_fvis_fits_draws_quietly(tmp_path):
         warnings.simplefilter("error")                       # matplotlib's "no artists with labels" warning
         fig_ab_vs_eta_star(rows, str(tmp_path / "ab.png"))
     assert (tmp_path / "ab.png").stat().st_size > 1000
+
+
+def test_power_law_per_case_is_not_flattened_by_the_noise_of_slow_runs():
+    """Many slow-run samples whose |θ − θs| is noise pull a per-sample B towards 0; the per-run fit (one mean point
+    a run) recovers the B the run means follow."""
+    from sphlab.dca import CaseSamples, fit_table, power_law
+    rng = np.random.default_rng(3)
+    theta_s, A, B = 80.0, 2.0, 0.5
+    cases = []
+    for speed, ca in ((2e-4, 1e-5), (1e-3, 1e-4), (5e-3, 1e-3), (2e-2, 1e-2), (1e-1, 1e-1)):
+        th_mean = float(np.degrees(np.arccos(np.cos(np.radians(theta_s)) - A * ca ** B)))
+        n = 400 if speed < 5e-3 else 40                     # slow runs: long windows, many samples
+        th = th_mean + rng.normal(0.0, 2.0, n)              # 2° of angle noise
+        cases.append(CaseSamples("advance", speed, 0.003, 0.04, np.full(n, ca), th, th_mean, ca,
+                                 theta_start=theta_s, start="quasi_static"))
+    per_sample, _, _ = power_law(cases, "advance", 0.003, theta_s=theta_s)
+    per_case, _, _ = power_law(cases, "advance", 0.003, theta_s=theta_s, per="case")
+    assert per_case.B == pytest.approx(B, abs=0.02) and per_case.n == 5
+    assert per_sample.B < 0.8 * B                            # the noise floor flattens it
+    (row,) = fit_table(cases)
+    assert row["B_case"] == pytest.approx(per_case.B) and row["n_case"] == 5 and row["B"] == pytest.approx(per_sample.B)
+    with pytest.raises(ParameterError, match="per"):
+        power_law(cases, "advance", 0.003, per="run")
