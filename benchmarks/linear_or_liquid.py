@@ -28,16 +28,14 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 from yield_stress import DROPLET_KEYS, R_PAPER, bracket, parse  # noqa: E402
 
-from sphlab.calibrate import _run_scene, calibrate_surface_tension  # noqa: E402
+from sphlab.calibrate import PAPER_ALPHA1, SQUARE_PRESET, _run_scene, calibrate_surface_tension  # noqa: E402
 from sphlab.errors import SimulationDiverged  # noqa: E402
 from sphlab.scenes import get_scene  # noqa: E402
 
-ALPHAS = (2e-5, 1e-4, 2e-4, 3e-4, 4e-4, 5.42e-4, 5.5e-4)
+ALPHAS = PAPER_ALPHA1
 #: 1.6 mm drops, damped from the start (at c0 = 3 m/s a jittered circle otherwise throws a particle past c0)
 GAMMA_PROTOCOL = dict(start="circle", side=1.6e-3, damp_start=0.0, damp_end=6.0377e-4, measure_start=6.5377e-4,
                       t_end=9e-4)
-#: the issue's square (tests/test_droplet.py::test_square_relaxes_to_a_circle)
-SQUARE = dict(side=30 * 2.5e-5, start="square", damping=0.0, measure_start=7e-4, t_end=8e-4, sample_every=20)
 
 
 def measure(cfg: str) -> dict:
@@ -46,7 +44,7 @@ def measure(cfg: str) -> dict:
     p = parse(cfg)
     drop = {k: v for k, v in p.items() if k in DROPLET_KEYS}
     cal = calibrate_surface_tension(ALPHAS, plot=False, **GAMMA_PROTOCOL, **drop)
-    sq = _run_scene("droplet", {**SQUARE, **drop})
+    sq = _run_scene("droplet", {**SQUARE_PRESET, **drop})
     lo, hi, seen = bracket(p)
     g = cal["gamma"][ALPHAS.index(5.42e-4)]
     resolved = get_scene("droplet")(**drop).p
@@ -107,7 +105,9 @@ def main(argv=None) -> int:
     if args.replot:
         with open(args.replot) as fh:
             rows = json.load(fh)
-        print("figure:", plot(rows, os.path.join(args.out or os.path.dirname(args.replot), "linear_or_liquid.png")))
+        out = args.out or os.path.dirname(args.replot) or "."
+        os.makedirs(out, exist_ok=True)
+        print("figure:", plot(rows, os.path.join(out, "linear_or_liquid.png")))
         return 0
     if not args.configs:
         ap.error("give at least one configuration (or --replot JSON)")

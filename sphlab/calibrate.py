@@ -34,6 +34,11 @@ from .validation import check_array, check_nonnegative, check_positive, check_re
 #: 25 µm, damped relaxation, short averaging window); user parameters override them
 DROPLET_PRESET = {"start": "circle", "side": 1.325e-3, "damp_start": 5e-5, "damp_end": 5e-4,
                   "measure_start": 5.5e-4, "t_end": 7.5e-4}
+#: the paper's seven α1 values of Fig. 3b (J)
+PAPER_ALPHA1 = (2e-5, 1e-4, 2e-4, 3e-4, 4e-4, 5.42e-4, 5.5e-4)
+#: the issue's liquidity check: a 30 × 30 square at L0 = 25 µm relaxing undamped for 0.8 ms (circularity, spread)
+SQUARE_PRESET = {"side": 30 * 2.5e-5, "start": "square", "damping": 0.0, "measure_start": 7e-4, "t_end": 8e-4,
+                 "sample_every": 20}
 #: sessile settings of the calibration runs (a 0.6 mm² semicircle at L0 = 25 µm)
 SESSILE_PRESET = {"area": 0.6e-6, "start": "semicircle", "measure_start": 2.5e-3, "t_end": 3.0e-3,
                   "sample_every": 50}

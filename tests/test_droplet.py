@@ -10,7 +10,8 @@ import math
 import numpy as np
 import pytest
 
-from sphlab.calibrate import DROPLET_PRESET, droplet_protocol, laplace_consistency, linear_fit
+from sphlab.calibrate import (DROPLET_PRESET, PAPER_ALPHA1, SQUARE_PRESET, droplet_protocol, laplace_consistency,
+                              linear_fit)
 from sphlab.measure import laplace_slope
 from sphlab.scenes.droplet import Droplet, drop_shape
 
@@ -22,7 +23,7 @@ def _drop(**kw):
 
 
 def test_square_relaxes_to_a_circle():
-    sc = Droplet(side=30 * L0, start="square", damping=0.0, measure_start=0.7e-3, t_end=0.8e-3, sample_every=20)
+    sc = Droplet(**SQUARE_PRESET)
     x0 = sc.positions()
     s0 = drop_shape(x0, L0)
     assert s0["circularity"] < 0.85 and s0["spread"] > 5.0          # it starts as a square
@@ -39,8 +40,7 @@ def test_fluid_model_relaxes_and_its_gamma_is_depth_converged():
     (`sphlab calibrate laplace --alpha1 5.42e-4 --sides 1.6e-3 1.9e-3 2.4e-3 --set wetting_model=fluid`: 0.2531,
     0.2518, 0.2532, slope 0.2528, intercept −0.13 Pa; §6e). At the 6.5 h of the standard model the same drops
     read 0.276–0.263, falling with size (intercept −44.5 Pa): the depth matters at c0 = 20 m/s."""
-    sq = Droplet(wetting_model="fluid", side=30 * L0, start="square", damping=0.0, measure_start=0.7e-3,
-                 t_end=0.8e-3, sample_every=20).run().measured
+    sq = Droplet(**SQUARE_PRESET, wetting_model="fluid").run().measured
     assert sq["circularity"] >= 0.97 and sq["spread_L0"] < 1.5
     m = Droplet(**droplet_protocol(1.6e-3), wetting_model="fluid").run().measured
     print(f"fluid model: gamma = {m['gamma']:.4f} ± {m['gamma_sem']:.4f} N/m")
@@ -179,15 +179,14 @@ def test_at_seven_metres_per_second_gamma_is_linear_and_the_square_rounds():
     R² = 0.9913 (standard c0 = 12.5 m/s: 0.930), and the 30 × 30 square still rounds (spread 0.75 L0). ≈ 2 min."""
     from sphlab.calibrate import calibrate_surface_tension
     model = {"c0": 7.0, "pair_D": 0.02}
-    cal = calibrate_surface_tension((2e-5, 1e-4, 2e-4, 3e-4, 4e-4, 5.42e-4, 5.5e-4), plot=False, start="circle",
+    cal = calibrate_surface_tension(PAPER_ALPHA1, plot=False, start="circle",
                                     side=1.6e-3, damp_start=0.0, damp_end=6.0377e-4, measure_start=6.5377e-4,
                                     t_end=9e-4, **model)
     print(cal["gamma"], cal["fit"])
     g = cal["gamma"]
     assert np.all(np.diff(g[:6]) > 0) and g[6] == pytest.approx(g[5], rel=0.02)   # 5.5e-4 J is 1.5 % above 5.42e-4
     assert cal["fit"]["r2"] >= 0.99
-    sq = Droplet(side=30 * L0, start="square", damping=0.0, measure_start=0.7e-3, t_end=0.8e-3, sample_every=20,
-                 **model).run().measured
+    sq = Droplet(**SQUARE_PRESET, **model).run().measured
     assert sq["circularity"] >= 0.97 and sq["spread_L0"] < 1.5
 
 

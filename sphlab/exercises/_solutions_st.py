@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..calibrate import PAPER_ALPHA1
 from ..measure import virial_pressure as _virial_pressure
 from ..measure import young_laplace_surface_tension
 
@@ -51,5 +52,5 @@ def gamma_alpha_slope(alpha1, gamma) -> float:
 
 
 #: γ(α1) table of docs/model.md §4 (L0 = 25 µm, h = 3 L0, R ≈ 29 L0 drops): α1 (J), γ (N/m)
-TABLE_ALPHA1 = (2e-5, 1e-4, 2e-4, 3e-4, 4e-4, 5.42e-4, 5.5e-4)
+TABLE_ALPHA1 = PAPER_ALPHA1
 TABLE_GAMMA = (0.049, 0.143, 0.182, 0.218, 0.249, 0.289, 0.293)
