@@ -24,8 +24,8 @@ from sphlab.validation import split_list
 LADDER = (5.0, 10.0, 20.0, 40.0, 80.0, 160.0, 320.0, 640.0)
 BOX = dict(n=24, t_end=5e-3, measure_start=2e-3)
 #: the droplet scene's share of a configuration
-DROPLET_KEYS = ("c0", "pair_D", "pair_C_over_D", "pair_k1", "pair_k2", "jitter", "wetting_model", "chi", "av_alpha",
-                "alpha1", "seed")
+DROPLET_KEYS = ("c0", "pair_D", "pair_C_over_D", "pair_k1", "pair_k2", "jitter", "jitter_gap", "wetting_model", "chi",
+                "av_alpha", "alpha1", "seed")
 R_PAPER = 1.26e-3
 
 

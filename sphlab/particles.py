@@ -263,14 +263,55 @@ def wall_layers(lo, hi, spacing: float, normal, layers: int, rho0: float) -> Par
                             normal=np.tile(nrm, (x.shape[0], 1)))
 
 
-def jitter(x: np.ndarray, amplitude: float, rng: np.random.Generator) -> np.ndarray:
+def jitter(x: np.ndarray, amplitude: float, rng: np.random.Generator, min_gap: float = 0.0,
+           boxsize=None, max_rounds: int = 500) -> np.ndarray:
     """Positions displaced uniformly by up to ±``amplitude`` (m) per axis.
 
     A small disorder (e.g. 0.1–0.3 L0) breaks the perfect start lattice, which
     otherwise behaves like a crystal under a pairwise cohesion force.
+
+    Parameters
+    ----------
+    x : ndarray, shape (n, dim)
+        Start positions (m), e.g. a :func:`lattice`.
+    amplitude : float
+        Largest displacement per axis (m), ≥ 0.
+    rng : numpy.random.Generator
+        The seeded generator that draws the displacements.
+    min_gap : float
+        Smallest distance (m) two displaced particles may keep, ≥ 0. ``0`` (the
+        default) draws every displacement once — the plain uniform disorder. A
+        positive gap re-draws, round after round, the displacement of one
+        particle of every pair closer than it (random sequential adsorption
+        around the lattice sites), so a strong disorder starts without the
+        near-overlapping pairs whose repulsion a stiff pair force turns into a
+        burst of kinetic energy.
+    boxsize : float or array_like, optional
+        Periodic box lengths (m) for the gap test; the returned positions are
+        then wrapped into ``[0, boxsize)``.
+    max_rounds : int
+        Re-draw rounds before giving up (a :class:`~sphlab.errors.ParameterError`
+        naming ``min_gap``: the gap is too large for the amplitude and spacing).
     """
     if not isinstance(rng, np.random.Generator):
         raise ParameterTypeError("rng must be a numpy.random.Generator (np.random.default_rng(seed))")
     x = check_array("positions", x)
     amplitude = check_nonnegative("amplitude", amplitude, "m")
-    return x + rng.uniform(-amplitude, amplitude, size=x.shape)
+    min_gap = check_nonnegative("min_gap", min_gap, "m")
+    d = rng.uniform(-amplitude, amplitude, size=x.shape)
+    if min_gap == 0.0:
+        y = x + d
+        return y if boxsize is None else np.mod(y, boxsize)
+    from scipy.spatial import cKDTree
+    for _ in range(check_int("max_rounds", max_rounds, lo=1)):
+        y = x + d
+        if boxsize is not None:
+            y = np.mod(y, boxsize)
+        close = cKDTree(y, boxsize=boxsize).query_pairs(min_gap, output_type="ndarray")
+        if close.size == 0:
+            return y
+        redraw = np.unique(close[:, 1])
+        d[redraw] = rng.uniform(-amplitude, amplitude, size=(redraw.size, x.shape[1]))
+    raise ParameterError(f"min_gap = {min_gap:g} m: {close.shape[0]} pairs still closer after {max_rounds} rounds; "
+                         f"use a smaller gap (valid range: 0 <= min_gap < the start spacing; a gap near the spacing "
+                         f"leaves the amplitude {amplitude:g} m no room)")

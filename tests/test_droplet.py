@@ -208,3 +208,17 @@ def test_eos_choices_of_the_drop():
         s.run(t_end=5e-5)
         P = s.particles
         assert check(P.p, P.rho), eos
+
+
+@pytest.mark.filterwarnings("ignore:droplet. a drop of radius")        # a 30 x 30 square: gamma is not read
+def test_a_gap_in_the_start_disorder_lets_a_stiff_liquid_start():
+    """At c0 = 5 m/s and D = 0.028 a plain ±0.3 L0 disorder puts pairs 0.4 L0 apart whose pair repulsion throws them
+    past c0 at step 2; the same disorder drawn with no pair closer than 0.7 L0 (``jitter_gap``) starts (docs/model.md
+    §4, eleventh session)."""
+    from sphlab.errors import SimulationDiverged
+    kw = dict(side=7.5e-4, start="square", damping=0.0, measure_start=5e-5, t_end=1e-4, c0=5.0, pair_D=0.028,
+              jitter=0.3)
+    with pytest.raises(SimulationDiverged, match="speed"):
+        Droplet(**kw).run()
+    m = Droplet(**kw, jitter_gap=0.7).run().measured
+    assert m["max_speed"] < 0.5 * 5.0 and m["circularity"] > 0.9

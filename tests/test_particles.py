@@ -90,6 +90,28 @@ def test_jitter_is_bounded_and_seeded():
         jitter(x, 0.3 * L0, 3)
 
 
+def test_jitter_with_a_gap_keeps_every_pair_apart_and_the_amplitude():
+    from scipy.spatial import cKDTree
+    x = lattice([0.0, 0.0], [30 * L0, 30 * L0], L0)
+    plain = jitter(x, 0.3 * L0, np.random.default_rng(5))
+    # gap 0 is the plain draw, to the bit (seeded starts of earlier runs are unchanged)
+    np.testing.assert_array_equal(jitter(x, 0.3 * L0, np.random.default_rng(5), min_gap=0.0), plain)
+    assert cKDTree(plain).query(plain, k=2)[0][:, 1].min() < 0.5 * L0      # the plain disorder has close pairs
+    for gap in (0.6, 0.8):
+        y = jitter(x, 0.3 * L0, np.random.default_rng(5), min_gap=gap * L0)
+        assert cKDTree(y).query(y, k=2)[0][:, 1].min() >= gap * L0
+        assert np.max(np.abs(y - x)) <= 0.3 * L0 and np.max(np.abs(y - x)) > 0.25 * L0
+    # periodic: the gap holds across the box faces too, and the positions are wrapped into the box
+    L = 30 * L0
+    y = jitter(x, 0.3 * L0, np.random.default_rng(5), min_gap=0.7 * L0, boxsize=L)
+    assert np.all((y >= 0.0) & (y < L))
+    assert cKDTree(y, boxsize=L).query(y, k=2)[0][:, 1].min() >= 0.7 * L0
+    with pytest.raises(ParameterError, match="min_gap"):
+        jitter(x, 0.3 * L0, np.random.default_rng(5), min_gap=0.999 * L0, max_rounds=3)
+    with pytest.raises(ParameterError, match="min_gap"):
+        jitter(x, 0.3 * L0, np.random.default_rng(5), min_gap=-L0)
+
+
 # --- bad input -------------------------------------------------------------------------
 
 @pytest.mark.parametrize("spacing", [0.0, -L0, float("nan")])

@@ -193,6 +193,8 @@ class Droplet(Scene):
         wm.MODEL_PARAM,
         Param("av_alpha", 1.0, "", "artificial viscosity alpha (paper: 1)", lo=0.0, hi=10.0),
         Param("jitter", wm.JITTER, "L0", "initial disorder: uniform displacement up to +-jitter*L0", lo=0.0, hi=0.45),
+        Param("jitter_gap", 0.0, "L0", "smallest start distance of two liquid particles / L0 (0: the plain uniform "
+              "disorder; > 0 re-draws the displacements of closer pairs)", lo=0.0, hi=0.95),
         *wm.THERMOSTAT_PARAMS,
         Param("pressure", "auto", "", "bulk pressure for Young-Laplace: eos (EOS + pair virial), mechanical (virial "
               "of every pair force, docs/model.md §6e) or auto (mechanical when the thermostat is on)", kind="str",
@@ -235,7 +237,7 @@ class Droplet(Scene):
             x = lattice([-R - p.L0, -R - p.L0], [R + p.L0, R + p.L0], p.L0)
             x = x[np.sum(x * x, axis=1) <= R * R]
         if p.jitter > 0:
-            x = jitter(x, p.jitter * p.L0, self.rng())
+            x = jitter(x, p.jitter * p.L0, self.rng(), min_gap=p.jitter_gap * p.L0)
         return x
 
     def forces(self):

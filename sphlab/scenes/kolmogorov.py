@@ -104,6 +104,8 @@ class Kolmogorov(Scene):
         Param("av_alpha", 1.0, "", "artificial viscosity alpha (paper: 1)", lo=0.0, hi=10.0),
         Param("eta", 0.0, "Pa s", "a physical (Morris) viscosity added to the artificial one; 0 = none", lo=0.0),
         Param("jitter", wm.JITTER, "L0", "initial disorder: uniform displacement up to +-jitter*L0", lo=0.0, hi=0.45),
+        Param("jitter_gap", 0.0, "L0", "smallest start distance of two liquid particles / L0 (0: the plain uniform "
+              "disorder; > 0 re-draws the displacements of closer pairs)", lo=0.0, hi=0.95),
         *wm.THERMOSTAT_PARAMS,
         Param("measure_start", 2.0e-3, "s", "start of the averaging window", lo=0.0),
         Param("sample_every", 10, "", "steps between samples of the velocity mode", kind="int", lo=1),
@@ -158,7 +160,7 @@ class Kolmogorov(Scene):
         kernel = make_kernel(p.kernel, self.h, 2)
         x = lattice([0.0, 0.0], [L, L], p.L0)
         if p.jitter > 0:
-            x = np.mod(jitter(x, p.jitter * p.L0, self.rng()), L)
+            x = jitter(x, p.jitter * p.L0, self.rng(), min_gap=p.jitter_gap * p.L0, boxsize=L)
         fluid = Particles.create(x, mass=p.rho0 * p.L0 ** 2, rho0=p.rho0)
         forces = [PressureGradient(), ArtificialViscosity(p.av_alpha),
                   PairwiseForce(p.alpha1, 0.0, **wm.pair_arguments(p, self.h), h=self.h),

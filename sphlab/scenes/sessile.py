@@ -167,6 +167,8 @@ class Sessile(Scene):
         Param("eta_star", 0.0, "Pa s", "interfacial viscosity (Eq. 19); 0 = off", lo=0.0),
         Param("av_alpha", 1.0, "", "artificial viscosity alpha (paper: 1)", lo=0.0, hi=10.0),
         Param("jitter", wm.JITTER, "L0", "initial disorder: uniform displacement up to +-jitter*L0", lo=0.0, hi=0.45),
+        Param("jitter_gap", 0.0, "L0", "smallest start distance of two liquid particles / L0 (0: the plain uniform "
+              "disorder; > 0 re-draws the displacements of closer pairs)", lo=0.0, hi=0.95),
         *wm.THERMOSTAT_PARAMS,
         Param("damping", 0.0, "1/s", "relaxation damping rate during [0, damp_end]", lo=0.0),
         Param("damp_end", 0.0, "s", "end of the relaxation damping", lo=0.0),
@@ -221,7 +223,7 @@ class Sessile(Scene):
             ny = max(2, int(round(p.area / (nx * L0 * L0))))
             x = lattice([-0.5 * nx * L0, 0.0], [0.5 * nx * L0, ny * L0], L0)
         if p.jitter > 0:
-            x = jitter(x, p.jitter * L0, self.rng())
+            x = jitter(x, p.jitter * L0, self.rng(), min_gap=p.jitter_gap * L0)
             x[:, 1] = np.maximum(x[:, 1], 0.5 * L0 - 0.1 * L0)   # keep the first row clear of the wall
         return x
 

@@ -119,6 +119,8 @@ class Sessile3D(Scene):
         Param("mk_range", wm.HMK, "L0", "Monaghan-Kajtar range h_mk in units of L0", lo=0.05, hi=3.0),
         Param("av_alpha", 1.0, "", "artificial viscosity alpha (paper: 1)", lo=0.0, hi=10.0),
         Param("jitter", wm.JITTER, "L0", "initial disorder: uniform displacement up to +-jitter*L0", lo=0.0, hi=0.45),
+        Param("jitter_gap", 0.0, "L0", "smallest start distance of two liquid particles / L0 (0: the plain uniform "
+              "disorder; > 0 re-draws the displacements of closer pairs)", lo=0.0, hi=0.95),
         Param("damping", 3.0e4, "1/s", "relaxation damping rate during [0, damp_end]", lo=0.0),
         Param("damp_end", 1.0e-3, "s", "end of the relaxation damping", lo=0.0),
         Param("exclude_layers", 1.0, "", "liquid layers next to the wall left out of the fit (paper: 3; this 8 L0 "
@@ -157,7 +159,7 @@ class Sessile3D(Scene):
             nx = max(2, int(round(math.sqrt(n_total / nz))))
             x = lattice([-0.5 * nx * L0, -0.5 * nx * L0, 0.0], [0.5 * nx * L0, 0.5 * nx * L0, nz * L0], L0)
         if p.jitter > 0:
-            x = jitter(x, p.jitter * L0, self.rng())
+            x = jitter(x, p.jitter * L0, self.rng(), min_gap=p.jitter_gap * L0)
             x[:, 2] = np.maximum(x[:, 2], 0.5 * L0 - 0.1 * L0)   # keep the first layer clear of the wall
         return x
 
