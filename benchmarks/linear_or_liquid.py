@@ -11,7 +11,9 @@ the standard model) the script measures
   ``yield_stress.py`` (Kolmogorov flow, 24 L0 box), with its figure of merit τ_lo·R/γ for the paper's
   sessile drop (R = 1.26 mm);
 
-and prints one row per configuration. ``--out DIR`` also writes ``linear_or_liquid.json`` and
+and prints one row per configuration; ``--seeds 1,2,3`` runs every drop and square once per seed of the
+initial disorder (γ and R² of the ensemble mean, the worst seed's square, each seed's own figures listed).
+``--out DIR`` also writes ``linear_or_liquid.json`` and
 ``linear_or_liquid.png`` (R² and the square's spread against c0)::
 
     python benchmarks/linear_or_liquid.py "c0=3,pair_D=0.0252,jitter=0.1" "c0=8" "" --out runs/lol
@@ -31,6 +33,7 @@ from yield_stress import DROPLET_KEYS, R_PAPER, bracket, parse  # noqa: E402
 from sphlab.calibrate import PAPER_ALPHA1, SQUARE_PRESET, _run_scene, calibrate_surface_tension  # noqa: E402
 from sphlab.errors import SimulationDiverged  # noqa: E402
 from sphlab.scenes import get_scene  # noqa: E402
+from sphlab.validation import split_list  # noqa: E402
 
 ALPHAS = PAPER_ALPHA1
 #: 1.6 mm drops, damped from the start (at c0 = 3 m/s a jittered circle otherwise throws a particle past c0)
@@ -38,21 +41,30 @@ GAMMA_PROTOCOL = dict(start="circle", side=1.6e-3, damp_start=0.0, damp_end=6.03
                       t_end=9e-4)
 
 
-def measure(cfg: str) -> dict:
-    """One configuration's row (see the module docstring)."""
+def measure(cfg: str, seeds=None) -> dict:
+    """One configuration's row (see the module docstring); with ``seeds`` every drop and square once per seed."""
     t0 = time.perf_counter()
     p = parse(cfg)
     drop = {k: v for k, v in p.items() if k in DROPLET_KEYS}
-    cal = calibrate_surface_tension(ALPHAS, plot=False, **GAMMA_PROTOCOL, **drop)
-    sq = _run_scene("droplet", {**SQUARE_PRESET, **drop})
+    cal = calibrate_surface_tension(ALPHAS, plot=False, seeds=seeds, **GAMMA_PROTOCOL, **drop)
+    squares = [_run_scene("droplet", {**SQUARE_PRESET, **drop, **({} if sd is None else {"seed": sd})})
+               for sd in (seeds or [None])]
     lo, hi, seen = bracket(p)
     g = cal["gamma"][ALPHAS.index(5.42e-4)]
     resolved = get_scene("droplet")(**drop).p
-    return {"config": cfg, "c0": resolved.c0, "pair_D": resolved.pair_D, "params": {k: float(v) if isinstance(v, (int, float)) else v for k, v in drop.items()},
-            "alpha1": list(ALPHAS), "gamma": cal["gamma"], "gamma_sem": cal["gamma_sem"], "fit": cal["fit"],
-            "gamma_nominal": g, "square_circularity": sq["circularity"], "square_spread_L0": sq["spread_L0"],
-            "yield_lo": lo, "yield_hi": hi, "ladder": {str(k): v for k, v in seen.items()},
-            "merit": lo * R_PAPER / g, "seconds": time.perf_counter() - t0}
+    row = {"config": cfg, "c0": resolved.c0, "pair_D": resolved.pair_D,
+           "params": {k: float(v) if isinstance(v, (int, float)) else v for k, v in drop.items()},
+           "alpha1": list(ALPHAS), "gamma": cal["gamma"], "gamma_sem": cal["gamma_sem"], "fit": cal["fit"],
+           "gamma_nominal": g, "square_circularity": min(q["circularity"] for q in squares),
+           "square_spread_L0": max(q["spread_L0"] for q in squares),
+           "yield_lo": lo, "yield_hi": hi, "ladder": {str(k): v for k, v in seen.items()},
+           "merit": lo * R_PAPER / g, "seconds": time.perf_counter() - t0}
+    if seeds:
+        row.update({"seeds": list(seeds), "gamma_seeds": cal["gamma_seeds"],
+                    "r2_seeds": [f["r2"] for f in cal["fit_seeds"]],
+                    "square_spread_seeds": [q["spread_L0"] for q in squares],
+                    "square_circularity_seeds": [q["circularity"] for q in squares]})
+    return row
 
 
 def _offsets(rows: list, values: list) -> list:
@@ -101,7 +113,11 @@ def main(argv=None) -> int:
     ap.add_argument("--out", help="directory for linear_or_liquid.json and .png")
     ap.add_argument("--replot", metavar="JSON", help="only redraw the figure of an earlier run's "
                     "linear_or_liquid.json (into --out, or beside it)")
+    ap.add_argument("--seeds", help="comma-separated seeds of the initial disorder: every drop and square once "
+                    "per seed; gamma and its fit are the ensemble mean's, the square's figures the worst seed's, "
+                    "and each seed's own R^2 and spread are listed")
     args = ap.parse_args(argv)
+    seeds = None if args.seeds is None else [int(t) for t in split_list(args.seeds)]
     if args.replot:
         with open(args.replot) as fh:
             rows = json.load(fh)
@@ -116,7 +132,7 @@ def main(argv=None) -> int:
     rows = []
     for cfg in args.configs:
         try:
-            r = measure(cfg)
+            r = measure(cfg, seeds)
         except SimulationDiverged as exc:          # a configuration too stiff to start: say so, go on
             print(f"{cfg or '(standard)':34s} diverged: {str(exc).split(';')[0]}", flush=True)
             continue
@@ -125,6 +141,11 @@ def main(argv=None) -> int:
         print(f"{cfg or '(standard)':34s} {r['gamma_nominal']:14.4f} {r['fit']['k']:9.1f} {r['fit']['b']:8.4f} "
               f"{r['fit']['r2']:7.4f} {r['square_circularity']:6.3f} {r['square_spread_L0']:7.2f} "
               f"{ys:>12s} {r['merit']:8.3f} {r['seconds']:5.0f}", flush=True)
+        if seeds:
+            print(f"{'':34s} seeds {seeds}: gamma(5.42e-4) "
+                  + ", ".join(f"{g[ALPHAS.index(5.42e-4)]:.4f}" for g in r["gamma_seeds"])
+                  + "; R2 " + ", ".join(f"{v:.4f}" for v in r["r2_seeds"])
+                  + "; spread " + ", ".join(f"{v:.2f}" for v in r["square_spread_seeds"]), flush=True)
     if args.out and rows:
         os.makedirs(args.out, exist_ok=True)
         with open(os.path.join(args.out, "linear_or_liquid.json"), "w") as fh:

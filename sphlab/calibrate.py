@@ -28,7 +28,7 @@ from importlib import resources
 import numpy as np
 
 from .errors import ParameterError
-from .validation import check_array, check_nonnegative, check_positive, check_real, split_list
+from .validation import check_array, check_int, check_nonnegative, check_positive, check_real, split_list
 
 #: droplet settings of the calibration runs (a circle start of radius ≈ 29 L0 at the default L0 =
 #: 25 µm, damped relaxation, short averaging window); user parameters override them
@@ -86,7 +86,7 @@ def _run_scene(name: str, params: dict, progress: bool = False) -> dict:
 
 
 def calibrate_surface_tension(alphas, out_dir: str | None = None, plot: bool = True, progress: bool = False,
-                              **scene_params) -> dict:
+                              seeds=None, **scene_params) -> dict:
     """γ(α1) from droplets (Young–Laplace), and the fit ``γ = k·α1 + b`` (paper Fig. 3b).
 
     Parameters
@@ -97,6 +97,11 @@ def calibrate_surface_tension(alphas, out_dir: str | None = None, plot: bool = T
         Where to write ``surface_tension.json`` and ``surface_tension.png``.
     plot : bool
         Write the PNG (needs ``out_dir``).
+    seeds : sequence of int, optional
+        Run every α1 once per seed of the initial disorder and report the ensemble: a drop's γ
+        depends on its start where the liquid is stiff (c0 ≲ 7 m/s: ±3 % between seeds against a
+        window error of 0.1 %, docs/model.md §4), and only the spread between starts says so.
+        ``None`` (the default): one drop per α1, with the scene's ``seed``.
     **scene_params
         Parameters of the ``droplet`` scene (``sphlab list droplet``), e.g. ``side``, ``L0``;
         they override :data:`DROPLET_PRESET`.
@@ -107,23 +112,37 @@ def calibrate_surface_tension(alphas, out_dir: str | None = None, plot: bool = T
         ``alpha1`` (J), ``gamma``, ``gamma_std`` (spread of the samples) and ``gamma_sem`` (error of the
         mean, block averages) (N/m), ``radius`` (m), ``fit``
         (``k`` in N/(m·J), ``b`` in N/m, ``r2``), ``L0``, ``h`` (m), ``params``, ``wall_seconds``.
+        With ``seeds``: ``gamma`` and ``radius`` are the means over the seeds and ``fit`` fits those
+        means; ``gamma_sem`` is the error of that mean from the seed-to-seed spread
+        (``gamma_seed_std``/√n); ``gamma_std`` and ``circularity`` are the worst seed's; plus ``seeds``,
+        ``gamma_seeds`` (one row per seed) and ``fit_seeds`` (each seed's own line).
     """
     alphas = [check_nonnegative("alpha1", a, "J") for a in alphas]
     if len(alphas) < 2:
         raise ParameterError(f"calibrate_surface_tension needs >= 2 alpha values, got {len(alphas)}")
-    rows = []
+    if seeds is not None:
+        seeds = [check_int("seeds", sd, lo=0) for sd in seeds]
+        if len(seeds) < 2 or len(set(seeds)) != len(seeds):
+            raise ParameterError(f"seeds must be >= 2 distinct integers (one drop per seed and alpha1), got {seeds}")
     t0 = time.perf_counter()
     params = {**DROPLET_PRESET, **scene_params}
-    for a in alphas:
-        m = _run_scene("droplet", {**params, "alpha1": a}, progress)
-        rows.append(m)
+    runs = [[_run_scene("droplet", {**params, "alpha1": a, **({} if sd is None else {"seed": sd})}, progress)
+             for a in alphas] for sd in (seeds or [None])]
     from .scenes import get_scene
     p = get_scene("droplet")(**{**params, "alpha1": alphas[0]}).p
-    out = {"quantity": "surface_tension", "alpha1": alphas, "gamma": [r["gamma"] for r in rows],
-           "gamma_std": [r["gamma_std"] for r in rows], "gamma_sem": [r["gamma_sem"] for r in rows],
-           "radius": [r["radius"] for r in rows], "circularity": [r["circularity"] for r in rows], "L0": p.L0, "h": p.h_factor * p.L0,
-           "params": {k: v for k, v in p.items() if k != "alpha1"},
+    gam = np.array([[r["gamma"] for r in row] for row in runs])
+    field = lambda key: np.array([[r[key] for r in row] for row in runs])        # noqa: E731
+    out = {"quantity": "surface_tension", "alpha1": alphas, "gamma": gam.mean(axis=0).tolist(),
+           "gamma_std": field("gamma_std").max(axis=0).tolist(), "gamma_sem": field("gamma_sem")[0].tolist(),
+           "radius": field("radius").mean(axis=0).tolist(), "circularity": field("circularity").min(axis=0).tolist(),
+           "L0": p.L0, "h": p.h_factor * p.L0,
+           "params": {k: v for k, v in p.items() if k not in ("alpha1", "seed") or seeds is None},
            "wall_seconds": time.perf_counter() - t0}
+    if seeds is not None:
+        spread = gam.std(axis=0, ddof=1)
+        out.update({"seeds": seeds, "gamma_seeds": gam.tolist(), "gamma_seed_std": spread.tolist(),
+                    "gamma_sem": (spread / np.sqrt(len(seeds))).tolist(),
+                    "fit_seeds": [linear_fit(alphas, g) for g in gam]})
     out["fit"] = linear_fit(alphas, out["gamma"])
     if out_dir:
         write_json(out_dir, "surface_tension.json", out)
@@ -391,6 +410,14 @@ def _floats(values, name: str, unit: str) -> list[float]:
     return out
 
 
+def _ints(values, name: str) -> list[int]:
+    """Integers given space- or comma-separated on the command line."""
+    try:
+        return [int(tok) for tok in _tokens(values)]
+    except ValueError:
+        raise ParameterError(f"parameter '{name}': {' '.join(_tokens(values))!r} are not all integers") from None
+
+
 def _cmd(args) -> int:
     scene = "sessile" if args.what == "contact-angle" else "droplet"
     params = _scene_overrides(scene, args.set)
@@ -409,9 +436,11 @@ def _cmd(args) -> int:
             print(f"table and figure in {args.out}")
         return 0
     if args.what == "surface-tension":
-        res = calibrate_surface_tension(_floats(args.alphas, "alphas", "J"), out_dir=args.out, progress=bool(args.progress), **params)
+        seeds = None if args.seeds is None else _ints(args.seeds, "seeds")
+        res = calibrate_surface_tension(_floats(args.alphas, "alphas", "J"), out_dir=args.out,
+                                        progress=bool(args.progress), seeds=seeds, **params)
         rows = zip(res["alpha1"], res["gamma"], res["gamma_sem"])
-        head = "alpha1 (J)     gamma (N/m)   s.e.m."
+        head = "alpha1 (J)     gamma (N/m)   s.e.m." + (f" (over {len(seeds)} seeds)" if seeds else "")
     else:
         res = calibrate_contact_angle(_floats(args.alphas, "alphas", "J"), out_dir=args.out, progress=bool(args.progress), **params)
         rows = zip(res["alpha2"], res["theta"], res["theta_std"])
@@ -425,6 +454,9 @@ def _cmd(args) -> int:
     if "fit" in res:
         f = res["fit"]
         print(f"fit: gamma = {f['k']:.5g} * alpha1 + {f['b']:.4g}  (R^2 = {f['r2']:.4f})")
+        if "fit_seeds" in res:
+            r2 = [g["r2"] for g in res["fit_seeds"]]
+            print(f"each seed's own fit: R^2 = {min(r2):.4f} ... {max(r2):.4f} (seeds {res['seeds']})")
     else:
         print(f"monotonic: {res['monotonic']}, span {res['span']:.1f} deg")
     if args.out:
@@ -437,6 +469,8 @@ def _cmd(args) -> int:
 def _command_line(args) -> str:
     """The ``sphlab calibrate`` command of ``args``, as recorded in a shipped table."""
     parts = ["sphlab calibrate", args.what, "--alphas", *_tokens(args.alphas)]
+    if getattr(args, "seeds", None):
+        parts += ["--seeds", *_tokens(args.seeds)]
     for a in args.set or ():
         parts += ["--set", a]
     return " ".join(parts)
@@ -457,6 +491,10 @@ def register_cli(subparsers) -> None:
         q.add_argument("--json", action="store_true", help="print one JSON object")
         q.add_argument("--set", action="append", metavar="NAME=VALUE", help=f"a {scene} scene parameter; repeatable")
         q.add_argument("--progress", action="store_true", help="show progress bars")
+        if what == "surface-tension":
+            q.add_argument("--seeds", nargs="+", metavar="N",
+                           help="run every alpha1 once per seed of the initial disorder (>= 2) and report the "
+                                "ensemble mean, its error from the seed-to-seed spread, and each seed's R^2")
         q.add_argument("--ship", action="store_true",
                        help="write the result into the package's shipped table (maintainers; the entry of the same "
                             "L0 and h is replaced and the command recorded)")

@@ -76,6 +76,25 @@ def test_cli_surface_tension_small_run(tmp_path, capsys):
         assert json.load(fh)["fit"]["k"] > 0
 
 
+def test_seed_ensemble_is_the_mean_of_its_seeds_with_the_spread_as_its_error(capsys):
+    # three tiny drops per seed set: the ensemble's arithmetic, not a calibration
+    small = dict(side=5e-4, t_end=2.5e-4, damp_end=1.5e-4, measure_start=1.8e-4, bulk_depth=1.0)
+    one = {sd: cal.calibrate_surface_tension([2e-4, 5.42e-4], plot=False, seed=sd, **small) for sd in (1, 2)}
+    ens = cal.calibrate_surface_tension([2e-4, 5.42e-4], plot=False, seeds=[1, 2], **small)
+    g = np.array([one[1]["gamma"], one[2]["gamma"]])
+    np.testing.assert_allclose(ens["gamma_seeds"], g, rtol=1e-12)            # each seed is its own drop
+    assert not np.allclose(g[0], g[1])                                        # the starts differ
+    np.testing.assert_allclose(ens["gamma"], g.mean(axis=0), rtol=1e-12)
+    np.testing.assert_allclose(ens["gamma_sem"], g.std(axis=0, ddof=1) / np.sqrt(2), rtol=1e-12)
+    assert [f["r2"] for f in ens["fit_seeds"]] == [one[1]["fit"]["r2"], one[2]["fit"]["r2"]]
+    assert ens["fit"] == cal.linear_fit([2e-4, 5.42e-4], ens["gamma"]) and ens["seeds"] == [1, 2]
+    for bad in ([1], [1, 1]):
+        with pytest.raises(ParameterError, match="seeds"):
+            cal.calibrate_surface_tension([2e-4, 5.42e-4], seeds=bad)
+    assert main(["calibrate", "surface-tension", "--alphas", "1e-4,2e-4", "--seeds", "1,x"]) == 2
+    assert "seeds" in capsys.readouterr().err
+
+
 def test_cli_rejects_unknown_scene_parameter(capsys):
     assert main(["calibrate", "surface-tension", "--alphas", "1e-4", "2e-4", "--set", "nonsense=1"]) == 2
     assert "nonsense" in capsys.readouterr().err
