@@ -171,23 +171,46 @@ def test_thermal_model_is_young_laplace_consistent():
         assert g == pytest.approx(0.28, rel=0.05)
 
 
+#: the paper's seven α1 on 1.6 mm drops (R ≈ 35 L0), damped from t = 0 (benchmarks/linear_or_liquid.py)
+GAMMA_DROPS = dict(start="circle", side=1.6e-3, damp_start=0.0, damp_end=6.0377e-4, measure_start=6.5377e-4,
+                   t_end=9e-4)
+SEVEN = {"c0": 7.0, "pair_D": 0.02}
+SEEDS = (1, 2, 3, 4)
+
+
+@pytest.mark.slow
+def test_below_six_metres_per_second_gamma_is_linear_from_every_start():
+    """The concavity of γ(α1) is the summation-density skin's, whose share falls with c0 (docs/model.md §4): at
+    c0 = 5 m/s, D = 0.028, a ±0.3 L0 start with no pair closer than 0.7 L0, each of three starts gives R² ≥ 0.99
+    over the paper's seven α1 (measured 0.9975, 0.9922, 0.9960; the standard c0 = 12.5 m/s: 0.930). ≈ 6 min."""
+    from sphlab.calibrate import calibrate_surface_tension
+    cal = calibrate_surface_tension(PAPER_ALPHA1, plot=False, seeds=(1, 2, 3), **GAMMA_DROPS,
+                                    c0=5.0, pair_D=0.028, jitter=0.3, jitter_gap=0.7)
+    print(cal["gamma"], [f["r2"] for f in cal["fit_seeds"]])
+    assert np.all(np.diff(cal["gamma"][:6]) > 0)
+    assert all(f["r2"] >= 0.99 for f in cal["fit_seeds"])
+
+
 @pytest.mark.slow
 @pytest.mark.filterwarnings("ignore:droplet. a drop of radius")        # the square's own γ is not read
-def test_at_seven_metres_per_second_gamma_is_linear_and_the_square_rounds():
-    """The concavity of γ(α1) is the summation-density skin's, whose share falls with c0 (docs/model.md §4, tenth
-    session; `benchmarks/linear_or_liquid.py`): at c0 = 7 m/s, D = 0.02, the paper's seven α1 on 1.6 mm drops give
-    R² = 0.9913 (standard c0 = 12.5 m/s: 0.930), and the 30 × 30 square still rounds (spread 0.75 L0). ≈ 2 min."""
+def test_at_seven_metres_per_second_the_square_rounds_from_every_start():
+    """c0 = 7 m/s, D = 0.02: the 30 × 30 square rounds from each of four starts (spread 0.75, 0.54, 0.84, 1.03 L0;
+    at c0 = 5 m/s two of three keep facets, 1.75 and 1.71 L0). ≈ 30 s."""
+    for seed in SEEDS:
+        sq = Droplet(**SQUARE_PRESET, **SEVEN, seed=seed).run().measured
+        assert sq["circularity"] >= 0.97 and sq["spread_L0"] < 1.5, seed
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason="measured (docs/model.md §4, eleventh session): at c0 = 7 m/s, D = 0.02 the "
+                   "square rounds but gamma(alpha1) is linear only from the luckiest start: R^2 = 0.9913, 0.9730, "
+                   "0.9836, 0.9854 for seeds 1-4, 0.9848 for their mean; the tenth session's 0.9913 was seed 1's")
+def test_at_seven_metres_per_second_gamma_is_linear_from_every_start():
+    """The issue's two droplet criteria at once would need R² ≥ 0.99 where the square rounds. ≈ 4 min."""
     from sphlab.calibrate import calibrate_surface_tension
-    model = {"c0": 7.0, "pair_D": 0.02}
-    cal = calibrate_surface_tension(PAPER_ALPHA1, plot=False, start="circle",
-                                    side=1.6e-3, damp_start=0.0, damp_end=6.0377e-4, measure_start=6.5377e-4,
-                                    t_end=9e-4, **model)
-    print(cal["gamma"], cal["fit"])
-    g = cal["gamma"]
-    assert np.all(np.diff(g[:6]) > 0) and g[6] == pytest.approx(g[5], rel=0.02)   # 5.5e-4 J is 1.5 % above 5.42e-4
-    assert cal["fit"]["r2"] >= 0.99
-    sq = Droplet(**SQUARE_PRESET, **model).run().measured
-    assert sq["circularity"] >= 0.97 and sq["spread_L0"] < 1.5
+    cal = calibrate_surface_tension(PAPER_ALPHA1, plot=False, seeds=SEEDS, **GAMMA_DROPS, **SEVEN)
+    print(cal["gamma"], cal["fit"], [f["r2"] for f in cal["fit_seeds"]])
+    assert cal["fit"]["r2"] >= 0.99 and all(f["r2"] >= 0.99 for f in cal["fit_seeds"])
 
 
 def test_eos_choices_of_the_drop():
