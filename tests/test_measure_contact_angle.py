@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from sphlab.errors import ParameterError
-from sphlab.measure import (CircleFit, capillary_contact_angles, contact_angle_from_circle,
+from sphlab.measure import (CircleFit, capillary_contact_angles, contact_angle_from_circle, meniscus_profile,
                             sessile_contact_angle)
 
 L0 = 25e-6                      # particle spacing of the paper (m)
@@ -212,6 +212,19 @@ def test_capillary_meniscus_selection_ignores_lower_surface():
     res = capillary_contact_angles(liquid, L0, XL, XR)
     assert res.left == pytest.approx(90.0, abs=1e-6)
     assert res.apex_y == pytest.approx(liquid[:, 1].max(), abs=1e-12)
+
+
+def test_meniscus_profile_follows_the_lattice_column_under_its_arc():
+    """Every L0-wide column's highest particle lies on or at most one spacing under the arc it was cut by."""
+    theta = 60
+    liquid, _ = lattice_column(theta)
+    x, top = meniscus_profile(liquid, L0, XL, XR)
+    assert x.size == round((XR - XL) / L0) and x[0] == pytest.approx(XL + 0.5 * L0)
+    gap = meniscus_y(x, theta) - top
+    assert np.all(gap >= -1e-12) and np.all(gap < L0)
+    assert top[0] > top[x.size // 2]                               # a wetting meniscus climbs the walls
+    with pytest.raises(ParameterError, match="x_right"):
+        meniscus_profile(liquid, L0, XR, XL)
 
 
 # ----------------------------------------------------------------- bad input

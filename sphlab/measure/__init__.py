@@ -9,7 +9,7 @@ Free surface (:mod:`.surface`)
     :func:`free_surface`, :func:`surface_indicators`, :func:`boundary_ring`
 Contact angles (:mod:`.contact_angle`)
     :func:`contact_angle_from_circle`, :func:`sessile_contact_angle`,
-    :func:`capillary_contact_angles`, :func:`sessile_contact_angle_3d` (sphere fit),
+    :func:`capillary_contact_angles`, :func:`meniscus_profile`, :func:`sessile_contact_angle_3d` (sphere fit),
     :class:`SessileResult`, :class:`SessileResult3D`, :class:`CapillaryResult`
 Young–Laplace and virial pressure (:mod:`.laplace`)
     :func:`virial_pressure`, :func:`bulk_mask`, :func:`young_laplace_surface_tension`,
@@ -28,7 +28,8 @@ Triple line (:mod:`.triple_line`)
 """
 from .circle import CircleFit, SphereFit, circle_distances, fit_circle, fit_sphere
 from .contact_angle import (CapillaryResult, SessileResult, SessileResult3D, capillary_contact_angles,
-                            contact_angle_from_circle, sessile_contact_angle, sessile_contact_angle_3d)
+                            contact_angle_from_circle, meniscus_profile, sessile_contact_angle,
+                            sessile_contact_angle_3d)
 from .laplace import (LaplaceFit, bulk_mask, laplace_slope, virial_pressure,
                       young_laplace_surface_tension)
 from .powerlaw import (PowerLawFit, bracke_1989, cos_difference, cox_1986, fit_power_law,
@@ -42,7 +43,7 @@ from .triple_line import (DynamicAngleSamples, capillary_number, dynamic_angle_s
 __all__ = [
     "CircleFit", "SphereFit", "fit_circle", "fit_sphere", "circle_distances",
     "free_surface", "surface_indicators", "boundary_ring",
-    "contact_angle_from_circle", "sessile_contact_angle", "capillary_contact_angles",
+    "contact_angle_from_circle", "sessile_contact_angle", "capillary_contact_angles", "meniscus_profile",
     "sessile_contact_angle_3d", "SessileResult3D",
     "SessileResult", "CapillaryResult",
     "virial_pressure", "bulk_mask", "young_laplace_surface_tension", "laplace_slope", "LaplaceFit",

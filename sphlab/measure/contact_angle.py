@@ -314,6 +314,47 @@ def sessile_contact_angle(positions, spacing: float, wall_y: float, exclude_laye
                          contact_right=cr, n=int(pts.shape[0]), rms=circle.rms)
 
 
+def _column_tops(pos: np.ndarray, h: float, xl: float, xr: float) -> tuple[np.ndarray, np.ndarray]:
+    """Each particle's ``h``-wide column between the walls, and the highest liquid particle of each (m)."""
+    x, y = pos[:, 0], pos[:, 1]
+    inside = (x > xl) & (x < xr)
+    nbin = int(np.ceil((xr - xl) / h))
+    b = np.clip(((x - xl) / h).astype(np.int64), 0, nbin - 1)
+    top = np.full(nbin, -np.inf)
+    np.maximum.at(top, b[inside], y[inside])
+    return b, top
+
+
+def meniscus_profile(positions, spacing: float, x_left: float, x_right: float) -> tuple[np.ndarray, np.ndarray]:
+    """Height of the meniscus across a channel: the highest liquid particle of each ``spacing``-wide column.
+
+    Parameters
+    ----------
+    positions : array_like, shape (n, 2)
+        Liquid particle positions (m).
+    spacing : float
+        Particle spacing ``L0`` (m), > 0: the column width.
+    x_left, x_right : float
+        Liquid-side surfaces of the two walls (m), ``x_left < x_right``.
+
+    Returns
+    -------
+    x, height : ndarray
+        Column centres (m) and the height of their highest particle (m; ``-inf`` for an empty
+        column). Averaged over a steady window (and against the distance from a wall) it shows
+        where between the walls a meniscus bends — what the circle fit of
+        :func:`capillary_contact_angles` summarises by one angle per wall.
+    """
+    pos = _positions_2d(positions)
+    h = check_positive("spacing", spacing, "m")
+    xl = check_real("x_left", x_left, "m")
+    xr = check_real("x_right", x_right, "m")
+    if not xr > xl:
+        raise ParameterError(f"x_right must be > x_left (m), got x_left={xl:g}, x_right={xr:g}")
+    _, top = _column_tops(pos, h, xl, xr)
+    return xl + h * (np.arange(top.size) + 0.5), top
+
+
 def capillary_contact_angles(positions, spacing: float, x_left: float, x_right: float,
                              exclude_layers: float = 3, surface_mask=None, others=None,
                              depth: float | None = None, surface_offset: float = 0.0,
@@ -371,10 +412,7 @@ def capillary_contact_angles(positions, spacing: float, x_left: float, x_right: 
     surf = _surface(pos, h, surface_mask, others)
     x, y = pos[:, 0], pos[:, 1]
     inside = (x > xl) & (x < xr)
-    nbin = int(np.ceil((xr - xl) / h))
-    b = np.clip(((x - xl) / h).astype(np.int64), 0, nbin - 1)
-    top = np.full(nbin, -np.inf)
-    np.maximum.at(top, b[inside], y[inside])
+    b, top = _column_tops(pos, h, xl, xr)
     sel = surf & inside & (x > xl + ex * h) & (x < xr - ex * h) & (y >= top[b] - dep)
     _need_points(sel, "meniscus")
     pts = pos[sel]
