@@ -314,6 +314,15 @@ def sessile_contact_angle(positions, spacing: float, wall_y: float, exclude_laye
                          contact_right=cr, n=int(pts.shape[0]), rms=circle.rms)
 
 
+def _channel(positions, spacing, x_left, x_right) -> tuple[np.ndarray, float, float, float]:
+    """Checked 2D positions, spacing and the two wall surfaces of a channel (m)."""
+    xl = check_real("x_left", x_left, "m")
+    xr = check_real("x_right", x_right, "m")
+    if not xr > xl:
+        raise ParameterError(f"x_right must be > x_left (m), got x_left={xl:g}, x_right={xr:g}")
+    return _positions_2d(positions), check_positive("spacing", spacing, "m"), xl, xr
+
+
 def _column_tops(pos: np.ndarray, h: float, xl: float, xr: float) -> tuple[np.ndarray, np.ndarray]:
     """Each particle's ``h``-wide column between the walls, and the highest liquid particle of each (m)."""
     x, y = pos[:, 0], pos[:, 1]
@@ -345,12 +354,7 @@ def meniscus_profile(positions, spacing: float, x_left: float, x_right: float) -
         where between the walls a meniscus bends — what the circle fit of
         :func:`capillary_contact_angles` summarises by one angle per wall.
     """
-    pos = _positions_2d(positions)
-    h = check_positive("spacing", spacing, "m")
-    xl = check_real("x_left", x_left, "m")
-    xr = check_real("x_right", x_right, "m")
-    if not xr > xl:
-        raise ParameterError(f"x_right must be > x_left (m), got x_left={xl:g}, x_right={xr:g}")
+    pos, h, xl, xr = _channel(positions, spacing, x_left, x_right)
     _, top = _column_tops(pos, h, xl, xr)
     return xl + h * (np.arange(top.size) + 0.5), top
 
@@ -397,12 +401,7 @@ def capillary_contact_angles(positions, spacing: float, x_left: float, x_right: 
         A flat meniscus gives 90°; a meniscus concave up (liquid climbing the
         walls, wetting) gives < 90°, convex up (non-wetting) > 90°.
     """
-    pos = _positions_2d(positions)
-    h = check_positive("spacing", spacing, "m")
-    xl = check_real("x_left", x_left, "m")
-    xr = check_real("x_right", x_right, "m")
-    if not xr > xl:
-        raise ParameterError(f"x_right must be > x_left (m), got x_left={xl:g}, x_right={xr:g}")
+    pos, h, xl, xr = _channel(positions, spacing, x_left, x_right)
     ex = check_nonnegative("exclude_layers", exclude_layers)
     if 2.0 * ex * h >= xr - xl:
         raise ParameterError(f"exclude_layers*spacing ({ex * h:g} m) must be less than half the "
