@@ -31,6 +31,7 @@ def main(argv=None) -> int:
     ap.add_argument("--out", default="runs/fig6")
     ap.add_argument("--speeds", default="2e-4,1e-3,5e-3,2e-2,1e-1,3e-1", help="substrate speeds (m/s)")
     ap.add_argument("--eta-star", default="0.003,0", help="interfacial viscosities (Pa s)")
+    ap.add_argument("--directions", default="advance,recede", help="advance, recede or both")
     ap.add_argument("--preset", default="coarse")
     ap.add_argument("--max-time", type=float, default=0.06, help="longest moving time per case (s)")
     ap.add_argument("--workers", type=int, default=2)
@@ -41,7 +42,7 @@ def main(argv=None) -> int:
     speeds = [float(s) for s in args.speeds.split(",")]
     stars = [float(s) for s in args.eta_star.split(",")]
     cases = []
-    for c in grid(speed=speeds, eta_star=stars, direction=["advance", "recede"]):
+    for c in grid(speed=speeds, eta_star=stars, direction=[d.strip() for d in args.directions.split(",")]):
         travel = 1.2e-3
         t = min(travel / c["speed"], args.max_time)
         cases.append({**c, "t_end": t})

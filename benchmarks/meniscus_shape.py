@@ -85,10 +85,12 @@ def run_case(direction: str, speed: float, eta_star: float, preset: str, travel:
 def plot(rows: list, path: str) -> str:
     from sphlab._mpl import pyplot
     plt = pyplot()
-    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10.0, 4.0))
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10.0, 5.0))
     colors = {"advance": "tab:blue", "recede": "tab:red"}
     styles = {0.0: ":", 1: "-"}
     drawn_start = set()
+    lo, hi = np.log10(min(r["speed"] for r in rows)), np.log10(max(r["speed"] for r in rows))
+    shade = lambda v: 0.3 + 0.7 * ((np.log10(v) - lo) / (hi - lo) if hi > lo else 1.0)     # noqa: E731
     for r in rows:
         L0, (xl, xr) = r["L0"], r["walls"]
         d = (np.asarray(r["x"]) - xl) / L0
@@ -97,9 +99,9 @@ def plot(rows: list, path: str) -> str:
         lab = f"{r['direction']} {1e3 * r['speed']:g} mm/s, η* = {r['eta_star']:g}"
         for prof, style, label, ang in ((r["profile"], ls, lab, r["angles"]),):
             y = (np.asarray(prof) - prof[mid]) / L0
-            a1.plot(d, y, ls=style, color=colors[r["direction"]], alpha=0.4 + 0.6 * (r["speed"] >= 0.1), label=label)
+            a1.plot(d, y, ls=style, color=colors[r["direction"]], alpha=shade(r["speed"]), label=label)
             a2.plot(r["exclude_layers"], ang, ls=style, marker="o", ms=3, color=colors[r["direction"]],
-                    alpha=0.4 + 0.6 * (r["speed"] >= 0.1), label=label)
+                    alpha=shade(r["speed"]), label=label)
         if r["direction"] not in drawn_start:
             drawn_start.add(r["direction"])
             y = (np.asarray(r["profile_start"]) - r["profile_start"][mid]) / L0
@@ -114,8 +116,9 @@ def plot(rows: list, path: str) -> str:
     a2.set_ylabel("contact angle of the mean profile (deg)")
     a2.set_title("angle against the fit region (paper: 3 layers)", fontsize=9)
     a2.axvline(3.0, color="k", lw=0.6, ls="--")
-    a2.legend(fontsize=6)
-    fig.tight_layout()
+    handles, labels = a2.get_legend_handles_labels()
+    fig.tight_layout(rect=(0.0, 0.17, 1.0, 1.0))
+    fig.legend(handles, labels, loc="lower center", ncol=4, fontsize=7, frameon=False)
     fig.savefig(path, dpi=120)
     plt.close(fig)
     return path
@@ -129,7 +132,16 @@ def main(argv=None) -> int:
     ap.add_argument("--directions", default="advance,recede")
     ap.add_argument("--preset", default="coarse")
     ap.add_argument("--travel", type=float, default=1.2e-3, help="substrate travel (m)")
+    ap.add_argument("--replot", metavar="JSON", help="only redraw the figure of an earlier run's meniscus_shape.json "
+                    "(into --out, or beside it)")
     args = ap.parse_args(argv)
+    if args.replot:
+        with open(args.replot) as fh:
+            rows = json.load(fh)
+        out = args.out or os.path.dirname(args.replot) or "."
+        os.makedirs(out, exist_ok=True)
+        print("figure:", plot(rows, os.path.join(out, "meniscus_shape.png")))
+        return 0
     rows = []
     head = " ".join(f"ex{e:g}" for e in EXCLUDE)
     print(f"{'direction':9s} {'speed':>7s} {'eta*':>7s} {'theta':>6s} | rise (L0), its arc's angle | mean profile's "

@@ -176,12 +176,18 @@ def _theta_s_of(cases: list[CaseSamples], direction: str, sel: list[CaseSamples]
 
 
 def power_law(cases: list[CaseSamples], direction: str, eta_star: float, theta_s: float | None = None,
-              per: str = "sample"):
+              per: str = "sample", reference: str = "pooled"):
     """Fit Eq. 2 to the steady samples of ``direction`` at ``eta_star``; return (fit, θs, method).
 
     ``per="sample"`` fits every steady sample (the paper's Fig. 7 histogram); ``per="case"`` fits one point a
     run, its mean Ca and mean θ, so that the many slow-run samples whose |θ − θs| is the angle's noise
     (1–3°, a Δcos that does not fall with Ca) do not flatten B.
+
+    ``reference="start"`` measures every run against the static angle of its own start (``theta_start`` of a
+    ``start="quasi_static"`` run) instead of one θs for all: runs from several realizations of the static
+    meniscus (e.g. seeds of the initial disorder) sit at static angles that differ by more than the rate
+    dependence (docs/dynamic_contact_angle.md, twelfth run), and against a pooled θs that difference would be
+    fitted as Δcos. The returned θs is then the mean of the starts' angles.
 
     θs defaults to :func:`quasi_static` over the cases of that direction and
     bulk viscosity η at *every* η*: the quasi-static angle is a static
@@ -190,20 +196,37 @@ def power_law(cases: list[CaseSamples], direction: str, eta_star: float, theta_s
     ``av_from_eta``) relaxes the meniscus differently.
     """
     check_choice("per", per, ("sample", "case"))
+    check_choice("reference", reference, ("pooled", "start"))
     sel = [c for c in cases if c.direction == direction and np.isclose(c.eta_star, eta_star)]
     if not sel:
         raise ParameterError(f"no {direction} cases with eta* = {eta_star}")
-    method = "given"
-    if theta_s is None:
+    if reference == "start":
+        if theta_s is not None:
+            raise ParameterError("give theta_s or reference='start' (each run's own static angle), not both")
+        ts = _own_starts(sel)
+        theta_s, method = float(np.mean(ts)), (f"each run against the static angle of its own start "
+                                               f"({len(sel)} runs, starts {min(ts):.1f}-{max(ts):.1f} deg)")
+    elif theta_s is None:
         theta_s, method = _theta_s_of(cases, direction, sel)
+        ts = np.full(len(sel), theta_s)
+    else:
+        method, ts = "given", np.full(len(sel), theta_s)
     if per == "case":
         ca = np.array([c.ca_mean for c in sel])
-        th = np.array([c.theta_mean for c in sel])
+        dcos = np.abs(cos_difference(np.array([c.theta_mean for c in sel]), ts))
     else:
         ca = np.concatenate([c.ca for c in sel])
-        th = np.concatenate([c.theta for c in sel])
-    dcos = np.abs(cos_difference(th, theta_s))
+        dcos = np.concatenate([np.abs(cos_difference(c.theta, t)) for c, t in zip(sel, ts)])
     return fit_power_law(ca, dcos), theta_s, method
+
+
+def _own_starts(sel: list[CaseSamples]) -> np.ndarray:
+    """The static angle (deg) of each run's own quasi-static start."""
+    bad = [c for c in sel if c.start != "quasi_static" or not np.isfinite(c.theta_start)]
+    if bad:
+        raise ParameterError(f"reference='start' needs runs from a quasi-static start (start='quasi_static'); "
+                             f"{len(bad)} of {len(sel)} runs have none")
+    return np.array([c.theta_start for c in sel])
 
 
 def summary_table(cases: list[CaseSamples]) -> list[dict]:
@@ -352,34 +375,48 @@ def fig_correlations(cases: list[CaseSamples], eta_stars, path: str | None = Non
     return _finish(fig, ax, path, "Ca", "(cos θs − cos θd)/(1 + cos θs)")
 
 
-def fit_table(cases: list[CaseSamples]) -> list[dict]:
+def fit_table(cases: list[CaseSamples], reference: str = "pooled") -> list[dict]:
     """A, B (± standard errors) per direction and η* (paper Fig. 12), with the rate dependence of the runs.
 
-    Each row also gives ``span`` = θ at the fastest minus θ at the slowest
-    speed and ``max_dev`` = the largest |θ − θs| over the runs (deg): the
+    Each row also gives ``span`` = mean θ − θs at the fastest minus at the
+    slowest speed and ``max_dev`` = the largest |θ − θs| over the runs (deg): the
     acceptance figures of the Fig. 6 experiment (≥ 10° with F_vis, ±4°
     without). Where the power law cannot be fitted (e.g. no rate
     dependence at η* = 0) A and B are ``None``. ``A``, ``B``, ``r2``, ``n``
     fit every steady sample; ``A_case``, ``B_case``, ``r2_case``, ``n_case``
     (with ``*_err``) fit one point a run (:func:`power_law`, ``per="case"``).
+    ``reference`` is :func:`power_law`'s: ``"pooled"`` (one θs per direction)
+    or ``"start"`` (each run against its own start's static angle; θs, span and
+    ``max_dev`` then too), for runs from several realizations of the start.
     """
+    check_choice("reference", reference, ("pooled", "start"))
     rows = []
     for direction in ("advance", "recede"):
         for es in sorted({c.eta_star for c in cases if c.direction == direction}):
             sel = sorted((c for c in cases if c.direction == direction and np.isclose(c.eta_star, es)),
                          key=lambda c: c.speed)
             try:
-                theta_s, method = _theta_s_of(cases, direction, sel)
+                if reference == "start":
+                    ts = _own_starts(sel)
+                    theta_s = float(np.mean(ts))
+                    method = (f"each run against the static angle of its own start ({len(sel)} runs, starts "
+                              f"{min(ts):.1f}-{max(ts):.1f} deg)")
+                else:
+                    theta_s, method = _theta_s_of(cases, direction, sel)
+                    ts = np.full(len(sel), theta_s)
             except ParameterError:
                 continue
+            dev = np.array([c.theta_mean for c in sel]) - ts
+            speed = np.array([c.speed for c in sel])
             row = {"direction": direction, "eta_star": es, "theta_s": theta_s, "theta_s_method": method,
-                   "span": sel[-1].theta_mean - sel[0].theta_mean,
-                   "max_dev": max(abs(c.theta_mean - theta_s) for c in sel), "speeds": len({c.speed for c in sel})}
+                   "span": float(dev[speed == speed.max()].mean() - dev[speed == speed.min()].mean()),
+                   "max_dev": float(np.abs(dev).max()), "speeds": len(set(speed.tolist())), "runs": len(sel)}
             for per, tag in (("sample", ""), ("case", "_case")):
                 row.update({f"A{tag}": None, f"A{tag}_err": None, f"B{tag}": None, f"B{tag}_err": None,
                             f"r2{tag}": None, f"n{tag}": 0})
                 try:
-                    fit, _, _ = power_law(cases, direction, es, theta_s=theta_s, per=per)
+                    fit, _, _ = power_law(cases, direction, es, per=per, reference=reference,
+                                          theta_s=None if reference == "start" else theta_s)
                     row.update({f"A{tag}": fit.A, f"A{tag}_err": fit.A_err, f"B{tag}": fit.B,
                                 f"B{tag}_err": fit.B_err, f"r2{tag}": fit.r2, f"n{tag}": fit.n})
                 except (ParameterError, ValueError, FloatingPointError):
@@ -475,14 +512,18 @@ def fig_collapse(cases: list[CaseSamples], ratio: float, reference_eta: float | 
     return fig, axes
 
 
-def analyse(sweep_dir: str, out_dir: str | None = None) -> dict:
-    """Tables and figures of a capillary sweep; returns the tables."""
+def analyse(sweep_dir: str, out_dir: str | None = None, reference: str = "pooled") -> dict:
+    """Tables and figures of a capillary sweep; returns the tables.
+
+    ``reference`` chooses the θs of the fit table (:func:`fit_table`); the figures use the pooled θs.
+    """
+    check_choice("reference", reference, ("pooled", "start"))
     cases = samples(load_records(sweep_dir))
     if not cases:
         raise ParameterError(f"no capillary cases with steady samples in {sweep_dir}")
     out_dir = out_dir or sweep_dir
     os.makedirs(out_dir, exist_ok=True)
-    rows = fit_table(cases)
+    rows = fit_table(cases, reference=reference)
     table = summary_table(cases)
     fig_theta_vs_ca(cases, os.path.join(out_dir, "theta_vs_ca.png"))
     for r in rows:
@@ -498,8 +539,8 @@ def analyse(sweep_dir: str, out_dir: str | None = None) -> dict:
     balance = force_balance(cases)
     if balance:
         fig_force_balance(balance, os.path.join(out_dir, "force_balance.png"))
-    result = {"cases": table, "fits": rows, "collapse_groups": {f"{r:g}": e for r, e in groups.items()},
-              "force_balance": balance}
+    result = {"cases": table, "fits": rows, "reference": reference,
+              "collapse_groups": {f"{r:g}": e for r, e in groups.items()}, "force_balance": balance}
     from ._json import dumps
     with open(os.path.join(out_dir, "dca_analysis.json"), "w") as fh:
         fh.write(dumps(result, indent=1))
@@ -511,9 +552,12 @@ def register_cli(sub) -> None:
     p.add_argument("sweep_dir", help="directory of a `sphlab sweep capillary` run")
     p.add_argument("--out", metavar="DIR", help="where tables and PNGs go (default: the sweep directory)")
     p.add_argument("--json", action="store_true", help="print the tables as JSON")
+    p.add_argument("--reference", choices=("pooled", "start"), default="pooled",
+                   help="theta_s of the fits: one per direction (pooled, default) or each run's own static start "
+                        "(start: for runs from several realizations of the start, e.g. --set seed=N sweeps)")
 
     def run(args):
-        res = analyse(args.sweep_dir, args.out)
+        res = analyse(args.sweep_dir, args.out, reference=args.reference)
         if args.json:
             from ._json import dumps
             print(dumps(res))

@@ -72,6 +72,15 @@ def test_dca_analysis_writes_tables_and_figures(sweep_dir, tmp_path):
     assert {r["speed"]: r["fvis_wall"] for r in res["cases"]} == fv    # and carries the F_vis force balance
     assert (tmp_path / "theta_vs_ca.png").stat().st_size > 1000
     assert (tmp_path / "dca_analysis.json").exists()
+    # each run against its own start: both runs left the one cached quasi-static start, so the fit is the pooled one
+    from sphlab.cli import main
+    assert main(["dca", str(sweep_dir), "--out", str(tmp_path / "own"), "--reference", "start", "--json"]) == 0
+    with open(tmp_path / "own" / "dca_analysis.json") as fh:
+        own = json.load(fh)
+    (a,), (b,) = res["fits"], own["fits"]
+    assert own["reference"] == "start" and "own start" in b["theta_s_method"]
+    for k in ("theta_s", "A", "B", "span", "max_dev"):
+        assert b[k] == pytest.approx(a[k], rel=1e-9), k
 
 
 def test_slip_length_sets_eta_star():
@@ -431,3 +440,31 @@ def test_power_law_per_case_is_not_flattened_by_the_noise_of_slow_runs():
     assert row["B_case"] == pytest.approx(per_case.B) and row["n_case"] == 5 and row["B"] == pytest.approx(per_sample.B)
     with pytest.raises(ParameterError, match="per"):
         power_law(cases, "advance", 0.003, per="run")
+
+
+def test_power_law_against_each_runs_own_start_recovers_a_b_across_realizations():
+    """Three realizations of the static start sit at 76, 80 and 88°, and each run follows Eq. 2 about its own start:
+    ``reference="start"`` recovers A and B exactly; one pooled θs fits the starts' spread as rate dependence."""
+    from sphlab.dca import CaseSamples, fit_table, power_law
+    A, B = 1.5, 0.5
+    cases = []
+    for start in (76.0, 80.0, 88.0):
+        for speed, ca in ((2e-2, 3e-3), (1e-1, 1.4e-2), (3e-1, 4.2e-2)):
+            th = float(np.degrees(np.arccos(np.cos(np.radians(start)) - A * ca ** B)))
+            cases.append(CaseSamples("advance", speed, 0.003, 0.04, np.full(5, ca), np.full(5, th), th, ca,
+                                     theta_start=start, start="quasi_static"))
+    own, ts, method = power_law(cases, "advance", 0.003, per="case", reference="start")
+    assert own.A == pytest.approx(A, rel=1e-9) and own.B == pytest.approx(B, rel=1e-9) and own.n == 9
+    assert ts == pytest.approx(np.mean([76.0, 80.0, 88.0])) and "own start" in method
+    pooled, _, _ = power_law(cases, "advance", 0.003, per="case")
+    assert abs(pooled.B - B) > 0.05 or pooled.r2 < 0.9
+    (row,) = fit_table(cases, reference="start")
+    assert row["B_case"] == pytest.approx(B, rel=1e-9) and row["B"] == pytest.approx(B, rel=1e-9)
+    assert row["runs"] == 9 and row["span"] > 0 and row["max_dev"] > 0
+    with pytest.raises(ParameterError, match="not both"):
+        power_law(cases, "advance", 0.003, theta_s=80.0, reference="start")
+    relaxed = [CaseSamples("advance", 0.02, 0.003, 0.04, np.full(5, 3e-3), np.full(5, 80.0), 80.0, 3e-3)] * 3
+    with pytest.raises(ParameterError, match="quasi-static start"):
+        power_law(relaxed, "advance", 0.003, reference="start")
+    with pytest.raises(ParameterError, match="reference"):
+        fit_table(cases, reference="own")
