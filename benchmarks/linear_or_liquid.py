@@ -30,15 +30,13 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 from yield_stress import DROPLET_KEYS, R_PAPER, bracket, parse  # noqa: E402
 
-from sphlab.calibrate import PAPER_ALPHA1, SQUARE_PRESET, _run_scene, calibrate_surface_tension  # noqa: E402
+from sphlab.calibrate import (LINEARITY_PRESET, PAPER_ALPHA1, SQUARE_PRESET, _run_scene,  # noqa: E402
+                              calibrate_surface_tension)
 from sphlab.errors import SimulationDiverged  # noqa: E402
 from sphlab.scenes import get_scene  # noqa: E402
 from sphlab.validation import split_list  # noqa: E402
 
 ALPHAS = PAPER_ALPHA1
-#: 1.6 mm drops, damped from the start (at c0 = 3 m/s a jittered circle otherwise throws a particle past c0)
-GAMMA_PROTOCOL = dict(start="circle", side=1.6e-3, damp_start=0.0, damp_end=6.0377e-4, measure_start=6.5377e-4,
-                      t_end=9e-4)
 
 
 def measure(cfg: str, seeds=None) -> dict:
@@ -46,7 +44,7 @@ def measure(cfg: str, seeds=None) -> dict:
     t0 = time.perf_counter()
     p = parse(cfg)
     drop = {k: v for k, v in p.items() if k in DROPLET_KEYS}
-    cal = calibrate_surface_tension(ALPHAS, plot=False, seeds=seeds, **GAMMA_PROTOCOL, **drop)
+    cal = calibrate_surface_tension(ALPHAS, plot=False, seeds=seeds, **LINEARITY_PRESET, **drop)
     squares = [_run_scene("droplet", {**SQUARE_PRESET, **drop, **({} if sd is None else {"seed": sd})})
                for sd in (seeds or [None])]
     lo, hi, seen = bracket(p)

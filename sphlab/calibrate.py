@@ -39,6 +39,10 @@ PAPER_ALPHA1 = (2e-5, 1e-4, 2e-4, 3e-4, 4e-4, 5.42e-4, 5.5e-4)
 #: the issue's liquidity check: a 30 × 30 square at L0 = 25 µm relaxing undamped for 0.8 ms (circularity, spread)
 SQUARE_PRESET = {"side": 30 * 2.5e-5, "start": "square", "damping": 0.0, "measure_start": 7e-4, "t_end": 8e-4,
                  "sample_every": 20}
+#: the linearity protocol of γ(α1) (docs/model.md §4): 1.6 mm circle drops (R ≈ 35 L0) damped from t = 0 — at
+#: c0 ≤ 5 m/s a jittered circle otherwise throws a particle past c0 — averaged over 0.65–0.9 ms
+LINEARITY_PRESET = {"start": "circle", "side": 1.6e-3, "damp_start": 0.0, "damp_end": 6.0377e-4,
+                    "measure_start": 6.5377e-4, "t_end": 9e-4}
 #: sessile settings of the calibration runs (a 0.6 mm² semicircle at L0 = 25 µm)
 SESSILE_PRESET = {"area": 0.6e-6, "start": "semicircle", "measure_start": 2.5e-3, "t_end": 3.0e-3,
                   "sample_every": 50}

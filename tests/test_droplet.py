@@ -10,8 +10,8 @@ import math
 import numpy as np
 import pytest
 
-from sphlab.calibrate import (DROPLET_PRESET, PAPER_ALPHA1, SQUARE_PRESET, droplet_protocol, laplace_consistency,
-                              linear_fit)
+from sphlab.calibrate import (DROPLET_PRESET, LINEARITY_PRESET, PAPER_ALPHA1, SQUARE_PRESET, droplet_protocol,
+                              laplace_consistency, linear_fit)
 from sphlab.measure import laplace_slope
 from sphlab.scenes.droplet import Droplet, drop_shape
 
@@ -171,9 +171,6 @@ def test_thermal_model_is_young_laplace_consistent():
         assert g == pytest.approx(0.28, rel=0.05)
 
 
-#: the paper's seven α1 on 1.6 mm drops (R ≈ 35 L0), damped from t = 0 (benchmarks/linear_or_liquid.py)
-GAMMA_DROPS = dict(start="circle", side=1.6e-3, damp_start=0.0, damp_end=6.0377e-4, measure_start=6.5377e-4,
-                   t_end=9e-4)
 SEVEN = {"c0": 7.0, "pair_D": 0.02}
 SEEDS = (1, 2, 3, 4)
 
@@ -184,7 +181,7 @@ def test_below_six_metres_per_second_gamma_is_linear_from_every_start():
     c0 = 5 m/s, D = 0.028, a ±0.3 L0 start with no pair closer than 0.7 L0, each of three starts gives R² ≥ 0.99
     over the paper's seven α1 (measured 0.9975, 0.9922, 0.9960; the standard c0 = 12.5 m/s: 0.930). ≈ 6 min."""
     from sphlab.calibrate import calibrate_surface_tension
-    cal = calibrate_surface_tension(PAPER_ALPHA1, plot=False, seeds=(1, 2, 3), **GAMMA_DROPS,
+    cal = calibrate_surface_tension(PAPER_ALPHA1, plot=False, seeds=(1, 2, 3), **LINEARITY_PRESET,
                                     c0=5.0, pair_D=0.028, jitter=0.3, jitter_gap=0.7)
     print(cal["gamma"], [f["r2"] for f in cal["fit_seeds"]])
     assert np.all(np.diff(cal["gamma"][:6]) > 0)
@@ -208,7 +205,7 @@ def test_at_seven_metres_per_second_the_square_rounds_from_every_start():
 def test_at_seven_metres_per_second_gamma_is_linear_from_every_start():
     """The issue's two droplet criteria at once would need R² ≥ 0.99 where the square rounds. ≈ 4 min."""
     from sphlab.calibrate import calibrate_surface_tension
-    cal = calibrate_surface_tension(PAPER_ALPHA1, plot=False, seeds=SEEDS, **GAMMA_DROPS, **SEVEN)
+    cal = calibrate_surface_tension(PAPER_ALPHA1, plot=False, seeds=SEEDS, **LINEARITY_PRESET, **SEVEN)
     print(cal["gamma"], cal["fit"], [f["r2"] for f in cal["fit_seeds"]])
     assert cal["fit"]["r2"] >= 0.99 and all(f["r2"] >= 0.99 for f in cal["fit_seeds"])
 
