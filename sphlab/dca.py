@@ -230,10 +230,11 @@ def _own_starts(sel: list[CaseSamples]) -> np.ndarray:
 
 
 def summary_table(cases: list[CaseSamples]) -> list[dict]:
-    """One row per case: direction, η*, speed, Ca, θ, samples, whether a steady window was found,
-    and the F_vis force balance where the record has it (:data:`SHEAR_KEYS`, N/m and m/s)."""
+    """One row per case: direction, η*, speed, Ca, θ, its start's static angle, samples, whether a steady window
+    was found, and the F_vis force balance where the record has it (:data:`SHEAR_KEYS`, N/m and m/s)."""
     return [{"direction": c.direction, "eta_star": c.eta_star, "speed": c.speed, "Ca": c.ca_mean,
-             "theta": c.theta_mean, "n": int(c.ca.size), "steady": c.steady, **(c.shear or {})}
+             "theta": c.theta_mean, "theta_start": c.theta_start, "n": int(c.ca.size), "steady": c.steady,
+             **(c.shear or {})}
             for c in sorted(cases, key=lambda c: (c.direction, c.eta_star, c.speed))]
 
 
@@ -426,16 +427,20 @@ def fit_table(cases: list[CaseSamples], reference: str = "pooled") -> list[dict]
 
 
 def fig_ab_vs_eta_star(rows: list[dict], path: str | None = None):
-    """Fitted A and B against η* (paper Fig. 12)."""
+    """Fitted A and B against η* (paper Fig. 12): every steady sample (filled), one point a run (open, where
+    :func:`fit_table` has the per-run fit)."""
     plt = pyplot()
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(8, 3.4))
     for direction, m in (("advance", "o-"), ("recede", "s--")):
-        rr = [r for r in rows if r["direction"] == direction and r["eta_star"] > 0 and r["A"] is not None]
-        if not rr:
-            continue
-        es = [r["eta_star"] for r in rr]
-        a1.errorbar(es, [r["A"] for r in rr], yerr=[r["A_err"] for r in rr], fmt=m, label=direction)
-        a2.errorbar(es, [r["B"] for r in rr], yerr=[r["B_err"] for r in rr], fmt=m, label=direction)
+        for tag, style, label in (("", {}, direction), ("_case", {"mfc": "none", "alpha": 0.8}, f"{direction}, per run")):
+            rr = [r for r in rows if r["direction"] == direction and r["eta_star"] > 0 and r.get(f"A{tag}") is not None]
+            if not rr:
+                continue
+            es = [r["eta_star"] * (1.04 if tag else 1.0) for r in rr]      # per-run points a little to the right
+            a1.errorbar(es, [r[f"A{tag}"] for r in rr], yerr=[r[f"A{tag}_err"] for r in rr], fmt=m, capsize=2,
+                        label=label, **style)
+            a2.errorbar(es, [r[f"B{tag}"] for r in rr], yerr=[r[f"B{tag}_err"] for r in rr], fmt=m, capsize=2,
+                        label=label, **style)
     a1.set_xlabel("η* (Pa·s)")
     a1.set_ylabel("A")
     a2.set_xlabel("η* (Pa·s)")
