@@ -103,8 +103,8 @@ def calibrate_surface_tension(alphas, out_dir: str | None = None, plot: bool = T
         Write the PNG (needs ``out_dir``).
     seeds : sequence of int, optional
         Run every α1 once per seed of the initial disorder and report the ensemble: a drop's γ
-        depends on its start where the liquid is stiff (c0 ≲ 7 m/s: ±3 % between seeds against a
-        window error of 0.1 %, docs/model.md §4), and only the spread between starts says so.
+        depends on its start where the liquid is stiff (c0 = 7 m/s: 3 % between seeds against a
+        window error of 0.1–1 %, docs/model.md §4), and only the spread between starts says so.
         ``None`` (the default): one drop per α1, with the scene's ``seed``.
     **scene_params
         Parameters of the ``droplet`` scene (``sphlab list droplet``), e.g. ``side``, ``L0``;

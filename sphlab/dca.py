@@ -203,9 +203,7 @@ def power_law(cases: list[CaseSamples], direction: str, eta_star: float, theta_s
     if reference == "start":
         if theta_s is not None:
             raise ParameterError("give theta_s or reference='start' (each run's own static angle), not both")
-        ts = _own_starts(sel)
-        theta_s, method = float(np.mean(ts)), (f"each run against the static angle of its own start "
-                                               f"({len(sel)} runs, starts {min(ts):.1f}-{max(ts):.1f} deg)")
+        ts, theta_s, method = _own_starts(sel)
     elif theta_s is None:
         theta_s, method = _theta_s_of(cases, direction, sel)
         ts = np.full(len(sel), theta_s)
@@ -220,13 +218,15 @@ def power_law(cases: list[CaseSamples], direction: str, eta_star: float, theta_s
     return fit_power_law(ca, dcos), theta_s, method
 
 
-def _own_starts(sel: list[CaseSamples]) -> np.ndarray:
-    """The static angle (deg) of each run's own quasi-static start."""
+def _own_starts(sel: list[CaseSamples]) -> tuple[np.ndarray, float, str]:
+    """The static angle (deg) of each run's own quasi-static start, their mean, and the method string."""
     bad = [c for c in sel if c.start != "quasi_static" or not np.isfinite(c.theta_start)]
     if bad:
         raise ParameterError(f"reference='start' needs runs from a quasi-static start (start='quasi_static'); "
                              f"{len(bad)} of {len(sel)} runs have none")
-    return np.array([c.theta_start for c in sel])
+    ts = np.array([c.theta_start for c in sel])
+    return ts, float(ts.mean()), (f"each run against the static angle of its own start ({len(sel)} runs, starts "
+                                  f"{ts.min():.1f}-{ts.max():.1f} deg)")
 
 
 def summary_table(cases: list[CaseSamples]) -> list[dict]:
@@ -398,10 +398,7 @@ def fit_table(cases: list[CaseSamples], reference: str = "pooled") -> list[dict]
                          key=lambda c: c.speed)
             try:
                 if reference == "start":
-                    ts = _own_starts(sel)
-                    theta_s = float(np.mean(ts))
-                    method = (f"each run against the static angle of its own start ({len(sel)} runs, starts "
-                              f"{min(ts):.1f}-{max(ts):.1f} deg)")
+                    ts, theta_s, method = _own_starts(sel)
                 else:
                     theta_s, method = _theta_s_of(cases, direction, sel)
                     ts = np.full(len(sel), theta_s)
