@@ -326,13 +326,16 @@ def fig_force_balance(rows: list[dict], path: str | None = None):
                    "Δ γ(cos θs − cos θd) vs η* = 0 (mN/m)", which="major")
 
 
-def fig_power_law_density(cases: list[CaseSamples], direction: str, eta_star: float, path: str | None = None):
-    """2D density histogram of (Ca, |cos θd − cos θs|) with the fitted power law (paper Figs. 7, 10)."""
+def fig_power_law_density(cases: list[CaseSamples], direction: str, eta_star: float, path: str | None = None,
+                          reference: str = "pooled"):
+    """2D density histogram of (Ca, |cos θd − cos θs|) with the fitted power law (paper Figs. 7, 10);
+    ``reference`` as in :func:`power_law` (``"start"``: each run's samples against its own start's angle)."""
     plt = pyplot()
-    fit, theta_s, method = power_law(cases, direction, eta_star)
+    fit, theta_s, method = power_law(cases, direction, eta_star, reference=reference)
     sel = [c for c in cases if c.direction == direction and np.isclose(c.eta_star, eta_star)]
     ca = np.concatenate([c.ca for c in sel])
-    dc = np.abs(cos_difference(np.concatenate([c.theta for c in sel]), theta_s))
+    ts = _own_starts(sel)[0] if reference == "start" else np.full(len(sel), theta_s)
+    dc = np.concatenate([np.abs(cos_difference(c.theta, t)) for c, t in zip(sel, ts)])
     ok = (ca > 0) & (dc > 0)
     fig, ax = plt.subplots(figsize=(5.5, 4.2))
     if ok.sum() > 2:
@@ -344,7 +347,8 @@ def fig_power_law_density(cases: list[CaseSamples], direction: str, eta_star: fl
         ax.legend(fontsize=8)
     ax.set_xlabel("log10 Ca")
     ax.set_ylabel("log10 |cos θd − cos θs|")
-    ax.set_title(f"{direction}, η* = {eta_star:g} Pa·s, θs = {theta_s:.1f}°", fontsize=9)
+    ax.set_title(f"{direction}, η* = {eta_star:g} Pa·s, θs = {theta_s:.1f}°"
+                 + (" (mean of the runs' own starts)" if reference == "start" else ""), fontsize=9)
     if path:
         fig.savefig(path, dpi=130, bbox_inches="tight")
     return fig, ax
@@ -517,7 +521,8 @@ def fig_collapse(cases: list[CaseSamples], ratio: float, reference_eta: float | 
 def analyse(sweep_dir: str, out_dir: str | None = None, reference: str = "pooled") -> dict:
     """Tables and figures of a capillary sweep; returns the tables.
 
-    ``reference`` chooses the θs of the fit table (:func:`fit_table`); the figures use the pooled θs.
+    ``reference`` chooses the θs of the fit table (:func:`fit_table`) and of the power-law density figures; the
+    θ–Ca, correlation and collapse figures use the pooled θs.
     """
     check_choice("reference", reference, ("pooled", "start"))
     cases = samples(load_records(sweep_dir))
@@ -531,7 +536,8 @@ def analyse(sweep_dir: str, out_dir: str | None = None, reference: str = "pooled
     for r in rows:
         if r["eta_star"] > 0:
             fig_power_law_density(cases, r["direction"], r["eta_star"],
-                                  os.path.join(out_dir, f"powerlaw_{r['direction']}_{r['eta_star']:g}.png"))
+                                  os.path.join(out_dir, f"powerlaw_{r['direction']}_{r['eta_star']:g}.png"),
+                                  reference=reference)
     fig_ab_vs_eta_star(rows, os.path.join(out_dir, "A_B_vs_eta_star.png"))
     fig_correlations(cases, sorted({c.eta_star for c in cases if c.eta_star > 0}),
                      os.path.join(out_dir, "correlations.png"))

@@ -468,3 +468,7 @@ def test_power_law_against_each_runs_own_start_recovers_a_b_across_realizations(
         power_law(relaxed, "advance", 0.003, reference="start")
     with pytest.raises(ParameterError, match="reference"):
         fit_table(cases, reference="own")
+    # the density figure fits and draws the samples against the same references
+    from sphlab.dca import fig_power_law_density
+    fig, ax = fig_power_law_density(cases, "advance", 0.003, reference="start")
+    assert "own starts" in ax.get_title() and f"B = {B:.3f}" in ax.get_legend().get_texts()[0].get_text()
