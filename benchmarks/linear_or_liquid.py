@@ -21,13 +21,13 @@ initial disorder (γ and R² of the ensemble mean, the worst seed's square, each
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import sys
 import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
+from _rows import replot, save  # noqa: E402
 from yield_stress import DROPLET_KEYS, R_PAPER, bracket, parse  # noqa: E402
 
 from sphlab.calibrate import (LINEARITY_PRESET, PAPER_ALPHA1, SQUARE_PRESET, _run_scene,  # noqa: E402
@@ -117,11 +117,7 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     seeds = None if args.seeds is None else [int(t) for t in split_list(args.seeds)]
     if args.replot:
-        with open(args.replot) as fh:
-            rows = json.load(fh)
-        out = args.out or os.path.dirname(args.replot) or "."
-        os.makedirs(out, exist_ok=True)
-        print("figure:", plot(rows, os.path.join(out, "linear_or_liquid.png")))
+        print("figure:", replot(args.replot, args.out, plot, "linear_or_liquid.png"))
         return 0
     if not args.configs:
         ap.error("give at least one configuration (or --replot JSON)")
@@ -145,10 +141,7 @@ def main(argv=None) -> int:
                   + "; R2 " + ", ".join(f"{v:.4f}" for v in r["r2_seeds"])
                   + "; spread " + ", ".join(f"{v:.2f}" for v in r["square_spread_seeds"]), flush=True)
     if args.out and rows:
-        os.makedirs(args.out, exist_ok=True)
-        with open(os.path.join(args.out, "linear_or_liquid.json"), "w") as fh:
-            json.dump(rows, fh, indent=1)
-        print("figure:", plot(rows, os.path.join(args.out, "linear_or_liquid.png")))
+        print("figure:", save(rows, args.out, plot, "linear_or_liquid"))
     return 0
 
 

@@ -17,16 +17,19 @@ height.) Prints one row per case and writes ``meniscus_shape.json`` and
 from __future__ import annotations
 
 import argparse
-import json
 import os
+import sys
 import time
 
 import numpy as np
 
-from sphlab.measure import capillary_contact_angles, meniscus_profile
-from sphlab.observers import TimeSeries
-from sphlab.scenes import get_scene
-from sphlab.validation import split_list
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from _rows import replot, save  # noqa: E402
+
+from sphlab.measure import capillary_contact_angles, meniscus_profile  # noqa: E402
+from sphlab.observers import TimeSeries  # noqa: E402
+from sphlab.scenes import get_scene  # noqa: E402
+from sphlab.validation import split_list  # noqa: E402
 
 EXCLUDE = (0.0, 1.0, 2.0, 3.0, 4.0, 6.0)
 START_WINDOW = 5e-4
@@ -87,7 +90,6 @@ def plot(rows: list, path: str) -> str:
     plt = pyplot()
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(10.0, 5.0))
     colors = {"advance": "tab:blue", "recede": "tab:red"}
-    styles = {0.0: ":", 1: "-"}
     drawn_start = set()
     lo, hi = np.log10(min(r["speed"] for r in rows)), np.log10(max(r["speed"] for r in rows))
     shade = lambda v: 0.3 + 0.7 * ((np.log10(v) - lo) / (hi - lo) if hi > lo else 1.0)     # noqa: E731
@@ -95,13 +97,12 @@ def plot(rows: list, path: str) -> str:
         L0, (xl, xr) = r["L0"], r["walls"]
         d = (np.asarray(r["x"]) - xl) / L0
         mid = len(d) // 2
-        ls = styles[0.0] if r["eta_star"] == 0 else styles[1]
+        ls = ":" if r["eta_star"] == 0 else "-"            # dotted: without F_vis
         lab = f"{r['direction']} {1e3 * r['speed']:g} mm/s, η* = {r['eta_star']:g}"
-        for prof, style, label, ang in ((r["profile"], ls, lab, r["angles"]),):
-            y = (np.asarray(prof) - prof[mid]) / L0
-            a1.plot(d, y, ls=style, color=colors[r["direction"]], alpha=shade(r["speed"]), label=label)
-            a2.plot(r["exclude_layers"], ang, ls=style, marker="o", ms=3, color=colors[r["direction"]],
-                    alpha=shade(r["speed"]), label=label)
+        y = (np.asarray(r["profile"]) - r["profile"][mid]) / L0
+        a1.plot(d, y, ls=ls, color=colors[r["direction"]], alpha=shade(r["speed"]), label=lab)
+        a2.plot(r["exclude_layers"], r["angles"], ls=ls, marker="o", ms=3, color=colors[r["direction"]],
+                alpha=shade(r["speed"]), label=lab)
         if r["direction"] not in drawn_start:
             drawn_start.add(r["direction"])
             y = (np.asarray(r["profile_start"]) - r["profile_start"][mid]) / L0
@@ -136,11 +137,7 @@ def main(argv=None) -> int:
                     "(into --out, or beside it)")
     args = ap.parse_args(argv)
     if args.replot:
-        with open(args.replot) as fh:
-            rows = json.load(fh)
-        out = args.out or os.path.dirname(args.replot) or "."
-        os.makedirs(out, exist_ok=True)
-        print("figure:", plot(rows, os.path.join(out, "meniscus_shape.png")))
+        print("figure:", replot(args.replot, args.out, plot, "meniscus_shape.png"))
         return 0
     rows = []
     head = " ".join(f"ex{e:g}" for e in EXCLUDE)
@@ -157,10 +154,7 @@ def main(argv=None) -> int:
                       + " ".join(f"{a:5.1f}" for a in r["angles"]) + " | start: "
                       + " ".join(f"{a:5.1f}" for a in r["angles_start"]) + f" ({r['seconds']:.0f} s)", flush=True)
     if args.out:
-        os.makedirs(args.out, exist_ok=True)
-        with open(os.path.join(args.out, "meniscus_shape.json"), "w") as fh:
-            json.dump(rows, fh, indent=1)
-        print("figure:", plot(rows, os.path.join(args.out, "meniscus_shape.png")))
+        print("figure:", save(rows, args.out, plot, "meniscus_shape"))
     return 0
 
 
