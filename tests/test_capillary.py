@@ -472,3 +472,25 @@ def test_power_law_against_each_runs_own_start_recovers_a_b_across_realizations(
     from sphlab.dca import fig_power_law_density
     fig, ax = fig_power_law_density(cases, "advance", 0.003, reference="start")
     assert "own starts" in ax.get_title() and f"B = {B:.3f}" in ax.get_legend().get_texts()[0].get_text()
+
+
+def test_ramp_accelerates_the_substrate_and_keeps_its_travel(tmp_path):
+    cls = get_scene("capillary")
+    base = {**TINY, "cache": str(tmp_path), "start": "relaxed", "speed": 0.1, "t_end": 0.003, "sample_dt": 1e-4}
+    travel = cls(**base).p.travel
+    sc = cls(**base, ramp=1e-3)
+    assert sc.t_stop == pytest.approx(travel / 0.1 + 0.5e-3, rel=1e-12)     # a linear ramp covers v t_ramp / 2
+    v = sc.velocity
+    assert v(0.0)[1] == 0.0 and v(0.25e-3)[1] == pytest.approx(0.025) and v(2e-3)[1] == pytest.approx(0.1)
+    P0 = sc.start_state()
+    y0 = P0.x[P0.fields["tag"] == 2, 1].mean()
+    rec = sc.run().measured
+    d = sc._series.data
+    t, y = np.asarray(d["t"]), np.asarray(d["substrate"]) - y0
+    assert y[-1] == pytest.approx(travel, rel=1e-9)                        # the whole travel, then at rest
+    early = (t > 0) & (t <= 1e-3)
+    assert y[early] == pytest.approx(0.5 * 0.1 / 1e-3 * t[early] ** 2, rel=1e-6, abs=1e-12)
+    assert rec["window_start"] is None or rec["window_start"] >= 1e-3     # no steady sample inside the ramp
+    assert min(rec["steady_t"]) >= 1e-3
+    with pytest.raises(ParameterError, match="ramp"):
+        cls(**base, ramp=0.01)                                             # longer than 2 travel / speed

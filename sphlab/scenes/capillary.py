@@ -70,6 +70,8 @@ class Capillary(Scene):
         Param("direction", "advance", "", "advance: substrate moves up; recede: down", kind="str",
               choices=("advance", "recede")),
         Param("travel", 1.2e-3, "m", "substrate travel", lo=0.0, hi=5e-3),
+        Param("ramp", 0.0, "s", "time over which the substrate accelerates linearly from rest to `speed` "
+              "(0: it starts at full speed); the travel stays `travel`", lo=0.0, hi=1.0),
         Param("rho0", 1000.0, "kg/m^3", "density", lo=1.0, hi=1e5),
         Param("g", 9.8, "m/s^2", "gravity", lo=0.0, hi=100.0),
         Param("c0", wm.C0, "m/s", "artificial sound speed at L0_ref (Table 1: 3; sphlab's calibrated model: "
@@ -126,6 +128,9 @@ class Capillary(Scene):
 
     def check(self):
         p = self.p
+        if p.ramp > 0 and p.speed > 0 and p.ramp > 2 * p.travel / p.speed:
+            raise ParameterError(f"ramp must be <= 2 travel / speed = {2 * p.travel / p.speed:g} s "
+                                 "(a longer ramp never reaches the speed within the travel)")
         if p.inner_width < 8 * p.L0:
             raise ParameterError(f"inner_width must be >= 8 L0 = {8 * p.L0:g} m")
         if p.liquid_height < 8 * p.L0:
@@ -210,11 +215,25 @@ class Capillary(Scene):
             return p.t_end
         if p.speed <= 0:
             return 0.02
-        return p.travel / p.speed
+        return self.t_stop
 
     @property
-    def velocity(self) -> np.ndarray:
-        return self._substrate_velocity(self.p.speed)
+    def t_stop(self) -> float | None:
+        """Time (s) at which the substrate has moved ``travel`` and stops (None: it never moves)."""
+        p = self.p
+        if p.speed <= 0:
+            return None
+        # a linear ramp covers speed * ramp / 2 in its ramp time
+        return p.travel / p.speed + 0.5 * p.ramp
+
+    @property
+    def velocity(self):
+        """The substrate velocity (m/s): a vector, or with ``ramp`` > 0 a function of time."""
+        p = self.p
+        v = self._substrate_velocity(p.speed)
+        if p.ramp <= 0:
+            return v
+        return lambda t, v=v, t_ramp=p.ramp: v * min(max(t, 0.0) / t_ramp, 1.0)
 
     def _substrate_velocity(self, speed: float) -> np.ndarray:
         """Substrate velocity (m/s) at ``speed`` in the run's direction (up: advance, down: recede)."""
@@ -384,7 +403,7 @@ class Capillary(Scene):
         P = self.start_state()
         self.walls_x = (0.0, int(round(p.inner_width / p.L0)) * p.L0)
         kernel = self._kernel()
-        wall = MovingWall(SUBSTRATE_TAG, self.velocity, t_stop=p.travel / p.speed if p.speed > 0 else None)
+        wall = MovingWall(SUBSTRATE_TAG, self.velocity, t_stop=self.t_stop)
         solver = self._solver(P, kernel, self.forces(kernel), [wall], self.name)
         m = self.meniscus(solver)
         #: the start's meniscus (deg): with start="quasi_static" the static advancing/receding angle
@@ -489,6 +508,8 @@ class Capillary(Scene):
                "eta_star_applied": self.eta_star_applied, "start": p.start,
                "theta_start": getattr(self, "theta_start", float("nan")), "samples": int(t.size)}
         good = np.isfinite(theta) & np.isfinite(yl) & np.isfinite(yr)
+        if p.ramp > 0:                 # the substrate is still accelerating: not a steady state
+            good &= t >= p.ramp
         if good.sum() >= 5:
             smooth = p.smooth if p.smooth > 0 else 20 * p.sample_dt
             curv_tol = meniscus_curvature_drift(float(np.median(theta[good])), self.walls_x[1] - self.walls_x[0],
