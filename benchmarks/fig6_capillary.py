@@ -4,8 +4,9 @@
 
 Runs η* = 0.003 Pa·s and η* = 0, advancing and receding, at six substrate
 speeds spanning three decades (0.2 … 300 mm/s; the paper's 0.002–20 mm/s
-reach Ca ≈ 1e-1 there, this model's η = 0.04 Pa·s reaches Ca ≈ 0.04 only at
-300 mm/s; 700 mm/s pushes a particle into the substrate at the start) on the ``coarse`` preset
+reach Ca ≈ 1e-1 there, this model's η = 0.04 Pa·s reaches Ca ≈ 0.04 at
+300 mm/s and ≈ 0.1 at 700 mm/s, which needs ``--ramp``: started at full speed,
+the substrate pushes a particle into itself) on the ``coarse`` preset
 (L0 = 50 µm, h = 3 L0), then writes the analysis (`sphlab dca`): the table of
 (speed, Ca, θ), the power-law fits, the rate dependence per direction and η*
 (``span``, ``max_dev``) and the PNG figures. Each case moves the substrate for
@@ -26,6 +27,24 @@ from sphlab.scenes import get_scene
 from sphlab.sweep import Sweep, grid
 
 
+def fig6_cases(speeds, stars, directions, base: dict, max_time: float, min_samples: int = 0) -> list[dict]:
+    """The sweep's cases: every speed × η* × direction, moving for the whole travel (and ramp) or ``max_time``.
+
+    With ``min_samples`` > 0 a case whose moving time holds fewer than that many
+    meniscus samples at the scene's ``sample_dt`` samples at moving time / ``min_samples``.
+    """
+    cls = get_scene("capillary")
+    cases = []
+    for c in grid(speed=speeds, eta_star=stars, direction=directions):
+        sc = cls(**base, **c)
+        t = min(sc.t_stop, max_time)
+        case = {**c, "t_end": t}
+        if min_samples > 0 and t / min_samples < sc.p.sample_dt:
+            case["sample_dt"] = t / min_samples
+        cases.append(case)
+    return cases
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--out", default="runs/fig6")
@@ -34,6 +53,11 @@ def main(argv=None) -> int:
     ap.add_argument("--directions", default="advance,recede", help="advance, recede or both")
     ap.add_argument("--preset", default="coarse")
     ap.add_argument("--max-time", type=float, default=0.06, help="longest moving time per case (s)")
+    ap.add_argument("--ramp", type=float, default=0.0,
+                    help="substrate acceleration time (s), the scene's `ramp` (0: full speed at once)")
+    ap.add_argument("--min-samples", type=int, default=0,
+                    help="at least this many meniscus samples per case: sample_dt = min(its default, "
+                         "moving time / N) (0: the scene's sample_dt for every case)")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--dask-local", type=int, default=0)
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
@@ -41,16 +65,15 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     speeds = [float(s) for s in args.speeds.split(",")]
     stars = [float(s) for s in args.eta_star.split(",")]
-    cases = []
-    for c in grid(speed=speeds, eta_star=stars, direction=[d.strip() for d in args.directions.split(",")]):
-        travel = 1.2e-3
-        t = min(travel / c["speed"], args.max_time)
-        cases.append({**c, "t_end": t})
+    base = {"preset": args.preset, **get_scene("capillary").parse_assignments(args.set)}
+    if args.ramp > 0:
+        base["ramp"] = args.ramp
+    cases = fig6_cases(speeds, stars, [d.strip() for d in args.directions.split(",")], base, args.max_time,
+                       args.min_samples)
     sched = "dask-local" if args.dask_local else "processes"
     workers = args.dask_local or args.workers
     t0 = time.perf_counter()
-    recs = Sweep("capillary", cases, args.out, base={"preset": args.preset, **get_scene("capillary").parse_assignments(args.set)}, scheduler=sched,
-                 workers=workers).run()
+    recs = Sweep("capillary", cases, args.out, base=base, scheduler=sched, workers=workers).run()
     res = analyse(args.out)
     print(json.dumps({"wall_seconds": time.perf_counter() - t0, "cases": len(recs),
                       "failed": sum(r["status"] != "ok" for r in recs), "fits": res["fits"]}, indent=1))

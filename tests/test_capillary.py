@@ -494,3 +494,19 @@ def test_ramp_accelerates_the_substrate_and_keeps_its_travel(tmp_path):
     assert min(rec["steady_t"]) >= 1e-3
     with pytest.raises(ParameterError, match="ramp"):
         cls(**base, ramp=0.01)                                             # longer than 2 travel / speed
+
+
+def test_fig6_benchmark_cases_cover_the_ramp_and_sample_fast_runs_finely():
+    import importlib.util
+    from pathlib import Path
+    path = Path(__file__).resolve().parents[1] / "benchmarks" / "fig6_capillary.py"
+    spec = importlib.util.spec_from_file_location("fig6_capillary", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    base = {"preset": "coarse", "ramp": 5e-4}
+    cases = {c["speed"]: c for c in mod.fig6_cases([2e-4, 0.3, 0.7], [0.003], ["advance"], base, 0.06, 40)}
+    assert cases[2e-4]["t_end"] == 0.06 and "sample_dt" not in cases[2e-4]          # capped; default sampling
+    assert cases[0.7]["t_end"] == pytest.approx(1.2e-3 / 0.7 + 2.5e-4, rel=1e-12)   # travel + half the ramp
+    assert cases[0.7]["sample_dt"] == pytest.approx(cases[0.7]["t_end"] / 40, rel=1e-12)
+    old = mod.fig6_cases([0.3], [0.0], ["recede"], {"preset": "coarse"}, 0.06)        # no ramp: as before
+    assert old == [{"speed": 0.3, "eta_star": 0.0, "direction": "recede", "t_end": 1.2e-3 / 0.3}]
