@@ -54,8 +54,10 @@ def rise(x: np.ndarray, top: np.ndarray, L0: float, xl: float, xr: float) -> tup
     return float(r / L0), float(90.0 - 2.0 * np.degrees(np.arctan(r / (0.5 * (xr - xl)))))
 
 
-def run_case(direction: str, speed: float, eta_star: float, preset: str, travel: float) -> dict:
-    sc = get_scene("capillary")(direction=direction, speed=speed, eta_star=eta_star, preset=preset, travel=travel)
+def run_case(direction: str, speed: float, eta_star: float, preset: str, travel: float,
+             extra: dict | None = None) -> dict:
+    sc = get_scene("capillary")(**(extra or {}), direction=direction, speed=speed, eta_star=eta_star, preset=preset,
+                                travel=travel)
     solver = sc.build()
     obs = sc.observers(solver)
     xl, xr = sc.walls_x
@@ -69,7 +71,8 @@ def run_case(direction: str, speed: float, eta_star: float, preset: str, travel:
     tops = np.array(prof.data["top"])
     x = meniscus_profile(solver.particles.x[:solver.n_fluid], L0, xl, xr)[0]
     t_first = t[0]
-    start = tops[t <= t_first + START_WINDOW].mean(axis=0)
+    # the static start: the first 0.5 ms, or the first eighth of a shorter run
+    start = tops[t <= t_first + min(START_WINDOW, sc.duration / 8)].mean(axis=0)
     if m.get("window_start") is not None:
         sel = (t >= m["window_start"] - 1e-12) & (t <= m["window_end"] + 1e-12)
     else:
@@ -93,6 +96,8 @@ def plot(rows: list, path: str) -> str:
     drawn_start = set()
     lo, hi = np.log10(min(r["speed"] for r in rows)), np.log10(max(r["speed"] for r in rows))
     shade = lambda v: 0.3 + 0.7 * ((np.log10(v) - lo) / (hi - lo) if hi > lo else 1.0)     # noqa: E731
+    stars = sorted({r["eta_star"] for r in rows if r["eta_star"] > 0})
+    width = lambda e: 1.5 if e == 0 else 1.5 + stars.index(e)          # noqa: E731  (thicker: larger η*)
     for r in rows:
         L0, (xl, xr) = r["L0"], r["walls"]
         d = (np.asarray(r["x"]) - xl) / L0
@@ -100,9 +105,10 @@ def plot(rows: list, path: str) -> str:
         ls = ":" if r["eta_star"] == 0 else "-"            # dotted: without F_vis
         lab = f"{r['direction']} {1e3 * r['speed']:g} mm/s, η* = {r['eta_star']:g}"
         y = (np.asarray(r["profile"]) - r["profile"][mid]) / L0
-        a1.plot(d, y, ls=ls, color=colors[r["direction"]], alpha=shade(r["speed"]), label=lab)
+        a1.plot(d, y, ls=ls, color=colors[r["direction"]], alpha=shade(r["speed"]), lw=width(r["eta_star"]),
+                label=lab)
         a2.plot(r["exclude_layers"], r["angles"], ls=ls, marker="o", ms=3, color=colors[r["direction"]],
-                alpha=shade(r["speed"]), label=lab)
+                alpha=shade(r["speed"]), lw=width(r["eta_star"]), label=lab)
         if r["direction"] not in drawn_start:
             drawn_start.add(r["direction"])
             y = (np.asarray(r["profile_start"]) - r["profile_start"][mid]) / L0
@@ -133,12 +139,15 @@ def main(argv=None) -> int:
     ap.add_argument("--directions", default="advance,recede")
     ap.add_argument("--preset", default="coarse")
     ap.add_argument("--travel", type=float, default=1.2e-3, help="substrate travel (m)")
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="scene parameter for every case (repeatable), e.g. --set ramp=5e-4 --set seed=2")
     ap.add_argument("--replot", metavar="JSON", help="only redraw the figure of an earlier run's meniscus_shape.json "
                     "(into --out, or beside it)")
     args = ap.parse_args(argv)
     if args.replot:
         print("figure:", replot(args.replot, args.out, plot, "meniscus_shape.png"))
         return 0
+    extra = get_scene("capillary").parse_assignments(args.set)
     rows = []
     head = " ".join(f"ex{e:g}" for e in EXCLUDE)
     print(f"{'direction':9s} {'speed':>7s} {'eta*':>7s} {'theta':>6s} | rise (L0), its arc's angle | mean profile's "
@@ -146,7 +155,7 @@ def main(argv=None) -> int:
     for direction in split_list(args.directions):
         for speed in (float(v) for v in split_list(args.speeds)):
             for es in (float(v) for v in split_list(args.eta_star)):
-                r = run_case(direction, speed, es, args.preset, args.travel)
+                r = run_case(direction, speed, es, args.preset, args.travel, extra)
                 rows.append(r)
                 th = float("nan") if r["theta"] is None else r["theta"]
                 print(f"{direction:9s} {speed:7.3g} {es:7.4g} {th:6.1f} | {r['rise'][0]:5.2f} {r['rise'][1]:5.1f} "
