@@ -14,7 +14,14 @@ the substrate pushes a particle into itself) on the ``coarse`` preset
 (``start=quasi_static``: the static meniscus a slow step in the run's direction
 leaves, whose angle is θs,a / θs,r); η* is the value at Table 1's L0, applied
 at 50 µm with the same slip length (Eq. 18: η* ≈ 0.0056 Pa·s there).
-Finished cases are skipped when the command is run again.
+Finished cases are skipped when the command is run again. The static start
+is one realization of a pinned meniscus (docs/dynamic_contact_angle.md, twelfth
+run): ``--seeds 1,2,3`` runs every case from three of them and fits each run
+against its own start. The experiment of the thirteenth run there (Ca to ≈ 0.1,
+three starts, ≈ 40 min on two cores):
+
+    python benchmarks/fig6_capillary.py --out runs/fig6r --speeds 2e-4,1e-3,5e-3,2e-2,1e-1,3e-1,7e-1 \
+        --ramp 5e-4 --min-samples 40 --seeds 1,2,3 --workers 2
 """
 from __future__ import annotations
 
@@ -27,15 +34,19 @@ from sphlab.scenes import get_scene
 from sphlab.sweep import Sweep, grid
 
 
-def fig6_cases(speeds, stars, directions, base: dict, max_time: float, min_samples: int = 0) -> list[dict]:
-    """The sweep's cases: every speed × η* × direction, moving for the whole travel (and ramp) or ``max_time``.
+def fig6_cases(speeds, stars, directions, base: dict, max_time: float, min_samples: int = 0,
+               seeds=()) -> list[dict]:
+    """The sweep's cases: every speed × η* × direction (× seed), moving for the whole travel (and ramp) or ``max_time``.
 
     With ``min_samples`` > 0 a case whose moving time holds fewer than that many
     meniscus samples at the scene's ``sample_dt`` samples at moving time / ``min_samples``.
     """
     cls = get_scene("capillary")
+    axes = {"speed": speeds, "eta_star": stars, "direction": directions}
+    if seeds:
+        axes["seed"] = list(seeds)
     cases = []
-    for c in grid(speed=speeds, eta_star=stars, direction=directions):
+    for c in grid(**axes):
         sc = cls(**base, **c)
         t = min(sc.t_stop, max_time)
         case = {**c, "t_end": t}
@@ -58,6 +69,12 @@ def main(argv=None) -> int:
     ap.add_argument("--min-samples", type=int, default=0,
                     help="at least this many meniscus samples per case: sample_dt = min(its default, "
                          "moving time / N) (0: the scene's sample_dt for every case)")
+    ap.add_argument("--seeds", default="",
+                    help="comma-separated seeds of the initial disorder: every case once per seed (each seed its "
+                         "own static start); default: the scene's seed")
+    ap.add_argument("--reference", choices=("pooled", "start"), default=None,
+                    help="θs of the fits: pooled over the runs, or each run's own start (default: start with "
+                         "several seeds, else pooled)")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--dask-local", type=int, default=0)
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
@@ -68,13 +85,15 @@ def main(argv=None) -> int:
     base = {"preset": args.preset, **get_scene("capillary").parse_assignments(args.set)}
     if args.ramp > 0:
         base["ramp"] = args.ramp
+    seeds = [int(v) for v in args.seeds.split(",") if v.strip()]
     cases = fig6_cases(speeds, stars, [d.strip() for d in args.directions.split(",")], base, args.max_time,
-                       args.min_samples)
+                       args.min_samples, seeds)
+    reference = args.reference or ("start" if len(seeds) > 1 else "pooled")
     sched = "dask-local" if args.dask_local else "processes"
     workers = args.dask_local or args.workers
     t0 = time.perf_counter()
     recs = Sweep("capillary", cases, args.out, base=base, scheduler=sched, workers=workers).run()
-    res = analyse(args.out)
+    res = analyse(args.out, reference=reference)
     print(json.dumps({"wall_seconds": time.perf_counter() - t0, "cases": len(recs),
                       "failed": sum(r["status"] != "ok" for r in recs), "fits": res["fits"]}, indent=1))
     return 0

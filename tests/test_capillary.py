@@ -510,3 +510,5 @@ def test_fig6_benchmark_cases_cover_the_ramp_and_sample_fast_runs_finely():
     assert cases[0.7]["sample_dt"] == pytest.approx(cases[0.7]["t_end"] / 40, rel=1e-12)
     old = mod.fig6_cases([0.3], [0.0], ["recede"], {"preset": "coarse"}, 0.06)        # no ramp: as before
     assert old == [{"speed": 0.3, "eta_star": 0.0, "direction": "recede", "t_end": 1.2e-3 / 0.3}]
+    seeded = mod.fig6_cases([0.3], [0.0], ["recede"], {"preset": "coarse"}, 0.06, seeds=[1, 2])
+    assert [c["seed"] for c in seeded] == [1, 2] and all(c["t_end"] == old[0]["t_end"] for c in seeded)
