@@ -257,8 +257,14 @@ def _finish(fig, ax, path, xlabel: str, ylabel: str, which: str = "both"):
     return fig, ax
 
 
-def fig_theta_vs_ca(cases: list[CaseSamples], path: str | None = None, ax=None):
-    """θd against Ca (log axis) for every direction and η* (paper Figs. 6 and 8)."""
+def fig_theta_vs_ca(cases: list[CaseSamples], path: str | None = None, ax=None, reference: str = "pooled"):
+    """θd against Ca (log axis) for every direction and η* (paper Figs. 6 and 8).
+
+    ``reference="start"`` draws θd − θs of each run's own start instead (deg), and per speed the mean
+    over the runs (over starts) with its standard error: the readable form of a sweep over several
+    realizations of the start, whose static angles differ by more than the rate dependence.
+    """
+    check_choice("reference", reference, ("pooled", "start"))
     plt = pyplot()
     if ax is None:
         fig, ax = plt.subplots(figsize=(6, 4.2))
@@ -266,21 +272,39 @@ def fig_theta_vs_ca(cases: list[CaseSamples], path: str | None = None, ax=None):
         fig = ax.figure
     stars = sorted({c.eta_star for c in cases})
     cmap = plt.get_cmap("viridis")
+    own = reference == "start"
     for k, es in enumerate(stars):
         col = cmap(k / max(len(stars) - 1, 1))
         for direction, marker in (("advance", "o"), ("recede", "s")):
             sel = [c for c in cases if c.direction == direction and c.eta_star == es]
             if not sel:
                 continue
+            shift = _own_starts(sel)[0] if own else np.zeros(len(sel))
             ca = np.concatenate([c.ca for c in sel])
-            th = np.concatenate([c.theta for c in sel])
+            th = np.concatenate([c.theta - d for c, d in zip(sel, shift)])
             ok = ca > 0
             ax.scatter(ca[ok], th[ok], s=6, alpha=0.25, color=col, marker=marker)
-            means = sorted((c.ca_mean, c.theta_mean) for c in sel)
-            ax.plot([m[0] for m in means], [m[1] for m in means], marker=marker, color=col, lw=1,
-                    label=f"{direction}, η* = {es:g} Pa·s")
+            label = f"{direction}, η* = {es:g} Pa·s"
+            if not own:
+                means = sorted((c.ca_mean, c.theta_mean) for c in sel)
+                ax.plot([m[0] for m in means], [m[1] for m in means], marker=marker, color=col, lw=1, label=label)
+                continue
+            speeds = sorted({c.speed for c in sel})
+            x, y, e = [], [], []
+            for v in speeds:
+                at = [(c.ca_mean, c.theta_mean - d) for c, d in zip(sel, shift) if c.speed == v]
+                dev = np.array([a[1] for a in at])
+                x.append(np.mean([a[0] for a in at]))
+                y.append(dev.mean())
+                e.append(dev.std(ddof=1) / np.sqrt(dev.size) if dev.size > 1 else 0.0)
+            ax.errorbar(x, y, yerr=e, marker=marker, color=col, lw=1, capsize=2,
+                        label=label + f" (mean of {len(sel) // max(len(speeds), 1)} starts)")
+    if own:
+        ax.axhspan(-4.0, 4.0, color="0.92", zorder=0, label="±4° of the static angle")
+        ax.axhline(0.0, color="0.5", lw=0.6)
     ax.set_xscale("log")
-    return _finish(fig, ax, path, "Ca = η v_t / γ", "dynamic contact angle θd (deg)")
+    ylabel = ("θd − θs of the run's own start (deg)" if own else "dynamic contact angle θd (deg)")
+    return _finish(fig, ax, path, "Ca = η v_t / γ", ylabel)
 
 
 def force_balance(cases: list[CaseSamples]) -> list[dict]:
@@ -521,8 +545,8 @@ def fig_collapse(cases: list[CaseSamples], ratio: float, reference_eta: float | 
 def analyse(sweep_dir: str, out_dir: str | None = None, reference: str = "pooled") -> dict:
     """Tables and figures of a capillary sweep; returns the tables.
 
-    ``reference`` chooses the θs of the fit table (:func:`fit_table`) and of the power-law density figures; the
-    θ–Ca, correlation and collapse figures use the pooled θs.
+    ``reference`` chooses the θs of the fit table (:func:`fit_table`), of the θ–Ca figure and of the power-law
+    density figures; the correlation and collapse figures use the pooled θs.
     """
     check_choice("reference", reference, ("pooled", "start"))
     cases = samples(load_records(sweep_dir))
@@ -532,7 +556,7 @@ def analyse(sweep_dir: str, out_dir: str | None = None, reference: str = "pooled
     os.makedirs(out_dir, exist_ok=True)
     rows = fit_table(cases, reference=reference)
     table = summary_table(cases)
-    fig_theta_vs_ca(cases, os.path.join(out_dir, "theta_vs_ca.png"))
+    fig_theta_vs_ca(cases, os.path.join(out_dir, "theta_vs_ca.png"), reference=reference)
     for r in rows:
         if r["eta_star"] > 0:
             fig_power_law_density(cases, r["direction"], r["eta_star"],

@@ -512,3 +512,27 @@ def test_fig6_benchmark_cases_cover_the_ramp_and_sample_fast_runs_finely():
     assert old == [{"speed": 0.3, "eta_star": 0.0, "direction": "recede", "t_end": 1.2e-3 / 0.3}]
     seeded = mod.fig6_cases([0.3], [0.0], ["recede"], {"preset": "coarse"}, 0.06, seeds=[1, 2])
     assert [c["seed"] for c in seeded] == [1, 2] and all(c["t_end"] == old[0]["t_end"] for c in seeded)
+
+
+def test_theta_ca_figure_against_each_runs_own_start_draws_the_mean_over_starts():
+    """Three starts at 76, 80 and 88° that each rise by 2, 4 and 6° at a speed: the figure's points are those
+    rises (mean and standard error over starts), not the starts' spread."""
+    from sphlab.dca import CaseSamples, fig_theta_vs_ca
+    cases = []
+    for start, extra in ((76.0, -1.0), (80.0, 0.0), (88.0, 1.0)):
+        for speed, ca, rise in ((2e-2, 3e-3, 2.0), (1e-1, 1.4e-2, 4.0), (3e-1, 4.2e-2, 6.0)):
+            th = start + rise + extra
+            cases.append(CaseSamples("advance", speed, 0.003, 0.04, np.full(5, ca), np.full(5, th), th, ca,
+                                     theta_start=start, start="quasi_static"))
+    fig, ax = fig_theta_vs_ca(cases, reference="start")
+    (bars,) = ax.containers                                            # one errorbar: advance, η* = 0.003
+    line = bars.lines[0]
+    assert line.get_ydata() == pytest.approx([2.0, 4.0, 6.0], abs=1e-12)
+    assert line.get_xdata() == pytest.approx([3e-3, 1.4e-2, 4.2e-2], rel=1e-12)
+    (seg,) = bars.lines[2]                                             # the error bars: the starts' standard error
+    assert [0.5 * (s[1, 1] - s[0, 1]) for s in seg.get_segments()] == pytest.approx([1 / np.sqrt(3)] * 3)
+    assert "own start" in ax.get_ylabel() and "mean of 3 starts" in ax.get_legend().get_texts()[-1].get_text()
+    fig, ax = fig_theta_vs_ca(cases)                                     # pooled: the angles themselves
+    assert max(max(ln.get_ydata()) for ln in ax.get_lines()) == pytest.approx(95.0)
+    with pytest.raises(ParameterError, match="reference"):
+        fig_theta_vs_ca(cases, reference="own")
