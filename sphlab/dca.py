@@ -404,6 +404,45 @@ def fig_correlations(cases: list[CaseSamples], eta_stars, path: str | None = Non
     return _finish(fig, ax, path, "Ca", "(cos θs − cos θd)/(1 + cos θs)")
 
 
+def _start_bootstrap(sel: list[CaseSamples], ts: np.ndarray, n_boot: int = 200, seed: int = 0) -> dict:
+    """Spread of A and B when the starts themselves are resampled (with replacement).
+
+    Runs from one start share its static angle ``ts`` exactly, so the starts are the distinct values of ``ts``.
+    Returns ``starts`` and, with at least 3 of them, ``A_start_err``, ``B_start_err`` (every sample) and
+    ``A_case_start_err``, ``B_case_start_err`` (one point a run): the standard deviation of the refitted A, B
+    over ``n_boot`` resamples (``numpy.random.default_rng(seed)``). Where one realization of the start moves
+    a run by more than the samples' noise, this, not the fit covariance, is the error of A and B.
+    """
+    keys = np.unique(ts)
+    out: dict = {"starts": int(keys.size)}
+    for tag in ("", "_case"):
+        out[f"A{tag}_start_err"] = out[f"B{tag}_start_err"] = None
+    if keys.size < 3:
+        return out
+    groups = [np.flatnonzero(ts == k) for k in keys]
+    rng = np.random.default_rng(seed)
+    fits: dict = {"": [], "_case": []}
+    for _ in range(n_boot):
+        idx = np.concatenate([groups[g] for g in rng.integers(0, keys.size, keys.size)])
+        points = {
+            "_case": (np.array([sel[i].ca_mean for i in idx]),
+                      np.abs(cos_difference(np.array([sel[i].theta_mean for i in idx]), ts[idx]))),
+            "": (np.concatenate([sel[i].ca for i in idx]),
+                 np.concatenate([np.abs(cos_difference(sel[i].theta, ts[i])) for i in idx]))}
+        for tag, (ca, dcos) in points.items():
+            try:
+                fit = fit_power_law(ca, dcos)
+            except (ParameterError, ValueError, FloatingPointError):
+                continue
+            fits[tag].append((fit.A, fit.B))
+    for tag, v in fits.items():
+        if len(v) >= n_boot // 2:
+            v = np.asarray(v)
+            out[f"A{tag}_start_err"] = float(v[:, 0].std(ddof=1))
+            out[f"B{tag}_start_err"] = float(v[:, 1].std(ddof=1))
+    return out
+
+
 def fit_table(cases: list[CaseSamples], reference: str = "pooled") -> list[dict]:
     """A, B (± standard errors) per direction and η* (paper Fig. 12), with the rate dependence of the runs.
 
@@ -416,7 +455,10 @@ def fit_table(cases: list[CaseSamples], reference: str = "pooled") -> list[dict]
     (with ``*_err``) fit one point a run (:func:`power_law`, ``per="case"``).
     ``reference`` is :func:`power_law`'s: ``"pooled"`` (one θs per direction)
     or ``"start"`` (each run against its own start's static angle; θs, span and
-    ``max_dev`` then too), for runs from several realizations of the start.
+    ``max_dev`` then too), for runs from several realizations of the start;
+    the rows then also carry ``starts`` and the errors of A and B from
+    resampling the starts (``A_start_err``, ``B_start_err``, ``A_case_start_err``,
+    ``B_case_start_err``; :func:`_start_bootstrap`, at least 3 starts).
     """
     check_choice("reference", reference, ("pooled", "start"))
     rows = []
@@ -447,14 +489,22 @@ def fit_table(cases: list[CaseSamples], reference: str = "pooled") -> list[dict]
                                 f"B{tag}_err": fit.B_err, f"r2{tag}": fit.r2, f"n{tag}": fit.n})
                 except (ParameterError, ValueError, FloatingPointError):
                     pass
+            if reference == "start":
+                row.update(_start_bootstrap(sel, ts))
             rows.append(row)
     return rows
 
 
 def fig_ab_vs_eta_star(rows: list[dict], path: str | None = None):
     """Fitted A and B against η* (paper Fig. 12): every steady sample (filled), one point a run (open, where
-    :func:`fit_table` has the per-run fit)."""
+    :func:`fit_table` has the per-run fit). Error bars: the fit's standard error, or where the rows have
+    it (``reference="start"``, ≥ 3 starts) the larger of that and the spread from resampling the starts."""
     plt = pyplot()
+
+    def err(r, key):
+        e, b = r[f"{key}_err"], r.get(f"{key}_start_err")
+        return e if b is None else max(e, b)
+
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(8, 3.4))
     for direction, m in (("advance", "o-"), ("recede", "s--")):
         for tag, style, label in (("", {}, direction), ("_case", {"mfc": "none", "alpha": 0.8}, f"{direction}, per run")):
@@ -462,9 +512,9 @@ def fig_ab_vs_eta_star(rows: list[dict], path: str | None = None):
             if not rr:
                 continue
             es = [r["eta_star"] * (1.04 if tag else 1.0) for r in rr]      # per-run points a little to the right
-            a1.errorbar(es, [r[f"A{tag}"] for r in rr], yerr=[r[f"A{tag}_err"] for r in rr], fmt=m, capsize=2,
+            a1.errorbar(es, [r[f"A{tag}"] for r in rr], yerr=[err(r, f"A{tag}") for r in rr], fmt=m, capsize=2,
                         label=label, **style)
-            a2.errorbar(es, [r[f"B{tag}"] for r in rr], yerr=[r[f"B{tag}_err"] for r in rr], fmt=m, capsize=2,
+            a2.errorbar(es, [r[f"B{tag}"] for r in rr], yerr=[err(r, f"B{tag}") for r in rr], fmt=m, capsize=2,
                         label=label, **style)
     a1.set_xlabel("η* (Pa·s)")
     a1.set_ylabel("A")
@@ -610,6 +660,10 @@ def register_cli(sub) -> None:
                 if r.get("A_case") is not None:
                     fit += (f"; per run: A={r['A_case']:.3g}±{r['A_case_err']:.2g} "
                             f"B={r['B_case']:.3f}±{r['B_case_err']:.3f} (n={r['n_case']})")
+                if r.get("B_case_start_err") is not None or r.get("B_start_err") is not None:
+                    pm = lambda v: "-" if v is None else f"±{v:.3f}"  # noqa: E731
+                    fit += (f"; resampling the {r['starts']} starts: B {pm(r['B_start_err'])} per sample, "
+                            f"{pm(r['B_case_start_err'])} per run")
                 print(f"{r['direction']} eta*={r['eta_star']:g}: theta_s={r['theta_s']:.2f} ({r['theta_s_method']}); "
                       f"span {r['span']:+.1f} deg, max |theta - theta_s| {r['max_dev']:.1f} deg; {fit}")
         return 0

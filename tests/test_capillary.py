@@ -536,3 +536,34 @@ def test_theta_ca_figure_against_each_runs_own_start_draws_the_mean_over_starts(
     assert max(max(ln.get_ydata()) for ln in ax.get_lines()) == pytest.approx(95.0)
     with pytest.raises(ParameterError, match="reference"):
         fig_theta_vs_ca(cases, reference="own")
+
+
+def test_fit_table_errors_from_resampling_the_starts():
+    """Four starts that all follow one law give no start-to-start spread; four that follow different B give a
+    spread of B of the order of their differences, far above the fit's own standard error."""
+    from sphlab.dca import CaseSamples, fit_table
+
+    def runs(laws):
+        out = []
+        for start, (A, B) in zip((76.0, 80.0, 84.0, 88.0), laws):
+            for speed, ca in ((2e-2, 3e-3), (1e-1, 1.4e-2), (3e-1, 4.2e-2), (7e-1, 0.11)):
+                th = float(np.degrees(np.arccos(np.cos(np.radians(start)) - A * ca ** B)))
+                out.append(CaseSamples("advance", speed, 0.003, 0.04, np.full(5, ca), np.full(5, th), th, ca,
+                                       theta_start=start, start="quasi_static"))
+        return out
+
+    (same,) = fit_table(runs([(1.5, 0.5)] * 4), reference="start")
+    assert same["starts"] == 4 and same["B_case"] == pytest.approx(0.5, rel=1e-9)
+    assert same["B_case_start_err"] == pytest.approx(0.0, abs=1e-9) and same["B_start_err"] == pytest.approx(0.0, abs=1e-9)
+    (mixed,) = fit_table(runs([(1.5, 0.2), (1.5, 0.4), (1.5, 0.6), (1.5, 0.8)]), reference="start")
+    assert 0.05 < mixed["B_case_start_err"] < 0.3
+    (again,) = fit_table(runs([(1.5, 0.2), (1.5, 0.4), (1.5, 0.6), (1.5, 0.8)]), reference="start")
+    assert again["B_case_start_err"] == mixed["B_case_start_err"]                 # seeded: reproducible
+    (pooled,) = fit_table(runs([(1.5, 0.5)] * 4))
+    assert "starts" not in pooled
+    from sphlab.dca import fig_ab_vs_eta_star
+    fig, (a1, a2) = fig_ab_vs_eta_star([mixed])
+    (bars,) = [c for c in a2.containers if c.get_label() == "advance, per run"]
+    (seg,) = bars.lines[2]
+    assert 0.5 * np.ptp(seg.get_segments()[0][:, 1]) == pytest.approx(
+        max(mixed["B_case_err"], mixed["B_case_start_err"]), rel=1e-9)
