@@ -19,6 +19,7 @@ from __future__ import annotations
 import glob
 import json
 import os
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -592,6 +593,11 @@ def fig_collapse(cases: list[CaseSamples], ratio: float, reference_eta: float | 
     return fig, axes
 
 
+def _close(figure_and_axes) -> None:
+    """Close a figure that :func:`analyse` has saved (pyplot keeps every open figure alive)."""
+    pyplot().close(figure_and_axes[0])
+
+
 def analyse(sweep_dir: str, out_dir: str | None = None, reference: str = "pooled") -> dict:
     """Tables and figures of a capillary sweep; returns the tables.
 
@@ -602,25 +608,35 @@ def analyse(sweep_dir: str, out_dir: str | None = None, reference: str = "pooled
     cases = samples(load_records(sweep_dir))
     if not cases:
         raise ParameterError(f"no capillary cases with steady samples in {sweep_dir}")
+    if reference == "pooled":               # one θs per direction and bulk viscosity (_theta_s_of)
+        for direction, eta in sorted({(c.direction, c.eta) for c in cases}):
+            starts = {c.theta_start for c in cases if c.direction == direction and c.eta == eta
+                      and c.start == "quasi_static" and np.isfinite(c.theta_start)}
+            if len(starts) > 1:
+                warnings.warn(f"{sweep_dir}: the {direction} runs at eta = {eta:g} Pa s come from {len(starts)} "
+                              f"different static starts "
+                              f"({min(starts):.1f}-{max(starts):.1f} deg); with one pooled theta_s their spread is "
+                              f"fitted as rate dependence: use reference='start' (sphlab dca --reference start)",
+                              stacklevel=2)
     out_dir = out_dir or sweep_dir
     os.makedirs(out_dir, exist_ok=True)
     rows = fit_table(cases, reference=reference)
     table = summary_table(cases)
-    fig_theta_vs_ca(cases, os.path.join(out_dir, "theta_vs_ca.png"), reference=reference)
+    _close(fig_theta_vs_ca(cases, os.path.join(out_dir, "theta_vs_ca.png"), reference=reference))
     for r in rows:
         if r["eta_star"] > 0:
-            fig_power_law_density(cases, r["direction"], r["eta_star"],
+            _close(fig_power_law_density(cases, r["direction"], r["eta_star"],
                                   os.path.join(out_dir, f"powerlaw_{r['direction']}_{r['eta_star']:g}.png"),
-                                  reference=reference)
-    fig_ab_vs_eta_star(rows, os.path.join(out_dir, "A_B_vs_eta_star.png"))
-    fig_correlations(cases, sorted({c.eta_star for c in cases if c.eta_star > 0}),
-                     os.path.join(out_dir, "correlations.png"))
+                                  reference=reference))
+    _close(fig_ab_vs_eta_star(rows, os.path.join(out_dir, "A_B_vs_eta_star.png")))
+    _close(fig_correlations(cases, sorted({c.eta_star for c in cases if c.eta_star > 0}),
+                     os.path.join(out_dir, "correlations.png")))
     groups = collapse_groups(cases)
     for ratio in groups:
-        fig_collapse(cases, ratio, path=os.path.join(out_dir, f"collapse_ratio_{ratio:g}.png"))
+        _close(fig_collapse(cases, ratio, path=os.path.join(out_dir, f"collapse_ratio_{ratio:g}.png")))
     balance = force_balance(cases)
     if balance:
-        fig_force_balance(balance, os.path.join(out_dir, "force_balance.png"))
+        _close(fig_force_balance(balance, os.path.join(out_dir, "force_balance.png")))
     result = {"cases": table, "fits": rows, "reference": reference,
               "collapse_groups": {f"{r:g}": e for r, e in groups.items()}, "force_balance": balance}
     from ._json import dumps

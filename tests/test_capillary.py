@@ -536,6 +536,8 @@ def test_theta_ca_figure_against_each_runs_own_start_draws_the_mean_over_starts(
     assert max(max(ln.get_ydata()) for ln in ax.get_lines()) == pytest.approx(95.0)
     with pytest.raises(ParameterError, match="reference"):
         fig_theta_vs_ca(cases, reference="own")
+    import matplotlib.pyplot as plt
+    plt.close("all")
 
 
 def test_fit_table_errors_from_resampling_the_starts():
@@ -567,3 +569,32 @@ def test_fit_table_errors_from_resampling_the_starts():
     (seg,) = bars.lines[2]
     assert 0.5 * np.ptp(seg.get_segments()[0][:, 1]) == pytest.approx(
         max(mixed["B_case_err"], mixed["B_case_start_err"]), rel=1e-9)
+    import matplotlib.pyplot as plt
+    plt.close(fig)
+
+
+def test_analyse_warns_when_pooling_runs_from_different_starts(tmp_path):
+    """A sweep over two seeds has two static starts per direction: analysed with one pooled θs it warns and
+    names the remedy; analysed against each run's own start it does not."""
+    import warnings
+    import matplotlib.pyplot as plt
+    from sphlab.dca import analyse
+    plt.close("all")
+    (tmp_path / "cases").mkdir()
+    k = 0
+    for start in (76.0, 84.0):
+        for speed, ca, rise in ((2e-2, 3e-3, 1.0), (1e-1, 1.4e-2, 3.0), (3e-1, 4.2e-2, 6.0)):
+            th = start + rise
+            m = {"direction": "advance", "speed": speed, "eta_star": 0.003, "theta": th, "Ca": ca,
+                 "steady_ca": [ca] * 4, "steady_theta": [th] * 4, "theta_start": start, "start": "quasi_static",
+                 "steady": True}
+            rec = {"id": f"c{k}", "scene": "capillary", "status": "ok", "params": {"eta": 0.04}, "measured": m}
+            (tmp_path / "cases" / f"c{k}.json").write_text(json.dumps(rec))
+            k += 1
+    with pytest.warns(UserWarning, match="2 different static starts.*reference='start'"):
+        analyse(str(tmp_path), str(tmp_path / "pooled"))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", UserWarning)
+        res = analyse(str(tmp_path), str(tmp_path / "own"), reference="start")
+    assert res["reference"] == "start" and res["fits"][0]["span"] == pytest.approx(5.0)
+    assert not plt.get_fignums()                                     # analyse closes the figures it saved
