@@ -210,13 +210,17 @@ def power_law(cases: list[CaseSamples], direction: str, eta_star: float, theta_s
         ts = np.full(len(sel), theta_s)
     else:
         method, ts = "given", np.full(len(sel), theta_s)
+    return fit_power_law(*_eq2_points(sel, ts, per)), theta_s, method
+
+
+def _eq2_points(sel: list[CaseSamples], ts, per: str = "sample") -> tuple[np.ndarray, np.ndarray]:
+    """Eq. 2's (Ca, |cos θd − cos θs|) of the runs ``sel`` against their static angles ``ts`` (deg, one a run):
+    every steady sample (``per="sample"``) or one point a run, its mean Ca and mean θ (``per="case"``)."""
     if per == "case":
-        ca = np.array([c.ca_mean for c in sel])
-        dcos = np.abs(cos_difference(np.array([c.theta_mean for c in sel]), ts))
-    else:
-        ca = np.concatenate([c.ca for c in sel])
-        dcos = np.concatenate([np.abs(cos_difference(c.theta, t)) for c, t in zip(sel, ts)])
-    return fit_power_law(ca, dcos), theta_s, method
+        return (np.array([c.ca_mean for c in sel]),
+                np.abs(cos_difference(np.array([c.theta_mean for c in sel]), np.asarray(ts))))
+    return (np.concatenate([c.ca for c in sel]),
+            np.concatenate([np.abs(cos_difference(c.theta, t)) for c, t in zip(sel, ts)]))
 
 
 def _own_starts(sel: list[CaseSamples]) -> tuple[np.ndarray, float, str]:
@@ -237,6 +241,40 @@ def summary_table(cases: list[CaseSamples]) -> list[dict]:
              "theta": c.theta_mean, "theta_start": c.theta_start, "n": int(c.ca.size), "steady": c.steady,
              **(c.shear or {})}
             for c in sorted(cases, key=lambda c: (c.direction, c.eta_star, c.speed))]
+
+
+def ensemble_table(cases: list[CaseSamples]) -> list[dict]:
+    """Runs from several starts, per direction, η* and speed: θ − θs of each run's own start averaged over them.
+
+    Each row: ``direction``, ``eta_star``, ``speed`` (m/s), ``Ca`` (the runs' mean), ``dtheta`` (deg, mean of
+    θ − θ_start), ``dtheta_se`` (its standard error over the runs; 0 for one run), ``runs``, and where the
+    same start and speed have an η* = 0 run, the paired F_vis effect ``paired`` (deg, mean of θ minus that
+    run's θ), ``paired_se`` and ``pairs``. The same start is the same ``theta_start``. These are the points
+    of :func:`fig_theta_vs_ca` with ``reference="start"``.
+    """
+    def se(v: np.ndarray) -> float:
+        return float(v.std(ddof=1) / np.sqrt(v.size)) if v.size > 1 else 0.0
+
+    rows = []
+    for direction in ("advance", "recede"):
+        for es in sorted({c.eta_star for c in cases if c.direction == direction}):
+            sel = [c for c in cases if c.direction == direction and c.eta_star == es]
+            shift = _own_starts(sel)[0]
+            zero = {(c.theta_start, c.speed): c.theta_mean for c in cases
+                    if c.direction == direction and c.eta_star == 0}
+            for v in sorted({c.speed for c in sel}):
+                at = [(c, d) for c, d in zip(sel, shift) if c.speed == v]
+                dev = np.array([c.theta_mean - d for c, d in at])
+                row = {"direction": direction, "eta_star": es, "speed": v,
+                       "Ca": float(np.mean([c.ca_mean for c, _ in at])), "dtheta": float(dev.mean()),
+                       "dtheta_se": se(dev), "runs": len(at), "paired": None, "paired_se": None, "pairs": 0}
+                if es > 0:
+                    pair = np.array([c.theta_mean - zero[(c.theta_start, v)] for c, _ in at
+                                     if (c.theta_start, v) in zero])
+                    if pair.size:
+                        row.update(paired=float(pair.mean()), paired_se=se(pair), pairs=int(pair.size))
+                rows.append(row)
+    return rows
 
 
 # --- figures -------------------------------------------------------------------
@@ -290,16 +328,10 @@ def fig_theta_vs_ca(cases: list[CaseSamples], path: str | None = None, ax=None, 
                 means = sorted((c.ca_mean, c.theta_mean) for c in sel)
                 ax.plot([m[0] for m in means], [m[1] for m in means], marker=marker, color=col, lw=1, label=label)
                 continue
-            speeds = sorted({c.speed for c in sel})
-            x, y, e = [], [], []
-            for v in speeds:
-                at = [(c.ca_mean, c.theta_mean - d) for c, d in zip(sel, shift) if c.speed == v]
-                dev = np.array([a[1] for a in at])
-                x.append(np.mean([a[0] for a in at]))
-                y.append(dev.mean())
-                e.append(dev.std(ddof=1) / np.sqrt(dev.size) if dev.size > 1 else 0.0)
-            ax.errorbar(x, y, yerr=e, marker=marker, color=col, lw=1, capsize=2,
-                        label=label + f" (mean of {len(sel) // max(len(speeds), 1)} starts)")
+            pts = ensemble_table(sel)
+            ax.errorbar([r["Ca"] for r in pts], [r["dtheta"] for r in pts], yerr=[r["dtheta_se"] for r in pts],
+                        marker=marker, color=col, lw=1, capsize=2,
+                        label=label + f" (mean of {len(sel) // max(len(pts), 1)} starts)")
     if own:
         ax.axhspan(-4.0, 4.0, color="0.92", zorder=0, label="±4° of the static angle")
         ax.axhline(0.0, color="0.5", lw=0.6)
@@ -358,9 +390,8 @@ def fig_power_law_density(cases: list[CaseSamples], direction: str, eta_star: fl
     plt = pyplot()
     fit, theta_s, method = power_law(cases, direction, eta_star, reference=reference)
     sel = [c for c in cases if c.direction == direction and np.isclose(c.eta_star, eta_star)]
-    ca = np.concatenate([c.ca for c in sel])
     ts = _own_starts(sel)[0] if reference == "start" else np.full(len(sel), theta_s)
-    dc = np.concatenate([np.abs(cos_difference(c.theta, t)) for c, t in zip(sel, ts)])
+    ca, dc = _eq2_points(sel, ts)
     ok = (ca > 0) & (dc > 0)
     fig, ax = plt.subplots(figsize=(5.5, 4.2))
     if ok.sum() > 2:
@@ -421,15 +452,14 @@ def _start_bootstrap(sel: list[CaseSamples], ts: np.ndarray, n_boot: int = 200, 
     if keys.size < 3:
         return out
     groups = [np.flatnonzero(ts == k) for k in keys]
+    case_ca, case_dc = _eq2_points(sel, ts, "case")                       # each run's points, computed once
+    runs = [_eq2_points([c], [t]) for c, t in zip(sel, ts)]
     rng = np.random.default_rng(seed)
     fits: dict = {"": [], "_case": []}
     for _ in range(n_boot):
         idx = np.concatenate([groups[g] for g in rng.integers(0, keys.size, keys.size)])
-        points = {
-            "_case": (np.array([sel[i].ca_mean for i in idx]),
-                      np.abs(cos_difference(np.array([sel[i].theta_mean for i in idx]), ts[idx]))),
-            "": (np.concatenate([sel[i].ca for i in idx]),
-                 np.concatenate([np.abs(cos_difference(sel[i].theta, ts[i])) for i in idx]))}
+        points = {"_case": (case_ca[idx], case_dc[idx]),
+                  "": (np.concatenate([runs[i][0] for i in idx]), np.concatenate([runs[i][1] for i in idx]))}
         for tag, (ca, dcos) in points.items():
             try:
                 fit = fit_power_law(ca, dcos)
@@ -626,11 +656,11 @@ def analyse(sweep_dir: str, out_dir: str | None = None, reference: str = "pooled
     for r in rows:
         if r["eta_star"] > 0:
             _close(fig_power_law_density(cases, r["direction"], r["eta_star"],
-                                  os.path.join(out_dir, f"powerlaw_{r['direction']}_{r['eta_star']:g}.png"),
-                                  reference=reference))
+                                         os.path.join(out_dir, f"powerlaw_{r['direction']}_{r['eta_star']:g}.png"),
+                                         reference=reference))
     _close(fig_ab_vs_eta_star(rows, os.path.join(out_dir, "A_B_vs_eta_star.png")))
     _close(fig_correlations(cases, sorted({c.eta_star for c in cases if c.eta_star > 0}),
-                     os.path.join(out_dir, "correlations.png")))
+                            os.path.join(out_dir, "correlations.png")))
     groups = collapse_groups(cases)
     for ratio in groups:
         _close(fig_collapse(cases, ratio, path=os.path.join(out_dir, f"collapse_ratio_{ratio:g}.png")))
@@ -638,6 +668,7 @@ def analyse(sweep_dir: str, out_dir: str | None = None, reference: str = "pooled
     if balance:
         _close(fig_force_balance(balance, os.path.join(out_dir, "force_balance.png")))
     result = {"cases": table, "fits": rows, "reference": reference,
+              **({"ensemble": ensemble_table(cases)} if reference == "start" else {}),
               "collapse_groups": {f"{r:g}": e for r, e in groups.items()}, "force_balance": balance}
     from ._json import dumps
     with open(os.path.join(out_dir, "dca_analysis.json"), "w") as fh:
@@ -670,6 +701,13 @@ def register_cli(sub) -> None:
                 print(f"{r['direction']:<9} {r['eta_star']:>8.4g} {r['speed']:>9.3g} {r['Ca']:>10.3g} {r['theta']:>7.2f}"
                       f"  {win[r['steady']]:<8} {mn(r, 'fvis_wall'):>10} {mn(r, 'fvis_contact')} "
                       f"{mn(r, 'young_imbalance')}        {slip}")
+            if res.get("ensemble"):
+                print(f"{'direction':<9} {'eta*':>8} {'speed':>9} {'Ca':>10} {'theta-theta_s':>14} {'runs':>5}"
+                      f" {'paired vs eta*=0':>17}")
+                for r in res["ensemble"]:
+                    pr = (f"{r['paired']:+7.2f} ± {r['paired_se']:.2f}" if r["paired"] is not None else "-")
+                    print(f"{r['direction']:<9} {r['eta_star']:>8.4g} {r['speed']:>9.3g} {r['Ca']:>10.3g} "
+                          f"{r['dtheta']:+7.2f} ± {r['dtheta_se']:.2f} {r['runs']:>5} {pr:>17}")
             for r in res["fits"]:
                 fit = (f"A={r['A']:.3g}±{r['A_err']:.2g} B={r['B']:.3f}±{r['B_err']:.3f} (n={r['n']})"
                        if r["A"] is not None else "no power-law fit")

@@ -598,3 +598,18 @@ def test_analyse_warns_when_pooling_runs_from_different_starts(tmp_path):
         res = analyse(str(tmp_path), str(tmp_path / "own"), reference="start")
     assert res["reference"] == "start" and res["fits"][0]["span"] == pytest.approx(5.0)
     assert not plt.get_fignums()                                     # analyse closes the figures it saved
+
+
+def test_ensemble_table_averages_over_starts_and_pairs_each_run_with_its_eta_star_zero_run():
+    from sphlab.dca import CaseSamples, ensemble_table
+    cases = []
+    for start, extra in ((76.0, -1.0), (80.0, 0.0), (88.0, 1.0)):
+        for es, rise in ((0.0, 0.5), (0.003, 4.0)):
+            th = start + rise + extra
+            cases.append(CaseSamples("advance", 0.3, es, 0.04, np.full(5, 0.04), np.full(5, th), th, 0.04,
+                                     theta_start=start, start="quasi_static"))
+    zero, fvis = ensemble_table(cases)
+    assert zero["dtheta"] == pytest.approx(0.5) and zero["dtheta_se"] == pytest.approx(1 / np.sqrt(3))
+    assert zero["paired"] is None and zero["runs"] == 3
+    assert fvis["dtheta"] == pytest.approx(4.0) and fvis["paired"] == pytest.approx(3.5)
+    assert fvis["paired_se"] == pytest.approx(0.0, abs=1e-12) and fvis["pairs"] == 3      # the starts' offsets cancel
