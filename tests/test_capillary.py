@@ -58,8 +58,16 @@ def test_sweep_cases_measure_angles(sweep_dir):
 
 def test_faster_substrate_moves_contact_line_faster(sweep_dir):
     recs = json.load(open(sweep_dir / "results.json"))
-    v = {r["params"]["speed"]: r["measured"]["v_t"] for r in recs}
-    assert v[0.02] > v[0.005]
+    # in 3 ms the slow case moves its contact line by 0.2 L0, less than one particle's jump of the highest wetting
+    # particle, so the smoothed v_t of its short steady window is noise; the net rise over the run is resolved
+    rise = {}
+    for r in recs:
+        m = r["measured"]
+        t, y = np.asarray(m["series_t"], float), np.asarray(m["series_contact_y"], float)
+        good = np.isfinite(y)
+        rise[r["params"]["speed"]] = (y[good][-1] - y[good][0]) / (t[good][-1] - t[good][0])
+    assert rise[0.02] > 2.0 * rise[0.005] > 0.0
+    assert rise[0.02] == pytest.approx(0.02, rel=0.25)           # the column rises with the substrate
 
 
 def test_dca_analysis_writes_tables_and_figures(sweep_dir, tmp_path):
@@ -329,8 +337,10 @@ def test_quasi_static_angle_is_the_static_start_when_every_run_has_one():
 def test_wall_shear_is_eq19_on_each_wall(tmp_path, eta_star):
     """The F_vis diagnostic sums Eq. 19 over each wall's pairs: checked against a brute-force pair loop
     (without F_vis: zero force, and the same pairs' slip)."""
+    # at the tiny preset's default wall spacing (0.76 L0) the first liquid layer sits 1.1 L0 from the wall particles,
+    # beyond F_vis's r <= L0 (0-2 pairs a wall); at 0.6 L0 it sits at 0.92 L0 (as at the coarse preset): ~20 pairs
     sc = get_scene("capillary")(**{**TINY, "t_end": 5e-4, "speed": 0.02, "cache": str(tmp_path),
-                                   "eta_star": eta_star})
+                                   "eta_star": eta_star, "wall_spacing": 0.6})
     s = sc.build()
     s.run(t_end=s.t + 5e-4)
     s.derivatives()                                   # the diagnostic reads the last evaluation: make it now
@@ -360,7 +370,7 @@ def test_wall_shear_is_eq19_on_each_wall(tmp_path, eta_star):
             per[side].append((P.x[i, 1], fy))
             top[side] = max(top[side], P.x[i, 1])
     for side in ("left", "right"):
-        assert per[side], side
+        assert len(per[side]) >= 10, side
         assert got[side] == pytest.approx(want[side], rel=1e-9, abs=1e-15)
         band = sum(f for y, f in per[side] if y >= top[side] - sc.p.shear_band * L0)
         assert got[side + "_cl"] == pytest.approx(band, rel=1e-9, abs=1e-15)
@@ -613,3 +623,26 @@ def test_ensemble_table_averages_over_starts_and_pairs_each_run_with_its_eta_sta
     assert zero["paired"] is None and zero["runs"] == 3
     assert fvis["dtheta"] == pytest.approx(4.0) and fvis["paired"] == pytest.approx(3.5)
     assert fvis["paired_se"] == pytest.approx(0.0, abs=1e-12) and fvis["pairs"] == 3      # the starts' offsets cancel
+
+
+@pytest.mark.parametrize("preset", ["tiny", "coarse", "model"])
+def test_substrate_fills_the_tube_from_wall_to_wall(preset):
+    """The substrate leaves the same clearance at both walls as the walls' own spacing, at every preset.
+
+    A substrate laid at the wall spacing from the left wall left W mod spacing uncovered at the right one
+    (0.44 L0 at the coarse preset), where a fast substrate squeezed a liquid particle into the clearance.
+    """
+    sc = get_scene("capillary")(preset=preset)
+    P = sc.geometry()
+    L0, W = sc.p.L0, sc.walls_x[1]
+    tag = P.fields["tag"]
+    sub, wall = P.x[tag == 2], P.x[tag == 1]
+    left_wall = wall[wall[:, 0] < 0, 0].max()
+    right_wall = wall[wall[:, 0] > W, 0].min()
+    row = np.sort(sub[np.isclose(sub[:, 1], sub[:, 1].max()), 0])
+    gaps = np.diff(np.concatenate([[left_wall], row, [right_wall]]))
+    assert row[0] == pytest.approx(W - row[-1], abs=1e-9 * L0)              # symmetric about the tube's axis
+    assert gaps.max() - gaps.min() < 0.03 * L0                              # no wider gap at either wall
+    assert gaps.max() <= 1.01 * sc.p.wall_spacing * L0
+    vol = P.m[tag == 2].sum() / sc.p.rho0
+    assert vol == pytest.approx(W * sub.shape[0] / row.size * sc.p.wall_spacing * L0, rel=1e-9)

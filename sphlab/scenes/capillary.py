@@ -271,8 +271,14 @@ class Capillary(Scene):
             parts.append(Particles.create(xs, mass=p.rho0 * sw ** 2, rho0=p.rho0, kind=SOLID,
                                           normal=np.tile([nrm, 0.0], (xs.shape[0], 1)),
                                           tag=np.full(xs.shape[0], WALL_TAG)))
-        xs = lattice([0.0, -ns * sw], [W, 0.0], sw)
-        parts.append(Particles.create(xs, mass=p.rho0 * sw ** 2, rho0=p.rho0, kind=SOLID,
+        # the substrate fills the inner width exactly (its spacing along x stretched to W / n): a lattice at
+        # `sw` left a strip of W mod sw uncovered at the right wall (0.44 L0 at the coarse preset), a clearance
+        # into which a fast substrate squeezed a liquid particle
+        n_sub = max(1, int(round(W / sw)))
+        sx = W / n_sub
+        xs = lattice([0.0, -ns * sw], [n_sub * sw, 0.0], sw)
+        xs[:, 0] *= sx / sw
+        parts.append(Particles.create(xs, mass=p.rho0 * sx * sw, rho0=p.rho0, kind=SOLID,
                                       normal=np.tile([0.0, 1.0], (xs.shape[0], 1)),
                                       tag=np.full(xs.shape[0], SUBSTRATE_TAG)))
         for q in parts[:1]:
@@ -392,6 +398,7 @@ class Capillary(Scene):
         # the walls' extent depends on the travel (not on the direction)
         d = {k: p[k] for k in keys}
         d["travel"] = p.travel
+        d["substrate"] = "fills_width"         # the geometry's version: states cached before it are not reused
         if p.av_from_eta:                      # the relaxation runs with the derived alpha
             d["alpha_av"] = self.alpha_av
         if p.thermal_speed > 0:                # ... and with the thermostat (cold starts keep their key)
