@@ -82,7 +82,11 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     speeds = [float(s) for s in args.speeds.split(",")]
     stars = [float(s) for s in args.eta_star.split(",")]
-    base = {"preset": args.preset, **get_scene("capillary").parse_assignments(args.set)}
+    reserved = {"speed": "--speeds", "eta_star": "--eta-star", "direction": "--directions", "preset": "--preset",
+                "ramp": "--ramp", "t_end": "--max-time"}
+    if args.seeds.strip():
+        reserved["seed"] = "--seeds"
+    base = {"preset": args.preset, **get_scene("capillary").parse_assignments(args.set, reserved=reserved)}
     if args.ramp > 0:
         base["ramp"] = args.ramp
     seeds = [int(v) for v in args.seeds.split(",") if v.strip()]

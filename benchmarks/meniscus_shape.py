@@ -147,7 +147,9 @@ def main(argv=None) -> int:
     if args.replot:
         print("figure:", replot(args.replot, args.out, plot, "meniscus_shape.png"))
         return 0
-    extra = get_scene("capillary").parse_assignments(args.set)
+    extra = get_scene("capillary").parse_assignments(args.set, reserved={
+        "direction": "--directions", "speed": "--speeds", "eta_star": "--eta-star", "preset": "--preset",
+        "travel": "--travel"})
     rows = []
     head = " ".join(f"ex{e:g}" for e in EXCLUDE)
     print(f"{'direction':9s} {'speed':>7s} {'eta*':>7s} {'theta':>6s} | rise (L0), its arc's angle | mean profile's "

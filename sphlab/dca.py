@@ -329,9 +329,11 @@ def fig_theta_vs_ca(cases: list[CaseSamples], path: str | None = None, ax=None, 
                 ax.plot([m[0] for m in means], [m[1] for m in means], marker=marker, color=col, lw=1, label=label)
                 continue
             pts = ensemble_table(sel)
+            n_starts = len({c.theta_start for c in sel})       # a start is its static angle (_start_bootstrap)
+            fewest = min(r["runs"] for r in pts)
+            of = f"{n_starts}" if fewest == n_starts else f"{fewest}-{n_starts}"
             ax.errorbar([r["Ca"] for r in pts], [r["dtheta"] for r in pts], yerr=[r["dtheta_se"] for r in pts],
-                        marker=marker, color=col, lw=1, capsize=2,
-                        label=label + f" (mean of {len(sel) // max(len(pts), 1)} starts)")
+                        marker=marker, color=col, lw=1, capsize=2, label=label + f" (mean of {of} starts)")
     if own:
         ax.axhspan(-4.0, 4.0, color="0.92", zorder=0, label="±4° of the static angle")
         ax.axhline(0.0, color="0.5", lw=0.6)

@@ -542,6 +542,11 @@ def test_theta_ca_figure_against_each_runs_own_start_draws_the_mean_over_starts(
     (seg,) = bars.lines[2]                                             # the error bars: the starts' standard error
     assert [0.5 * (s[1, 1] - s[0, 1]) for s in seg.get_segments()] == pytest.approx([1 / np.sqrt(3)] * 3)
     assert "own start" in ax.get_ylabel() and "mean of 3 starts" in ax.get_legend().get_texts()[-1].get_text()
+    # the label counts the starts, not runs per speed: a fourth start with one speed only
+    extra = CaseSamples("advance", 2e-2, 0.003, 0.04, np.full(5, 3e-3), np.full(5, 72.0), 72.0, 3e-3,
+                        theta_start=70.0, start="quasi_static")
+    fig4, ax4 = fig_theta_vs_ca(cases + [extra], reference="start")
+    assert "mean of 3-4 starts" in ax4.get_legend().get_texts()[-1].get_text()
     fig, ax = fig_theta_vs_ca(cases)                                     # pooled: the angles themselves
     assert max(max(ln.get_ydata()) for ln in ax.get_lines()) == pytest.approx(95.0)
     with pytest.raises(ParameterError, match="reference"):

@@ -187,8 +187,13 @@ class Scene(ABC):
         return table
 
     @classmethod
-    def parse_assignments(cls, assignments) -> dict:
-        """``["name=value", ...]`` (the CLI's ``--set``) as typed, validated parameter values."""
+    def parse_assignments(cls, assignments, reserved: dict[str, str] | None = None) -> dict:
+        """``["name=value", ...]`` (the CLI's ``--set``) as typed, validated parameter values.
+
+        ``reserved`` maps parameters a command sets itself to the option that
+        sets them (e.g. ``{"speed": "--speeds"}``): a ``--set`` of one is an error
+        naming that option.
+        """
         table = cls.param_table()
         out = {}
         for a in assignments or []:
@@ -198,6 +203,8 @@ class Scene(ABC):
             k = k.strip()
             if k not in table:
                 raise ParameterError(f"scene {cls.name!r} has no parameter {k!r}; valid: {', '.join(sorted(table))}")
+            if reserved and k in reserved:
+                raise ParameterError(f"--set {k}: this command sets {k!r} itself; use {reserved[k]}")
             out[k] = table[k].parse(v)
         return out
 
