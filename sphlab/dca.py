@@ -524,8 +524,29 @@ def fit_table(cases: list[CaseSamples], reference: str = "pooled") -> list[dict]
                     pass
             if reference == "start":
                 row.update(_start_bootstrap(sel, ts))
+                row.update(_start_rate_dependence(sel, dev, speed))
             rows.append(row)
     return rows
+
+
+def _start_rate_dependence(sel: list[CaseSamples], dev: np.ndarray, speed: np.ndarray) -> dict:
+    """The Fig. 6 acceptance figures start by start and on the mean over starts (deg).
+
+    ``span_starts``: θ − θs at the fastest minus at the slowest speed for each start that ran both (in order
+    of the starts' static angles); ``max_dev_mean``: the largest |mean over starts of θ − θs| over the speeds;
+    ``runs_beyond_4``: the runs more than 4° from their own start.
+    """
+    ts = np.array([c.theta_start for c in sel])
+    lo, hi = speed.min(), speed.max()
+    spans = []
+    for t in np.unique(ts):
+        mine = ts == t
+        slow, fast = mine & (speed == lo), mine & (speed == hi)
+        if slow.any() and fast.any():
+            spans.append(float(dev[fast].mean() - dev[slow].mean()))
+    means = [float(dev[speed == v].mean()) for v in np.unique(speed)]
+    return {"span_starts": spans, "max_dev_mean": float(np.max(np.abs(means))),
+            "runs_beyond_4": int(np.sum(np.abs(dev) > 4.0))}
 
 
 def fig_ab_vs_eta_star(rows: list[dict], path: str | None = None):
@@ -722,5 +743,10 @@ def register_cli(sub) -> None:
                             f"{pm(r['B_case_start_err'])} per run")
                 print(f"{r['direction']} eta*={r['eta_star']:g}: theta_s={r['theta_s']:.2f} ({r['theta_s_method']}); "
                       f"span {r['span']:+.1f} deg, max |theta - theta_s| {r['max_dev']:.1f} deg; {fit}")
+                if r.get("span_starts") is not None:
+                    spans = ", ".join(f"{v:+.1f}" for v in r["span_starts"])
+                    print(f"    per start: span {spans} deg; mean over starts: max |theta - theta_s| "
+                          f"{r['max_dev_mean']:.1f} deg; {r['runs_beyond_4']} of {r['runs']} runs > 4 deg from "
+                          f"their start")
         return 0
     p.set_defaults(func=run)

@@ -576,8 +576,16 @@ def test_fit_table_errors_from_resampling_the_starts():
     assert 0.05 < mixed["B_case_start_err"] < 0.3
     (again,) = fit_table(runs([(1.5, 0.2), (1.5, 0.4), (1.5, 0.6), (1.5, 0.8)]), reference="start")
     assert again["B_case_start_err"] == mixed["B_case_start_err"]                 # seeded: reproducible
+    # the acceptance figures per start: span slowest -> fastest, the ensemble's largest deviation, runs > 4 deg
+    rise = lambda start, ca: float(np.degrees(np.arccos(np.cos(np.radians(start)) - 1.5 * ca ** 0.5))) - start  # noqa: E731
+    assert same["span_starts"] == pytest.approx([rise(s0, 0.11) - rise(s0, 3e-3) for s0 in (76.0, 80.0, 84.0, 88.0)],
+                                                rel=1e-9)
+    assert same["max_dev_mean"] == pytest.approx(np.mean([rise(s0, 0.11) for s0 in (76.0, 80.0, 84.0, 88.0)]),
+                                                 rel=1e-9)
+    assert same["runs_beyond_4"] == sum(rise(s0, ca) > 4.0 for s0 in (76.0, 80.0, 84.0, 88.0)
+                                        for ca in (3e-3, 1.4e-2, 4.2e-2, 0.11))
     (pooled,) = fit_table(runs([(1.5, 0.5)] * 4))
-    assert "starts" not in pooled
+    assert "starts" not in pooled and "span_starts" not in pooled
     from sphlab.dca import fig_ab_vs_eta_star
     fig, (a1, a2) = fig_ab_vs_eta_star([mixed])
     (bars,) = [c for c in a2.containers if c.get_label() == "advance, per run"]
