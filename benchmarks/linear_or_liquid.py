@@ -30,7 +30,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from _rows import replot, save  # noqa: E402
 from yield_stress import DROPLET_KEYS, R_PAPER, bracket, parse  # noqa: E402
 
-from sphlab.calibrate import (LINEARITY_PRESET, PAPER_ALPHA1, SQUARE_PRESET, _run_scene,  # noqa: E402
+from sphlab.calibrate import (LINEARITY_PRESET, PAPER_ALPHA1, SQUARE_PRESET, run_scene,  # noqa: E402
                               calibrate_surface_tension)
 from sphlab.errors import SimulationDiverged  # noqa: E402
 from sphlab.scenes import get_scene  # noqa: E402
@@ -45,7 +45,7 @@ def measure(cfg: str, seeds=None) -> dict:
     p = parse(cfg)
     drop = {k: v for k, v in p.items() if k in DROPLET_KEYS}
     cal = calibrate_surface_tension(ALPHAS, plot=False, seeds=seeds, **LINEARITY_PRESET, **drop)
-    squares = [_run_scene("droplet", {**SQUARE_PRESET, **drop, **({} if sd is None else {"seed": sd})})
+    squares = [run_scene("droplet", {**SQUARE_PRESET, **drop, **({} if sd is None else {"seed": sd})})
                for sd in (seeds or [None])]
     lo, hi, seen = bracket(p)
     g = cal["gamma"][ALPHAS.index(5.42e-4)]

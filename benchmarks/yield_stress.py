@@ -16,7 +16,7 @@ import argparse
 import math
 import time
 
-from sphlab.calibrate import DROPLET_PRESET, _run_scene
+from sphlab.calibrate import DROPLET_PRESET, run_scene
 from sphlab.rheology import is_flowing
 from sphlab.scenes import get_scene
 from sphlab.validation import split_list
@@ -39,7 +39,7 @@ def bracket(params: dict, start: int = 3) -> tuple[float, float, dict]:
     seen: dict[int, bool] = {}
     i = start
     while 0 <= i < len(LADDER) and i not in seen:
-        m = _run_scene("kolmogorov", {**params, **BOX, "stress": LADDER[i]})
+        m = run_scene("kolmogorov", {**params, **BOX, "stress": LADDER[i]})
         seen[i] = is_flowing(m)
         i = i - 1 if seen[i] else i + 1
     lo = max((LADDER[j] for j, f in seen.items() if not f), default=0.0)
@@ -56,7 +56,7 @@ def main(argv=None) -> int:
         t0 = time.perf_counter()
         p = parse(cfg)
         lo, hi, seen = bracket(p)
-        g = _run_scene("droplet", {**DROPLET_PRESET, **{k: v for k, v in p.items() if k in DROPLET_KEYS}})["gamma"]
+        g = run_scene("droplet", {**DROPLET_PRESET, **{k: v for k, v in p.items() if k in DROPLET_KEYS}})["gamma"]
         print(f"{cfg or '(standard)':40s} {f'[{lo:g}, {hi:g}]':>18s} {g:12.4f} {lo * R_PAPER / g:15.3f} "
               f"{time.perf_counter() - t0:5.0f}", flush=True)
     return 0

@@ -78,7 +78,9 @@ def write_json(out_dir: str, name: str, result: dict) -> str:
     return path
 
 
-def _run_scene(name: str, params: dict, progress: bool = False) -> dict:
+def run_scene(name: str, params: dict, progress: bool = False) -> dict:
+    """Run scene ``name`` with ``params`` and return its measurements plus ``steps``, ``wall_seconds`` (s) and
+    ``n_particles``: one point of a calibration table (also used by `sphlab.rheology` and the benchmarks)."""
     from .scenes import get_scene
     scene = get_scene(name)(**params)
     res = scene.run(progress=progress)
@@ -130,7 +132,7 @@ def calibrate_surface_tension(alphas, out_dir: str | None = None, plot: bool = T
             raise ParameterError(f"seeds must be >= 2 distinct integers (one drop per seed and alpha1), got {seeds}")
     t0 = time.perf_counter()
     params = {**DROPLET_PRESET, **scene_params}
-    runs = [[_run_scene("droplet", {**params, "alpha1": a, **({} if sd is None else {"seed": sd})}, progress)
+    runs = [[run_scene("droplet", {**params, "alpha1": a, **({} if sd is None else {"seed": sd})}, progress)
              for a in alphas] for sd in (seeds or [None])]
     from .scenes import get_scene
     p = get_scene("droplet")(**{**params, "alpha1": alphas[0]}).p
@@ -199,7 +201,7 @@ def laplace_consistency(alpha1: float, sides=(1.325e-3, 1.6e-3, 1.9e-3), progres
     if len(sides) < 3:
         raise ParameterError(f"parameter 'sides' needs >= 3 drop sizes (valid range: n >= 3), got {len(sides)}")
     t0 = time.perf_counter()
-    rows = [_run_scene("droplet", {**droplet_protocol(x), **scene_params, "alpha1": a}, progress) for x in sides]
+    rows = [run_scene("droplet", {**droplet_protocol(x), **scene_params, "alpha1": a}, progress) for x in sides]
     P = np.array([r["pressure"] for r in rows])
     R = np.array([r["radius"] for r in rows])
     fit = laplace_slope(P, R, 2)
@@ -244,7 +246,7 @@ def calibrate_contact_angle(alphas2, out_dir: str | None = None, plot: bool = Tr
         raise ParameterError(f"calibrate_contact_angle needs >= 2 alpha values, got {len(alphas2)}")
     t0 = time.perf_counter()
     params = {**SESSILE_PRESET, **scene_params}
-    rows = [_run_scene("sessile", {**params, "alpha2": a}, progress) for a in alphas2]
+    rows = [run_scene("sessile", {**params, "alpha2": a}, progress) for a in alphas2]
     from .scenes import get_scene
     p = get_scene("sessile")(**{**params, "alpha2": alphas2[0]}).p
     theta = [r["angle"] for r in rows]

@@ -17,7 +17,7 @@ import time
 
 import numpy as np
 
-from .calibrate import _floats, _run_scene, write_json
+from .calibrate import _floats, run_scene, write_json
 from .errors import ParameterError
 from .validation import check_nonnegative, check_range
 
@@ -98,7 +98,7 @@ def flow_curve(stresses, flowing_fraction: float = FLOWING_FRACTION, out_dir: st
         raise ParameterError(f"flow_curve needs >= 2 stresses, got {len(stresses)}")
     frac = check_range("flowing_fraction", flowing_fraction, 0.0, 1.0, lo_open=True)
     t0 = time.perf_counter()
-    rows = [_run_scene("kolmogorov", {**scene_params, "stress": s}, progress) for s in stresses]
+    rows = [run_scene("kolmogorov", {**scene_params, "stress": s}, progress) for s in stresses]
     eta = rows[0]["eta_expected"]
     rate = [r["shear_rate"] for r in rows]
     newt = [s / eta if eta > 0 else float("inf") for s in stresses]
