@@ -549,6 +549,36 @@ def _start_rate_dependence(sel: list[CaseSamples], dev: np.ndarray, speed: np.nd
             "runs_beyond_4": int(np.sum(np.abs(dev) > 4.0))}
 
 
+def eta_star_trend(rows: list[dict], direction: str = "advance") -> dict:
+    """Do A and B grow with η* (paper Fig. 12)? Per fitted quantity of :func:`fit_table`'s rows.
+
+    For ``A``, ``B`` (every sample) and ``A_case``, ``B_case`` (one point a run) over the rows of one
+    ``direction`` that have the fit (η* = 0 included: its A, B are those of the runs' noise): the slope of a
+    straight line in η* weighted by 1/err² (err: the fit's standard error, or the larger spread from resampling
+    the starts where the rows have it), its standard error and ``sigma`` = slope / error, and Spearman's rank
+    correlation ``spearman`` with its p-value ``spearman_p``. Needs at least three η* values; quantities with
+    fewer fits are left out.
+    """
+    from scipy.stats import spearmanr
+    out: dict = {}
+    sel = sorted((r for r in rows if r["direction"] == direction), key=lambda r: r["eta_star"])
+    for key in ("A", "B", "A_case", "B_case"):
+        rr = [r for r in sel if r.get(key) is not None and r.get(f"{key}_err") is not None]
+        if len(rr) < 3:
+            continue
+        x = np.array([r["eta_star"] for r in rr])
+        y = np.array([r[key] for r in rr])
+        e = np.array([max(r[f"{key}_err"], r.get(f"{key}_start_err") or 0.0) for r in rr])
+        w = 1.0 / np.maximum(e, 1e-12) ** 2
+        X = np.stack([np.ones_like(x), x], axis=1)
+        cov = np.linalg.inv(X.T @ (w[:, None] * X))
+        slope, err = float((cov @ X.T @ (w * y))[1]), float(np.sqrt(cov[1, 1]))
+        rho, p = spearmanr(x, y) if np.ptp(y) > 0 else (float("nan"), float("nan"))   # constant: no ranking
+        out[key] = {"slope": slope, "slope_err": err, "sigma": slope / err, "spearman": float(rho),
+                    "spearman_p": float(p), "eta_stars": len(rr)}
+    return out
+
+
 def fig_ab_vs_eta_star(rows: list[dict], path: str | None = None):
     """Fitted A and B against η* (paper Fig. 12): every steady sample (filled), one point a run (open, where
     :func:`fit_table` has the per-run fit). Error bars: the fit's standard error, or where the rows have
@@ -690,8 +720,10 @@ def analyse(sweep_dir: str, out_dir: str | None = None, reference: str = "pooled
     balance = force_balance(cases)
     if balance:
         _close(fig_force_balance(balance, os.path.join(out_dir, "force_balance.png")))
+    trend = {d: t for d in ("advance", "recede") if (t := eta_star_trend(rows, d))}
     result = {"cases": table, "fits": rows, "reference": reference,
               **({"ensemble": ensemble_table(cases)} if reference == "start" else {}),
+              **({"eta_star_trend": trend} if trend else {}),
               "collapse_groups": {f"{r:g}": e for r, e in groups.items()}, "force_balance": balance}
     from ._json import dumps
     with open(os.path.join(out_dir, "dca_analysis.json"), "w") as fh:
@@ -748,5 +780,10 @@ def register_cli(sub) -> None:
                     print(f"    per start: span {spans} deg; mean over starts: max |theta - theta_s| "
                           f"{r['max_dev_mean']:.1f} deg; {r['runs_beyond_4']} of {r['runs']} runs > 4 deg from "
                           f"their start")
+            for direction, t in res.get("eta_star_trend", {}).items():
+                for key, v in t.items():
+                    print(f"{direction}: {key} against eta* over {v['eta_stars']} values: slope {v['slope']:.3g} ± "
+                          f"{v['slope_err']:.2g} per Pa s ({v['sigma']:+.1f} sigma), Spearman {v['spearman']:+.2f} "
+                          f"(p = {v['spearman_p']:.3f})")
         return 0
     p.set_defaults(func=run)

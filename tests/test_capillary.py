@@ -659,3 +659,21 @@ def test_substrate_fills_the_tube_from_wall_to_wall(preset):
     assert gaps.max() <= 1.01 * sc.p.wall_spacing * L0
     vol = P.m[tag == 2].sum() / sc.p.rho0
     assert vol == pytest.approx(W * sub.shape[0] / row.size * sc.p.wall_spacing * L0, rel=1e-9)
+
+
+def test_eta_star_trend_weighs_each_fit_by_its_error_and_ranks_them():
+    """A = 100 η* exactly: the weighted slope is 100 with Spearman 1; a point with a large error barely moves the
+    slope but does move the ranks; too few fits give no trend."""
+    from sphlab.dca import eta_star_trend
+    stars = [0.0006, 0.0015, 0.003, 0.006, 0.009]
+    rows = [{"direction": "advance", "eta_star": es, "A": 100 * es, "A_err": 0.01, "B": 0.4, "B_err": 0.1,
+             "A_case": None, "A_case_err": None, "B_case": None, "B_case_err": None} for es in stars]
+    t = eta_star_trend(rows)
+    assert t["A"]["slope"] == pytest.approx(100.0, rel=1e-9) and t["A"]["spearman"] == pytest.approx(1.0)
+    assert t["A"]["eta_stars"] == 5 and "A_case" not in t
+    assert t["B"]["slope"] == pytest.approx(0.0, abs=1e-9) and np.isnan(t["B"]["spearman"])
+    rows[2] = {**rows[2], "A": 5.0, "A_start_err": 100.0}          # an outlier the starts make uncertain
+    t = eta_star_trend(rows)
+    assert t["A"]["slope"] == pytest.approx(100.0, rel=1e-3) and t["A"]["spearman"] < 1.0
+    assert t["A"]["sigma"] > 10
+    assert eta_star_trend(rows[:2]) == {} and eta_star_trend(rows, "recede") == {}
