@@ -569,10 +569,8 @@ def eta_star_trend(rows: list[dict], direction: str = "advance") -> dict:
         x = np.array([r["eta_star"] for r in rr])
         y = np.array([r[key] for r in rr])
         e = np.array([max(r[f"{key}_err"], r.get(f"{key}_start_err") or 0.0) for r in rr])
-        w = 1.0 / np.maximum(e, 1e-12) ** 2
-        X = np.stack([np.ones_like(x), x], axis=1)
-        cov = np.linalg.inv(X.T @ (w[:, None] * X))
-        slope, err = float((cov @ X.T @ (w * y))[1]), float(np.sqrt(cov[1, 1]))
+        (slope, _), cov = np.polyfit(x, y, 1, w=1.0 / np.maximum(e, 1e-12), cov="unscaled")   # w: 1/sigma
+        slope, err = float(slope), float(np.sqrt(cov[0, 0]))
         rho, p = spearmanr(x, y) if np.ptp(y) > 0 else (float("nan"), float("nan"))   # constant: no ranking
         out[key] = {"slope": slope, "slope_err": err, "sigma": slope / err, "spearman": float(rho),
                     "spearman_p": float(p), "eta_stars": len(rr)}
