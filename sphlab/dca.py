@@ -50,6 +50,17 @@ class CaseSamples:
     steady: bool | None = None
     #: the run's F_vis force balance (N/m, m/s; ``Capillary._shear_balance``), None for older records
     shear: dict | None = None
+    #: the seed of the start's initial disorder (the record's ``params["seed"]``), None where not recorded
+    seed: int | None = None
+
+    @property
+    def start_key(self) -> tuple:
+        """Which start the run left: its seed and the start's exact static angle.
+
+        Runs from one start share ``theta_start`` to the last digit (it is the start's own measurement, written
+        once to the start cache); the seed keeps two starts apart should their angles ever coincide.
+        """
+        return (self.seed, self.theta_start)
 
 
 def load_records(path: str) -> list[dict]:
@@ -98,12 +109,14 @@ def samples(records: list[dict]) -> list[CaseSamples]:
         if m.get("theta") is None or not m.get("steady_ca"):
             continue
         ts = m.get("theta_start")
+        seed = r.get("params", {}).get("seed")
         out.append(CaseSamples(m["direction"], float(m["speed"]), float(m["eta_star"]),
                                float(r["params"].get("eta", 0.04)), np.asarray(m["steady_ca"], float),
                                np.asarray(m["steady_theta"], float), float(m["theta"]), float(m["Ca"]),
                                float("nan") if ts is None else float(ts), m.get("start", "relaxed"),
                                m.get("steady"),
-                               {k: m[k] for k in SHEAR_KEYS if m.get(k) is not None} if "fvis_wall" in m else None))
+                               {k: m[k] for k in SHEAR_KEYS if m.get(k) is not None} if "fvis_wall" in m else None,
+                               None if seed is None else int(seed)))
     return out
 
 
@@ -249,7 +262,7 @@ def ensemble_table(cases: list[CaseSamples]) -> list[dict]:
     Each row: ``direction``, ``eta_star``, ``speed`` (m/s), ``Ca`` (the runs' mean), ``dtheta`` (deg, mean of
     θ − θ_start), ``dtheta_se`` (its standard error over the runs; 0 for one run), ``runs``, and where the
     same start and speed have an η* = 0 run, the paired F_vis effect ``paired`` (deg, mean of θ minus that
-    run's θ), ``paired_se`` and ``pairs``. The same start is the same ``theta_start``. These are the points
+    run's θ), ``paired_se`` and ``pairs``. The same start is the same :attr:`CaseSamples.start_key`. These are the points
     of :func:`fig_theta_vs_ca` with ``reference="start"``.
     """
     def se(v: np.ndarray) -> float:
@@ -257,11 +270,10 @@ def ensemble_table(cases: list[CaseSamples]) -> list[dict]:
 
     rows = []
     for direction in ("advance", "recede"):
+        zero = {(c.start_key, c.speed): c.theta_mean for c in cases if c.direction == direction and c.eta_star == 0}
         for es in sorted({c.eta_star for c in cases if c.direction == direction}):
             sel = [c for c in cases if c.direction == direction and c.eta_star == es]
             shift = _own_starts(sel)[0]
-            zero = {(c.theta_start, c.speed): c.theta_mean for c in cases
-                    if c.direction == direction and c.eta_star == 0}
             for v in sorted({c.speed for c in sel}):
                 at = [(c, d) for c, d in zip(sel, shift) if c.speed == v]
                 dev = np.array([c.theta_mean - d for c, d in at])
@@ -269,8 +281,8 @@ def ensemble_table(cases: list[CaseSamples]) -> list[dict]:
                        "Ca": float(np.mean([c.ca_mean for c, _ in at])), "dtheta": float(dev.mean()),
                        "dtheta_se": se(dev), "runs": len(at), "paired": None, "paired_se": None, "pairs": 0}
                 if es > 0:
-                    pair = np.array([c.theta_mean - zero[(c.theta_start, v)] for c, _ in at
-                                     if (c.theta_start, v) in zero])
+                    pair = np.array([c.theta_mean - zero[(c.start_key, v)] for c, _ in at
+                                     if (c.start_key, v) in zero])
                     if pair.size:
                         row.update(paired=float(pair.mean()), paired_se=se(pair), pairs=int(pair.size))
                 rows.append(row)
@@ -329,7 +341,7 @@ def fig_theta_vs_ca(cases: list[CaseSamples], path: str | None = None, ax=None, 
                 ax.plot([m[0] for m in means], [m[1] for m in means], marker=marker, color=col, lw=1, label=label)
                 continue
             pts = ensemble_table(sel)
-            n_starts = len({c.theta_start for c in sel})       # a start is its static angle (_start_bootstrap)
+            n_starts = len({c.start_key for c in sel})
             fewest = min(r["runs"] for r in pts)
             of = f"{n_starts}" if fewest == n_starts else f"{fewest}-{n_starts}"
             ax.errorbar([r["Ca"] for r in pts], [r["dtheta"] for r in pts], yerr=[r["dtheta_se"] for r in pts],
@@ -438,28 +450,35 @@ def fig_correlations(cases: list[CaseSamples], eta_stars, path: str | None = Non
     return _finish(fig, ax, path, "Ca", "(cos θs − cos θd)/(1 + cos θs)")
 
 
+def _start_groups(sel: list[CaseSamples]) -> list[np.ndarray]:
+    """Indices into ``sel`` of the runs of each start (:attr:`CaseSamples.start_key`), by the starts' angles."""
+    keys = sorted({c.start_key for c in sel}, key=lambda k: (k[1], -1 if k[0] is None else k[0]))
+    where = {k: n for n, k in enumerate(keys)}
+    label = np.array([where[c.start_key] for c in sel], dtype=int)
+    return [np.flatnonzero(label == n) for n in range(len(keys))]
+
+
 def _start_bootstrap(sel: list[CaseSamples], ts: np.ndarray, n_boot: int = 200, seed: int = 0) -> dict:
     """Spread of A and B when the starts themselves are resampled (with replacement).
 
-    Runs from one start share its static angle ``ts`` exactly, so the starts are the distinct values of ``ts``.
+    The starts are the runs' :attr:`CaseSamples.start_key`; ``ts`` is each run's θs (deg), the reference of its points.
     Returns ``starts`` and, with at least 3 of them, ``A_start_err``, ``B_start_err`` (every sample) and
     ``A_case_start_err``, ``B_case_start_err`` (one point a run): the standard deviation of the refitted A, B
     over ``n_boot`` resamples (``numpy.random.default_rng(seed)``). Where one realization of the start moves
     a run by more than the samples' noise, this, not the fit covariance, is the error of A and B.
     """
-    keys = np.unique(ts)
-    out: dict = {"starts": int(keys.size)}
+    groups = _start_groups(sel)
+    out: dict = {"starts": len(groups)}
     for tag in ("", "_case"):
         out[f"A{tag}_start_err"] = out[f"B{tag}_start_err"] = None
-    if keys.size < 3:
+    if len(groups) < 3:
         return out
-    groups = [np.flatnonzero(ts == k) for k in keys]
     case_ca, case_dc = _eq2_points(sel, ts, "case")                       # each run's points, computed once
     runs = [_eq2_points([c], [t]) for c, t in zip(sel, ts)]
     rng = np.random.default_rng(seed)
     fits: dict = {"": [], "_case": []}
     for _ in range(n_boot):
-        idx = np.concatenate([groups[g] for g in rng.integers(0, keys.size, keys.size)])
+        idx = np.concatenate([groups[g] for g in rng.integers(0, len(groups), len(groups))])
         points = {"_case": (case_ca[idx], case_dc[idx]),
                   "": (np.concatenate([runs[i][0] for i in idx]), np.concatenate([runs[i][1] for i in idx]))}
         for tag, (ca, dcos) in points.items():
@@ -536,11 +555,11 @@ def _start_rate_dependence(sel: list[CaseSamples], dev: np.ndarray, speed: np.nd
     of the starts' static angles); ``max_dev_mean``: the largest |mean over starts of θ − θs| over the speeds;
     ``runs_beyond_4``: the runs more than 4° from their own start.
     """
-    ts = np.array([c.theta_start for c in sel])
     lo, hi = speed.min(), speed.max()
     spans = []
-    for t in np.unique(ts):
-        mine = ts == t
+    for group in _start_groups(sel):
+        mine = np.zeros(len(sel), bool)
+        mine[group] = True
         slow, fast = mine & (speed == lo), mine & (speed == hi)
         if slow.any() and fast.any():
             spans.append(float(dev[fast].mean() - dev[slow].mean()))
@@ -691,12 +710,13 @@ def analyse(sweep_dir: str, out_dir: str | None = None, reference: str = "pooled
         raise ParameterError(f"no capillary cases with steady samples in {sweep_dir}")
     if reference == "pooled":               # one θs per direction and bulk viscosity (_theta_s_of)
         for direction, eta in sorted({(c.direction, c.eta) for c in cases}):
-            starts = {c.theta_start for c in cases if c.direction == direction and c.eta == eta
+            starts = {c.start_key for c in cases if c.direction == direction and c.eta == eta
                       and c.start == "quasi_static" and np.isfinite(c.theta_start)}
+            angles = [k[1] for k in starts]
             if len(starts) > 1:
                 warnings.warn(f"{sweep_dir}: the {direction} runs at eta = {eta:g} Pa s come from {len(starts)} "
                               f"different static starts "
-                              f"({min(starts):.1f}-{max(starts):.1f} deg); with one pooled theta_s their spread is "
+                              f"({min(angles):.1f}-{max(angles):.1f} deg); with one pooled theta_s their spread is "
                               f"fitted as rate dependence: use reference='start' (sphlab dca --reference start)",
                               stacklevel=2)
     out_dir = out_dir or sweep_dir

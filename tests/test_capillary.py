@@ -638,6 +638,26 @@ def test_ensemble_table_averages_over_starts_and_pairs_each_run_with_its_eta_sta
     assert fvis["paired_se"] == pytest.approx(0.0, abs=1e-12) and fvis["pairs"] == 3      # the starts' offsets cancel
 
 
+def test_a_start_is_its_seed_and_angle_so_equal_angles_from_two_seeds_stay_two_starts():
+    """Two seeds whose starts happen to share a static angle are two starts: each F_vis run is paired with the
+    η* = 0 run of its own seed, and the records' ``params["seed"]`` is what tells them apart."""
+    from sphlab.dca import CaseSamples, _start_groups, ensemble_table, samples
+    cases = []
+    for seed, offset in ((1, 0.0), (2, 2.0)):
+        for es, rise in ((0.0, 0.0), (0.003, 4.0)):
+            th = 80.0 + rise + offset
+            cases.append(CaseSamples("advance", 0.3, es, 0.04, np.full(5, 0.04), np.full(5, th), th, 0.04,
+                                     theta_start=80.0, start="quasi_static", seed=seed))
+    zero, fvis = ensemble_table(cases)
+    assert fvis["paired"] == pytest.approx(4.0) and fvis["paired_se"] == pytest.approx(0.0, abs=1e-12)
+    assert fvis["pairs"] == 2
+    assert [g.tolist() for g in _start_groups(cases)] == [[0, 1], [2, 3]]
+    m = {"direction": "advance", "speed": 0.3, "eta_star": 0.0, "theta": 80.0, "Ca": 0.04, "steady_ca": [0.04],
+         "steady_theta": [80.0], "theta_start": 80.0, "start": "quasi_static"}
+    recs = [{"scene": "capillary", "status": "ok", "params": {"eta": 0.04, "seed": s}, "measured": m} for s in (3, 4)]
+    assert [c.start_key for c in samples(recs)] == [(3, 80.0), (4, 80.0)]
+
+
 @pytest.mark.parametrize("preset", ["tiny", "coarse", "model"])
 def test_substrate_fills_the_tube_from_wall_to_wall(preset):
     """The substrate leaves the same clearance at both walls as the walls' own spacing, at every preset.
@@ -677,3 +697,40 @@ def test_eta_star_trend_weighs_each_fit_by_its_error_and_ranks_them():
     assert t["A"]["slope"] == pytest.approx(100.0, rel=1e-3) and t["A"]["spearman"] < 1.0
     assert t["A"]["sigma"] > 10
     assert eta_star_trend(rows[:2]) == {} and eta_star_trend(rows, "recede") == {}
+
+
+def test_smooth_walls_act_only_along_their_normals_and_search_solids_only_for_fvis(tmp_path):
+    """``wall_model="smooth"``: α2 and the wall repulsion come from three PlanarWalls (the substrate's face
+    follows its particles), the pair force is liquid-liquid only, and without F_vis no liquid-solid pair is
+    searched. The column then moves as a plug — the liquid next to the walls keeps up with the bulk — while
+    the lattice walls hold their wall layer back (their corrugation is a tangential force of its own)."""
+    from sphlab.forces import PairwiseForce, WallRepulsion
+    from sphlab.forces.planar_wall import PlanarWall
+    from sphlab.solver import DivergenceCheck
+    travel = {}
+    for model in ("smooth", "particles"):
+        sc = get_scene("capillary")(preset="tiny", speed=0.02, eta_star=0.0, wall_model=model, start="relaxed",
+                                    cache=str(tmp_path))
+        s = sc.build()
+        P, nf = s.particles, s.n_fluid
+        walls = [f for f in s.forces if isinstance(f, PlanarWall)]
+        if model == "smooth":
+            assert len(walls) == 3 and not any(isinstance(f, WallRepulsion) for f in s.forces)
+            assert [f for f in s.forces if isinstance(f, PairwiseForce)][0].groups == ("ff",)
+            assert "fs" not in s.neighbours.groups
+        y0 = P.x[:nf, 1].copy()
+        near = (P.x[:nf, 0] < 2 * sc.p.L0) | (P.x[:nf, 0] > sc.walls_x[1] - 2 * sc.p.L0)
+        s.run(t_end=s.t + 3e-3)
+        dy = (P.x[:nf, 1] - y0) / (0.02 * 3e-3)
+        travel[model] = (dy[near].mean(), dy[~near].mean())
+        if model == "smooth":
+            top = P.x[nf:][P.fields["tag"][nf:] == 2, 1].max()
+            assert walls[2].point[1] == pytest.approx(top + 0.5 * sc.p.wall_spacing * sc.p.L0, rel=1e-12)
+            assert DivergenceCheck.wall_penetration(s).size == 0              # nobody behind a wall face
+    near, bulk = travel["smooth"]
+    assert near == pytest.approx(bulk, rel=0.02) and bulk == pytest.approx(1.0, rel=0.03)
+    near, bulk = travel["particles"]                                         # measured: 0.87 against 1.05
+    assert near < 0.9 * bulk
+    with_fvis = get_scene("capillary")(preset="tiny", eta_star=0.003, wall_model="smooth", start="relaxed",
+                                       cache=str(tmp_path)).build()
+    assert "fs" in with_fvis.neighbours.groups                       # Eq. 19's pairs, only for F_vis

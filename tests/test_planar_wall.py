@@ -157,3 +157,26 @@ def test_bad_input(kw, name):
 def test_dimension_mismatch_is_named():
     with pytest.raises(ParameterError, match="point"):
         _solver(np.array([L0]), [PlanarWall([0, 0, 0], [0, 0, 1], ALPHA2, POT, S, 3)])
+
+
+def test_an_anchored_face_follows_its_solid_particles():
+    """With ``anchor_tag`` the face lies s/2 beyond the tagged solids' outermost row wherever they have moved:
+    a liquid particle 0.5 L0 above a substrate moved up by 3 L0 feels what it felt 0.5 L0 above the unmoved one."""
+    sub = wall_layers([-10 * L0, -3 * S], [10 * L0, 0.0], S, [0, 1], 3, RHO0)
+    sub.fields["tag"] = np.full(sub.n, 2, dtype=np.int64)
+    x = np.array([[0.0, 0.5 * L0], [5 * L0, 3.5 * L0]])
+    fl = Particles.create(x, mass=RHO0 * L0 ** 2, rho0=RHO0, kind=FLUID)
+    fl.fields["tag"] = np.zeros(2, dtype=np.int64)
+    fl.fields["normal"] = np.zeros((2, 2))
+    w = PlanarWall([0.0, 123.0], [0, 1], ALPHA2, POT, S, 3, K=K, h_mk=HMK, beta=BETA, anchor_tag=2)
+    s = Solver(Particles.concatenate([fl, sub]), make_kernel("gaussian", H, 2), [w], TaitEOS(RHO0, 12.5),
+               checks=None, timestep=TimeStep(fixed=1e-8), backend="numpy")
+    acc0, _ = s.derivatives()
+    assert w.point[1] == pytest.approx(0.0, abs=1e-12 * L0)              # the given point is replaced at setup
+    s.particles.x[s.particles.kind != FLUID, 1] += 3 * L0
+    acc1, _ = s.derivatives()
+    assert w.point[1] == pytest.approx(3 * L0, rel=1e-12)
+    assert acc1[1, 1] == pytest.approx(acc0[0, 1], rel=1e-12) and acc1[0, 1] != acc0[0, 1]
+    with pytest.raises(ParameterError, match="anchor_tag"):
+        Solver(fl, make_kernel("gaussian", H, 2), [PlanarWall([0, 0], [0, 1], ALPHA2, POT, S, 3, anchor_tag=7)],
+               TaitEOS(RHO0, 12.5), checks=None, timestep=TimeStep(fixed=1e-8), backend="numpy")

@@ -109,6 +109,12 @@ class PlanarWall(Force):
         reference density at :meth:`setup`.
     table_points : int
         Points of the tabulated force ``F(d)`` (linear interpolation).
+    anchor_tag : int, optional
+        Let the face follow the solid particles whose ``tag`` field equals
+        this value (e.g. a moving substrate): at every evaluation the face
+        lies ``s/2`` beyond the outermost of them along ``normal`` (the
+        plane of a lattice's first row is ``s/2`` behind its face), and
+        ``point`` is only the face's position before :meth:`setup`.
 
     Notes
     -----
@@ -122,7 +128,7 @@ class PlanarWall(Force):
 
     def __init__(self, point, normal, alpha2: float, potential: PairPotential, spacing: float, layers: int,
                  K: float = 0.0, h_mk: float = 1.0, beta: float = 1.0, solid_density: float | None = None,
-                 table_points: int = 1200) -> None:
+                 table_points: int = 1200, anchor_tag: int | None = None) -> None:
         self.point = np.asarray(check_array("point", point), dtype=float).ravel()
         n = np.asarray(check_array("normal", normal), dtype=float).ravel()
         if n.shape != self.point.shape:
@@ -145,6 +151,8 @@ class PlanarWall(Force):
         self.table_points = check_int("table_points", table_points, 50, 100000)
         self._table = None
         self._closest = None
+        self.anchor_tag = None if anchor_tag is None else check_int("anchor_tag", anchor_tag, 0, 2 ** 62)
+        self._anchor = None
 
     # --- the averaged wall -------------------------------------------------------------------------
     @property
@@ -196,6 +204,14 @@ class PlanarWall(Force):
         dim = particles.dim
         if self.point.size != dim:
             raise ParameterError(f"point must have {dim} components for a {dim}D scene, got {self.point.size}")
+        if self.anchor_tag is not None:
+            tag = particles.fields.get("tag")
+            idx = np.flatnonzero(tag == self.anchor_tag) if tag is not None else np.zeros(0, dtype=np.intp)
+            if idx.size == 0 or particles.is_fluid[idx].any():
+                raise ParameterError(f"anchor_tag = {self.anchor_tag} must name solid particles of the scene "
+                                     "(its 'tag' field); none carry it")
+            self._anchor = idx
+            self._follow(particles.x)
         d, F, A = self.tabulate(dim)
         rho_s = eos.rho0 if self.solid_density is None else self.solid_density
         self._m_s = rho_s * self.spacing ** dim
@@ -205,6 +221,11 @@ class PlanarWall(Force):
         a = self.alpha2 * F / m + 2.0 * self._m_s / (m + self._m_s) * A
         k = np.abs(np.gradient(a, d))
         self._stiff = np.maximum.accumulate(k[::-1])[::-1]
+
+    def _follow(self, x: np.ndarray) -> None:
+        """Move the face to ``s/2`` beyond the anchor particles' outermost position (no-op without an anchor)."""
+        if self._anchor is not None:
+            self.point = self.normal * (float(np.max(x[self._anchor] @ self.normal)) + 0.5 * self.spacing)
 
     def distance(self, x: np.ndarray) -> np.ndarray:
         """Signed distance (m) of positions ``x`` (n, d) from the face, positive on the liquid side."""
@@ -223,6 +244,7 @@ class PlanarWall(Force):
 
     def accelerate(self, ctx, acc):
         P = ctx.particles
+        self._follow(P.x)
         d = self.distance(P.x[:ctx.n_fluid])      # fluids come first
         idx = np.flatnonzero(d < self._table[0][-1])
         if idx.size == 0:
@@ -236,6 +258,7 @@ class PlanarWall(Force):
     def penetrating(self, solver) -> np.ndarray:
         """Indices of liquid particles behind the plane of the wall's first solid row."""
         nf = solver.n_fluid
+        self._follow(solver.particles.x)
         d = self.distance(solver.particles.x[:nf])
         return np.flatnonzero(d < -0.5 * self.spacing)
 

@@ -92,6 +92,10 @@ class Capillary(Scene):
               "gamma/(rho c^2 L0) and the pair strength alpha D/(m c^2) of the calibrated model, and apply "
               "eta_star as the slip length it has at L0_ref (Eq. 18)", kind="bool"),
         Param("wall_spacing", wm.WALL_SPACING, "L0", "solid particle spacing in units of L0", lo=0.2, hi=1.0),
+        Param("wall_model", "particles", "", "how walls and substrate act on the liquid through alpha2 and the "
+              "wall repulsion: 'particles' (pair sums over the solid lattices) or 'smooth' (their lateral "
+              "average, PlanarWall: no corrugation, so no tangential force but Eq. 19's)", kind="str",
+              choices=("particles", "smooth")),
         *wm.PAIR_PARAMS,
         Param("gamma", 0.28, "N/m", "surface tension used for Ca (Table 1: 0.28)", lo=0.0, lo_open=True, hi=10.0),
         Param("layers", 0, "", "solid layers of walls and substrate (0 = from the thicknesses)", kind="int",
@@ -296,12 +300,31 @@ class Capillary(Scene):
         model = wm.defaults(p.L0, kernel.h, self.c0)
         model["wall"]["beta"] = 1.0 / p.wall_spacing
         a1, a2 = self.alphas
+        smooth = p.wall_model == "smooth"
+        pair = PairwiseForce(a1, 0.0 if smooth else a2, **wm.pair_arguments(p, kernel.h), h=kernel.h)
         out = [PressureGradient(solids=wm.WALL_PRESSURE), ArtificialViscosity(self.alpha_av), Gravity([0.0, -p.g]),
-               PairwiseForce(a1, a2, **wm.pair_arguments(p, kernel.h), h=kernel.h),
-               WallRepulsion(**model["wall"])]
+               pair]
+        if smooth:
+            out += self._smooth_walls(a2, pair.potential, model["wall"])
+        else:
+            out.append(WallRepulsion(**model["wall"]))
         if not relax:
             out.append(InterfacialViscosity(self.eta_star_applied, p.L0))
         return out + wm.thermostat_forces(p)
+
+    def _smooth_walls(self, alpha2: float, potential, wall: dict) -> list:
+        """The side walls and the substrate as :class:`~sphlab.forces.planar_wall.PlanarWall` s (the substrate's
+        face follows its particles). Each stands for its lattice at the wall spacing (the substrate's rows are
+        stretched along x by W/round(W/s): 1-2 % more solid per row, not in the average)."""
+        from ..forces.planar_wall import PlanarWall
+        p = self.p
+        sw = p.wall_spacing * p.L0
+        nw, ns = self._layers(p.wall_thickness, sw), self._layers(p.substrate_thickness, sw)
+        W = int(round(p.inner_width / p.L0)) * p.L0
+        common = dict(K=wall["K"], h_mk=wall["h_mk"], beta=wall["beta"], solid_density=p.rho0)
+        return [PlanarWall([0.0, 0.0], [1.0, 0.0], alpha2, potential, sw, nw, **common),
+                PlanarWall([W, 0.0], [-1.0, 0.0], alpha2, potential, sw, nw, **common),
+                PlanarWall([0.0, 0.0], [0.0, 1.0], alpha2, potential, sw, ns, anchor_tag=SUBSTRATE_TAG, **common)]
 
     def _kernel(self):
         return make_kernel(self.p.kernel, self.p.h_factor * self.p.L0, 2)
@@ -395,10 +418,13 @@ class Capillary(Scene):
                 "wall_thickness", "liquid_height", "substrate_thickness", "rho0", "g", "c0", "alpha_av",
                 "alpha1", "alpha2", "L0_ref", "similarity", "wall_spacing", "pair_D", "pair_C_over_D", "pair_k1",
                 "pair_k2", "layers", "jitter", "relax_time", "relax_damping")
+        # (wall_model joins the key below only when it is not the default, so cached particle-wall starts stay valid)
         # the walls' extent depends on the travel (not on the direction)
         d = {k: p[k] for k in keys}
         d["travel"] = p.travel
         d["substrate"] = "fills_width"         # the geometry's version: states cached before it are not reused
+        if p.wall_model != "particles":
+            d["wall_model"] = p.wall_model
         if p.av_from_eta:                      # the relaxation runs with the derived alpha
             d["alpha_av"] = self.alpha_av
         if p.thermal_speed > 0:                # ... and with the thermostat (cold starts keep their key)
@@ -447,7 +473,8 @@ class Capillary(Scene):
         ``right_drag``: the sum of the pairs' drag coefficients (N·s/m²) — all
         zero without F_vis; ``left_slip``/``right_slip``: the contact-area
         weighted mean of the pairs' relative velocity along the wall (m/s, + = up),
-        measured with and without F_vis. Read from the solver's last force
+        measured with and without F_vis (NaN where the evaluation has no such
+        pairs: smooth walls search liquid–solid pairs only for F_vis). Read from the solver's last force
         evaluation (its pair geometry, the current velocities), so it costs one
         pair pass per sample, not per step.
         """
@@ -455,7 +482,8 @@ class Capillary(Scene):
                                 "left_slip", "right_slip")}
         fv = self._eq19(solver)
         pairs = fv.slip_pairs(solver.ctx) if solver.ctx is not None else None
-        if pairs is None:
+        if pairs is None:                 # no wall-layer pairs (e.g. smooth walls at eta* = 0 search none)
+            out["left_slip"] = out["right_slip"] = float("nan")
             return out
         i, j, dvt = pairs
         P = solver.particles
@@ -566,7 +594,7 @@ class Capillary(Scene):
         out = {"fvis_wall": float(wall.mean()) if wall.size else None,
                "fvis_drag": float(drag.mean()) if drag.size else None,
                "fvis_slip": float(-wall.mean() / drag.mean()) if drag.size and drag.mean() > 0 else 0.0,
-               "wall_slip": float(slip.mean()) if slip.size else None,
+               "wall_slip": float(np.nanmean(slip)) if np.isfinite(slip).any() else None,
                "fvis_contact": float(cl.mean()) if cl.size else None,
                "series_fvis_wall": series.tolist()}
         ok = theta is not None and np.isfinite(theta_s)
