@@ -769,7 +769,9 @@ def register_cli(sub) -> None:
             win = {True: "steady", False: "2nd half", None: "-"}
             mn = lambda r, k: f"{1e3 * r[k]:>8.2f}" if r.get(k) is not None else f"{'-':>8}"  # noqa: E731
             for r in res["cases"]:
-                sl = r.get("wall_slip", r.get("fvis_slip"))          # older records: the F_vis-weighted slip only
+                sl = r.get("wall_slip")
+                if sl is None and r["eta_star"] > 0:               # older records: the F_vis-weighted slip only
+                    sl = r.get("fvis_slip")
                 slip = f"{sl:>8.4f}" if sl is not None else f"{'-':>8}"
                 print(f"{r['direction']:<9} {r['eta_star']:>8.4g} {r['speed']:>9.3g} {r['Ca']:>10.3g} {r['theta']:>7.2f}"
                       f"  {win[r['steady']]:<8} {mn(r, 'fvis_wall'):>10} {mn(r, 'fvis_contact')} "

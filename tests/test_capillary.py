@@ -734,3 +734,25 @@ def test_smooth_walls_act_only_along_their_normals_and_search_solids_only_for_fv
     with_fvis = get_scene("capillary")(preset="tiny", eta_star=0.003, wall_model="smooth", start="relaxed",
                                        cache=str(tmp_path)).build()
     assert "fs" in with_fvis.neighbours.groups                       # Eq. 19's pairs, only for F_vis
+
+
+@pytest.mark.slow
+def test_coarse_smooth_tube_moves_the_angles_only_with_fvis(tmp_path):
+    """The ``coarse_smooth`` preset at 700 mm/s (Ca ≈ 0.11), one start (seed 2): without F_vis both angles stay
+    within 4° of the static one; Table 1's η* raises the advancing and lowers the receding angle by ≥ 10°
+    (fifteenth run: +24.8° / −34.0° for this start, ±1° without F_vis). The frictionless quasi-static step
+    moves the column rigidly, so the advancing and receding starts coincide. ≈ 1.5 min."""
+    got = {}
+    for direction in ("advance", "recede"):
+        for es in (0.0, 0.003):
+            # the Fig. 6 case (benchmarks/fig6_capillary.py --min-samples 40): travel / speed + ramp / 2, 40 samples
+            m = get_scene("capillary")(preset="coarse_smooth", seed=2, direction=direction, speed=0.7,
+                                       eta_star=es, ramp=5e-4, t_end=1.2e-3 / 0.7 + 2.5e-4,
+                                       sample_dt=(1.2e-3 / 0.7 + 2.5e-4) / 40, cache=str(tmp_path)).run().measured
+            got[direction, es] = (m["theta"], m["theta_start"])
+    assert got["advance", 0.0][1] == pytest.approx(got["recede", 0.0][1], abs=1.0)
+    for direction, sign in (("advance", 1.0), ("recede", -1.0)):
+        th0, ts = got[direction, 0.0]
+        th, _ = got[direction, 0.003]
+        assert abs(th0 - ts) <= 4.0
+        assert sign * (th - ts) >= 10.0

@@ -45,6 +45,10 @@ PRESETS = {
     # Table 1's resolution with sphlab's calibrated model (c0 = 12.5 m/s, adaptive dt)
     "model": {"L0": 2.5e-5, "h_factor": 3.0},
     "coarse": {"L0": 5.0e-5, "h_factor": 3.0},
+    # the coarse tube with smooth walls (no lattice corrugation: Eq. 19 is the only tangential wall force) and the
+    # alpha2 that puts their static meniscus at the middle of the paper's hysteresis window (57.7-65.9 deg from
+    # seeds 1-3; paper 59.8 / 69.5): docs/dynamic_contact_angle.md, fifteenth run
+    "coarse_smooth": {"L0": 5.0e-5, "h_factor": 3.0, "wall_model": "smooth", "alpha2": 6.4e-4},
     "tiny": {"L0": 7.5e-5, "h_factor": 3.0, "liquid_height": 1.2e-3, "travel": 2.0e-4},
 }
 
@@ -58,7 +62,8 @@ class Capillary(Scene):
     sweep_aliases = {"speeds": "speed", "eta_stars": "eta_star", "directions": "direction"}
     params = (
         Param("preset", "coarse", "", "paper: Table 1 exactly; model: L0 = 25 um with the calibrated model; "
-              "coarse: 50 um; tiny: 75 um (tests); explicit --set values win", kind="str",
+              "coarse: 50 um; coarse_smooth: 50 um, smooth walls, alpha2 = 6.4e-4 J; tiny: 75 um (tests); "
+              "explicit --set values win", kind="str",
               choices=tuple(PRESETS)),
         Param("L0", 5.0e-5, "m", "particle spacing", lo=1e-6, hi=5e-4),
         Param("h_factor", 3.0, "", "smoothing length h / L0 (Table 1: 3)", lo=1.0, hi=4.0),
