@@ -756,3 +756,14 @@ def test_coarse_smooth_tube_moves_the_angles_only_with_fvis(tmp_path):
         th, _ = got[direction, 0.003]
         assert abs(th0 - ts) <= 4.0
         assert sign * (th - ts) >= 10.0
+
+
+def test_coarse_smooth_preset_is_the_coarse_tube_with_smooth_walls_and_its_alpha2():
+    cls = get_scene("capillary")
+    sc = cls(preset="coarse_smooth")
+    assert (sc.p.L0, sc.p.h_factor, sc.p.wall_model, sc.p.alpha2) == (5e-5, 3.0, "smooth", 6.4e-4)
+    assert cls(preset="coarse_smooth", alpha2=6e-4).p.alpha2 == 6e-4                 # an explicit value wins
+    same = cls(preset="coarse", wall_model="smooth", alpha2=6.4e-4)
+    assert sc._relax_key() == same._relax_key()                                    # one cached start for both
+    assert sc._relax_key() != cls(preset="coarse", alpha2=6.4e-4)._relax_key()     # the wall model is in the key
+    assert cls(preset="coarse")._relax_key() == cls(preset="coarse", wall_model="particles")._relax_key()

@@ -423,12 +423,11 @@ class Capillary(Scene):
                 "wall_thickness", "liquid_height", "substrate_thickness", "rho0", "g", "c0", "alpha_av",
                 "alpha1", "alpha2", "L0_ref", "similarity", "wall_spacing", "pair_D", "pair_C_over_D", "pair_k1",
                 "pair_k2", "layers", "jitter", "relax_time", "relax_damping")
-        # (wall_model joins the key below only when it is not the default, so cached particle-wall starts stay valid)
         # the walls' extent depends on the travel (not on the direction)
         d = {k: p[k] for k in keys}
         d["travel"] = p.travel
         d["substrate"] = "fills_width"         # the geometry's version: states cached before it are not reused
-        if p.wall_model != "particles":
+        if p.wall_model != "particles":        # (only then: the lattice walls' cached starts keep their key)
             d["wall_model"] = p.wall_model
         if p.av_from_eta:                      # the relaxation runs with the derived alpha
             d["alpha_av"] = self.alpha_av
