@@ -740,7 +740,7 @@ def test_smooth_walls_act_only_along_their_normals_and_search_solids_only_for_fv
 def test_coarse_smooth_tube_moves_the_angles_only_with_fvis(tmp_path):
     """The ``coarse_smooth`` preset at 700 mm/s (Ca ≈ 0.11), one start (seed 2): without F_vis both angles stay
     within 4° of the static one; Table 1's η* raises the advancing and lowers the receding angle by ≥ 10°
-    (fifteenth run: +24.8° / −34.0° for this start, ±1° without F_vis). The frictionless quasi-static step
+    (fifteenth run: +24.8° / −34.0° for this start, within 0.5° without F_vis). The frictionless quasi-static step
     moves the column rigidly, so the advancing and receding starts coincide. ≈ 1.5 min."""
     got = {}
     for direction in ("advance", "recede"):
