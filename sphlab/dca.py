@@ -262,8 +262,8 @@ def ensemble_table(cases: list[CaseSamples]) -> list[dict]:
     Each row: ``direction``, ``eta_star``, ``speed`` (m/s), ``Ca`` (the runs' mean), ``dtheta`` (deg, mean of
     θ − θ_start), ``dtheta_se`` (its standard error over the runs; 0 for one run), ``runs``, and where the
     same start and speed have an η* = 0 run, the paired F_vis effect ``paired`` (deg, mean of θ minus that
-    run's θ), ``paired_se`` and ``pairs``. The same start is the same :attr:`CaseSamples.start_key`. These are the points
-    of :func:`fig_theta_vs_ca` with ``reference="start"``.
+    run's θ), ``paired_se`` and ``pairs``. The same start is the same :attr:`CaseSamples.start_key`. These are the
+    points of :func:`fig_theta_vs_ca` with ``reference="start"``.
     """
     def se(v: np.ndarray) -> float:
         return float(v.std(ddof=1) / np.sqrt(v.size)) if v.size > 1 else 0.0
