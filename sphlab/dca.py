@@ -558,10 +558,8 @@ def _start_rate_dependence(sel: list[CaseSamples], dev: np.ndarray, speed: np.nd
     lo, hi = speed.min(), speed.max()
     spans = []
     for group in _start_groups(sel):
-        mine = np.zeros(len(sel), bool)
-        mine[group] = True
-        slow, fast = mine & (speed == lo), mine & (speed == hi)
-        if slow.any() and fast.any():
+        slow, fast = group[speed[group] == lo], group[speed[group] == hi]
+        if slow.size and fast.size:
             spans.append(float(dev[fast].mean() - dev[slow].mean()))
     means = [float(dev[speed == v].mean()) for v in np.unique(speed)]
     return {"span_starts": spans, "max_dev_mean": float(np.max(np.abs(means))),

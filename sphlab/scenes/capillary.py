@@ -46,8 +46,8 @@ PRESETS = {
     "model": {"L0": 2.5e-5, "h_factor": 3.0},
     "coarse": {"L0": 5.0e-5, "h_factor": 3.0},
     # the coarse tube with smooth walls (no lattice corrugation: Eq. 19 is the only tangential wall force) and the
-    # alpha2 that puts their static meniscus at the middle of the paper's hysteresis window (57.7-65.9 deg from
-    # seeds 1-3; paper 59.8 / 69.5): docs/dynamic_contact_angle.md, fifteenth run
+    # alpha2 that puts their static meniscus at the middle of the paper's hysteresis window (57.7-67.3 deg from
+    # seeds 1-5; paper 59.8 / 69.5): docs/dynamic_contact_angle.md, fifteenth run
     "coarse_smooth": {"L0": 5.0e-5, "h_factor": 3.0, "wall_model": "smooth", "alpha2": 6.4e-4},
     "tiny": {"L0": 7.5e-5, "h_factor": 3.0, "liquid_height": 1.2e-3, "travel": 2.0e-4},
 }
@@ -248,6 +248,11 @@ class Capillary(Scene):
         """Substrate velocity (m/s) at ``speed`` in the run's direction (up: advance, down: recede)."""
         return np.array([0.0, speed if self.p.direction == "advance" else -speed])
 
+    @property
+    def tube_width(self) -> float:
+        """The inner width the tube is built with (m): ``inner_width`` rounded to whole spacings L0."""
+        return int(round(self.p.inner_width / self.p.L0)) * self.p.L0
+
     # --- construction -----------------------------------------------------------
     def _layers(self, thickness: float, spacing: float) -> int:
         p = self.p
@@ -256,7 +261,7 @@ class Capillary(Scene):
     def geometry(self) -> Particles:
         """Liquid column, two side walls and the substrate (relaxation geometry)."""
         p = self.p
-        L0, W, H = p.L0, p.inner_width, p.liquid_height
+        L0, W, H = p.L0, self.tube_width, p.liquid_height
         sw = p.wall_spacing * L0
         nw = self._layers(p.wall_thickness, sw)
         ns = self._layers(p.substrate_thickness, sw)
@@ -265,8 +270,6 @@ class Capillary(Scene):
         # receding runs start from one and the same relaxed meniscus
         y_lo = -ns * sw - p.travel - margin
         y_hi = H + p.travel + 2 * margin
-        n_fluid_x = int(round(W / L0))
-        W = n_fluid_x * L0
         fluid = box([0.0, 0.0], [W, H], L0, p.rho0)
         rng = self.rng()
         if p.jitter > 0:
@@ -325,7 +328,7 @@ class Capillary(Scene):
         p = self.p
         sw = p.wall_spacing * p.L0
         nw, ns = self._layers(p.wall_thickness, sw), self._layers(p.substrate_thickness, sw)
-        W = int(round(p.inner_width / p.L0)) * p.L0
+        W = self.tube_width
         common = dict(K=wall["K"], h_mk=wall["h_mk"], beta=wall["beta"], solid_density=p.rho0)
         return [PlanarWall([0.0, 0.0], [1.0, 0.0], alpha2, potential, sw, nw, **common),
                 PlanarWall([W, 0.0], [-1.0, 0.0], alpha2, potential, sw, nw, **common),
@@ -438,7 +441,7 @@ class Capillary(Scene):
     def build(self) -> Solver:
         p = self.p
         P = self.start_state()
-        self.walls_x = (0.0, int(round(p.inner_width / p.L0)) * p.L0)
+        self.walls_x = (0.0, self.tube_width)
         kernel = self._kernel()
         wall = MovingWall(SUBSTRATE_TAG, self.velocity, t_stop=self.t_stop)
         solver = self._solver(P, kernel, self.forces(kernel), [wall], self.name)
