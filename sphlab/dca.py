@@ -263,10 +263,22 @@ def ensemble_table(cases: list[CaseSamples]) -> list[dict]:
     θ − θ_start), ``dtheta_se`` (its standard error over the runs; 0 for one run), ``runs``, and where the
     same start and speed have an η* = 0 run, the paired F_vis effect ``paired`` (deg, mean of θ minus that
     run's θ), ``paired_se`` and ``pairs``. The same start is the same :attr:`CaseSamples.start_key`. These are the
-    points of :func:`fig_theta_vs_ca` with ``reference="start"``.
+    points of :func:`fig_theta_vs_ca` with ``reference="start"``. Where the records have the force balance
+    (:data:`SHEAR_KEYS`), its means over the runs with their standard errors: ``slip_ratio`` (the wall layer's
+    slip speed over the substrate speed, ``wall_slip``/speed), ``young_imbalance`` and ``fvis_contact`` (N/m),
+    each with ``_se``; None where no run of the row has it.
     """
     def se(v: np.ndarray) -> float:
         return float(v.std(ddof=1) / np.sqrt(v.size)) if v.size > 1 else 0.0
+
+    def balance(at: list[CaseSamples], v: float) -> dict:
+        out = {}
+        for key, get in (("slip_ratio", lambda sh: None if sh.get("wall_slip") is None else sh["wall_slip"] / v),
+                         ("young_imbalance", lambda sh: sh.get("young_imbalance")),
+                         ("fvis_contact", lambda sh: sh.get("fvis_contact"))):
+            x = np.array([y for c in at if c.shear and (y := get(c.shear)) is not None and np.isfinite(y)])
+            out[key], out[f"{key}_se"] = (float(x.mean()), se(x)) if x.size else (None, None)
+        return out
 
     rows = []
     for direction in ("advance", "recede"):
@@ -279,7 +291,8 @@ def ensemble_table(cases: list[CaseSamples]) -> list[dict]:
                 dev = np.array([c.theta_mean - d for c, d in at])
                 row = {"direction": direction, "eta_star": es, "speed": v,
                        "Ca": float(np.mean([c.ca_mean for c, _ in at])), "dtheta": float(dev.mean()),
-                       "dtheta_se": se(dev), "runs": len(at), "paired": None, "paired_se": None, "pairs": 0}
+                       "dtheta_se": se(dev), "runs": len(at), "paired": None, "paired_se": None, "pairs": 0,
+                       **balance([c for c, _ in at], v)}
                 if es > 0:
                     pair = np.array([c.theta_mean - zero[(c.start_key, v)] for c, _ in at
                                      if (c.start_key, v) in zero])
@@ -358,14 +371,14 @@ def force_balance(cases: list[CaseSamples]) -> list[dict]:
     """F_vis against the change of the unbalanced Young force it causes, per case with F_vis.
 
     For each case with η* > 0 and a force-balance record, and its η* = 0 partner
-    (same direction and speed): ``fvis_wall`` (N/m, the F_vis of one whole wetted
+    (same direction, speed and start, :attr:`CaseSamples.start_key`): ``fvis_wall`` (N/m, the F_vis of one whole wetted
     wall, negative: resisting), ``d_young`` (N/m), the increase of
     γ (cos θs − cos θd) over the partner's, and ``ratio`` = d_young / −fvis_wall.
     """
-    zero = {(c.direction, c.speed): c.shear for c in cases if c.eta_star == 0 and c.shear}
+    zero = {(c.direction, c.speed, c.start_key): c.shear for c in cases if c.eta_star == 0 and c.shear}
     rows = []
     for c in sorted(cases, key=lambda c: (c.direction, c.speed, c.eta_star)):
-        z = zero.get((c.direction, c.speed))
+        z = zero.get((c.direction, c.speed, c.start_key))
         if c.eta_star <= 0 or not c.shear or z is None or c.shear.get("young_imbalance") is None \
                 or z.get("young_imbalance") is None:
             continue
@@ -776,11 +789,15 @@ def register_cli(sub) -> None:
                       f"{mn(r, 'young_imbalance')}        {slip}")
             if res.get("ensemble"):
                 print(f"{'direction':<9} {'eta*':>8} {'speed':>9} {'Ca':>10} {'theta-theta_s':>14} {'runs':>5}"
-                      f" {'paired vs eta*=0':>17}")
+                      f" {'paired vs eta*=0':>17} {'slip/speed':>15} {'Young':>15} {'contact':>15} (mN/m)")
+                pm = lambda r, k, f=1.0: (f"{f * r[k]:7.3f} ± {f * r[k + '_se']:.3f}"  # noqa: E731
+                                          if r.get(k) is not None else f"{'-':>15}")
                 for r in res["ensemble"]:
                     pr = (f"{r['paired']:+7.2f} ± {r['paired_se']:.2f}" if r["paired"] is not None else "-")
                     print(f"{r['direction']:<9} {r['eta_star']:>8.4g} {r['speed']:>9.3g} {r['Ca']:>10.3g} "
-                          f"{r['dtheta']:+7.2f} ± {r['dtheta_se']:.2f} {r['runs']:>5} {pr:>17}")
+                          f"{r['dtheta']:+7.2f} ± {r['dtheta_se']:.2f} {r['runs']:>5} {pr:>17} "
+                          f"{pm(r, 'slip_ratio'):>15} {pm(r, 'young_imbalance', 1e3):>15} "
+                          f"{pm(r, 'fvis_contact', 1e3):>15}")
             for r in res["fits"]:
                 fit = (f"A={r['A']:.3g}±{r['A_err']:.2g} B={r['B']:.3f}±{r['B_err']:.3f} (n={r['n']})"
                        if r["A"] is not None else "no power-law fit")

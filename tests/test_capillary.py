@@ -638,6 +638,28 @@ def test_ensemble_table_averages_over_starts_and_pairs_each_run_with_its_eta_sta
     assert fvis["paired_se"] == pytest.approx(0.0, abs=1e-12) and fvis["pairs"] == 3      # the starts' offsets cancel
 
 
+def test_ensemble_table_and_force_balance_average_and_pair_the_force_balance_per_start():
+    """The ensemble rows carry the force balance's means over starts (slip over speed, Young imbalance, F_vis on
+    the contact band) with their standard errors, and `force_balance` pairs each F_vis run with the η* = 0 run
+    of its own start, not with whichever start came last."""
+    from sphlab.dca import CaseSamples, ensemble_table, force_balance
+    cases = []
+    for seed, (young0, slip) in ((1, (0.001, 0.29)), (2, (0.005, 0.31))):
+        for es in (0.0, 0.003):
+            shear = ({"fvis_wall": 0.0, "fvis_contact": 0.0, "young_imbalance": young0, "wall_slip": None}
+                     if es == 0 else {"fvis_wall": -0.03, "fvis_contact": -0.01 * seed,
+                                      "young_imbalance": young0 + 0.01 * seed, "wall_slip": slip})
+            cases.append(CaseSamples("advance", 0.3, es, 0.04, np.full(5, 0.04), np.full(5, 80.0), 80.0, 0.04,
+                                     theta_start=80.0, start="quasi_static", shear=shear, seed=seed))
+    zero, fvis = ensemble_table(cases)
+    assert zero["slip_ratio"] is None and zero["slip_ratio_se"] is None      # no wall pairs at η* = 0
+    assert zero["young_imbalance"] == pytest.approx(0.003) and zero["young_imbalance_se"] == pytest.approx(0.002)
+    assert fvis["slip_ratio"] == pytest.approx(1.0) and fvis["slip_ratio_se"] == pytest.approx(0.1 / 3)
+    assert fvis["fvis_contact"] == pytest.approx(-0.015) and fvis["young_imbalance"] == pytest.approx(0.018)
+    rows = force_balance(cases)
+    assert [r["d_young"] for r in rows] == pytest.approx([0.01, 0.02])       # each against its own start's zero
+
+
 def test_a_start_is_its_seed_and_angle_so_equal_angles_from_two_seeds_stay_two_starts():
     """Two seeds whose starts happen to share a static angle are two starts: each F_vis run is paired with the
     η* = 0 run of its own seed, and the records' ``params["seed"]`` is what tells them apart."""
