@@ -157,10 +157,14 @@ FORCES = [c for c in _force_classes() if _numeric_params(c) or c.__name__ == "Gr
 
 
 def _baseline(cls) -> dict:
+    """Valid required arguments of a force class: 1.0 for a number, with the exceptions that are not numbers."""
+    from sphlab.forces.pairwise import PairPotential
+    special = {"g": [0.0, -9.81], "point": [0.0, 0.0], "normal": [0.0, 1.0],
+               "potential": PairPotential(2.8, 1.0, 0.9, 1.5), "layers": 3}
     kw = {}
     for p in inspect.signature(cls.__init__).parameters.values():
         if p.name != "self" and p.default is p.empty and p.kind not in (p.VAR_POSITIONAL, p.VAR_KEYWORD):
-            kw[p.name] = [0.0, -9.81] if p.name == "g" else 1.0
+            kw[p.name] = special.get(p.name, 1.0)
     return kw
 
 
@@ -179,16 +183,16 @@ def test_force_constructors(data):
         if lo is not None:
             bad = st.one_of(bad, st.floats(-1e6, -1e-12))
         kw[pname] = data.draw(bad.filter(lambda v: v is not None), label="value")
+        exc = assert_clean_error(cls, **kw)
+        assert pname in str(exc), f"{cls.__name__}({pname}=...) raised an error that does not name it: {exc}"
+        return
     assert_clean_error(cls, **kw)
 
 
 def test_force_baselines_are_valid():
-    """The fuzz above only means something if the untouched baseline constructs."""
+    """The fuzz above only means something if the untouched baseline constructs: every class builds from it."""
     for cls in FORCES:
-        try:
-            cls(**_baseline(cls))
-        except SphlabError:
-            pass                                 # a baseline rejected for another reason still tests the messages
+        cls(**_baseline(cls))
 
 
 # --- particles and generators ------------------------------------------------------------------------

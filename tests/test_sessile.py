@@ -79,6 +79,20 @@ def test_angle_decreases_with_alpha2(runs):
     assert th[0] - th[2] >= 50.0
 
 
+def test_the_shipped_contact_angle_table_is_what_the_scene_measures(runs):
+    """The shipped θs(α2) table (`calibrate contact-angle`, the same protocol) holds at today's code: the CI
+    drops at α2 = 1e-4, 3.5e-4 (between two table points) and 5.69e-4 J land on it, and the flat start within
+    4° of its documented 67.0° — a drift of the model, not only a reversed trend, fails here."""
+    from sphlab.calibrate import CONTACT_ANGLE_TABLE, _table_for
+    tab = _table_for(CONTACT_ANGLE_TABLE, 2.5e-5, 7.5e-5)
+    a2, theta = np.asarray(tab["alpha2"]), np.asarray(tab["theta"])
+    for key, alpha2 in (("a1e-4", 1e-4), ("semicircle", 5.69e-4)):
+        assert runs[key]["angle"] == pytest.approx(float(theta[np.isclose(a2, alpha2)][0]), abs=1.0), key
+    lo, hi = sorted(theta[np.searchsorted(a2, 3.5e-4) - 1: np.searchsorted(a2, 3.5e-4) + 1])
+    assert lo - 1.0 <= runs["a3.5e-4"]["angle"] <= hi + 1.0
+    assert runs["rectangle"]["angle"] == pytest.approx(67.0, abs=4.0)
+
+
 def test_no_liquid_enters_the_solid(runs):
     for name, m in runs.items():
         w = m["watch"]
