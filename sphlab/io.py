@@ -194,7 +194,16 @@ def save_checkpoint(path: str, solver, meta: dict | None = None) -> str:
 def read_checkpoint_meta(path: str) -> dict:
     """The header metadata of a checkpoint (validates the file like :func:`load_checkpoint`)."""
     _, header = read_arrays(path, kind="checkpoint")
-    return header.get("meta", {})
+    return _checked_meta(path, header)
+
+
+def _checked_meta(path: str, header: dict) -> dict:
+    """A checkpoint header's ``meta``: a dict whose ``params``, where present, is a dict too."""
+    meta = header.get("meta", {})
+    if not isinstance(meta, dict) or not isinstance(meta.get("params", {}), dict):
+        raise SnapshotError(f"{path}: corrupted checkpoint header: 'meta' must be a mapping with a 'params' "
+                            f"mapping, got {type(meta).__name__}")
+    return meta
 
 
 def load_checkpoint(path: str, solver) -> dict:
@@ -214,8 +223,9 @@ def load_checkpoint(path: str, solver) -> dict:
     if written_by is not None and written_by != _package_version():
         warnings.warn(f"{path} was written by sphlab {written_by}, this is {_package_version()}: the continued "
                       "run may not be bit-identical", stacklevel=2)
+    meta = _checked_meta(path, header)
     solver.load_state(arrays)
-    return header.get("meta", {})
+    return meta
 
 
 def read_pvd(path: str) -> list[tuple[float, str]]:

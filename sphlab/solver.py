@@ -676,6 +676,16 @@ class Solver:
         missing = [k for k in ("x", "v", "m", "rho", "p", "kind", "t", "step", "dt", "nb_counts") if k not in arrays]
         if missing:
             raise SnapshotError(f"checkpoint lacks the array(s) {missing}")
+        # a NaN time would never reach t_end: the run loop would step forever
+        for k, unit, what in (("t", "s", "a finite time >= 0"), ("dt", "s", "a finite time step >= 0"),
+                              ("step", "", "a whole step count >= 0")):
+            a = np.asarray(arrays[k])
+            ok = a.shape == () and a.dtype.kind in "fiu" and np.isfinite(a) and a >= 0
+            if ok and k == "step":
+                ok = float(a) == int(a)
+            if not ok:
+                raise SnapshotError(f"checkpoint array {k!r} must be {what}{' ' + unit if unit else ''}, "
+                                    f"got {a!r}")
         try:
             P = Particles.from_arrays(arrays)
         except SphlabError as exc:

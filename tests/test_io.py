@@ -130,6 +130,26 @@ def test_rejects_checkpoint_missing_arrays(tmp_path, solver):
         load_checkpoint(p, solver)
 
 
+@pytest.mark.parametrize("key, value", [("t", np.nan), ("t", -1.0), ("t", np.array([1.0, 2.0])), ("dt", np.inf),
+                                        ("dt", -1e-6), ("step", -5), ("step", 2.5)])
+def test_rejects_checkpoint_with_a_bad_clock(tmp_path, solver, key, value):
+    """A NaN time never reaches t_end (a resumed run would step forever): the clock is checked on load."""
+    st = solver.state()
+    st[key] = np.asarray(value)
+    p = write_arrays(tmp_path / "c.npz", st, kind="checkpoint")
+    with pytest.raises(SnapshotError, match=f"'{key}'"):
+        load_checkpoint(p, solver)
+
+
+@pytest.mark.parametrize("meta", [[1, 2], {"scene": "droplet", "params": [1, 2]}])
+def test_rejects_checkpoint_with_malformed_metadata(tmp_path, solver, meta):
+    from sphlab.io import read_checkpoint_meta
+    p = write_arrays(tmp_path / "c.npz", solver.state(), kind="checkpoint", meta=meta)
+    for read in (read_checkpoint_meta, lambda q: load_checkpoint(q, solver)):
+        with pytest.raises(SnapshotError, match="corrupted checkpoint header"):
+            read(p)
+
+
 def test_object_arrays_refused_on_write(tmp_path):
     with pytest.raises(ParameterTypeError):
         write_arrays(tmp_path / "o.npz", {"x": np.array([{}], dtype=object)})
