@@ -82,15 +82,25 @@ def load_records(path: str) -> list[dict]:
     if not os.path.isfile(table) and not files:
         raise ParameterError(f"no sweep results at {path}")
     if os.path.isfile(table):
-        with open(table) as fh:
-            for k, r in enumerate(json.load(fh)):
-                records[r.get("id", k)] = r
+        try:
+            with open(table) as fh:
+                rows = json.load(fh)
+        except (OSError, ValueError) as exc:
+            raise ParameterError(f"{table}: unreadable sweep table ({exc})") from None
+        if not isinstance(rows, list) or not all(isinstance(r, dict) for r in rows):
+            raise ParameterError(f"{table}: a sweep table is a JSON list of case records (objects), got "
+                                 f"{type(rows).__name__}")
+        for k, r in enumerate(rows):
+            records[r.get("id", k)] = r
     for f in files:
         try:
             with open(f) as fh:
                 r = json.load(fh)
         except (OSError, ValueError):
             continue                      # a case being written right now, or damaged: skip it
+        if not isinstance(r, dict):
+            warnings.warn(f"{f}: not a case record (a JSON {type(r).__name__}); skipped", stacklevel=2)
+            continue
         records[r.get("id", f)] = r       # a case file is written as its case finishes: newer than the table
     return list(records.values())
 
@@ -100,24 +110,52 @@ SHEAR_KEYS = ("fvis_wall", "fvis_contact", "fvis_drag", "fvis_slip", "wall_slip"
 
 
 def samples(records: list[dict]) -> list[CaseSamples]:
-    """The finished capillary cases that produced steady-window samples."""
+    """The finished capillary cases that produced steady-window samples.
+
+    A record that is not well formed (a missing or non-numeric field, unequal or non-finite sample series,
+    an unknown direction) is skipped with a warning naming its id and the field.
+    """
     out = []
     for r in records:
-        if r.get("status") != "ok" or r.get("scene") != "capillary":
+        if not isinstance(r, dict) or r.get("status") != "ok" or r.get("scene") != "capillary":
             continue
         m = r.get("measured", {})
-        if m.get("theta") is None or not m.get("steady_ca"):
+        if not isinstance(m, dict) or m.get("theta") is None or not m.get("steady_ca"):
             continue
-        ts = m.get("theta_start")
-        seed = r.get("params", {}).get("seed")
-        out.append(CaseSamples(m["direction"], float(m["speed"]), float(m["eta_star"]),
-                               float(r["params"].get("eta", 0.04)), np.asarray(m["steady_ca"], float),
-                               np.asarray(m["steady_theta"], float), float(m["theta"]), float(m["Ca"]),
-                               float("nan") if ts is None else float(ts), m.get("start", "relaxed"),
-                               m.get("steady"),
-                               {k: m[k] for k in SHEAR_KEYS if m.get(k) is not None} if "fvis_wall" in m else None,
-                               None if seed is None else int(seed)))
+        try:
+            out.append(_case_samples(r, m))
+        except (KeyError, TypeError, ValueError) as exc:
+            warnings.warn(f"case {r.get('id', '?')}: malformed record ({exc}); skipped", stacklevel=2)
     return out
+
+
+def _case_samples(r: dict, m: dict) -> CaseSamples:
+    def number(key: str, d: dict = m) -> float:
+        if key not in d:
+            raise KeyError(f"no {key!r}")
+        try:
+            return float(d[key])
+        except (TypeError, ValueError):
+            raise ValueError(f"{key!r} = {d[key]!r} is not a number") from None
+    params = r.get("params", {})
+    if not isinstance(params, dict):
+        raise TypeError("'params' is not a mapping")
+    direction = m.get("direction")
+    if direction not in ("advance", "recede"):
+        raise ValueError(f"'direction' = {direction!r}, valid: advance, recede")
+    ca, theta = (np.asarray(m.get(k), dtype=float) for k in ("steady_ca", "steady_theta"))
+    if ca.ndim != 1 or ca.shape != theta.shape:
+        raise ValueError(f"'steady_ca' and 'steady_theta' must be series of equal length, got shapes {ca.shape} "
+                         f"and {theta.shape}")
+    if not (np.isfinite(ca).all() and np.isfinite(theta).all()):
+        raise ValueError("'steady_ca' / 'steady_theta' hold non-finite samples")
+    ts, seed = m.get("theta_start"), params.get("seed")
+    return CaseSamples(direction, number("speed"), number("eta_star"),
+                       number("eta", params) if "eta" in params else 0.04, ca, theta, number("theta"),
+                       number("Ca"), float("nan") if ts is None else number("theta_start"), m.get("start", "relaxed"),
+                       m.get("steady"),
+                       {k: m[k] for k in SHEAR_KEYS if m.get(k) is not None} if "fvis_wall" in m else None,
+                       None if seed is None else int(seed))
 
 
 @dataclass

@@ -660,6 +660,34 @@ def test_ensemble_table_and_force_balance_average_and_pair_the_force_balance_per
     assert [r["d_young"] for r in rows] == pytest.approx([0.01, 0.02])       # each against its own start's zero
 
 
+def test_dca_refuses_a_corrupt_sweep_table_and_skips_malformed_records_naming_them(tmp_path):
+    import json
+    from sphlab.dca import load_records, samples
+    for text in ("{not json", '{"a": 1}', "[1, 2]"):
+        (tmp_path / "results.json").write_text(text)
+        with pytest.raises(ParameterError, match="results.json"):
+            load_records(str(tmp_path))
+    (tmp_path / "results.json").unlink()
+    good = {"id": "good", "scene": "capillary", "status": "ok", "params": {"eta": 0.04, "seed": 1},
+            "measured": {"direction": "advance", "speed": 0.02, "eta_star": 0.003, "theta": 80.0, "Ca": 3e-3,
+                         "steady_ca": [3e-3, 3e-3], "steady_theta": [80.0, 80.0], "theta_start": 78.0}}
+    bad = {"no_direction": {"direction": None}, "sideways": {"direction": "sideways"},
+           "ca_null": {"Ca": None}, "speed_text": {"speed": "fast"}, "short": {"steady_theta": [80.0]},
+           "nan": {"steady_theta": [80.0, float("nan")]}}
+    (tmp_path / "cases").mkdir()
+    (tmp_path / "cases" / "good.json").write_text(json.dumps(good))
+    (tmp_path / "cases" / "list.json").write_text("[1]")
+    for name, change in bad.items():
+        rec = {**good, "id": name, "measured": {**good["measured"], **change}}
+        (tmp_path / "cases" / f"{name}.json").write_text(json.dumps(rec))
+    with pytest.warns(UserWarning) as record:
+        cases = samples(load_records(str(tmp_path)))
+    assert [c.theta_mean for c in cases] == [80.0]
+    said = " ".join(str(w.message) for w in record)
+    assert "list.json" in said and all(f"case {name}:" in said for name in bad)
+    assert "'Ca' = None is not a number" in said and "'direction' = 'sideways'" in said
+
+
 def test_a_start_is_its_seed_and_angle_so_equal_angles_from_two_seeds_stay_two_starts():
     """Two seeds whose starts happen to share a static angle are two starts: each F_vis run is paired with the
     η* = 0 run of its own seed, and the records' ``params["seed"]`` is what tells them apart."""
