@@ -124,8 +124,9 @@ def calibrate_surface_tension(alphas, out_dir: str | None = None, plot: bool = T
         ``gamma_seeds`` (one row per seed) and ``fit_seeds`` (each seed's own line).
     """
     alphas = [check_nonnegative("alpha1", a, "J") for a in alphas]
-    if len(alphas) < 2:
-        raise ParameterError(f"calibrate_surface_tension needs >= 2 alpha values, got {len(alphas)}")
+    if len(set(alphas)) < 2:
+        raise ParameterError(f"calibrate_surface_tension needs >= 2 distinct alpha1 values (a line through one "
+                             f"point is no fit), got {alphas}")
     if seeds is not None:
         seeds = [check_int("seeds", sd, lo=0) for sd in seeds]
         if len(seeds) < 2 or len(set(seeds)) != len(seeds):
@@ -198,8 +199,8 @@ def laplace_consistency(alpha1: float, sides=(1.325e-3, 1.6e-3, 1.9e-3), progres
     from .measure import laplace_slope
     a = check_nonnegative("alpha1", alpha1, "J")
     sides = [float(check_positive("sides", x, "m")) for x in sides]
-    if len(sides) < 3:
-        raise ParameterError(f"parameter 'sides' needs >= 3 drop sizes (valid range: n >= 3), got {len(sides)}")
+    if len(set(sides)) < 3:
+        raise ParameterError(f"parameter 'sides' needs >= 3 distinct drop sizes (valid range: n >= 3), got {sides}")
     t0 = time.perf_counter()
     rows = [run_scene("droplet", {**droplet_protocol(x), **scene_params, "alpha1": a}, progress) for x in sides]
     P = np.array([r["pressure"] for r in rows])
@@ -242,8 +243,8 @@ def calibrate_contact_angle(alphas2, out_dir: str | None = None, plot: bool = Tr
         ``monotonic`` (θ decreasing with α2), ``span`` (degrees), ``wall_seconds``.
     """
     alphas2 = [check_nonnegative("alpha2", a, "J") for a in alphas2]
-    if len(alphas2) < 2:
-        raise ParameterError(f"calibrate_contact_angle needs >= 2 alpha values, got {len(alphas2)}")
+    if len(set(alphas2)) < 2:
+        raise ParameterError(f"calibrate_contact_angle needs >= 2 distinct alpha2 values, got {alphas2}")
     t0 = time.perf_counter()
     params = {**SESSILE_PRESET, **scene_params}
     rows = [run_scene("sessile", {**params, "alpha2": a}, progress) for a in alphas2]
@@ -395,9 +396,9 @@ def alpha2_for_theta(theta: float, L0: float = 2.5e-5, h: float = 7.5e-5) -> flo
 
 # --- CLI ---------------------------------------------------------------------------------------------
 
-def _scene_overrides(name: str, assignments) -> dict:
+def _scene_overrides(name: str, assignments, reserved: dict[str, str] | None = None) -> dict:
     from .scenes import get_scene
-    return get_scene(name).parse_assignments(assignments)
+    return get_scene(name).parse_assignments(assignments, reserved=reserved)
 
 
 def _tokens(values) -> list[str]:
@@ -426,7 +427,12 @@ def _ints(values, name: str) -> list[int]:
 
 def _cmd(args) -> int:
     scene = "sessile" if args.what == "contact-angle" else "droplet"
-    params = _scene_overrides(scene, args.set)
+    # the parameters each command sweeps itself: a --set of them would be overridden (or clash) silently
+    reserved = {"laplace": {"alpha1": "--alpha1", "side": "--sides"},
+                "surface-tension": {"alpha1": "--alphas",
+                                    **({"seed": "--seeds"} if getattr(args, "seeds", None) else {})},
+                "contact-angle": {"alpha2": "--alphas"}}[args.what]
+    params = _scene_overrides(scene, args.set, reserved)
     if args.what == "laplace":
         res = laplace_consistency(args.alpha1, _floats(args.sides, "sides", "m"), progress=bool(args.progress),
                                   out_dir=args.out, **params)

@@ -163,15 +163,31 @@ def _read_curves(paths) -> list:
     for path in paths:
         try:
             with open(path) as fh:
-                curves.append(json.load(fh))
+                c = json.load(fh)
         except (OSError, ValueError) as exc:
             raise ParameterError(f"--compare: cannot read a flow_curve.json from {path!r}: {exc}") from None
+        _check_curve(path, c)
+        curves.append(c)
     return curves
+
+
+def _check_curve(path: str, c) -> None:
+    """A :func:`flow_curve` result, as :func:`fig_flow_curves` reads it (checked before any run)."""
+    lists = ("stress", "shear_rate", "flowing")
+    if not isinstance(c, dict):
+        raise ParameterError(f"--compare: {path!r} is not a flow_curve.json (a JSON {type(c).__name__})")
+    missing = [k for k in (*lists, "eta_expected", "yield_stress") if k not in c]
+    if missing:
+        raise ParameterError(f"--compare: {path!r} is not a flow_curve.json (missing {missing})")
+    if not all(isinstance(c[k], list) for k in lists) or len({len(c[k]) for k in lists}) != 1 \
+            or not isinstance(c["yield_stress"], list) or len(c["yield_stress"]) != 2:
+        raise ParameterError(f"--compare: {path!r}: 'stress', 'shear_rate' and 'flowing' must be lists of equal "
+                             f"length and 'yield_stress' a [low, high] pair")
 
 
 def _cmd(args) -> int:
     from .scenes import get_scene
-    params = get_scene("kolmogorov").parse_assignments(args.set)
+    params = get_scene("kolmogorov").parse_assignments(args.set, reserved={"stress": "--stresses"})
     # checked before the runs, so that a typo does not cost the whole flow curve
     if args.compare and not args.out:
         raise ParameterError("--compare needs --out DIR (the comparison figure is written there)")

@@ -100,6 +100,25 @@ def test_cli_rejects_unknown_scene_parameter(capsys):
     assert "nonsense" in capsys.readouterr().err
 
 
+@pytest.mark.parametrize("argv, said", [
+    (["laplace", "--alpha1", "5.42e-4", "--set", "alpha1=1e-3"], "--set alpha1"),
+    (["laplace", "--alpha1", "5.42e-4", "--set", "side=1e-3"], "--set side"),
+    (["surface-tension", "--alphas", "1e-4", "2e-4", "--set", "alpha1=5e-4"], "--set alpha1"),
+    (["surface-tension", "--alphas", "1e-4", "2e-4", "--seeds", "1", "2", "--set", "seed=3"], "--set seed"),
+    (["contact-angle", "--alphas", "1e-4", "2e-4", "--set", "alpha2=5e-4"], "--set alpha2"),
+    (["surface-tension", "--alphas", "1e-4", "1e-4"], "distinct"),
+    (["contact-angle", "--alphas", "1e-4,1e-4"], "distinct"),
+    (["laplace", "--sides", "1e-3", "1e-3", "2e-3"], "distinct")])
+def test_cli_refuses_a_set_of_what_the_command_sweeps_and_repeated_values_before_any_run(argv, said, capsys,
+                                                                                         monkeypatch):
+    """A --set of the swept parameter was silently overridden (or clashed: a raw TypeError for laplace's
+    alpha1), and two equal alphas gave a "fit" through one point; both stop before a drop is run."""
+    from sphlab import calibrate
+    monkeypatch.setattr(calibrate, "run_scene", lambda *a, **k: pytest.fail("ran a drop"))
+    assert main(["calibrate", *argv]) == 2
+    assert said in capsys.readouterr().err
+
+
 def test_cli_malformed_alpha_names_the_parameter(capsys):
     assert main(["calibrate", "surface-tension", "--alphas", "1e-4,abc"]) == 2
     assert "alphas" in capsys.readouterr().err

@@ -104,6 +104,30 @@ def test_rheology_cli_refuses_compare_without_out(tmp_path, capsys, monkeypatch)
     assert "--compare needs --out" in capsys.readouterr().err
 
 
+@pytest.mark.parametrize("text, said", [('{"a": 1}', "missing"), ("[1, 2]", "a JSON list"),
+                                        ('{"stress": [1, 2], "shear_rate": [1], "flowing": [true, true], '
+                                         '"eta_expected": 0.1, "yield_stress": [0, 1]}', "equal")])
+def test_rheology_cli_refuses_a_compare_file_that_is_no_flow_curve_before_any_run(tmp_path, capsys, monkeypatch,
+                                                                                   text, said):
+    from sphlab import rheology
+    from sphlab.cli import main
+    monkeypatch.setattr(rheology, "flow_curve", lambda *a, **k: pytest.fail("ran the flow curve"))
+    (tmp_path / "fc.json").write_text(text)
+    assert main(["rheology", "--stresses", "10", "--out", str(tmp_path / "o"), "--compare",
+                 str(tmp_path / "fc.json")]) == 2
+    err = capsys.readouterr().err
+    assert "--compare" in err and said in err
+
+
+def test_rheology_cli_refuses_a_set_of_the_swept_stress(capsys, monkeypatch):
+    from sphlab import rheology
+    from sphlab.cli import main
+    monkeypatch.setattr(rheology, "flow_curve", lambda *a, **k: pytest.fail("ran the flow curve"))
+    assert main(["rheology", "--stresses", "1", "2", "--set", "stress=5"]) == 2
+    err = capsys.readouterr().err
+    assert "--set stress" in err and "--stresses" in err
+
+
 def test_flow_curve_writes_table_and_figure(tmp_path):
     res = flow_curve([10.0, 30.0], out_dir=str(tmp_path), alpha1=0.0, n=20, t_end=4e-4, measure_start=3e-4)
     assert res["flowing"] == [True, True] and res["yield_stress"] == [0.0, 10.0]
