@@ -156,6 +156,28 @@ def test_bad_capillary_parameters():
         cls(inner_width=2e-4, L0=1e-4)
     with pytest.raises(ParameterError, match="direction"):
         cls(direction="sideways")
+    with pytest.raises(ParameterError, match="travel must be > 0"):
+        cls(travel=0.0, speed=0.01)
+    cls(travel=0.0, speed=0.01, t_end=1e-3)                    # a run of given length with the substrate at rest
+
+
+def test_a_cache_that_is_a_file_is_refused_and_an_unwritable_one_costs_no_work(tmp_path, monkeypatch):
+    """A file as the cache is refused before any work; a cache that cannot be written after the relaxation
+    (full disk, read-only) warns and hands back the computed start (it raised and lost it)."""
+    import sphlab.io
+    cls = get_scene("capillary")
+    (tmp_path / "afile").write_text("")
+    for bad in (str(tmp_path / "afile"), " "):
+        with pytest.raises(ParameterError, match="cache"):
+            cls(**TINY, cache=bad)
+    sc = cls(**{**TINY, "relax_time": 2e-5}, cache=str(tmp_path / "ro"))
+
+    def refuse(*a, **k):
+        raise OSError("read-only file system")
+    monkeypatch.setattr(sphlab.io, "save_snapshot", refuse)
+    with pytest.warns(UserWarning, match="could not cache"):
+        P = sc.relaxed_state()
+    assert P.n_fluid > 0 and np.isfinite(P.x).all()
 
 
 def _case(direction, ca, theta):

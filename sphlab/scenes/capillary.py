@@ -18,6 +18,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import warnings
 
 import numpy as np
 
@@ -144,6 +145,14 @@ class Capillary(Scene):
             raise ParameterError(f"inner_width must be >= 8 L0 = {8 * p.L0:g} m")
         if p.liquid_height < 8 * p.L0:
             raise ParameterError(f"liquid_height must be >= 8 L0 = {8 * p.L0:g} m")
+        if p.speed > 0 and p.travel <= 0 and p.t_end <= 0:
+            raise ParameterError("travel must be > 0 m when speed > 0 and t_end is not given (the run lasts "
+                                 "travel / speed)")
+        if p.cache not in ("auto", "none"):
+            if not p.cache.strip():
+                raise ParameterError("cache must be 'auto', 'none' or a directory, got ''")
+            if os.path.exists(p.cache) and not os.path.isdir(p.cache):
+                raise ParameterError(f"cache must be 'auto', 'none' or a directory; {p.cache!r} is a file")
 
     # --- derived quantities -------------------------------------------------
     @property
@@ -356,7 +365,11 @@ class Capillary(Scene):
             return load_snapshot(path)[0]
         solver = make()
         if path:
-            save_snapshot(path, solver, meta={"scene": "capillary", **meta})
+            try:
+                save_snapshot(path, solver, meta={"scene": "capillary", **meta})
+            except OSError as exc:              # the state is computed: use it, uncached, rather than lose it
+                warnings.warn(f"could not cache the capillary start in {path}: {exc}; continuing without the "
+                              f"cache", stacklevel=2)
         return solver.particles
 
     def _solver(self, P: Particles, kernel, forces: list, boundaries: list, name: str) -> Solver:
