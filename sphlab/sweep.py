@@ -179,7 +179,11 @@ class Sweep:
                                    dashboard_address=None)
             client = Client(cluster)
         else:
-            client = Client(self.scheduler)
+            try:
+                client = Client(self.scheduler, timeout="20s")
+            except (ValueError, OSError, TimeoutError) as exc:
+                raise ParameterError(f"--scheduler: cannot connect to {self.scheduler!r} (a Dask scheduler "
+                                     f"address such as tcp://host:8786): {exc}") from None
         try:
             futs = [client.submit(run_case, self.scene, p, rdir(p), run_dir is not None, pure=False) for p in todo]
             for f in das_completed(futs):
@@ -225,7 +229,16 @@ def flatten(rec: dict) -> dict:
 # --- CLI -----------------------------------------------------------------------
 
 def _split_values(param, text: str) -> list:
-    return [param.parse(v) for v in split_list(text)]
+    """The values of a swept parameter: at least one, each once (a repeated value would run its case twice)."""
+    values = [param.parse(v) for v in split_list(text)]
+    if not values:
+        raise ParameterError(f"parameter '{param.name}': empty list of values to sweep (give v1,v2,...)")
+    seen = []
+    for v in values:
+        if v in seen:
+            raise ParameterError(f"parameter '{param.name}': value {v!r} given twice in the sweep list")
+        seen.append(v)
+    return values
 
 
 def cmd_sweep(args, extra: list[str]) -> int:
@@ -246,6 +259,8 @@ def cmd_sweep(args, extra: list[str]) -> int:
             raise ParameterError(f"--grid expects name=v1,v2,..., got {g!r}")
         k, v = g.split("=", 1)
         k = resolve(k.strip())
+        if k in axes:
+            raise ParameterError(f"parameter '{k}' is swept twice (--grid / --{k}); give its values once")
         axes[k] = _split_values(table[k], v)
     it = iter(extra)
     for tok in it:
@@ -258,6 +273,8 @@ def cmd_sweep(args, extra: list[str]) -> int:
             except StopIteration:
                 raise ParameterError(f"option --{name} needs a comma-separated list of values") from None
         k = resolve(name)
+        if k in axes:
+            raise ParameterError(f"parameter '{k}' is swept twice (--grid / --{name}); give its values once")
         axes[k] = _split_values(table[k], val)
     base = {}
     for a in args.set or []:
@@ -265,6 +282,10 @@ def cmd_sweep(args, extra: list[str]) -> int:
             raise ParameterError(f"--set expects name=value, got {a!r}")
         k, v = a.split("=", 1)
         k = resolve(k.strip())
+        if k in axes:
+            raise ParameterError(f"--set {k}: '{k}' is swept (--grid / --{k}); a fixed value would be overridden")
+        if k in base:
+            raise ParameterError(f"--set {k} given twice")
         base[k] = table[k].parse(v)
     if not axes:
         raise ParameterError("nothing to sweep: give --grid name=v1,v2 or --NAME v1,v2")

@@ -74,3 +74,24 @@ def test_cli_sweep_unknown_parameter(tmp_path, capsys):
     rc = main(["sweep", "hydrostatic", "--nonsense", "1,2", "--out", str(tmp_path)])
     assert rc == 2
     assert "nonsense" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("argv, said", [
+    (["--grid", "alpha="], "empty list"), (["--alpha", ",,"], "empty list"),
+    (["--alpha", "0.1,0.1"], "given twice"), (["--grid", "alpha=0.1", "--alpha", "0.2"], "swept twice"),
+    (["--alpha", "0.1,0.2", "--set", "alpha=0.3"], "--set alpha"),
+    (["--alpha", "0.1,0.2", "--set", "L0=0.04", "--set", "L0=0.05"], "given twice")])
+def test_cli_sweep_refuses_empty_repeated_and_conflicting_values_before_running(tmp_path, capsys, argv, said):
+    """An empty list ran 0 cases and exited 0, a repeated value queued its case twice, and a parameter given
+    twice kept the last silently."""
+    from sphlab.cli import main
+    assert main(["sweep", "hydrostatic", *argv, "--out", str(tmp_path / "o")]) == 2
+    assert said in capsys.readouterr().err
+    assert not (tmp_path / "o").exists()
+
+
+def test_a_scheduler_that_is_no_address_is_a_clear_error(tmp_path):
+    pytest.importorskip("dask.distributed")
+    sw = Sweep("hydrostatic", grid(alpha=[0.1]), str(tmp_path), base=BASE, scheduler="foo")
+    with pytest.raises(ParameterError, match="--scheduler: cannot connect to 'foo'"):
+        sw.run()
