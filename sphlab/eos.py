@@ -8,7 +8,18 @@ from abc import ABC, abstractmethod
 
 import numpy as np
 
+from .errors import ParameterError
 from .validation import check_positive, check_real
+
+
+def _stiffness(c0: float, rho0: float, chi: float, what: str) -> float:
+    """c0² ρ0 / χ (Pa), refused where it over- or underflows (c0 = 1e200 m/s raised a bare OverflowError)."""
+    with np.errstate(over="ignore", under="ignore"):
+        B = float(np.float64(c0) ** 2 * rho0 / chi)
+    if not (np.isfinite(B) and B > 0):
+        raise ParameterError(f"the {what} = {B!r} Pa is not a positive finite number (c0 = {c0:g} m/s, "
+                             f"rho0 = {rho0:g} kg/m^d): give c0 and rho0 of physical size")
+    return B
 
 
 class EquationOfState(ABC):
@@ -60,7 +71,7 @@ class TaitEOS(EquationOfState):
         self.chi = check_positive("chi", chi)
         self.p_background = check_real("p_background", p_background, "Pa")
         self.p_min = None if p_min is None else check_real("p_min", p_min, "Pa")
-        self.B = self.c0 ** 2 * self.rho0 / self.chi
+        self.B = _stiffness(self.c0, self.rho0, self.chi, "Tait stiffness B = c0^2 rho0 / chi")
 
     def pressure(self, rho):
         p = self.B * ((np.asarray(rho) / self.rho0) ** self.chi - 1.0) + self.p_background
@@ -85,6 +96,7 @@ class LinearEOS(EquationOfState):
         self.rho0 = check_positive("rho0", rho0, "kg/m^d")
         self.c0 = check_positive("c0", c0, "m/s")
         self.p_background = check_real("p_background", p_background, "Pa")
+        _stiffness(self.c0, self.rho0, 1.0, "bulk modulus c0^2 rho0")
 
     def pressure(self, rho):
         return self.c0 ** 2 * (np.asarray(rho) - self.rho0) + self.p_background
