@@ -203,6 +203,14 @@ class DivergenceCheck:
         return np.unique(i[bad])
 
 
+def _as_list(name: str, items) -> list:
+    try:
+        return list(items)
+    except TypeError:
+        raise ParameterTypeError(f"{name} must be a list of sphlab {name[:-1].title()} instances, got "
+                                 f"{type(items).__name__}") from None
+
+
 class Solver:
     """Weakly-compressible SPH solver.
 
@@ -268,11 +276,12 @@ class Solver:
         if not isinstance(self.timestep, TimeStep):
             raise ParameterTypeError("timestep must be a sphlab.timestep.TimeStep")
         self.checks = checks
-        self.boundaries = list(boundaries)
+        # a single Force or Boundary is taken as a list of one (list() of it raised "not iterable")
+        self.boundaries = [boundaries] if isinstance(boundaries, Boundary) else _as_list("boundaries", boundaries)
         for b in self.boundaries:
             if not isinstance(b, Boundary):
                 raise ParameterTypeError(f"boundaries must be Boundary instances, got {type(b).__name__}")
-        forces = list(forces)
+        forces = [forces] if isinstance(forces, Force) else _as_list("forces", forces)
         for f in forces:
             if not isinstance(f, Force):
                 raise ParameterTypeError(f"forces must be Force instances, got {type(f).__name__}")

@@ -196,3 +196,19 @@ def test_bad_av_coefficients(kw):
 def test_bad_viscosity():
     with pytest.raises(ParameterError, match="eta must be >= 0"):
         LaminarViscosity(-1e-3)
+
+
+def test_solver_takes_one_force_or_boundary_as_a_list_of_one_and_refuses_what_is_neither():
+    """``Solver(P, k, PressureGradient(), eos)`` raised "'PressureGradient' object is not iterable"."""
+    from sphlab import Particles, Solver, TaitEOS, box, make_kernel
+    from sphlab.boundaries import Periodic
+    from sphlab.errors import ParameterTypeError
+    from sphlab.forces import PressureGradient
+    P = box([0.0, 0.0], [0.1, 0.1], 0.01, 1000.0)
+    k = make_kernel("gaussian", 0.013)
+    s = Solver(P, k, PressureGradient(), TaitEOS(1000.0, 10.0), boundaries=Periodic(0, 0.0, 0.1))
+    assert [type(f).__name__ for f in s.forces] == ["PressureGradient"] and len(s.boundaries) == 1
+    for bad in ({"forces": 3}, {"forces": [PressureGradient(), "gravity"]}, {"boundaries": 1.0}):
+        kw = {"forces": [PressureGradient()], **bad}
+        with pytest.raises(ParameterTypeError, match="forces|boundaries"):
+            Solver(P, k, kw["forces"], TaitEOS(1000.0, 10.0), boundaries=kw.get("boundaries", ()))
