@@ -113,13 +113,27 @@ def test_sphere_fit():
     ([[0.0, 0.0], [1.0, np.nan], [2.0, 0.0]], "finite"),
     (np.ones((5, 3)), "shape"),
     (np.ones(6), "shape"),
-    (np.ones((5, 2)), "coincide"),
+    (np.ones((5, 2)), "distinct"),
+    ([[0.0, 0.0], [0.0, 0.0], [1.0, 1.0]], "3 distinct points"),        # gave a radius of 5e16
 ])
 def test_fit_circle_bad_input(points, match):
     with pytest.raises(ParameterError, match="points"):
         fit_circle(points)
     with pytest.raises(ParameterError, match=match):
         fit_circle(points)
+
+
+def test_kasa_refuses_collinear_points_and_fits_do_not_depend_on_the_units():
+    """Kåsa's algebraic form has no straight line: collinear points gave a circle of radius 1.1 (Taubin returns
+    the line); points in units of 1e-200 or 1e200 m were "coincident" by under- or overflow."""
+    line = [[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [3.0, 0.0]]
+    with pytest.raises(ParameterError, match="collinear"):
+        fit_circle(line, method="kasa")
+    assert fit_circle(line).curvature == pytest.approx(0.0, abs=1e-9)
+    t = np.linspace(0.0, 1.0, 20)
+    arc = np.c_[np.cos(t), np.sin(t)]
+    for unit in (1e-200, 1e200):
+        assert fit_circle(arc * unit).radius / unit == pytest.approx(1.0, rel=1e-9)
 
 
 def test_fit_circle_bad_options_and_sphere_inputs():

@@ -274,3 +274,13 @@ def test_sessile_outer_only_drops_bulk_particles_flagged_as_surface(theta):
     assert abs(outer.angle - theta) < 1.0
     assert outer.rms < 0.2 * L0 < plain.rms
     assert outer.n < plain.n
+
+
+def test_an_interface_parallel_to_the_wall_has_no_contact_angle():
+    """A straight interface along the wall gave 0° with a contact point 1.6e16 m away (rounding defeated the
+    exact parallel test)."""
+    from sphlab.measure import fit_circle
+    from sphlab.measure.contact_angle import contact_angle_from_circle
+    flat = fit_circle([[0.0, 1.0], [1.0, 1.0], [2.0, 1.0]])
+    with pytest.raises(ParameterError, match="parallel"):
+        contact_angle_from_circle(flat, [0.0, 0.0], [0.0, 1.0], [0.0, 0.5])

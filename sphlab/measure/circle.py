@@ -150,6 +150,10 @@ def _check_points(points, dim: int, n_min: int) -> np.ndarray:
     if p.shape[0] < n_min:
         raise ParameterError(f"points must contain at least {n_min} points (valid range: n >= {n_min}), "
                              f"got {p.shape[0]}")
+    distinct = np.unique(p, axis=0).shape[0]
+    if distinct < n_min:
+        raise ParameterError(f"points must contain at least {n_min} distinct points (valid range: n >= {n_min}), "
+                             f"got {distinct} distinct of {p.shape[0]}")
     return p
 
 
@@ -157,10 +161,12 @@ def _normalise(p: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
     """Centre on the centroid and scale to unit RMS radius (for conditioning)."""
     origin = p.mean(axis=0)
     u = p - origin
-    scale = float(np.sqrt(np.mean(np.sum(u * u, axis=1))))
-    if not np.isfinite(scale) or scale == 0.0:
+    peak = float(np.max(np.abs(u)))              # scaled first: |u|² of 1e200 m overflows, of 1e-200 m underflows
+    if not np.isfinite(peak) or peak == 0.0:
         raise ParameterError("points must not all coincide (their spread is zero)")
-    return u / scale, origin, scale
+    u = u / peak
+    scale = peak * float(np.sqrt(np.mean(np.sum(u * u, axis=1))))
+    return u * (peak / scale), origin, scale
 
 
 def _algebraic(u: np.ndarray, method: str) -> np.ndarray:
@@ -168,7 +174,10 @@ def _algebraic(u: np.ndarray, method: str) -> np.ndarray:
     z = np.sum(u * u, axis=1)
     if method == "kasa":
         m = np.column_stack([u, np.ones(len(u))])
-        sol, *_ = np.linalg.lstsq(m, -z, rcond=None)
+        sol, _, rank, _ = np.linalg.lstsq(m, -z, rcond=None)
+        if rank < m.shape[1]:            # Kåsa's A = 1 has no line: collinear points gave a spurious circle
+            raise ParameterError("points are collinear: the Kasa fit cannot represent a straight line; use "
+                                 "method='taubin' or 'taubin+geometric'")
         return np.concatenate([[1.0], sol])
     # Taubin via SVD (Chernov, "Circular and linear regression", 2010, TaubinSVD).
     zm = z.mean()

@@ -41,6 +41,11 @@ def _intersect_line(circle: CircleFit, point: np.ndarray, tangent: np.ndarray,
     """Intersection of ``circle`` with the line ``point + t·tangent`` nearest to ``near``."""
     q = point - circle.anchor
     k = circle.curvature
+    # a straight (or all but straight) interface parallel to the wall: the roots below would be rounding
+    # noise (a contact point 1e16 m away, an angle of 0) rather than the exact zeros they test for
+    if abs(circle.normal @ tangent) < 1e-9 and abs(k) * (np.linalg.norm(q) + 1e-300) < 1e-9:
+        raise ParameterError("the fitted interface is (nearly) parallel to the wall line; "
+                             "the contact angle is undefined")
     a = 0.5 * k
     b = k * (q @ tangent) - circle.normal @ tangent
     c = 0.5 * k * (q @ q) - circle.normal @ q
