@@ -585,6 +585,8 @@ def fit_table(cases: list[CaseSamples], reference: str = "pooled") -> list[dict]
             for per, tag in (("sample", ""), ("case", "_case")):
                 row.update({f"A{tag}": None, f"A{tag}_err": None, f"B{tag}": None, f"B{tag}_err": None,
                             f"r2{tag}": None, f"n{tag}": 0})
+                if row["speeds"] < 2:       # one speed: its samples' Ca spread is noise, not a rate dependence
+                    continue
                 try:
                     fit, _, _ = power_law(cases, direction, es, per=per, reference=reference,
                                           theta_s=None if reference == "start" else theta_s)

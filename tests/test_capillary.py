@@ -710,6 +710,18 @@ def test_dca_refuses_a_corrupt_sweep_table_and_skips_malformed_records_naming_th
     assert "'Ca' = None is not a number" in said and "'direction' = 'sideways'" in said
 
 
+def test_fit_table_fits_no_power_law_to_a_single_speed():
+    """The samples of one speed scatter in Ca by the contact line's noise: fitting Eq. 2 to them reported a B
+    (-0.06 +- 0.58 on a real run) that describes no rate dependence."""
+    from sphlab.dca import CaseSamples, fit_table
+    rng = np.random.default_rng(3)
+    ca = 3e-3 * np.exp(rng.normal(0, 0.3, 50))
+    c = CaseSamples("advance", 0.02, 0.003, 0.04, ca, 80.0 + rng.normal(0, 1.0, 50), 80.0, float(ca.mean()),
+                    theta_start=78.0, start="quasi_static")
+    row, = fit_table([c], reference="start")
+    assert row["speeds"] == 1 and row["B"] is None and row["B_case"] is None
+
+
 def test_a_start_is_its_seed_and_angle_so_equal_angles_from_two_seeds_stay_two_starts():
     """Two seeds whose starts happen to share a static angle are two starts: each F_vis run is paired with the
     η* = 0 run of its own seed, and the records' ``params["seed"]`` is what tells them apart."""

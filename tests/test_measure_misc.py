@@ -151,6 +151,8 @@ def test_power_law_recovers_paper_like_constants_within_uncertainty():
         fit_power_law(ca, y, method="linear")
     with pytest.raises(ParameterError, match="dcos"):
         fit_power_law(ca, y[:-1])
+    with pytest.raises(ParameterError, match="all be equal"):           # gave B_err = nan
+        fit_power_law([1e-3, 1e-3, 1e-3 + 1e-18], [0.1, 0.2, 0.3])
 
 
 def test_correlations_known_values():

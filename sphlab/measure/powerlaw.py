@@ -92,8 +92,8 @@ def fit_power_law(ca, dcos, method: str = "loglog") -> PowerLawFit:
         raise ParameterError(f"fit_power_law needs at least 3 points with ca > 0 and dcos > 0 "
                              f"(valid range: n >= 3), got {n} ({x.size - n} ignored)")
     lx, ly = np.log(x[keep]), np.log(y[keep])
-    if np.ptp(lx) == 0.0:
-        raise ParameterError("ca must not all be equal")
+    if np.ptp(lx) <= 1e-9 * max(1.0, float(np.abs(lx).max())):
+        raise ParameterError("ca must not all be equal (their spread is below rounding: no exponent to fit)")
     design = np.column_stack([lx, np.ones(n)])
     (b, la), *_ = np.linalg.lstsq(design, ly, rcond=None)
     res = ly - (la + b * lx)
