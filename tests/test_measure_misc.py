@@ -231,3 +231,15 @@ def test_block_sem_of_a_correlated_series():
     assert np.std(x.mean(axis=1)) == pytest.approx(true_sem, rel=0.15)     # the estimate estimates the real scatter
     with pytest.raises(ParameterError, match="n_blocks"):
         block_sem(np.ones(10), 8)
+
+
+def test_boundary_ring_and_young_laplace_check_their_shapes():
+    from sphlab.measure import young_laplace_surface_tension
+    from sphlab.measure.surface import boundary_ring
+    for x, center, what in ((np.empty((0, 2)), [0.0, 0.0], "at least one"), (np.ones(4), [0.0, 0.0], "shape"),
+                            (np.ones((3, 3)), [0.0, 0.0], "shape"), (np.ones((3, 2)), [np.nan, 0.0], "center")):
+        with pytest.raises(ParameterError, match=what):
+            boundary_ring(x, center, 8)
+    with pytest.raises(ParameterError, match="equal shape"):
+        young_laplace_surface_tension([1.0, 2.0], [1.0, 2.0, 3.0], 2)
+    assert young_laplace_surface_tension([100.0, 200.0], 1e-3, 2) == pytest.approx([0.1, 0.2])

@@ -115,3 +115,22 @@ def test_meniscus_curvature_drift_matches_fitted_menisci(theta):
     assert dk == pytest.approx(meniscus_curvature_drift(theta, W, 1.0), rel=1e-3)
     with pytest.raises(ParameterError, match="width"):
         meniscus_curvature_drift(theta, 0.0, 1.0)
+
+
+def test_triple_line_helpers_name_their_bad_input():
+    """NaN samples, a negative or fractional polynomial order, an angle series of another length and a
+    meaningless angle reached NumPy/SciPy as raw errors (or a negative tolerance)."""
+    from sphlab.errors import ParameterError, ParameterTypeError
+    from sphlab.measure.triple_line import dynamic_angle_samples, meniscus_curvature_drift, smoothed_derivative
+    t = np.arange(10.0)
+    with pytest.raises(ParameterError, match="y must be finite"):
+        smoothed_derivative(t, np.r_[t[:5], np.nan, t[6:]], 2.0)
+    with pytest.raises(ParameterError, match="polyorder"):
+        smoothed_derivative(t, t, 2.0, polyorder=-1)
+    with pytest.raises(ParameterTypeError, match="polyorder"):
+        smoothed_derivative(t, t, 2.0, polyorder=1.5)
+    with pytest.raises(ParameterError, match="theta must have one angle per sample"):
+        dynamic_angle_samples(t, t, np.ones(5), 0.04, 0.28, 2.0)
+    for theta, dtheta, what in ((np.nan, 1.0, "theta"), (200.0, 1.0, r"\[0, 180\]"), (60.0, -1.0, "dtheta")):
+        with pytest.raises(ParameterError, match=what):
+            meniscus_curvature_drift(theta, 1e-3, dtheta)

@@ -107,6 +107,8 @@ def young_laplace_surface_tension(delta_p, radius, dim: int):
     r = np.asarray(check_array("radius", radius), dtype=float)
     if np.any(r <= 0.0):
         raise ParameterError(f"radius must be > 0 m (valid range: (0, inf)), got {r.min():g}")
+    if dp.shape != r.shape and dp.ndim and r.ndim:
+        raise ParameterError(f"delta_p and radius must be scalars or of equal shape, got {dp.shape} and {r.shape}")
     g = dp * r / (d - 1)
     return float(g) if g.ndim == 0 else g
 

@@ -158,7 +158,10 @@ def boundary_ring(x, center, n_bins: int) -> tuple[np.ndarray, np.ndarray]:
         their distances (m) to ``center``. Sectors without a particle are skipped.
     """
     n_bins = check_int("n_bins", n_bins, 1)
-    d = np.asarray(x, dtype=float) - np.asarray(center, dtype=float)
+    x = check_array("x", x, shape=(-1, 2))
+    if x.shape[0] == 0:
+        raise ParameterError("x must hold at least one particle position")
+    d = x - check_array("center", center, shape=(2,))
     ang = np.arctan2(d[:, 1], d[:, 0])
     rad = np.hypot(d[:, 0], d[:, 1])
     b = np.minimum(((ang + math.pi) / (2 * math.pi) * n_bins).astype(np.int64), n_bins - 1)

@@ -21,7 +21,7 @@ import numpy as np
 from scipy.signal import savgol_filter
 
 from ..errors import ParameterError
-from ..validation import check_nonnegative, check_positive
+from ..validation import check_array, check_int, check_nonnegative, check_positive, check_real
 
 
 def capillary_number(eta: float, v_t, gamma: float):
@@ -45,10 +45,11 @@ def smoothed_derivative(t, y, window: float, polyorder: int = 2) -> np.ndarray:
     Samples need not be uniform (they are resampled, differentiated and
     interpolated back).
     """
-    t = np.asarray(t, dtype=float)
-    y = np.asarray(y, dtype=float)
-    if t.ndim != 1 or t.shape != y.shape:
+    t = check_array("t", t, shape=(-1,))
+    y = check_array("y", y, shape=(-1,))
+    if t.shape != y.shape:
         raise ParameterError(f"t and y must be 1D arrays of equal length, got {t.shape} and {y.shape}")
+    polyorder = check_int("polyorder", polyorder, lo=0, hi=10)
     if t.size < polyorder + 2:
         raise ParameterError(f"need at least {polyorder + 2} samples for a derivative, got {t.size}")
     if np.any(np.diff(t) <= 0):
@@ -143,6 +144,10 @@ def meniscus_curvature_drift(theta: float, width: float, dtheta: float) -> float
     an angle drift.
     """
     width = check_positive("width", width, "m")
+    dtheta = check_positive("dtheta", dtheta, "deg")
+    theta = check_real("theta", theta, "deg")
+    if not 0.0 <= theta <= 180.0:
+        raise ParameterError(f"theta must be a contact angle in [0, 180] deg, got {theta:g}")
     return 2.0 * abs(math.sin(math.radians(theta))) / width * math.radians(dtheta)
 
 
@@ -188,6 +193,8 @@ def dynamic_angle_samples(t, contact_y, theta, eta: float, gamma: float, smooth:
     t = np.asarray(t, dtype=float)
     y = np.asarray(contact_y, dtype=float)
     th = np.asarray(theta, dtype=float)
+    if th.shape != t.shape:
+        raise ParameterError(f"theta must have one angle per sample time: shape {t.shape}, got {th.shape}")
     v = smoothed_derivative(t, y, smooth)
     win = None
     if curvature is not None:
