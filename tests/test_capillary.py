@@ -222,8 +222,10 @@ def test_collapse_figure_at_equal_eta_star_over_eta(tmp_path):
     fig, axes = fig_collapse(cases, 0.075, theta_s={"advance": 70.0, "recede": 60.0}, path=str(path))
     assert path.stat().st_size > 10_000
     # the reference fit (eta = 0.04) recovers the law the cases were drawn from
+    import re
     line = [ln for ln in axes[0].get_lines() if ln.get_label().startswith("fit at")][0]
-    assert "B = 0.5" in line.get_label() and "A = 1.2" in line.get_label()
+    A, B = (float(v) for v in re.search(r"A = ([-\d.e+]+), B = ([-\d.e+]+)", line.get_label()).groups())
+    assert A == pytest.approx(1.2, abs=0.005) and B == pytest.approx(0.5, abs=0.0005)   # exact law, 3 digits
     with pytest.raises(ParameterError, match="bulk viscosities"):
         fig_collapse(cases, 0.2)
 

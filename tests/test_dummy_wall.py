@@ -33,6 +33,11 @@ def test_wall_pressure_is_the_kernel_average_of_the_fluid(p_fluid):
 
 
 def test_clamp_keeps_wall_pressure_non_negative():
+    """The clamp raises a negative wall pressure to exactly 0 and leaves a positive one as it is (an abs(), or a
+    clamp that zeroes every wall pressure, fails here)."""
     s = _layer_over_wall(True, -250.0)
-    assert np.all(s.particles.p[s.n_fluid:] >= 0.0)
-    assert np.all(_layer_over_wall(True, 250.0).particles.p[s.n_fluid:] >= 0.0)
+    assert np.all(s.particles.p[s.n_fluid:] == 0.0)
+    s = _layer_over_wall(True, 250.0)
+    near = s.particles.x[s.n_fluid:, 1] > 0.005 - s.kernel.support
+    assert near.sum() == 40
+    assert np.allclose(s.particles.p[s.n_fluid:][near], 250.0, rtol=1e-9)

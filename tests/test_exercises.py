@@ -136,11 +136,19 @@ def test_dam_break_scaling():
 
 
 def test_martin_moyce_data_matches_the_packaged_file():
+    """The exercises' data are the packaged CSV's (read here on its own: ``martin_moyce`` falls back to its
+    built-in copy when the file is missing, so comparing with that copy alone would pass without the file)."""
+    from importlib.resources import files
     from sphlab.exercises import _solutions
     T, Z = _solutions.martin_moyce()
     assert T.shape == Z.shape == (15,)
     assert (T[0], Z[0], T[-1], Z[-1]) == (0.832, 1.217, 9.237, 13.970)     # first/last published points
-    assert np.allclose(T, _solutions._MARTIN_MOYCE[:, 0]) and np.allclose(Z, _solutions._MARTIN_MOYCE[:, 1])
+    res = files("sphlab").joinpath("data", "martin_moyce_1952.csv")
+    assert res.is_file()
+    rows = [ln.split(",")[:2] for ln in res.read_text().splitlines() if ln.strip() and not ln.startswith("#")][1:]
+    csv = np.array(rows, dtype=float)
+    assert np.array_equal(T, csv[:, 0]) and np.array_equal(Z, csv[:, 1])
+    assert np.allclose(_solutions._MARTIN_MOYCE, csv)                      # and the fallback is the same data
 
 
 def test_dam_break_front():

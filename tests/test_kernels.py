@@ -46,7 +46,7 @@ def test_normalisation_by_quadrature(name, dim):
         assert abs(integral - 1.0) < 1e-3
         assert integral == pytest.approx(1.0 - gaussian_truncation_deficit(dim), abs=1e-10)
     else:
-        assert abs(integral - 1.0) < 1e-4
+        assert integral == pytest.approx(1.0, abs=1e-10)      # the quadrature gives 1 to ~1e-15
 
 
 @pytest.mark.parametrize("name", NAMES)

@@ -37,8 +37,12 @@ def test_steady_window_finds_settling_time():
     curv = 1000.0 * (1 + 0.5 * np.exp(-t / 0.005))      # settles to 1000 1/m
     win = steady_window(t, curv, window=0.02, rel_tol=0.01)
     assert win is not None
-    # 0.5 exp(-t/0.005) < 0.01  <=> t > 0.0196 s
-    assert 0.012 < win[0] < 0.025
+    # the half-window means of 500 exp(-t/tau) (tau = 5 ms, halves of h = 10 ms) differ by
+    # 500 (tau/h) (1 - exp(-h/tau))^2 exp(-t0/tau) = 186.9 exp(-t0/tau) 1/m; the tolerance is 1 % of the
+    # mean, 10 1/m (the noise term vanishes on a smooth signal): t0 = tau ln(18.69) = 14.64 ms, on the
+    # first 0.1 ms sample after it
+    t0 = 0.005 * np.log(500 * 0.5 * (1 - np.exp(-2)) ** 2 / 10)
+    assert t0 <= win[0] <= t0 + 1.5e-4
     assert win[1] == pytest.approx(0.1)
 
 

@@ -52,7 +52,9 @@ def test_lean_pass_is_not_used_where_it_does_not_apply():
     # a laminar viscosity is not in the lean pass; fluid-solid pairs and 3D take the general pass too
     s = block_solver(10, backend="numba", extra_forces=[LaminarViscosity(1e-3)])
     s.run(n_steps=3)
-    assert _ran(s, "force:ff:") and not _ran(s, "wcsph2d:ff:[0, 1, 2")
+    # no lean pass evaluates the pressure (force 0) here, with or without the laminar term: one that left the
+    # laminar term out (key [0, 1, 3]) would also be caught
+    assert _ran(s, "force:ff:") and not _ran(s, "wcsph2d:ff:[0")
     w = block_solver(10, backend="numba", wall="touching")
     w.run(n_steps=3)
     assert _ran(w, "force:fs:") and not _ran(w, "wcsph2d:fs")

@@ -68,6 +68,11 @@ def test_virial_is_stored_per_particle():
     c = s.ctx.cache["pairwise"]
     total = np.einsum("ij,ij->", c["dx"], c["f"])
     assert c["virial"].sum() == pytest.approx(total, rel=1e-10)
+    # per particle: half of each pair's r_ij . F_ij on each of its two particles
+    rf = np.einsum("ij,ij->i", c["dx"], c["f"])
+    n = s.particles.n
+    expect = 0.5 * (np.bincount(c["i"], rf, n) + np.bincount(c["j"], rf, n))
+    np.testing.assert_allclose(c["virial"], expect, rtol=1e-10, atol=1e-30)
 
 
 def test_energy_is_conserved_for_an_oscillating_pair():

@@ -48,9 +48,18 @@ def test_mk_range_and_activity():
     assert f.K == pytest.approx(1.0) and f.groups == ("fs",)
     assert f.cutoff(None) == pytest.approx(2 * L0)
     assert not WallRepulsion(0.0, L0).active
-    s = _scene([[0.0, 3.0 * L0]], [f])                          # 2.5 L0 above the first row: out of range
+    s = _scene([[0.0, 3.0 * L0]], [f])                          # 3.5 L0 above the first row: out of range
     acc, _ = s.derivatives()
     assert np.all(acc == 0.0)
+    # the cutoff's edge: 1.9 L0 above the first row (y = -L0/2) is in range, 2.1 L0 out of it (a 3 L0 cutoff
+    # would push both)
+    s = _scene([[0.0, 1.4 * L0], [10.0 * L0, 1.6 * L0]], [f])
+    first = s.particles.x[s.n_fluid:, 1].max()
+    assert first == pytest.approx(-0.5 * L0)
+    gap = np.min(np.linalg.norm(s.particles.x[s.n_fluid:, None] - s.particles.x[None, :2], axis=2), axis=0)
+    assert gap[0] < 2 * L0 < gap[1]
+    acc, _ = s.derivatives()
+    assert acc[0, 1] > 0.0 and np.all(acc[1] == 0.0)
 
 
 @pytest.mark.parametrize("kw, name", [(dict(K=-1.0), "K"), (dict(h_mk=0.0), "h_mk"), (dict(beta=0.0), "beta")])
