@@ -15,7 +15,9 @@ def test_thermostat_holds_the_liquid_at_its_temperature_and_conserves_momentum()
     sc.run()
     P = sc.solver.particles
     v = P.v[:sc.solver.n_fluid]
-    assert np.sqrt(np.mean(v ** 2)) == pytest.approx(0.5, rel=0.08)          # measured 0.519
+    # the variance per component, u^2 = 0.25 m^2/s^2: measured 0.269 (+7.7 %; the sampling error over the
+    # 1152 components of one snapshot is sqrt(2/1152) = 4 %)
+    assert np.mean(v ** 2) == pytest.approx(0.25, rel=0.12)
     # central pair forces: the total momentum stays at its start value (zero) to round-off
     assert np.abs((P.m[:sc.solver.n_fluid, None] * v).sum(axis=0)).max() < 1e-10 * P.m[0] * v.shape[0]
 
