@@ -31,7 +31,8 @@ def test_sweep_cases_measure_angles(sweep_dir):
     assert [r["status"] for r in recs] == ["ok", "ok"]
     for r in recs:
         m = r["measured"]
-        assert 0.0 < m["theta"] < 180.0
+        # 3 ms at 5 or 20 mm/s moves the meniscus little: the angle stays near its start's
+        assert abs(m["theta"] - m["theta_start"]) < 10.0, (m["theta"], m["theta_start"])
         assert m["samples"] >= 15
         # Ca follows Eq. 1 from the recorded contact-line height: recompute it from the series
         t = np.asarray(m["series_t"], float)
@@ -123,7 +124,13 @@ def test_cli_run_capillary_json_reports_angles_speed_ca_and_window(tmp_path, cap
     for k in ("theta", "theta_left_final", "theta_right_final", "v_t", "Ca", "steady", "window_start",
               "window_end", "n_steady"):
         assert k in m, k
-    assert 0.0 < m["theta"] < 180.0
+    # the reported angle is the mean of the window's samples, each a contact angle, and both walls' final
+    # angles lie within the samples' spread of it (a symmetric meniscus; 3 ms of a barely relaxed start)
+    th = np.asarray(m["steady_theta"], float)
+    assert th.size == m["n_steady"] and np.all((th > 0) & (th < 180))
+    assert m["theta"] == pytest.approx(th.mean(), rel=1e-12)
+    for side in ("theta_left_final", "theta_right_final"):
+        assert abs(m[side] - m["theta"]) < max(5.0, 4 * th.std()), (side, m[side], m["theta"])
     # Ca is the mean of eta |v| / gamma over the samples, v_t the mean of v: mean |v| >= |mean v|
     assert m["Ca"] >= 0.04 * abs(m["v_t"]) / 0.28 * (1 - 1e-12) and m["Ca"] > 0
     assert (m["window_start"] is None) == (not m["steady"])

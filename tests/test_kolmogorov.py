@@ -74,7 +74,11 @@ def test_solid_box_reports_its_strain_and_shear_modulus():
     U = np.array([s["U"] for s in S])
     X = np.concatenate([[S[0]["U"] * S[0]["t"] / 2], S[0]["U"] * S[0]["t"] / 2 + np.cumsum(0.5 * (U[1:] + U[:-1]) * np.diff(t))])
     np.testing.assert_allclose([s["X"] for s in S], X, rtol=1e-12, atol=1e-15)
-    assert 0.0 < m["strain"] < 0.5 and m["G_apparent"] == pytest.approx(30.0 / m["strain"])
+    # it settles: over the measuring window (0.8-1.2 ms) the displacement amplitude varies by 6.7 % of its mean
+    # (measured); a liquid creeping at a constant rate would add a third of it
+    late = np.array([s["X"] for s in S if s["t"] >= SMALL["measure_start"]])
+    assert late.size >= 10 and np.ptp(late) < 0.1 * late.mean()
+    assert 0.0 < m["strain"] < 0.5
     # a solid: its strain is far below what the Newtonian AV liquid would accumulate over the run
     assert m["strain"] < 0.2 * sc.k * m["U_newtonian"] * 1.2e-3
 

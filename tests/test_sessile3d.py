@@ -111,12 +111,14 @@ def starts():
 
 
 def test_3d_drop_settles_to_a_physical_angle(starts):
-    """Both starts settle (small spread in the window) to angles within the model's hysteresis (≤ 12°)."""
+    """Both starts settle (small spread in the window) to angles within the model's hysteresis (≤ 12°), at the
+    values docs/model.md §6b records (62.4 ± 0.1° and 65.5 ± 0.5°; ±3°: the θs(α2/α1) table there moves by
+    5–6° per 0.05 of α2/α1, so a drifted wetting strength fails here)."""
     a, b = starts["hemisphere"], starts["box"]
+    assert a["angle"] == pytest.approx(62.4, abs=3.0) and b["angle"] == pytest.approx(65.5, abs=3.0)
     for m in (a, b):
         assert m["n_samples"] >= 5
-        assert m["angle_std"] < 2.0
-        assert 45.0 < m["angle"] < 80.0
+        assert m["angle_std"] < 1.0
         assert m["fit_rms_L0"] < 0.6            # a cap, not a faceted crystal
         # the fitted sphere meets the wall where the drop does: it describes the contact line
         assert abs(m["base_radius"] - m["contact_radius"]) < 1.5 * L0
