@@ -108,6 +108,10 @@ def test_bad_input():
         Sessile(eta_star=-1.0)
     with pytest.raises(ParameterError, match="damp_end"):
         Sessile(damping=1e3, damp_end=7e-3, measure_start=6e-3)
+    with pytest.raises(ParameterError, match="substrate_width"):      # narrower than the drop it carries
+        Sessile(substrate_width=1e-4)
+    with pytest.raises(ParameterError, match=r"exclude_layers.*\[0, 20\]"):
+        Sessile(exclude_layers=1000)
 
 
 @pytest.mark.slow

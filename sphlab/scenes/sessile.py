@@ -172,7 +172,8 @@ class Sessile(Scene):
         *wm.THERMOSTAT_PARAMS,
         Param("damping", 0.0, "1/s", "relaxation damping rate during [0, damp_end]", lo=0.0),
         Param("damp_end", 0.0, "s", "end of the relaxation damping", lo=0.0),
-        Param("exclude_layers", 3.0, "", "liquid layers next to the wall left out of the fit (paper: 3)", lo=0.0),
+        Param("exclude_layers", 3.0, "", "liquid layers next to the wall left out of the fit (paper: 3)", lo=0.0,
+              hi=20.0),
         Param("measure_start", 6.0e-3, "s", "start of the averaging window", lo=0.0),
         Param("sample_every", 50, "", "steps between angle samples in the window", kind="int", lo=1),
         Param("t_end", 8.0e-3, "s", "simulated time", lo=0.0, lo_open=True),
@@ -191,6 +192,14 @@ class Sessile(Scene):
         if p.area < 50 * p.L0 ** 2:
             raise ParameterError(f"parameter 'area' = {p.area:g} m^2 holds fewer than 50 particles at L0 = {p.L0:g} m")
         check_window(p)
+        # the start must sit on the substrate with a kernel support to spare on each side (a drop overhanging a
+        # narrower substrate reported an "angle")
+        base = 2.0 * self.semicircle_radius if p.start == "semicircle" else math.sqrt(p.area * p.aspect)
+        need = base + 2.0 * 3.0 * self.h
+        if p.substrate_width > 0 and p.substrate_width < need:
+            raise ParameterError(f"parameter 'substrate_width' = {p.substrate_width:g} m is narrower than the "
+                                 f"start's base ({base:g} m) plus a kernel support on each side; valid range: "
+                                 f">= {need:g} m, or 0 (automatic)")
 
     # --- geometry --------------------------------------------------------------------------------
     @property
