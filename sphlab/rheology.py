@@ -204,7 +204,7 @@ def _cmd(args) -> int:
         return 0
     print("stress (Pa)   shear rate (1/s)   eta_app (Pa s)   flows")
     for s, r, e, f in zip(res["stress"], res["shear_rate"], res["eta_apparent"], res["flowing"]):
-        print(f"{s:<13.4g} {r:<18.4g} {e:<16.4g} {'yes' if f else 'no'}")
+        print(f"{s:<13.4g} {r:<18.4g} {'-' if e is None else f'{e:.4g}':<16} {'yes' if f else 'no'}")
     lo, hi = res["yield_stress"]
     print(f"Newtonian viscosity of the viscous terms: {res['eta_expected']:.4g} Pa s; "
           f"yield stress in [{lo:g}, {hi:g}] Pa" + ("" if res["monotone"] else " (not monotone: noisy)"))

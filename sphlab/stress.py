@@ -671,11 +671,13 @@ def cmd_stress(args) -> int:
     for sname in scenes:
         if sname not in REGISTRY:
             raise ParameterError(f"unknown scene {sname!r}; valid: {', '.join(scenes_all)}")
+    if args.factors is not None and not args.factors:
+        raise ParameterError("--factors: empty list of time-step factors (give F,G,...)")
     factors = args.factors or (QUICK_FACTORS if args.quick else FACTORS)
     for f in factors:
         if not (math.isfinite(f) and f > 0):
             raise ParameterError(f"--factors must be > 0, got {f}")
-    n_ref = args.n_ref or (QUICK_N_REF if args.quick else N_REF)
+    n_ref = args.n_ref if args.n_ref is not None else (QUICK_N_REF if args.quick else N_REF)
     if n_ref < 1:
         raise ParameterError(f"--n-ref must be >= 1, got {n_ref}")
     if args.long_steps < 1:

@@ -167,3 +167,8 @@ def test_stress_cli_validates(capsys):
     from sphlab.cli import main
     assert main(["stress", "--scenes", "nope", "--out", "/tmp/never-written"]) == 2
     assert main(["stress", "--factors", "0,1", "--out", "/tmp/never-written"]) == 2
+    # 0 and an empty list fell back to the defaults silently
+    assert main(["stress", "--n-ref", "0", "--out", "/tmp/never-written"]) == 2
+    assert "--n-ref" in capsys.readouterr().err
+    assert main(["stress", "--factors", ",", "--out", "/tmp/never-written"]) == 2
+    assert "--factors" in capsys.readouterr().err

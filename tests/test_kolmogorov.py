@@ -176,3 +176,10 @@ def test_av_shear_viscosity_law_holds_for_another_kernel():
     morris = _ratio(kernel="cubic", alpha1=0.0, av_alpha=0.0, eta=0.05, stress=30.0, **SHORT)["U_over_newtonian"]
     av = _ratio(kernel="cubic", alpha1=0.0, stress=30.0, **SHORT)["U_over_newtonian"]
     assert av / morris == pytest.approx(1.0, abs=0.03)                 # measured 1.028 / 1.023
+
+
+def test_an_unforced_box_reports_no_modulus_or_viscosity():
+    """At stress = 0 (a thermostat check) there is nothing to divide by: None, not inf (was inf / inf / nan)."""
+    m = Kolmogorov(stress=0.0, alpha1=0.0, n=20, t_end=2e-4, measure_start=1e-4).run().measured
+    assert m["G_apparent"] is None and m["eta_apparent"] is None and m["U_over_newtonian"] is None
+    assert np.isfinite(m["strain"])

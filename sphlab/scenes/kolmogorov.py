@@ -198,11 +198,14 @@ class Kolmogorov(Scene):
         strain = float(self.k * np.mean([s["X"] for s in S]))
         return {"stress": p.stress, "U": u_mean, "U_std": float(U.std(ddof=1)) if U.size > 1 else 0.0,
                 "U_early": float(U[:third].mean()), "U_late": float(U[-third:].mean()),
-                "strain": strain, "G_apparent": p.stress / strain if strain > 0 else float("inf"),
+                # without forcing (stress = 0, e.g. a thermostat check) there is no modulus or viscosity to read
+                "strain": strain,
+                "G_apparent": None if p.stress == 0 else (p.stress / strain if strain > 0 else float("inf")),
                 "shear_rate": self.k * u_mean,
-                "eta_apparent": p.stress / (self.k * u_mean) if u_mean > 0 else float("inf"),
+                "eta_apparent": None if p.stress == 0 else (p.stress / (self.k * u_mean) if u_mean > 0
+                                                            else float("inf")),
                 "eta_av": self.eta_av, "eta_expected": eta_exp, "U_newtonian": u_newt,
-                "U_over_newtonian": u_mean / u_newt if u_newt > 0 else float("nan"),
+                "U_over_newtonian": u_mean / u_newt if u_newt > 0 else None,
                 "U_cos": float(np.mean([s["U_cos"] for s in S])),
                 "mean_vx": float(np.mean([s["mean_vx"] for s in S])),
                 "rho_mean": float(np.mean([s["rho"] for s in S])), "p_eos_mean": float(np.mean([s["p_eos"] for s in S])),
