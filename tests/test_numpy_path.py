@@ -79,13 +79,29 @@ def test_velocity_difference_ghost_reads_the_wall_velocity():
     assert np.array_equal(ctx.velocity_difference(fs), P.v[fs.i] - P.v[fs.j])
 
 
-def test_laminar_viscosity_uses_the_shared_gathers_and_conserves_momentum():
+def test_laminar_viscosity_reads_the_shared_velocity_gather_and_conserves_momentum(monkeypatch):
+    """The NumPy path's laminar term takes its pair velocities from the context's one gather
+    (``StepContext.velocity_difference``), adds to the same result as the numba pass, and is momentum
+    conserving; its formula is checked against a literal double loop in tests/test_core_forces.py."""
+    calls = []
+    real = StepContext.velocity_difference
+
+    def counting(self, *a, **k):
+        calls.append(1)
+        return real(self, *a, **k)
+    monkeypatch.setattr(StepContext, "velocity_difference", counting)
+    block_solver(7, backend="numpy").derivatives()
+    without = len(calls)
     s = block_solver(7, backend="numpy", extra_forces=[LaminarViscosity(1e-3)])
     acc, _ = s.derivatives()
+    assert len(calls) > 2 * without                       # the laminar term read the shared pair velocities
     f = s.n_fluid
     total = (s.particles.m[:f, None] * acc[:f]).sum(axis=0)
     scale = np.abs(s.particles.m[:f, None] * acc[:f]).sum()
     assert np.abs(total).max() < 1e-12 * scale
+    pytest.importorskip("numba")
+    ref, _ = block_solver(7, backend="numba", extra_forces=[LaminarViscosity(1e-3)]).derivatives()
+    np.testing.assert_allclose(acc, ref, rtol=1e-9, atol=1e-12 * np.abs(ref).max())
 
 
 def test_a_subclass_with_its_own_accelerate_is_not_fused():
