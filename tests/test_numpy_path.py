@@ -94,7 +94,8 @@ def test_laminar_viscosity_reads_the_shared_velocity_gather_and_conserves_moment
     without = len(calls)
     s = block_solver(7, backend="numpy", extra_forces=[LaminarViscosity(1e-3)])
     acc, _ = s.derivatives()
-    assert len(calls) > 2 * without                       # the laminar term read the shared pair velocities
+    with_laminar = len(calls) - without
+    assert with_laminar == without + 1                    # the laminar term read the shared pair velocities once
     f = s.n_fluid
     total = (s.particles.m[:f, None] * acc[:f]).sum(axis=0)
     scale = np.abs(s.particles.m[:f, None] * acc[:f]).sum()
