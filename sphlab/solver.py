@@ -151,8 +151,12 @@ class DivergenceCheck:
         rmin, rmax = float(ratio.min()), float(ratio.max())
         if rmin < lo or rmax > hi:
             idx = np.flatnonzero((ratio < lo) | (ratio > hi))
+            hint = "reduce the time step or increase the sound speed c0"
+            if solver.step_count <= 1:          # wrong from the start: no time step could have caused it
+                hint = ("the densities are out of range from the first step: check the kernel's h against the "
+                        "particle spacing (h = 1.3 L0 or 3 L0 for the Gaussian) and the masses (rho = sum m W)")
             return ("density ratio", idx, f"rho/rho0 spans [{rmin:.4g}, {rmax:.4g}], allowed [{lo:g}, {hi:g}]",
-                    "reduce the time step or increase the sound speed c0")
+                    hint)
         vmax = self.max_mach * solver.eos.c0
         speed2 = np.einsum("ij,ij->i", P.v[:nf], P.v[:nf])
         idx = np.flatnonzero(speed2 > vmax * vmax)

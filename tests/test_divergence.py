@@ -172,3 +172,16 @@ def test_stress_cli_validates(capsys):
     assert "--n-ref" in capsys.readouterr().err
     assert main(["stress", "--factors", ",", "--out", "/tmp/never-written"]) == 2
     assert "--factors" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("h", [1e-9, 100.0])
+def test_a_kernel_that_does_not_fit_the_spacing_is_named_in_the_first_step_diagnostic(h):
+    """Densities out of range at step 1 come from the set-up, not the time step: the hint says h and mass."""
+    import sphlab as S
+    from sphlab.errors import SimulationDiverged
+    from sphlab.forces import PressureGradient
+    s = S.Solver(S.box([0, 0], [0.1, 0.1], 0.01, 1000.0), S.make_kernel("gaussian", h), [PressureGradient()],
+                 S.TaitEOS(1000.0, 10.0))
+    with pytest.raises(SimulationDiverged, match="kernel's h against the particle spacing") as exc:
+        s.run(n_steps=3)
+    assert exc.value.quantity == "density ratio"
