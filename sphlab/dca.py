@@ -401,6 +401,11 @@ def fig_theta_vs_ca(cases: list[CaseSamples], path: str | None = None, ax=None, 
         ax.axhspan(-4.0, 4.0, color="0.92", zorder=0, label="±4° of the static angle")
         ax.axhline(0.0, color="0.5", lw=0.6)
     ax.set_xscale("log")
+    # a sample caught with the contact line at rest has Ca ~ 1e-8: the axis spans the runs' means (a decade to
+    # spare below, half one above) and such samples fall outside rather than squeeze every run to one side
+    means = [c.ca_mean for c in cases if c.ca_mean > 0]
+    if means:
+        ax.set_xlim(min(means) / 10.0, max(means) * 3.0)
     ylabel = ("θd − θs of the run's own start (deg)" if own else "dynamic contact angle θd (deg)")
     return _finish(fig, ax, path, "Ca = η v_t / γ", ylabel)
 

@@ -580,6 +580,11 @@ def test_theta_ca_figure_against_each_runs_own_start_draws_the_mean_over_starts(
     assert "mean of 3-4 starts" in ax4.get_legend().get_texts()[-1].get_text()
     fig, ax = fig_theta_vs_ca(cases)                                     # pooled: the angles themselves
     assert max(max(ln.get_ydata()) for ln in ax.get_lines()) == pytest.approx(95.0)
+    # a sample at Ca = 1e-9 (the contact line caught at rest) does not stretch the axis beyond the runs' means
+    still = CaseSamples("advance", 2e-2, 0.003, 0.04, np.r_[np.full(4, 3e-3), 1e-9], np.full(5, 80.0), 80.0, 3e-3,
+                        theta_start=78.0, start="quasi_static")
+    fig5, ax5 = fig_theta_vs_ca(cases + [still])
+    assert ax5.get_xlim() == pytest.approx((3e-4, 4.2e-2 * 3.0))
     with pytest.raises(ParameterError, match="reference"):
         fig_theta_vs_ca(cases, reference="own")
     import matplotlib.pyplot as plt
