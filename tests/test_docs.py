@@ -77,3 +77,76 @@ def test_howto_code_runs():
                        timeout=300, cwd=ROOT)
     assert r.returncode == 0, r.stderr[-4000:]
     assert '"scene": "howto_settling_box"' in r.stdout
+
+
+# --- the commands the docs quote ------------------------------------------------------------------------
+
+_SUBCOMMANDS = ("run", "sweep", "calibrate", "rheology", "dca", "stress")
+_PLACEHOLDER = re.compile(r"^(?:[A-Z][A-Za-z0-9_]*|NAME|KEY=VALUE)$|=[A-Z][A-Za-z0-9_+\-]*$|\.\.\.|…")
+
+
+def _quoted_commands():
+    """``sphlab <subcommand> ...`` quoted in the docs pages and the README: each line of a fenced block
+    (``\\`` continuing it) and each inline code span, split where a span quotes two commands; ``a|b``
+    alternatives read as their first; commands with a placeholder (``--set pair_D=D``) left out."""
+    out = []
+    for page in [*sorted(DOCS.glob("*.md")), ROOT / "README.md"]:
+        text = page.read_text()
+        fenced = re.findall(r"```[a-z]*\n(.*?)```", text, re.S)
+        lines = [ln for block in fenced for ln in block.replace("\\\n", " ").splitlines()]
+        spans = [" ".join(sp.split()) for sp in re.findall(r"`([^`]*?)`", re.sub(r"```.*?```", "", text, flags=re.S))]
+        for piece in (p for span in lines + spans for p in span.split("sphlab ")[1:]):
+            toks = re.split(r"\s(?:python|pytest)\s", f" {piece} ")[0].split()
+            if not toks or toks[0] not in _SUBCOMMANDS:
+                continue
+            cut = []
+            for t in toks:
+                if t in ("&&", "|", ";", ">", "2>&1") or t.startswith("#"):
+                    break
+                cut.append(re.sub(r"=([^|\s]+)\|\S+$", r"=\1", t).strip("[]"))
+            if not any(_PLACEHOLDER.search(t) for t in cut):
+                out.append((page.name, cut))
+    return out
+
+
+def test_every_command_the_docs_quote_still_parses_with_valid_scene_parameters(capsys):
+    """A renamed option or scene parameter leaves the docs quoting a command that no longer runs: every full
+    command parses, leaves no unknown option, and its ``--set`` (and a sweep's swept) names are parameters of
+    its scene with values they accept. Fragments named in prose (``sphlab dca``) are skipped."""
+    from sphlab.cli import build_parser
+    from sphlab.scenes import get_scene
+    cmds = _quoted_commands()
+    checked, bad = 0, []
+    for page, argv in cmds:
+        try:
+            args, extra = build_parser().parse_known_args(argv)
+        except SystemExit:
+            err = capsys.readouterr().err
+            if "required" in err or "expected at least one argument" in err:
+                continue                                      # a command named in prose, not quoted whole
+            bad.append((page, argv, err.strip().splitlines()[-1]))
+            continue
+        checked += 1
+        scene = {"calibrate": "sessile" if getattr(args, "what", "") == "contact-angle" else "droplet",
+                 "rheology": "kolmogorov"}.get(args.command, getattr(args, "scene", None))
+        try:
+            if scene:
+                cls = get_scene(scene)
+                cls.parse_assignments(getattr(args, "set", None) or [])
+                if args.command == "sweep":
+                    table = cls.param_table()
+                    for opt, val in zip(extra[::2], extra[1::2]):
+                        name = opt[2:].replace("-", "_")
+                        stem = name[:-1] if name.endswith("s") else None        # as `sphlab sweep` reads it
+                        name = next((c for c in (name, stem, getattr(cls, "sweep_aliases", {}).get(name))
+                                     if c and c in table), None)
+                        if name is None:
+                            raise ValueError(f"{opt} is no parameter of {scene}")
+                        for v in val.split(","):
+                            table[name].parse(v)
+                elif extra:
+                    raise ValueError(f"unknown options {extra}")
+        except Exception as exc:                              # noqa: BLE001 - reported with its command
+            bad.append((page, argv, f"{type(exc).__name__}: {exc}"))
+    assert checked >= 60, f"only {checked} full commands found in the docs (79 when written)"
+    assert not bad, "\n".join(f"{p}: sphlab {' '.join(a)}\n    {e}" for p, a, e in bad)
