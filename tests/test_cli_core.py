@@ -44,8 +44,9 @@ def assert_one_line_error(code, err):
     (["run", "dambreak", "--set", "n_a=0"], ["'n_a'", "[4, 400]"]),
     (["run", "dambreak", "--set", "t_end=0.01"], ["'t_end'", "T_compare"]),
     (["run", "hydrostatic", "--set", "L0"], ["name=value"]),
-    (["run", "hydrostatic", "--set", "g=0"], ["'g'", "(0, inf"]),
-    (["run", "hydrostatic", "--set", "c0=1e200"], ["Tait stiffness", "c0 = 1e+200 m/s", "physical size"]),
+    (["run", "hydrostatic", "--set", "g=0"], ["'g'", "(0, 100]"]),
+    (["run", "hydrostatic", "--set", "c0=1e200"], ["'c0'", "out of range", "10000"]),
+    (["run", "droplet", "--set", "rho0=1e300"], ["'rho0'", "out of range", "[1, 100000]"]),
     (["list", "nosuchscene"], ["unknown scene", "hydrostatic"]),
 ])
 def test_bad_input_one_line_exit_2(capsys, argv, words):

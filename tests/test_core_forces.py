@@ -212,3 +212,13 @@ def test_solver_takes_one_force_or_boundary_as_a_list_of_one_and_refuses_what_is
         kw = {"forces": [PressureGradient()], **bad}
         with pytest.raises(ParameterTypeError, match="forces|boundaries"):
             Solver(P, k, kw["forces"], TaitEOS(1000.0, 10.0), boundaries=kw.get("boundaries", ()))
+
+
+@pytest.mark.parametrize("cls", ["TaitEOS", "LinearEOS"])
+def test_an_eos_whose_stiffness_overflows_is_refused_naming_c0_and_rho0(cls):
+    """c0 = 1e200 m/s raised a bare OverflowError from c0**2 (the scenes bound c0 and rho0; the API did not)."""
+    import sphlab.eos as eos
+    from sphlab.errors import ParameterError
+    for rho0, c0 in ((1000.0, 1e200), (1e300, 1e10), (1e-300, 1e-200)):
+        with pytest.raises(ParameterError, match=r"c0 = .* m/s, rho0 = .*physical size"):
+            getattr(eos, cls)(rho0, c0)

@@ -182,8 +182,8 @@ class Droplet(Scene):
         Param("h_factor", 3.0, "", "smoothing length h / L0 (Table 1: 3)", lo=1.0, hi=5.0),
         Param("side", 1.1e-3, "m", "side of the initial square (circle: same area)", lo=0.0, lo_open=True),
         Param("start", "square", "", "initial shape", kind="str", choices=("square", "circle")),
-        Param("rho0", 1000.0, "kg/m^3", "reference density", lo=0.0, lo_open=True),
-        Param("c0", wm.C0, "m/s", "artificial sound speed (Table 1: 3; see docs/model.md)", lo=0.0, lo_open=True),
+        Param("rho0", 1000.0, "kg/m^3", "reference density", lo=1.0, hi=1e5),
+        Param("c0", wm.C0, "m/s", "artificial sound speed (Table 1: 3; see docs/model.md)", lo=0.0, lo_open=True, hi=1e4),
         Param("chi", 7.0, "", "Tait exponent", lo=1.0, hi=10.0),
         Param("eos", "tait", "", "equation of state: tait (Eq. 5), tait_clamped (Tait with p >= 0: no tension) or "
               "linear (p = c0^2 (rho - rho0)); the levers of docs/model.md §3-4", kind="str",

@@ -152,10 +152,10 @@ class Sessile(Scene):
         Param("wall_model", "particles", "", "how the substrate acts on the liquid: 'particles' (pair sums over the "
               "solid lattice) or 'smooth' (their lateral average, PlanarWall: no corrugation)", kind="str",
               choices=("particles", "smooth")),
-        Param("rho0", 1000.0, "kg/m^3", "reference density", lo=0.0, lo_open=True),
-        Param("c0", wm.C0, "m/s", "artificial sound speed (Table 1: 3; see docs/model.md)", lo=0.0, lo_open=True),
+        Param("rho0", 1000.0, "kg/m^3", "reference density", lo=1.0, hi=1e5),
+        Param("c0", wm.C0, "m/s", "artificial sound speed (Table 1: 3; see docs/model.md)", lo=0.0, lo_open=True, hi=1e4),
         Param("chi", 7.0, "", "Tait exponent", lo=1.0, hi=10.0),
-        Param("g", 9.8, "m/s^2", "gravity (downwards)", lo=0.0),
+        Param("g", 9.8, "m/s^2", "gravity (downwards)", lo=0.0, hi=100.0),
         Param("alpha1", 5.42e-4, "J", "liquid-liquid pair strength (Table 1: 5.42e-4)", lo=0.0),
         Param("alpha2", 5.69e-4, "J", "liquid-solid pair strength (Table 1: 5.69e-4)", lo=0.0),
         *wm.PAIR_PARAMS,
