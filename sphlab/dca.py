@@ -698,15 +698,19 @@ def collapse_groups(cases: list[CaseSamples]) -> dict[float, list[float]]:
 
 
 def fig_collapse(cases: list[CaseSamples], ratio: float, reference_eta: float | None = None,
-                 theta_s: dict | None = None, path: str | None = None):
+                 theta_s: dict | None = None, path: str | None = None, reference: str = "pooled"):
     """θd vs Ca at one η*/η for several bulk viscosities η, with the reference fit (paper Fig. 13).
 
     The reference curve is Eq. 2 fitted to the cases of ``reference_eta``
     (default: the middle η of the group) — the same power law should describe
     every η if η*/η controls the dynamic angle (paper §3.3). ``theta_s``
     (``{"advance": deg, "recede": deg}``) gives the quasi-static angles;
-    by default :func:`quasi_static` of the reference cases.
+    by default :func:`quasi_static` of the reference cases. ``reference="start"`` draws θd − θs of each run's
+    own start, with the mean over starts per speed and η (:func:`ensemble_table`), and the reference fit
+    against the runs' own starts (:func:`power_law`): the form for runs from several starts.
     """
+    check_choice("reference", reference, ("pooled", "start"))
+    own = reference == "start"
     plt = pyplot()
     sel = [c for c in cases if c.eta_star > 0 and c.eta > 0 and np.isclose(c.eta_star / c.eta, ratio)]
     etas = sorted({c.eta for c in sel})
@@ -721,28 +725,36 @@ def fig_collapse(cases: list[CaseSamples], ratio: float, reference_eta: float | 
             cs = [c for c in sel if c.direction == direction and np.isclose(c.eta, eta)]
             if not cs:
                 continue
+            col = cmap(k / max(len(etas) - 1, 1))
+            shift = _own_starts(cs)[0] if own else np.zeros(len(cs))
             ca = np.concatenate([c.ca for c in cs])
-            th = np.concatenate([c.theta for c in cs])
+            th = np.concatenate([c.theta - d for c, d in zip(cs, shift)])
             ok = ca > 0
-            ax.scatter(ca[ok], th[ok], s=6, alpha=0.35, color=cmap(k / max(len(etas) - 1, 1)),
+            ax.scatter(ca[ok], th[ok], s=6, alpha=0.35, color=col,
                        label=f"η = {eta:g} Pa·s, η* = {ratio * eta:.3g} Pa·s")
+            if own:
+                pts = ensemble_table(cs)
+                ax.errorbar([r["Ca"] for r in pts], [r["dtheta"] for r in pts],
+                            yerr=[r["dtheta_se"] for r in pts], marker="o", ms=4, color=col, lw=1, capsize=2)
         ref_cases = [c for c in sel if c.direction == direction and np.isclose(c.eta, ref)]
         if ref_cases:
             try:
                 fit, ts, _ = power_law(ref_cases, direction, ref_cases[0].eta_star,
-                                       None if theta_s is None else theta_s.get(direction))
-                grid = np.logspace(-6, -1, 100)
+                                       None if theta_s is None or own else theta_s.get(direction),
+                                       per="case" if own else "sample", reference=reference)
+                ca_all = [c.ca_mean for c in sel if c.ca_mean > 0]
+                grid = np.logspace(np.log10(min(ca_all)) - 1, np.log10(max(ca_all)) + 0.5, 100)
                 sign = 1.0 if direction == "advance" else -1.0
                 cosd = np.clip(np.cos(np.radians(ts)) - sign * fit.A * grid ** fit.B, -1.0, 1.0)
-                ax.plot(grid, np.degrees(np.arccos(cosd)), "k-", lw=1.2,
+                ax.plot(grid, np.degrees(np.arccos(cosd)) - (ts if own else 0.0), "k-", lw=1.2,
                         label=f"fit at η = {ref:g}: A = {fit.A:.3g}, B = {fit.B:.3g}")
             except (ParameterError, ValueError):
                 pass
         ax.set_xscale("log")
         ax.set_xlabel("Ca = η v_t / γ")
-        ax.set_ylabel(f"θd ({direction}, deg)")
+        ax.set_ylabel(f"θd − θs of the run's own start ({direction}, deg)" if own else f"θd ({direction}, deg)")
         ax.set_title(f"η*/η = {ratio:g}")
-        ax.legend(fontsize=7)
+        _legend(ax)
         ax.grid(alpha=0.3, which="both")
     if path:
         fig.savefig(path, dpi=130, bbox_inches="tight")
@@ -757,8 +769,8 @@ def _close(figure_and_axes) -> None:
 def analyse(sweep_dir: str, out_dir: str | None = None, reference: str = "pooled") -> dict:
     """Tables and figures of a capillary sweep; returns the tables.
 
-    ``reference`` chooses the θs of the fit table (:func:`fit_table`), of the θ–Ca figure and of the power-law
-    density figures; the correlation and collapse figures use the pooled θs.
+    ``reference`` chooses the θs of the fit table (:func:`fit_table`), of the θ–Ca figure, of the power-law
+    density figures and of the collapse figures; the correlation figure uses the pooled θs.
     """
     check_choice("reference", reference, ("pooled", "start"))
     cases = samples(load_records(sweep_dir))
@@ -790,7 +802,8 @@ def analyse(sweep_dir: str, out_dir: str | None = None, reference: str = "pooled
                             os.path.join(out_dir, "correlations.png")))
     groups = collapse_groups(cases)
     for ratio in groups:
-        _close(fig_collapse(cases, ratio, path=os.path.join(out_dir, f"collapse_ratio_{ratio:g}.png")))
+        _close(fig_collapse(cases, ratio, path=os.path.join(out_dir, f"collapse_ratio_{ratio:g}.png"),
+                            reference=reference))
     balance = force_balance(cases)
     if balance:
         _close(fig_force_balance(balance, os.path.join(out_dir, "force_balance.png")))

@@ -237,6 +237,28 @@ def test_collapse_figure_at_equal_eta_star_over_eta(tmp_path):
         fig_collapse(cases, 0.2)
 
 
+def test_collapse_figure_against_each_runs_own_start_fits_the_law_whatever_the_starts():
+    """Two starts 8° apart whose runs follow one Eq. 2 law from their own static angle: read against each run's
+    own start the reference fit recovers (A, B) and every η's points lie on the same Δθ curve."""
+    import re
+    from sphlab.dca import CaseSamples, fig_collapse
+    A, B, cases = 1.2, 0.5, []
+    for eta in (0.013, 0.04, 0.185):
+        for seed, ts in ((1, 62.0), (2, 70.0)):
+            for speed in (0.1, 0.3, 0.7):
+                ca = np.full(8, speed * eta / 0.28)
+                th = np.degrees(np.arccos(np.cos(np.radians(ts)) - A * ca ** B))
+                cases.append(CaseSamples("advance", speed, 0.075 * eta, eta, ca, th, float(th.mean()),
+                                         float(ca.mean()), theta_start=ts, start="quasi_static", seed=seed))
+    fig, axes = fig_collapse(cases, 0.075, reference="start")
+    line = [ln for ln in axes[0].get_lines() if ln.get_label().startswith("fit at")][0]
+    a, b = (float(v) for v in re.search(r"A = ([-\d.e+]+), B = ([-\d.e+]+)", line.get_label()).groups())
+    assert a == pytest.approx(A, abs=0.005) and b == pytest.approx(B, abs=0.0005)
+    assert "own start" in axes[0].get_ylabel() and len(axes[0].containers) == 3     # one mean curve per eta
+    import matplotlib.pyplot as plt
+    plt.close("all")
+
+
 def test_av_from_eta_gives_the_liquid_the_bulk_viscosity():
     """alpha = 16 eta/(rho0 h c): the switched AV's shear viscosity rho0 alpha h c/16 is eta (Fig. 13 needs three etas).
 
