@@ -85,17 +85,24 @@ _SUBCOMMANDS = ("run", "sweep", "calibrate", "rheology", "dca", "stress")
 _PLACEHOLDER = re.compile(r"^(?:[A-Z][A-Za-z0-9_]*|NAME|KEY=VALUE)$|=[A-Z][A-Za-z0-9_+\-]*$|\.\.\.|…")
 
 
+def _code_pieces():
+    """Per docs page and the README: each line of its fenced blocks (``\\`` continuing a line) and each inline
+    code span with its line breaks read as spaces."""
+    for page in [*sorted(DOCS.glob("*.md")), ROOT / "README.md"]:
+        text = page.read_text()
+        fenced = re.findall(r"```[a-z]*\n(.*?)```", text, re.S)
+        lines = [ln for block in fenced for ln in block.replace("\\\n", " ").splitlines()]
+        spans = re.findall(r"`([^`]*?)`", re.sub(r"```.*?```", "", text, flags=re.S))
+        yield page, lines + [" ".join(sp.split()) for sp in spans]
+
+
 def _quoted_commands():
     """``sphlab <subcommand> ...`` quoted in the docs pages and the README: each line of a fenced block
     (``\\`` continuing it) and each inline code span, split where a span quotes two commands; ``a|b``
     alternatives read as their first; commands with a placeholder (``--set pair_D=D``) left out."""
     out = []
-    for page in [*sorted(DOCS.glob("*.md")), ROOT / "README.md"]:
-        text = page.read_text()
-        fenced = re.findall(r"```[a-z]*\n(.*?)```", text, re.S)
-        lines = [ln for block in fenced for ln in block.replace("\\\n", " ").splitlines()]
-        spans = [" ".join(sp.split()) for sp in re.findall(r"`([^`]*?)`", re.sub(r"```.*?```", "", text, flags=re.S))]
-        for piece in (p for span in lines + spans for p in span.split("sphlab ")[1:]):
+    for page, code in _code_pieces():
+        for piece in (p for span in code for p in span.split("sphlab ")[1:]):
             toks = re.split(r"\s(?:python|pytest)\s", f" {piece} ")[0].split()
             if not toks or toks[0] not in _SUBCOMMANDS:
                 continue
@@ -150,3 +157,52 @@ def test_every_command_the_docs_quote_still_parses_with_valid_scene_parameters(c
             bad.append((page, argv, f"{type(exc).__name__}: {exc}"))
     assert checked >= 60, f"only {checked} full commands found in the docs (79 when written)"
     assert not bad, "\n".join(f"{p}: sphlab {' '.join(a)}\n    {e}" for p, a, e in bad)
+
+
+def _quoted_benchmarks():
+    """``python benchmarks/NAME.py ...`` quoted in the docs and the README (placeholders and shell variables
+    left out, a command cut at the first shell operator)."""
+    out = []
+    for page, code in _code_pieces():
+        for m in (m for span in code for m in re.finditer(r"python (benchmarks/[a-z0-9_]+\.py)(.*?)(?=python |$)",
+                                                          span)):
+            cut = []
+            for t in m.group(2).split():
+                if t in ("&&", "|", ";", ">", "2>&1", "(the", "then", "done") or t.startswith(("#", "(")):
+                    break
+                cut.append(t.rstrip(";").strip("[]"))
+            if not any(_PLACEHOLDER.search(t) or "$" in t for t in cut):
+                out.append((page.name, m.group(1), cut))
+    return out
+
+
+def test_every_benchmark_command_the_docs_quote_still_parses(monkeypatch):
+    """Each quoted ``python benchmarks/...`` command is accepted by its script's argument parser (the script
+    is stopped right after parsing): a renamed or removed option fails here, not in a reader's shell."""
+    import argparse
+    import importlib.util
+
+    class Parsed(Exception):
+        pass
+    real = argparse.ArgumentParser.parse_args
+
+    def parse_then_stop(self, args=None, namespace=None):
+        real(self, args, namespace)
+        raise Parsed
+    monkeypatch.setattr(argparse.ArgumentParser, "parse_args", parse_then_stop)
+    monkeypatch.syspath_prepend(str(ROOT / "benchmarks"))
+    cmds = _quoted_benchmarks()
+    bad = []
+    for page, script, argv in cmds:
+        spec = importlib.util.spec_from_file_location(Path(script).stem, ROOT / script)
+        mod = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(mod)
+        try:
+            mod.main(argv)
+            bad.append((page, script, argv, "ran without parsing its arguments"))
+        except Parsed:
+            pass
+        except SystemExit as exc:
+            bad.append((page, script, argv, f"exit {exc.code}"))
+    assert len(cmds) >= 30, f"only {len(cmds)} benchmark commands found (48 when written)"
+    assert not bad, "\n".join(f"{p}: python {s} {' '.join(a)}: {e}" for p, s, a, e in bad)
