@@ -159,7 +159,8 @@ def test_bad_input():
 
 def test_pressure_profile_of_a_drop_is_flat_in_its_bulk_and_reads_the_bulk_pressure():
     """PressureProfile over the calibration drop: below 6.5 h its volume mean is the drop's own bulk pressure, the
-    bulk is flat (no bin off by more than the sample noise), and the surface bins carry the ripple of §4."""
+    bulk is flat (measured: no 1 L0 bin of its 7, each of >= 10 particles, more than 11 % off; the bound is 15 %),
+    and the surface bins carry the ripple of §4."""
     from sphlab.calibrate import DROPLET_PRESET
     from sphlab.measure.virial import PressureProfile
     from sphlab.scenes.droplet import Droplet
@@ -178,7 +179,7 @@ def test_pressure_profile_of_a_drop_is_flat_in_its_bulk_and_reads_the_bulk_press
     w = prof["n"][deep]
     bulk = float(np.sum(prof["p"][deep] * w) / np.sum(w))
     assert bulk == pytest.approx(m["pressure"], rel=0.03)           # the same particles, binned
-    assert np.all(np.abs(prof["p"][deep] - bulk) < 0.25 * bulk)     # flat: ±25 % per 1 L0 bin of ≥ 5 particles
+    assert deep.sum() >= 5 and np.all(np.abs(prof["p"][deep] - bulk) < 0.15 * bulk)   # flat within 15 % a bin
     surface = prof["depth"] < 4 * L0
     assert np.max(np.abs(prof["p"][surface])) > 5 * bulk            # the summation-density skin
     with pytest.raises(ParameterError, match="samples"):
