@@ -742,12 +742,20 @@ def fig_collapse(cases: list[CaseSamples], ratio: float, reference_eta: float | 
                 fit, ts, _ = power_law(ref_cases, direction, ref_cases[0].eta_star,
                                        None if theta_s is None or own else theta_s.get(direction),
                                        per="case" if own else "sample", reference=reference)
-                ca_all = [c.ca_mean for c in sel if c.ca_mean > 0]
-                grid = np.logspace(np.log10(min(ca_all)) - 1, np.log10(max(ca_all)) + 0.5, 100)
+                # solid over the reference runs' own Ca, dashed where it is extrapolated to the other η's;
+                # beyond |cos θ| = 1 the law has no angle and is not drawn
                 sign = 1.0 if direction == "advance" else -1.0
-                cosd = np.clip(np.cos(np.radians(ts)) - sign * fit.A * grid ** fit.B, -1.0, 1.0)
-                ax.plot(grid, np.degrees(np.arccos(cosd)) - (ts if own else 0.0), "k-", lw=1.2,
-                        label=f"fit at η = {ref:g}: A = {fit.A:.3g}, B = {fit.B:.3g}")
+                ca_all = [c.ca_mean for c in sel if c.ca_mean > 0]
+                ca_ref = [c.ca_mean for c in ref_cases if c.ca_mean > 0]
+                for lo, hi, style, label in (
+                        (min(ca_all) / 3.0, max(ca_all) * 2.0, "k--", None),
+                        (min(ca_ref) / 1.5, max(ca_ref) * 1.5, "k-",
+                         f"fit at η = {ref:g}: A = {fit.A:.3g}, B = {fit.B:.3g}")):
+                    grid = np.logspace(np.log10(lo), np.log10(hi), 100)
+                    cosd = np.cos(np.radians(ts)) - sign * fit.A * grid ** fit.B
+                    with np.errstate(invalid="ignore"):
+                        ang = np.where(np.abs(cosd) <= 1.0, np.degrees(np.arccos(np.clip(cosd, -1, 1))), np.nan)
+                    ax.plot(grid, ang - (ts if own else 0.0), style, lw=1.2 if label else 0.8, label=label)
             except (ParameterError, ValueError):
                 pass
         ax.set_xscale("log")
