@@ -71,6 +71,9 @@ def test_scene_validation():
         Sessile3D(pair_k2=0.6)
     with pytest.raises(ParameterError, match="damp_end"):
         Sessile3D(damp_end=2.2e-3, measure_start=2e-3)
+    with pytest.raises(ParameterError, match="substrate_width"):          # narrower than the drop on it
+        Sessile3D(substrate_width=1e-4)
+    Sessile3D(start="box")                                                # the automatic width fits both starts
 
 
 def test_box_start_has_the_hemisphere_volume():

@@ -136,6 +136,12 @@ class Sessile3D(Scene):
             raise ParameterError(f"parameter 'radius' = {p.radius:g} m must be >= 5 L0 = {5 * p.L0:g} m "
                                  "(the fit leaves out the first exclude_layers layers)")
         check_window(p)
+        # the start must sit on the substrate (a drop overhanging its substrate reports a meaningless angle)
+        base = 2.0 * p.radius if p.start == "hemisphere" else (self.volume / p.aspect ** 2) ** (1.0 / 3.0) * p.aspect
+        if 0 < p.substrate_width < base + 2 * p.L0:
+            raise ParameterError(f"parameter 'substrate_width' = {p.substrate_width:g} m is narrower than the "
+                                 f"start's base ({base:g} m) plus 2 L0; valid range: >= {base + 2 * p.L0:g} m, "
+                                 f"or 0 (automatic)")
 
     @property
     def h(self) -> float:
