@@ -37,7 +37,8 @@ def _fs_pairs(solver) -> int:
 
 def _capillary(wall: str, eta_star: float, preset: str, seed: int):
     from sphlab.scenes import get_scene
-    extra = {"alpha2": 6.4e-4} if wall == "smooth" else {}          # coarse_smooth's calibration
+    from sphlab.scenes.capillary import PRESETS
+    extra = {"alpha2": PRESETS["coarse_smooth"]["alpha2"]} if wall == "smooth" else {}   # its smooth-wall calibration
     sc = get_scene("capillary")(preset=preset, wall_model=wall, eta_star=eta_star, speed=0.1, seed=seed,
                                 direction="advance", ramp=5e-4, **extra)
     solver = sc.build()

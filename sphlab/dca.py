@@ -27,7 +27,7 @@ import numpy as np
 from ._mpl import pyplot
 from .errors import ParameterError
 from .validation import check_choice
-from .measure import cos_difference, fit_power_law
+from .measure import cos_difference, fit_power_law, power_law_angle
 from .measure.powerlaw import bracke_1989, jiang_1979, seebergh_berg_1992
 
 
@@ -744,7 +744,6 @@ def fig_collapse(cases: list[CaseSamples], ratio: float, reference_eta: float | 
                                        per="case" if own else "sample", reference=reference)
                 # solid over the reference runs' own Ca, dashed where it is extrapolated to the other η's;
                 # beyond |cos θ| = 1 the law has no angle and is not drawn
-                sign = 1.0 if direction == "advance" else -1.0
                 ca_all = [c.ca_mean for c in sel if c.ca_mean > 0]
                 ca_ref = [c.ca_mean for c in ref_cases if c.ca_mean > 0]
                 for lo, hi, style, label in (
@@ -752,9 +751,7 @@ def fig_collapse(cases: list[CaseSamples], ratio: float, reference_eta: float | 
                         (min(ca_ref) / 1.5, max(ca_ref) * 1.5, "k-",
                          f"fit at η = {ref:g}: A = {fit.A:.3g}, B = {fit.B:.3g}")):
                     grid = np.logspace(np.log10(lo), np.log10(hi), 100)
-                    cosd = np.cos(np.radians(ts)) - sign * fit.A * grid ** fit.B
-                    with np.errstate(invalid="ignore"):
-                        ang = np.where(np.abs(cosd) <= 1.0, np.degrees(np.arccos(np.clip(cosd, -1, 1))), np.nan)
+                    ang = power_law_angle(grid, float(ts), fit.A, fit.B, direction)
                     ax.plot(grid, ang - (ts if own else 0.0), style, lw=1.2 if label else 0.8, label=label)
             except (ParameterError, ValueError):
                 pass

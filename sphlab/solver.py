@@ -207,11 +207,14 @@ class DivergenceCheck:
         return np.unique(i[bad])
 
 
-def _as_list(name: str, items) -> list:
+def _as_list(name: str, items, kind: type) -> list:
+    """``items`` as a list: one ``kind`` instance is a list of one; something not iterable is refused."""
+    if isinstance(items, kind):
+        return [items]
     try:
         return list(items)
     except TypeError:
-        raise ParameterTypeError(f"{name} must be a list of sphlab {name[:-1].title()} instances, got "
+        raise ParameterTypeError(f"{name} must be a list of sphlab {kind.__name__} instances, got "
                                  f"{type(items).__name__}") from None
 
 
@@ -280,12 +283,11 @@ class Solver:
         if not isinstance(self.timestep, TimeStep):
             raise ParameterTypeError("timestep must be a sphlab.timestep.TimeStep")
         self.checks = checks
-        # a single Force or Boundary is taken as a list of one (list() of it raised "not iterable")
-        self.boundaries = [boundaries] if isinstance(boundaries, Boundary) else _as_list("boundaries", boundaries)
+        self.boundaries = _as_list("boundaries", boundaries, Boundary)
         for b in self.boundaries:
             if not isinstance(b, Boundary):
                 raise ParameterTypeError(f"boundaries must be Boundary instances, got {type(b).__name__}")
-        forces = [forces] if isinstance(forces, Force) else _as_list("forces", forces)
+        forces = _as_list("forces", forces, Force)
         for f in forces:
             if not isinstance(f, Force):
                 raise ParameterTypeError(f"forces must be Force instances, got {type(f).__name__}")

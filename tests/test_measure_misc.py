@@ -243,3 +243,16 @@ def test_boundary_ring_and_young_laplace_check_their_shapes():
     with pytest.raises(ParameterError, match="equal shape"):
         young_laplace_surface_tension([1.0, 2.0], [1.0, 2.0, 3.0], 2)
     assert young_laplace_surface_tension([100.0, 200.0], 1e-3, 2) == pytest.approx([0.1, 0.2])
+
+
+def test_power_law_angle_inverts_eq2_and_has_no_angle_beyond_its_range():
+    """θd of Eq. 2 (used to draw fitted laws as angles) gives back A Ca^B through cos_difference, both ways."""
+    from sphlab.measure import power_law_angle
+    ca = np.logspace(-4, -1, 7)
+    for direction in ("advance", "recede"):
+        th = power_law_angle(ca, 65.0, 1.2, 0.5, direction)
+        assert (th > 65.0).all() if direction == "advance" else (th < 65.0).all()
+        assert cos_difference(th, 65.0) == pytest.approx(1.2 * ca ** 0.5, rel=1e-10)
+    assert np.isnan(power_law_angle(10.0, 65.0, 1.2, 0.5, "advance"))        # cos θd < -1
+    with pytest.raises(ParameterError, match="direction"):
+        power_law_angle(ca, 65.0, 1.2, 0.5, "sideways")

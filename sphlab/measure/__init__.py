@@ -33,7 +33,7 @@ from .contact_angle import (CapillaryResult, SessileResult, SessileResult3D, cap
 from .laplace import (LaplaceFit, bulk_mask, laplace_slope, virial_pressure,
                       young_laplace_surface_tension)
 from .powerlaw import (PowerLawFit, bracke_1989, cos_difference, cox_1986, fit_power_law,
-                       jiang_1979, seebergh_berg_1992)
+                       jiang_1979, power_law_angle, seebergh_berg_1992)
 from .stats import Measured, block_sem, bootstrap, windowed
 from .surface import boundary_ring, free_surface, surface_indicators
 from .virial import evaluation_velocity, force_virials, mechanical_pressure
@@ -47,7 +47,7 @@ __all__ = [
     "sessile_contact_angle_3d", "SessileResult3D",
     "SessileResult", "CapillaryResult",
     "virial_pressure", "bulk_mask", "young_laplace_surface_tension", "laplace_slope", "LaplaceFit",
-    "fit_power_law", "PowerLawFit", "cos_difference", "jiang_1979", "bracke_1989",
+    "fit_power_law", "PowerLawFit", "cos_difference", "power_law_angle", "jiang_1979", "bracke_1989",
     "seebergh_berg_1992", "cox_1986",
     "windowed", "bootstrap", "block_sem", "Measured", "force_virials", "mechanical_pressure", "evaluation_velocity",
     "capillary_number", "smoothed_derivative", "steady_window", "meniscus_curvature_drift",

@@ -24,7 +24,7 @@ from scipy.optimize import curve_fit
 from ..errors import ParameterError
 from ..validation import check_array, check_choice, check_real
 
-__all__ = ["PowerLawFit", "fit_power_law", "cos_difference", "jiang_1979", "bracke_1989",
+__all__ = ["PowerLawFit", "fit_power_law", "cos_difference", "power_law_angle", "jiang_1979", "bracke_1989",
            "seebergh_berg_1992", "cox_1986"]
 
 
@@ -134,12 +134,25 @@ def _angles(ca, theta_s):
     return c, t
 
 
+def _angle_of_cos(cd):
+    """The angle (deg) whose cosine is ``cd``; NaN where ``|cd| > 1`` (a law beyond its range has no angle)."""
+    cd = np.asarray(cd, dtype=float)
+    out = np.where(np.abs(cd) <= 1.0, np.degrees(np.arccos(np.clip(cd, -1.0, 1.0))), np.nan)
+    return float(out) if out.ndim == 0 else out
+
+
 def _from_f(f, theta_s):
     cs = np.cos(np.radians(theta_s))
-    cd = cs - f * (1.0 + cs)
-    with np.errstate(invalid="ignore"):
-        out = np.where(cd >= -1.0, np.degrees(np.arccos(np.clip(cd, -1.0, 1.0))), np.nan)
-    return float(out) if out.ndim == 0 else out
+    return _angle_of_cos(cs - f * (1.0 + cs))
+
+
+def power_law_angle(ca, theta_s: float, A: float, B: float, direction: str = "advance"):
+    """θd (deg) of Eq. 2 at ``ca``: ``cos θd = cos θs ∓ A Ca^B`` (− advancing, + receding); NaN where the law
+    leaves [−1, 1]. The inverse of :func:`fit_power_law` for drawing a fitted law as angles."""
+    check_choice("direction", direction, ("advance", "recede"))
+    c = check_array("ca", ca)
+    sign = 1.0 if direction == "advance" else -1.0
+    return _angle_of_cos(np.cos(np.radians(check_real("theta_s", theta_s, "deg"))) - sign * A * c ** B)
 
 
 def jiang_1979(ca, theta_s):
