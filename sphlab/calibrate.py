@@ -143,7 +143,7 @@ def calibrate_surface_tension(alphas, out_dir: str | None = None, plot: bool = T
            "gamma_std": field("gamma_std").max(axis=0).tolist(), "gamma_sem": field("gamma_sem")[0].tolist(),
            "radius": field("radius").mean(axis=0).tolist(), "circularity": field("circularity").min(axis=0).tolist(),
            "L0": p.L0, "h": p.h_factor * p.L0,
-           "params": {k: v for k, v in p.items() if k not in ("alpha1", "seed") or seeds is None},
+           "params": {k: v for k, v in p.items() if k != "alpha1" and (k != "seed" or seeds is None)},
            "wall_seconds": time.perf_counter() - t0}
     if seeds is not None:
         spread = gam.std(axis=0, ddof=1)

@@ -74,6 +74,8 @@ def test_cli_surface_tension_small_run(tmp_path, capsys):
     assert os.path.isfile(out / "surface_tension.png") and os.path.isfile(out / "surface_tension.json")
     with open(out / "surface_tension.json") as fh:
         assert json.load(fh)["fit"]["k"] > 0
+    # the swept alpha1 is no parameter of the table (it was recorded as the first drop's value); the seed is one
+    assert "alpha1" not in res["params"] and res["params"]["seed"] == 1
 
 
 def test_seed_ensemble_is_the_mean_of_its_seeds_with_the_spread_as_its_error(capsys):
@@ -88,6 +90,7 @@ def test_seed_ensemble_is_the_mean_of_its_seeds_with_the_spread_as_its_error(cap
     np.testing.assert_allclose(ens["gamma_sem"], g.std(axis=0, ddof=1) / np.sqrt(2), rtol=1e-12)
     assert [f["r2"] for f in ens["fit_seeds"]] == [one[1]["fit"]["r2"], one[2]["fit"]["r2"]]
     assert ens["fit"] == cal.linear_fit([2e-4, 5.42e-4], ens["gamma"]) and ens["seeds"] == [1, 2]
+    assert "seed" not in ens["params"] and "alpha1" not in ens["params"]
     for bad in ([1], [1, 1]):
         with pytest.raises(ParameterError, match="seeds"):
             cal.calibrate_surface_tension([2e-4, 5.42e-4], seeds=bad)

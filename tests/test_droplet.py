@@ -242,3 +242,59 @@ def test_a_gap_in_the_start_disorder_lets_a_stiff_liquid_start():
         Droplet(**kw).run()
     m = Droplet(**kw, jitter_gap=0.7).run().measured
     assert m["max_speed"] < 0.5 * 5.0 and m["circularity"] > 0.9
+
+
+def test_under_the_cohesion_rule_gamma_is_linear_in_alpha1(laplace_runs):
+    """``c0_rule=cohesion`` (docs/model.md §4g): c0 ∝ √α1 — the paper's c > 10 V_max at a fixed margin, the capillary
+    V_max ∝ √α1 — keeps Λ = α1·D/(m0·c0²) at its 5.42e-4 J value, and every drop is the reference drop in other
+    units: γ ∝ α1 through the origin. The paper's seven α1 would only repeat the run; three span the range."""
+    ref = laplace_runs[1.325e-3]                      # the fixed-c0 drop at alpha1_ref: the rule's reference
+    alphas = [2e-5, 2.7e-4]
+    rows = [_drop(alpha1=a, c0_rule="cohesion") for a in alphas]
+    g = [r["gamma"] for r in rows] + [ref["gamma"]]
+    fit = linear_fit(alphas + [5.42e-4], g)
+    print(f"cohesion rule: gamma = {[round(x, 5) for x in g]} N/m, fit {fit}")
+    assert fit["r2"] >= 0.99 and abs(fit["b"]) < 1e-3 * ref["gamma"]
+    for a, r in zip(alphas, rows):
+        s = math.sqrt(a / 5.42e-4)
+        assert r["c0_effective"] == pytest.approx(12.5 * s, rel=1e-12)
+        assert r["time_scale"] == pytest.approx(1 / s, rel=1e-12)
+        assert r["window"][0] == pytest.approx(DROPLET_PRESET["measure_start"] / s, rel=1e-12)
+        assert r["gamma"] / a == pytest.approx(ref["gamma"] / 5.42e-4, rel=1e-6)
+        assert r["circularity"] == pytest.approx(ref["circularity"], rel=1e-6)
+    # at a fixed c0 the same small drop is not on that line: the rule is what makes it linear
+    fixed = _drop(alpha1=2e-5)["gamma"]
+    assert fixed > 3 * g[0]
+
+
+@pytest.mark.filterwarnings("ignore:droplet. a drop of radius")        # a 7 L0 drop: gamma is not read
+def test_the_cohesion_rule_rescales_the_thermostat_too():
+    """Under the rule the thermostat's speed and rate scale with c0: a thermal drop at α1 = 1e-4 J retraces the
+    5.42e-4 J one, its positions equal and its velocities ∝ √α1 (a speed left unscaled would break this)."""
+    kw = dict(side=14 * L0, start="circle", thermal_speed=0.5, damp_start=2e-5, damp_end=6e-5, measure_start=8e-5,
+              t_end=1e-4, c0_rule="cohesion")
+    runs = {}
+    for a in (5.42e-4, 1e-4):
+        sc = Droplet(alpha1=a, **kw)
+        r = sc.run()
+        runs[a] = (sc.solver.particles.x.copy(), sc.solver.particles.v.copy(), r.steps, sc.solver.t)
+    (x0, v0, n0, t0), (x1, v1, n1, t1) = runs[5.42e-4], runs[1e-4]
+    s = math.sqrt(1e-4 / 5.42e-4)
+    assert n0 == n1 and t1 == pytest.approx(t0 / s, rel=1e-9)
+    assert np.max(np.abs(x1 - x0)) < 1e-6 * L0
+    assert np.allclose(v1, s * v0, rtol=1e-6, atol=1e-9 * np.abs(v0).max())
+    assert np.abs(v0).max() > 0.1                      # a thermal drop: the check compares motion, not rest
+
+
+def test_the_cohesion_rule_needs_a_cohesion():
+    from sphlab.errors import ParameterError
+    with pytest.raises(ParameterError, match="alpha1 > 0"):
+        Droplet(alpha1=0.0, c0_rule="cohesion")
+    with pytest.raises(ParameterError, match="alpha1_ref"):
+        Droplet(alpha1_ref=-1.0, c0_rule="cohesion")
+    with pytest.raises(ParameterError, match="c0_rule"):
+        Droplet(c0_rule="adaptive")
+    sc = Droplet(alpha1=5.42e-4, c0_rule="cohesion")
+    assert sc.effective == sc.p                      # at alpha1_ref the rule changes nothing
+    d = Droplet()
+    assert d.p.c0_rule == "fixed" and d.effective is d.p

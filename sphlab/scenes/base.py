@@ -219,9 +219,15 @@ class Scene(ABC):
     def rng(self) -> np.random.Generator:
         return np.random.default_rng(self.p.seed)
 
+    @property
+    def effective(self) -> Params:
+        """The parameters the physics runs with: ``p`` itself, unless a scene rescales some (droplet's ``c0_rule``)."""
+        return self.p
+
     def timestep(self):
         from ..timestep import TimeStep
-        return TimeStep(safety=self.p.dt_safety, fixed=self.p.dt if self.p.dt > 0 else None)
+        e = self.effective
+        return TimeStep(safety=e.dt_safety, fixed=e.dt if e.dt > 0 else None)
 
     @abstractmethod
     def build(self):
@@ -256,7 +262,7 @@ class Scene(ABC):
         from ..observers import Checkpointer, SnapshotWriter, restore_observers
         solver = self.build()
         self.solver = solver          # reachable for inspection even when the run diverges
-        t_end = self.p.t_end if t_end is None else t_end
+        t_end = self.effective.t_end if t_end is None else t_end
         obs = list(self.observers(solver))
         measuring = list(obs)            # the scene's own observers: their records travel with checkpoints
         if out_dir:

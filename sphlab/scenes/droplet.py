@@ -207,10 +207,17 @@ class Droplet(Scene):
         Param("bulk_depth", 6.5, "h", "bulk = particles deeper than bulk_depth*h below the surface (6.5 at c0 = 12.5 m/s; the "
               "c0 = 20 m/s sets use 8: docs/model.md §4, §6e)", lo=0.0),
         Param("t_end", 1.6e-3, "s", "simulated time", lo=0.0, lo_open=True),
+        *wm.SOUND_SPEED_PARAMS,
     )
 
     def __init__(self, **overrides) -> None:
         super().__init__(**wm.with_model(type(self), overrides))
+        self._effective = wm.cohesion_scaled(self.p)
+
+    @property
+    def effective(self):
+        """The parameters the run uses: ``p`` with the ``c0_rule`` applied (speeds, rates and times rescaled)."""
+        return self._effective
 
     def check(self):
         p = self.p
@@ -220,6 +227,7 @@ class Droplet(Scene):
             raise ParameterError(f"damp_start ({p.damp_start:g} s) must be <= damp_end ({p.damp_end:g} s)")
         if p.measure_start >= p.t_end:
             raise ParameterError(f"measure_start ({p.measure_start:g} s) must be < t_end ({p.t_end:g} s)")
+        wm.cohesion_factor(p)                    # alpha1 = 0 under c0_rule = cohesion: a clear error now
 
     @property
     def h(self) -> float:
@@ -241,7 +249,7 @@ class Droplet(Scene):
         return x
 
     def forces(self):
-        p = self.p
+        p = self.effective
         forces = [PressureGradient(), ArtificialViscosity(p.av_alpha),
                   PairwiseForce(p.alpha1, 0.0, **wm.pair_arguments(p, self.h), h=self.h)]
         if p.damping > 0 and p.damp_end > p.damp_start:
@@ -250,7 +258,7 @@ class Droplet(Scene):
         return forces
 
     def build(self) -> Solver:
-        p = self.p
+        p = self.effective
         kernel = make_kernel(p.kernel, self.h, 2)
         eos = (LinearEOS(p.rho0, p.c0) if p.eos == "linear" else
                TaitEOS(p.rho0, p.c0, p.chi, p_min=0.0 if p.eos == "tait_clamped" else None))
@@ -269,12 +277,13 @@ class Droplet(Scene):
         return p.pressure
 
     def observers(self, solver):
-        self.recorder = DropRecorder(self.p.L0, self.p.bulk_depth * self.h, self.p.measure_start, self.p.sample_every,
+        e = self.effective
+        self.recorder = DropRecorder(e.L0, e.bulk_depth * self.h, e.measure_start, e.sample_every,
                                      self.pressure_method)
         return [self.recorder]
 
     def measure(self, solver) -> dict:
-        p = self.p
+        p = self.effective
         x = solver.particles.x[:solver.n_fluid]
         shape = drop_shape(x, p.L0)
         S = self.recorder.samples
@@ -292,6 +301,9 @@ class Droplet(Scene):
             if k in S[0]:
                 out[{"p": "pressure", "rho": "bulk_density"}.get(k, k)] = _stat(S, k)[0]
         out["pressure_method"] = self.pressure_method
+        if self.p.c0_rule != "fixed":
+            out["c0_effective"] = p.c0
+            out["time_scale"] = 1.0 / wm.cohesion_factor(self.p)
         out["pressure_std"] = _stat(S, "p")[1]
         out["bulk_particles"] = int(np.mean([s["n"] for s in S]))
         out["bulk_shallow"] = any(s.get("shallow", False) for s in S)

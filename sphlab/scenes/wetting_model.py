@@ -102,3 +102,60 @@ def thermostat_forces(p) -> list:
         return []
     from ..forces.thermostat import DPDThermostat
     return [DPDThermostat(p.thermal_speed, p.thermostat_rate, p.thermostat_range * p.L0, seed=p.seed)]
+
+
+#: α1 (J) at which a scene's sound speed, thermal speed, rates and times hold under the ``cohesion`` sound-speed
+#: rule (Table 1's α1: the shipped model's c0 = 12.5 m/s belongs to it)
+ALPHA1_REF = 5.42e-4
+
+#: parameters that scale like a speed or a rate (∝ √α1) and like a time (∝ 1/√α1) under the ``cohesion`` rule
+COHESION_SPEEDS = ("c0", "thermal_speed", "thermostat_rate", "damping")
+COHESION_TIMES = ("damp_start", "damp_end", "measure_start", "t_end", "dt")
+
+SOUND_SPEED_PARAMS = (
+    Param("c0_rule", "fixed", "", "sound speed across alpha1: fixed (c0 as given for every alpha1, the paper's "
+          "protocol) or cohesion (c0 follows the liquid's cohesion, the paper's c > 10 V_max with the capillary "
+          "speed V_max ~ sqrt(alpha1): c0, thermal_speed and the damping and thermostat rates scale by "
+          "sqrt(alpha1/alpha1_ref), every time by sqrt(alpha1_ref/alpha1); docs/model.md §4g)", kind="str",
+          choices=("fixed", "cohesion")),
+    Param("alpha1_ref", ALPHA1_REF, "J", "the alpha1 at which c0, the rates and the times are stated under "
+          "c0_rule=cohesion", lo=0.0, lo_open=True),
+)
+
+
+def cohesion_factor(p) -> float:
+    """The speed factor √(α1/α1_ref) of the ``cohesion`` sound-speed rule (1 under ``fixed``).
+
+    Under it the dimensionless pair strength Λ = α1·D/(m0·c0²) (docs/model.md §3) is the same for every
+    α1, and so is every other ratio of the run: a drop at α1 is the α1_ref drop with its energies × α1/α1_ref,
+    its speeds × √(α1/α1_ref) and its times × √(α1_ref/α1), and γ ∝ α1 exactly (dimensional analysis; the
+    numerics check it to their noise). Raises ParameterError for α1 = 0, which has no cohesion to follow.
+    """
+    import math
+
+    from ..errors import ParameterError
+    if p.c0_rule == "fixed":
+        return 1.0
+    if p.alpha1 <= 0:
+        raise ParameterError("c0_rule = 'cohesion' needs alpha1 > 0 J (the sound speed follows sqrt(alpha1)); "
+                             f"got alpha1 = {p.alpha1:g} J: use c0_rule=fixed")
+    return math.sqrt(p.alpha1 / p.alpha1_ref)
+
+
+def cohesion_scaled(p):
+    """A copy of the resolved parameters ``p`` with the ``cohesion`` rule applied (``p`` itself under ``fixed``).
+
+    Speeds and rates (:data:`COHESION_SPEEDS`) are multiplied by :func:`cohesion_factor`, times
+    (:data:`COHESION_TIMES`) divided by it; only the names ``p`` has are touched.
+    """
+    s = cohesion_factor(p)
+    if s == 1.0:
+        return p
+    q = type(p)(p)
+    for k in COHESION_SPEEDS:
+        if k in q:
+            q[k] = q[k] * s
+    for k in COHESION_TIMES:
+        if k in q:
+            q[k] = q[k] / s
+    return q
