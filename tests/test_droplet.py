@@ -34,6 +34,17 @@ def test_square_relaxes_to_a_circle():
 
 
 
+@pytest.mark.filterwarnings("ignore:droplet. a drop of radius")        # a 30 x 30 square: gamma is not read
+@pytest.mark.parametrize("seed", [1, 2, 3])
+def test_thermal_model_square_relaxes_to_a_circle_from_every_start(seed):
+    """The `thermal` wetting model's liquid rounds the 30 × 30 square (sixteenth session: spread 0.82 / 0.50 /
+    0.70 L0, circularity 0.996 from seeds 1–3; `sphlab run droplet --set wetting_model=thermal --set side=7.5e-4
+    --set start=square --set damping=0 --set measure_start=7e-4 --set t_end=8e-4 --set sample_every=20 --set
+    seed=N --json`, 6–7 s)."""
+    m = Droplet(**SQUARE_PRESET, wetting_model="thermal", seed=seed).run().measured
+    assert m["circularity"] >= 0.97 and m["spread_L0"] < 1.5
+
+
 def test_fluid_model_relaxes_and_its_gamma_is_depth_converged():
     """The wetting model for paper-size sessile drops (docs/model.md §6c) is a liquid; its Young–Laplace bulk lies
     8 h deep (the model's bulk_depth), where single drops and the ΔP-vs-1/R slope agree: γ(5.42e-4 J) = 0.253 N/m

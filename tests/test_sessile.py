@@ -101,6 +101,39 @@ def test_no_liquid_enters_the_solid(runs):
         assert w.min_dist > 0.5 * m["solid_spacing"], name           # never close to a solid particle
 
 
+@pytest.fixture(scope="module")
+def thermal_runs():
+    """The `thermal` wetting model (docs/model.md §6e–6f) at CI size: an advancing and a receding start, and θs(α2)."""
+    return {"semicircle": _run(wetting_model="thermal"),
+            "receding": _run(wetting_model="thermal", start="rectangle", aspect=4.0),
+            "a1e-4": _run(wetting_model="thermal", alpha2=1e-4),
+            "a3.5e-4": _run(wetting_model="thermal", alpha2=3.5e-4)}
+
+
+def test_thermal_model_meets_the_sessile_criteria_at_ci_size(thermal_runs):
+    """Measured (sixteenth session, `sphlab run sessile --set wetting_model=thermal --set area=0.6e-6 --set
+    start=semicircle|rectangle [--set aspect=4] [--set alpha2=A] --set measure_start=2.5e-3 --set t_end=3e-3
+    --json`, 20–25 s each): the semicircle advances to 59.9°, the 4:1 layer (base 1.55 mm) recedes to 55.3°;
+    θs(1e-4 J) = 149.8°, θs(3.5e-4 J) = 102.2° (the shipped §6f table: 149.8° at 1e-4, 59.9° at 5.69e-4 J). The
+    8:1 layer of this area (11 L0 thick) spreads instead (7.9°, §6f): not a start this size can take."""
+    r = thermal_runs
+    s, q = r["semicircle"], r["receding"]
+    print("thermal model, 0.6 mm^2:", {k: round(v["angle"], 1) for k, v in r.items()},
+          f"bases {s['base_width'] * 1e3:.3f} / {q['base_width'] * 1e3:.3f} mm")
+    assert s["base_width"] > 2 * Sessile(**SESSILE_PRESET).semicircle_radius + 4 * 2.5e-5             # it advanced
+    assert q["base_width"] < np.sqrt(4 * 0.6e-6) - 1.5 * 2.5e-5                                  # it receded
+    assert abs(s["angle"] - q["angle"]) <= 12.0
+    for m in (s, q):
+        assert m["angle_max"] - m["angle_min"] < 6.0                                            # settled
+    th = [r["a1e-4"]["angle"], r["a3.5e-4"]["angle"], s["angle"]]
+    assert th[0] > th[1] > th[2] and th[0] - th[2] >= 50.0
+    assert s["angle"] == pytest.approx(59.9, abs=2.0) and th[0] == pytest.approx(149.8, abs=3.0)
+    # the smooth wall's rows lie (k + 1/2) s behind its face y = 0: a particle above the face is farther than s/2
+    # from the top row, the particle wall's criterion (test_no_liquid_enters_the_solid); measured min 0.13 L0
+    for name, m in r.items():
+        assert m["watch"].steps > 1000 and m["watch"].min_y > 0.0, name
+
+
 def test_bad_input():
     with pytest.raises(ParameterError, match="alpha2"):
         Sessile(alpha2=-1e-4)
