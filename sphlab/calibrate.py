@@ -328,7 +328,7 @@ def shipped_entry(result: dict, command: str) -> dict:
 
 
 def ship_table(result: dict, command: str, path: str | None = None) -> str:
-    """Write ``result`` into its shipped calibration file, replacing the entry of the same (L0, h).
+    """Write ``result`` into its shipped calibration file, replacing the entry of the same (L0, h, wetting model).
 
     ``path`` defaults to the installed package's ``sphlab/data`` file (an
     editable install writes into the source tree). Returns the path written.
@@ -340,8 +340,10 @@ def ship_table(result: dict, command: str, path: str | None = None) -> str:
     with open(path) as fh:
         data = json.load(fh)
     keep = [t for t in data["tables"] if not (math.isclose(t["L0"], entry["L0"], rel_tol=1e-6)
-                                               and math.isclose(t["h"], entry["h"], rel_tol=1e-6))]
-    data["tables"] = sorted([*keep, entry], key=lambda t: (t["L0"], t["h"]))
+                                               and math.isclose(t["h"], entry["h"], rel_tol=1e-6)
+                                               and _model_of(t) == _model_of(entry))]
+    data["tables"] = sorted([*keep, entry], key=lambda t: (t["L0"], t["h"], _model_of(t) != "standard",
+                                                           _model_of(t)))
     try:
         with open(path, "w") as fh:
             json.dump(data, fh, indent=1)
@@ -351,16 +353,25 @@ def ship_table(result: dict, command: str, path: str | None = None) -> str:
     return path
 
 
-def _table_for(name: str, L0: float, h: float) -> dict:
+def _model_of(table: dict) -> str:
+    """The wetting model a shipped entry was measured with (its recorded ``wetting_model``; ``standard`` if none)."""
+    return table.get("params", {}).get("wetting_model", "standard")
+
+
+def _table_for(name: str, L0: float, h: float, model: str = "standard") -> dict:
+    from .scenes.wetting_model import MODELS
     L0 = check_positive("L0", L0, "m")
     h = check_positive("h", h, "m")
+    if model not in MODELS:
+        raise ParameterError(f"model = {model!r} is no wetting model; valid: {', '.join(MODELS)}")
     data = load_table(name)
     for t in data["tables"]:
-        if math.isclose(t["L0"], L0, rel_tol=1e-6) and math.isclose(t["h"], h, rel_tol=1e-6):
+        if (math.isclose(t["L0"], L0, rel_tol=1e-6) and math.isclose(t["h"], h, rel_tol=1e-6)
+                and _model_of(t) == model):
             return t
-    have = ", ".join(f"(L0={t['L0']:g} m, h={t['h']:g} m)" for t in data["tables"])
-    raise ParameterError(f"no calibration for L0 = {L0:g} m, h = {h:g} m in {name}; calibrated resolutions: "
-                         f"{have}. Run `sphlab calibrate` at this resolution.")
+    have = ", ".join(f"(L0={t['L0']:g} m, h={t['h']:g} m, {_model_of(t)})" for t in data["tables"])
+    raise ParameterError(f"no calibration for L0 = {L0:g} m, h = {h:g} m, wetting model {model!r} in {name}; "
+                         f"calibrated: {have}. Run `sphlab calibrate` at this resolution.")
 
 
 def _invert(xs, ys, target: float, what: str, unit: str, xname: str) -> float:
@@ -380,17 +391,23 @@ def _invert(xs, ys, target: float, what: str, unit: str, xname: str) -> float:
     return float(np.interp(target, ys, xs))
 
 
-def alpha1_for_gamma(gamma: float, L0: float = 2.5e-5, h: float = 7.5e-5) -> float:
-    """The α1 (J) that gives surface tension ``gamma`` (N/m) at resolution (L0, h), from the shipped table."""
+def alpha1_for_gamma(gamma: float, L0: float = 2.5e-5, h: float = 7.5e-5, model: str = "standard") -> float:
+    """The α1 (J) that gives surface tension ``gamma`` (N/m) at resolution (L0, h), from the shipped table.
+
+    ``model`` names the wetting model (``docs/model.md``). The ``thermal`` table was measured under
+    ``c0_rule=cohesion`` (its entry's ``params`` say so): its α1 holds for a liquid whose sound speed
+    follows α1, and γ is linear in α1 through the origin.
+    """
     g = check_real("gamma", gamma, "N/m")
-    t = _table_for(SURFACE_TENSION_TABLE, L0, h)
+    t = _table_for(SURFACE_TENSION_TABLE, L0, h, model)
     return _invert(t["alpha1"], t["gamma"], g, "gamma", "N/m", "alpha1")
 
 
-def alpha2_for_theta(theta: float, L0: float = 2.5e-5, h: float = 7.5e-5) -> float:
-    """The α2 (J) that gives the static contact angle ``theta`` (degrees) at (L0, h), from the shipped table."""
+def alpha2_for_theta(theta: float, L0: float = 2.5e-5, h: float = 7.5e-5, model: str = "standard") -> float:
+    """The α2 (J) that gives the static contact angle ``theta`` (degrees) at (L0, h) under the wetting model
+    ``model``, from the shipped table (0.6 mm² semicircle drops, α1 = 5.42e-4 J)."""
     th = check_real("theta", theta, "deg")
-    t = _table_for(CONTACT_ANGLE_TABLE, L0, h)
+    t = _table_for(CONTACT_ANGLE_TABLE, L0, h, model)
     return _invert(t["alpha2"], t["theta"], th, "theta", "deg", "alpha2")
 
 

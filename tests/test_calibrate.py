@@ -36,6 +36,15 @@ def test_inverse_helpers_reproduce_table_points():
     u = next(t for t in cal.load_table(cal.CONTACT_ANGLE_TABLE)["tables"] if np.isclose(t["L0"], L0))
     for a, th in zip(u["alpha2"], u["theta"]):
         assert cal.alpha2_for_theta(th, L0, H) == pytest.approx(a, rel=1e-9)
+    # every shipped entry, of every wetting model, is what its model's inverse reads
+    models = set()
+    for name, x, y, inv in ((cal.SURFACE_TENSION_TABLE, "alpha1", "gamma", cal.alpha1_for_gamma),
+                            (cal.CONTACT_ANGLE_TABLE, "alpha2", "theta", cal.alpha2_for_theta)):
+        for e in cal.load_table(name)["tables"]:
+            models.add(cal._model_of(e))
+            for a, v in zip(e[x], e[y]):
+                assert inv(v, e["L0"], e["h"], model=cal._model_of(e)) == pytest.approx(a, rel=1e-9)
+    assert {"standard", "thermal"} <= models
     # between points: monotone interpolation stays between the neighbours
     a = cal.alpha1_for_gamma(0.5 * (t["gamma"][1] + t["gamma"][2]), L0, H)
     assert t["alpha1"][1] < a < t["alpha1"][2]
@@ -50,6 +59,10 @@ def test_inverse_helpers_reject_out_of_range_and_unknown_resolution():
         cal.alpha1_for_gamma(0.28, 1e-4, 3e-4)
     with pytest.raises(ParameterError, match="L0"):
         cal.alpha1_for_gamma(0.28, -1.0, H)
+    with pytest.raises(ParameterError, match="model.*valid: standard, fluid, thermal"):
+        cal.alpha2_for_theta(60.0, L0, H, model="warm")
+    with pytest.raises(ParameterError, match="wetting model 'fluid'"):
+        cal.alpha2_for_theta(60.0, L0, H, model="fluid")
 
 
 def test_calibrate_bad_input_names_alpha():
@@ -189,3 +202,11 @@ def test_ship_table_replaces_the_entry_of_its_resolution(tmp_path):
     assert next(t for t in data["tables"] if t["L0"] == 5e-5) == other
     with pytest.raises(ParameterError, match="quantity"):
         cal.shipped_entry({**res, "quantity": "laplace"}, "x")
+    # an entry of another wetting model at the same resolution is kept beside it, and replaced by its own
+    hot = {**res, "params": {"seed": 1, "wetting_model": "thermal"}, "theta": [150.0, 60.0]}
+    cal.ship_table(hot, "sphlab calibrate contact-angle --alphas 1e-4 3e-4 --set wetting_model=thermal", str(path))
+    cal.ship_table({**hot, "theta": [149.0, 61.0]}, "sphlab calibrate contact-angle --alphas 1e-4 3e-4 --set "
+                   "wetting_model=thermal", str(path))
+    tabs = json.loads(path.read_text())["tables"]
+    assert [(t["L0"], cal._model_of(t)) for t in tabs] == [(L0, "standard"), (L0, "thermal"), (5e-5, "standard")]
+    assert tabs[0]["theta"] == [130.123, 80.0] and tabs[1]["theta"] == [149.0, 61.0]

@@ -113,9 +113,10 @@ COHESION_SPEEDS = ("c0", "thermal_speed", "thermostat_rate", "damping")
 COHESION_TIMES = ("damp_start", "damp_end", "measure_start", "t_end", "dt")
 
 SOUND_SPEED_PARAMS = (
-    Param("c0_rule", "fixed", "", "sound speed across alpha1: fixed (c0 as given for every alpha1, the paper's "
-          "protocol) or cohesion (c0 follows the liquid's cohesion, the paper's c > 10 V_max with the capillary "
-          "speed V_max ~ sqrt(alpha1): c0, thermal_speed and the damping and thermostat rates scale by "
+    Param("c0_rule", "fixed", "", "sound speed across alpha1: fixed (c0 as given for every alpha1, the "
+          "docs/model.md §4 protocol) or cohesion (c0 follows the liquid's cohesion, the paper's c > 10 V_max "
+          "with the capillary speed V_max ~ sqrt(alpha1): c0, thermal_speed and the damping and thermostat rates "
+          "scale by "
           "sqrt(alpha1/alpha1_ref), every time by sqrt(alpha1_ref/alpha1); docs/model.md §4g)", kind="str",
           choices=("fixed", "cohesion")),
     Param("alpha1_ref", ALPHA1_REF, "J", "the alpha1 at which c0, the rates and the times are stated under "
