@@ -79,6 +79,10 @@ def test_steady_window_bad_input():
     with pytest.raises(ParameterError, match="noise_k"):
         steady_window(t, t, window=0.2, noise_k=-1.0)
     assert steady_window(t, t, window=2.0) is None        # shorter than one window
+    tn = t.copy()
+    tn[10] = np.nan                                        # a NaN time slipped past the increasing check
+    with pytest.raises(ParameterError, match="t must be finite"):
+        steady_window(tn, t, window=0.2)
 
 
 def test_dynamic_angle_samples_constant_speed():

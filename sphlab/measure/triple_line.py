@@ -109,6 +109,8 @@ def steady_window(t, signal, window: float, rel_tol: float = 0.02, abs_tol: floa
     rel_tol = check_nonnegative("rel_tol", rel_tol)
     abs_tol = check_nonnegative("abs_tol", abs_tol)
     noise_k = check_nonnegative("noise_k", noise_k)
+    if not np.all(np.isfinite(t)):
+        raise ParameterError(f"t must be finite sample times (s); got {int(np.sum(~np.isfinite(t)))} non-finite")
     ok = np.isfinite(s)
     t, s = t[ok], s[ok]
     if np.any(np.diff(t) <= 0):

@@ -50,14 +50,11 @@ class Hydrostatic(Scene):
         if p.width < 4 * p.L0 or p.height < 4 * p.L0:
             from ..errors import ParameterError
             raise ParameterError(f"width and height must be >= 4 L0 = {4 * p.L0:g} m")
-        if p.layers * p.L0 < p.h_factor * p.L0 * make_kernel(p.kernel, 1.0).q_max * 0.999:
-            # not an error: fewer layers than the kernel support truncate the wall
-            pass
 
     @property
     def c0(self) -> float:
         p = self.p
-        return p.c0 if p.c0 > 0 else 10.0 * np.sqrt(2.0 * max(p.g, 1e-12) * p.height)
+        return p.c0 if p.c0 > 0 else 10.0 * np.sqrt(2.0 * p.g * p.height)   # g > 0 (Param)
 
     def build(self) -> Solver:
         p = self.p
