@@ -286,6 +286,79 @@ def _plot(out_dir, name, x, y, yerr, xlabel, ylabel, fit, title) -> str:
     return path
 
 
+def surface_tension_label(result: dict) -> str:
+    """A legend label for a γ(α1) result: its wetting model, sound-speed rule and c0 (from its ``params``)."""
+    p = result.get("params", {})
+    rule = p.get("c0_rule", "fixed")
+    c0 = p.get("c0")
+    speed = (f"c0 = {c0:g} m/s" if rule == "fixed" else f"c0 ∝ √α1 ({c0:g} m/s at {p.get('alpha1_ref', 0):g} J)") \
+        if c0 is not None else f"c0_rule = {rule}"
+    return f"{p.get('wetting_model', 'standard')}, {speed}"
+
+
+def plot_surface_tension(results, path: str, labels=None) -> str:
+    """γ(α1) of several :func:`calibrate_surface_tension` results on one figure, each with its line (PNG).
+
+    ``results`` are result dicts (or shipped-table entries): ``alpha1`` (J), ``gamma`` (N/m) and
+    ``fit``; ``gamma_sem`` draws error bars where present. ``labels`` default to
+    :func:`surface_tension_label`. Returns ``path``.
+    """
+    from ._mpl import pyplot
+    results = list(results)
+    if not results:
+        raise ParameterError("plot_surface_tension needs at least one result")
+    labels = [surface_tension_label(r) for r in results] if labels is None else list(labels)
+    if len(labels) != len(results):
+        raise ParameterError(f"labels: {len(labels)} given for {len(results)} results")
+    plt = pyplot()
+    fig, ax = plt.subplots(figsize=(5.4, 3.8))
+    xmax = max(max(r["alpha1"]) for r in results) * 1.05
+    for i, (r, lab) in enumerate(zip(results, labels)):
+        col = f"C{i}"
+        ax.errorbar(r["alpha1"], r["gamma"], yerr=r.get("gamma_sem"), fmt="o", ms=4, capsize=2, color=col)
+        f = r["fit"]
+        xx = np.linspace(0.0, xmax, 50)
+        ax.plot(xx, f["k"] * xx + f["b"], "-", color=col, lw=1,
+                label=f"{lab}: {f['k']:.4g} α1 {f['b']:+.3g} (R² = {f['r2']:.4f})")
+    ax.set_xlabel(r"$\alpha_1$ (J)")
+    ax.set_ylabel(r"$\gamma$ (N/m)")
+    ax.set_xlim(0.0, xmax)
+    # headroom above the data for the legend, which would otherwise cover the small-α1 points
+    ax.set_ylim(0.0, 1.45 * max(max(r["gamma"]) for r in results))
+    ax.set_title("Surface tension by Young–Laplace (cf. paper Fig. 3b)", fontsize=10)
+    ax.legend(fontsize=7, loc="upper left")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def read_results(paths, what: str, check) -> list:
+    """Earlier results (JSON files named ``what``) for a ``--compare`` option, read and checked before any run.
+
+    ``check(path, result)`` raises :class:`~sphlab.errors.ParameterError` for a file that is not one.
+    """
+    out = []
+    for path in paths:
+        try:
+            with open(path) as fh:
+                r = json.load(fh)
+        except (OSError, ValueError) as exc:
+            raise ParameterError(f"--compare: cannot read a {what} from {path!r}: {exc}") from None
+        check(path, r)
+        out.append(r)
+    return out
+
+
+def _check_surface_tension(path: str, r) -> None:
+    ok = (isinstance(r, dict) and isinstance(r.get("alpha1"), list) and isinstance(r.get("gamma"), list)
+          and len(r["alpha1"]) == len(r["gamma"]) >= 2 and isinstance(r.get("fit"), dict)
+          and {"k", "b", "r2"} <= set(r["fit"]))
+    if not ok:
+        raise ParameterError(f"--compare: {path!r} is not a surface_tension.json (needs equal-length 'alpha1' "
+                             "and 'gamma' lists of >= 2 values and a 'fit' with k, b, r2)")
+
+
 # --- shipped tables and their inverses --------------------------------------------------------------
 
 def load_table(name: str) -> dict:
@@ -466,8 +539,14 @@ def _cmd(args) -> int:
         return 0
     if args.what == "surface-tension":
         seeds = None if args.seeds is None else _ints(args.seeds, "seeds")
+        if args.compare and not args.out:
+            raise ParameterError("--compare needs --out DIR (the comparison figure is written there)")
+        earlier = read_results(args.compare or (), "surface_tension.json", _check_surface_tension)
         res = calibrate_surface_tension(_floats(args.alphas, "alphas", "J"), out_dir=args.out,
                                         progress=bool(args.progress), seeds=seeds, **params)
+        if earlier:
+            res["png_compare"] = plot_surface_tension([res, *earlier],
+                                                      os.path.join(args.out, "surface_tension_compare.png"))
         rows = zip(res["alpha1"], res["gamma"], res["gamma_sem"])
         head = "alpha1 (J)     gamma (N/m)   s.e.m." + (f" (over {len(seeds)} seeds)" if seeds else "")
     else:
@@ -490,6 +569,8 @@ def _cmd(args) -> int:
         print(f"monotonic: {res['monotonic']}, span {res['span']:.1f} deg")
     if args.out:
         print(f"table and figure in {args.out}")
+    if res.get("png_compare"):
+        print(f"comparison figure: {res['png_compare']}")
     if args.ship:
         print(f"shipped table updated: {ship_table(res, _command_line(args))}")
     return 0
@@ -521,6 +602,9 @@ def register_cli(subparsers) -> None:
         q.add_argument("--set", action="append", metavar="NAME=VALUE", help=f"a {scene} scene parameter; repeatable")
         q.add_argument("--progress", action="store_true", help="show progress bars")
         if what == "surface-tension":
+            q.add_argument("--compare", nargs="+", metavar="JSON",
+                           help="also draw these earlier surface_tension.json results, with this one, in "
+                                "DIR/surface_tension_compare.png (needs --out)")
             q.add_argument("--seeds", nargs="+", metavar="N",
                            help="run every alpha1 once per seed of the initial disorder (>= 2) and report the "
                                 "ensemble mean, its error from the seed-to-seed spread, and each seed's R^2")

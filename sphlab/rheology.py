@@ -17,7 +17,7 @@ import time
 
 import numpy as np
 
-from .calibrate import _floats, run_scene, write_json
+from .calibrate import _floats, read_results, run_scene, write_json
 from .errors import ParameterError
 from .validation import check_nonnegative, check_range
 
@@ -159,16 +159,7 @@ def plot_flow_curve(curves, path: str, labels=None) -> str:
 
 def _read_curves(paths) -> list:
     """Earlier :func:`flow_curve` results (``flow_curve.json`` files) for ``--compare``."""
-    curves = []
-    for path in paths:
-        try:
-            with open(path) as fh:
-                c = json.load(fh)
-        except (OSError, ValueError) as exc:
-            raise ParameterError(f"--compare: cannot read a flow_curve.json from {path!r}: {exc}") from None
-        _check_curve(path, c)
-        curves.append(c)
-    return curves
+    return read_results(paths, "flow_curve.json", _check_curve)
 
 
 def _check_curve(path: str, c) -> None:

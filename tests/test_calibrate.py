@@ -91,6 +91,33 @@ def test_cli_surface_tension_small_run(tmp_path, capsys):
     assert "alpha1" not in res["params"] and res["params"]["seed"] == 1
 
 
+def test_cli_surface_tension_compare_draws_earlier_results_and_refuses_bad_files(tmp_path, capsys):
+    earlier = tmp_path / "fixed.json"
+    earlier.write_text(json.dumps({"alpha1": [2e-4, 5.42e-4], "gamma": [0.18, 0.29], "gamma_sem": [0.01, 0.01],
+                                   "fit": {"k": 405.0, "b": 0.1, "r2": 0.93}, "params": {"c0": 12.5}}))
+    small = ["--set", "side=5e-4", "--set", "t_end=2.5e-4", "--set", "damp_end=1.5e-4", "--set",
+             "measure_start=1.8e-4", "--set", "bulk_depth=1"]
+    out = tmp_path / "st"
+    rc = main(["calibrate", "surface-tension", "--alphas", "2e-4,5.42e-4", "--out", str(out), "--compare",
+               str(earlier), "--set", "c0_rule=cohesion", *small])
+    assert rc == 0
+    text = capsys.readouterr().out
+    png = out / "surface_tension_compare.png"
+    assert f"comparison figure: {png}" in text and png.stat().st_size > 0
+    assert cal.surface_tension_label({"params": {"c0": 12.5}}) == "standard, c0 = 12.5 m/s"
+    assert "∝ √α1" in cal.surface_tension_label({"params": {"c0": 12.5, "c0_rule": "cohesion",
+                                                                     "alpha1_ref": 5.42e-4}})
+    bad = tmp_path / "bad.json"
+    bad.write_text(json.dumps({"alpha1": [1e-4], "gamma": [0.1]}))
+    for args, msg in ((["--compare", str(bad), "--out", str(out)], "not a surface_tension.json"),
+                      (["--compare", str(tmp_path / "none.json"), "--out", str(out)], "cannot read"),
+                      (["--compare", str(earlier)], "needs --out")):
+        assert main(["calibrate", "surface-tension", "--alphas", "2e-4,5.42e-4", *args, *small]) == 2
+        assert msg in capsys.readouterr().err
+    with pytest.raises(ParameterError, match="labels"):
+        cal.plot_surface_tension([json.loads(earlier.read_text())], str(tmp_path / "x.png"), labels=["a", "b"])
+
+
 def test_seed_ensemble_is_the_mean_of_its_seeds_with_the_spread_as_its_error(capsys):
     # three tiny drops per seed set: the ensemble's arithmetic, not a calibration
     small = dict(side=5e-4, t_end=2.5e-4, damp_end=1.5e-4, measure_start=1.8e-4, bulk_depth=1.0)
