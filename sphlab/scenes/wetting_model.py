@@ -45,16 +45,17 @@ MODELS = {
     # at D = 0.0026 for γ(5.42e-4 J) = 0.28 N/m by the mechanical pressure of a bulk 8 h deep (read as the forces were
     # exerted; 0.277-0.286 N/m on drops of R = 35-71 L0, Young-Laplace consistent: docs/model.md §6f), on the smooth
     # wall at 0.51 L0: the paper-size sessile drop is not pinned and lands at 66° from a semicircle and from an 8:1
-    # layer (docs/model.md §6e, §6f).
-    # Experimental: ≈ 2.5× the run time of the others, thermal noise in every sample
+    # layer (docs/model.md §6e, §6f). With the droplet's c0_rule=cohesion its γ(α1) is linear, and it meets every
+    # criterion of the wetting calibration (docs/model.md §4g); not the paper's model (a thermostat, c0 = 20 m/s, a
+    # smooth wall), ≈ 2.5× the run time of the others, thermal noise in every sample
     "thermal": {"c0": 20.0, "pair_D": 0.0026, "wall_spacing": 0.51, "wall_model": "smooth", "thermal_speed": 0.5,
                 "bulk_depth": 8.0},
 }
 
 MODEL_PARAM = Param("wetting_model", "standard", "", "named wetting-model parameter set: standard (the calibrated "
-                    "tables), fluid (experimental, paper-size sessile drops; thin layers spread; "
-                    "docs/model.md §6c) or thermal (fluid at a temperature, DPD thermostat: the paper-size drop "
-                    "is not pinned; docs/model.md §6e); explicit values win",
+                    "tables, the capillary tube), fluid (experimental, paper-size sessile drops; thin layers "
+                    "spread; docs/model.md §6c) or thermal (fluid at a temperature, DPD thermostat: the paper-size "
+                    "drop is not pinned, its own shipped tables; docs/model.md §6e, §4g); explicit values win",
                     kind="str", choices=tuple(MODELS))
 
 
