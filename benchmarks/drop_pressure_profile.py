@@ -34,7 +34,8 @@ class ProfiledDroplet(Droplet):
 
     def observers(self, solver):
         obs = super().observers(solver)
-        self.profiles = {v: PressureProfile(self.p.L0, self.p.measure_start, self.p.sample_every, n_bins=120,
+        e = self.effective                      # the window as run (c0_rule=cohesion rescales it)
+        self.profiles = {v: PressureProfile(e.L0, e.measure_start, e.sample_every, n_bins=120,
                                             velocities=v) for v in ("evaluation", "current")}
         return obs + list(self.profiles.values())
 

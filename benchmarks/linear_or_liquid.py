@@ -37,13 +37,20 @@ from sphlab.scenes import get_scene  # noqa: E402
 from sphlab.validation import split_list  # noqa: E402
 
 ALPHAS = PAPER_ALPHA1
+#: droplet parameters a configuration may name that the kolmogorov box has not
+DROPLET_ONLY = ("c0_rule", "alpha1_ref")
 
 
 def measure(cfg: str, seeds=None) -> dict:
     """One configuration's row (see the module docstring); with ``seeds`` every drop and square once per seed."""
     t0 = time.perf_counter()
-    p = parse(cfg)
-    drop = {k: v for k, v in p.items() if k in DROPLET_KEYS}
+    # the droplet's own keys (the sound-speed rule) are no kolmogorov parameters: the yield stress is the
+    # alpha1_ref liquid's, which the rule leaves unchanged
+    items = split_list(cfg)
+    own = [a for a in items if a.split("=", 1)[0].strip() in DROPLET_ONLY]
+    p = parse(",".join(a for a in items if a not in own))
+    drop = {**{k: v for k, v in p.items() if k in DROPLET_KEYS},
+            **get_scene("droplet").parse_assignments(own)}
     cal = calibrate_surface_tension(ALPHAS, plot=False, seeds=seeds, **LINEARITY_PRESET, **drop)
     squares = [run_scene("droplet", {**SQUARE_PRESET, **drop, **({} if sd is None else {"seed": sd})})
                for sd in (seeds or [None])]
@@ -82,7 +89,9 @@ def plot(rows: list, path: str) -> str:
     r2 = [r["fit"]["r2"] for r in rows]
     spread = [r["square_spread_L0"] for r in rows]
     for r, y1, y2, d1, d2 in zip(rows, r2, spread, _offsets(rows, r2), _offsets(rows, spread)):
-        c0, lab = r["c0"], f"D = {r['pair_D']:g}" + (f", {r['config']}" if "wetting_model" in r["config"] else "")
+        c0 = r["c0"]
+        lab = f"D = {r['pair_D']:g}" + (f", {r['config']}" if "wetting_model" in r["config"] or "c0_rule" in
+                                         r["config"] else "")
         a1.plot(c0, y1, "o", color="tab:blue")
         a1.annotate(lab, (c0, y1), textcoords="offset points", xytext=(5, d1), fontsize=7)
         a2.plot(c0, y2, "o", color="tab:red")

@@ -133,9 +133,11 @@ def calibrate_surface_tension(alphas, out_dir: str | None = None, plot: bool = T
             raise ParameterError(f"seeds must be >= 2 distinct integers (one drop per seed and alpha1), got {seeds}")
     t0 = time.perf_counter()
     params = {**DROPLET_PRESET, **scene_params}
+    from .scenes import get_scene
+    for a in alphas:                  # every drop's parameters checked before the first runs (alpha1 = 0 under
+        get_scene("droplet")(**{**params, "alpha1": a})           # c0_rule = cohesion, a rescaled c0 out of range)
     runs = [[run_scene("droplet", {**params, "alpha1": a, **({} if sd is None else {"seed": sd})}, progress)
              for a in alphas] for sd in (seeds or [None])]
-    from .scenes import get_scene
     p = get_scene("droplet")(**{**params, "alpha1": alphas[0]}).p
     gam = np.array([[r["gamma"] for r in row] for row in runs])
     field = lambda key: np.array([[r[key] for r in row] for row in runs])        # noqa: E731
@@ -291,7 +293,9 @@ def surface_tension_label(result: dict) -> str:
     p = result.get("params", {})
     rule = p.get("c0_rule", "fixed")
     c0 = p.get("c0")
-    speed = (f"c0 = {c0:g} m/s" if rule == "fixed" else f"c0 ∝ √α1 ({c0:g} m/s at {p.get('alpha1_ref', 0):g} J)") \
+    from .scenes.wetting_model import ALPHA1_REF
+    ref = p.get("alpha1_ref", ALPHA1_REF)
+    speed = (f"c0 = {c0:g} m/s" if rule == "fixed" else f"c0 ∝ √α1 ({c0:g} m/s at {ref:g} J)") \
         if c0 is not None else f"c0_rule = {rule}"
     return f"{p.get('wetting_model', 'standard')}, {speed}"
 
@@ -351,12 +355,20 @@ def read_results(paths, what: str, check) -> list:
 
 
 def _check_surface_tension(path: str, r) -> None:
-    ok = (isinstance(r, dict) and isinstance(r.get("alpha1"), list) and isinstance(r.get("gamma"), list)
-          and len(r["alpha1"]) == len(r["gamma"]) >= 2 and isinstance(r.get("fit"), dict)
-          and {"k", "b", "r2"} <= set(r["fit"]))
+    """A γ(α1) result as :func:`plot_surface_tension` reads it: numbers where it needs numbers."""
+    def numbers(v, n_min=1):
+        return (isinstance(v, list) and len(v) >= n_min and all(
+            isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) for x in v))
+    ok = (isinstance(r, dict) and numbers(r.get("alpha1"), 2) and numbers(r.get("gamma"), 2)
+          and len(r["alpha1"]) == len(r["gamma"]) and isinstance(r.get("fit"), dict)
+          and numbers([r["fit"].get(k) for k in ("k", "b", "r2")], 3)
+          and (r.get("gamma_sem") is None or (numbers(r["gamma_sem"]) and len(r["gamma_sem"]) == len(r["gamma"])))
+          and isinstance(r.get("params", {}), dict)
+          and (r.get("params", {}).get("c0") is None or numbers([r["params"]["c0"]])))
     if not ok:
-        raise ParameterError(f"--compare: {path!r} is not a surface_tension.json (needs equal-length 'alpha1' "
-                             "and 'gamma' lists of >= 2 values and a 'fit' with k, b, r2)")
+        raise ParameterError(f"--compare: {path!r} is not a surface_tension.json (needs equal-length numeric "
+                             "'alpha1' and 'gamma' lists of >= 2 values, a 'fit' with numeric k, b, r2, and "
+                             "'params', if any, a mapping)")
 
 
 # --- shipped tables and their inverses --------------------------------------------------------------
@@ -401,7 +413,8 @@ def shipped_entry(result: dict, command: str) -> dict:
 
 
 def ship_table(result: dict, command: str, path: str | None = None) -> str:
-    """Write ``result`` into its shipped calibration file, replacing the entry of the same (L0, h, wetting model).
+    """Write ``result`` into its shipped calibration file, replacing the entry of the same (L0, h, wetting model,
+    c0 rule): a table of another model or sound-speed rule at that resolution is kept beside it.
 
     ``path`` defaults to the installed package's ``sphlab/data`` file (an
     editable install writes into the source tree). Returns the path written.
@@ -414,9 +427,9 @@ def ship_table(result: dict, command: str, path: str | None = None) -> str:
         data = json.load(fh)
     keep = [t for t in data["tables"] if not (math.isclose(t["L0"], entry["L0"], rel_tol=1e-6)
                                                and math.isclose(t["h"], entry["h"], rel_tol=1e-6)
-                                               and _model_of(t) == _model_of(entry))]
-    data["tables"] = sorted([*keep, entry], key=lambda t: (t["L0"], t["h"], _model_of(t) != "standard",
-                                                           _model_of(t)))
+                                               and _key_of(t) == _key_of(entry))]
+    data["tables"] = sorted([*keep, entry], key=lambda t: (t["L0"], t["h"], _key_of(t) != ("standard", "fixed"),
+                                                           _key_of(t)))
     try:
         with open(path, "w") as fh:
             json.dump(data, fh, indent=1)
@@ -431,20 +444,33 @@ def _model_of(table: dict) -> str:
     return table.get("params", {}).get("wetting_model", "standard")
 
 
-def _table_for(name: str, L0: float, h: float, model: str = "standard") -> dict:
+def _rule_of(table: dict) -> str:
+    """The droplet's sound-speed rule of a shipped entry (``fixed`` if none is recorded: the sessile tables)."""
+    return table.get("params", {}).get("c0_rule", "fixed")
+
+
+def _key_of(table: dict) -> tuple:
+    """What tells two shipped entries apart besides (L0, h): wetting model and sound-speed rule."""
+    return _model_of(table), _rule_of(table)
+
+
+def _table_for(name: str, L0: float, h: float, model: str = "standard", c0_rule: str = "fixed") -> dict:
     from .scenes.wetting_model import MODELS
     L0 = check_positive("L0", L0, "m")
     h = check_positive("h", h, "m")
-    if model not in MODELS:
+    if not isinstance(model, str) or model not in MODELS:
         raise ParameterError(f"model = {model!r} is no wetting model; valid: {', '.join(MODELS)}")
+    if not isinstance(c0_rule, str) or c0_rule not in ("fixed", "cohesion"):
+        raise ParameterError(f"c0_rule = {c0_rule!r} is no sound-speed rule; valid: fixed, cohesion")
     data = load_table(name)
     for t in data["tables"]:
         if (math.isclose(t["L0"], L0, rel_tol=1e-6) and math.isclose(t["h"], h, rel_tol=1e-6)
-                and _model_of(t) == model):
+                and _key_of(t) == (model, c0_rule)):
             return t
-    have = ", ".join(f"(L0={t['L0']:g} m, h={t['h']:g} m, {_model_of(t)})" for t in data["tables"])
-    raise ParameterError(f"no calibration for L0 = {L0:g} m, h = {h:g} m, wetting model {model!r} in {name}; "
-                         f"calibrated: {have}. Run `sphlab calibrate` at this resolution.")
+    have = ", ".join(f"(L0={t['L0']:g} m, h={t['h']:g} m, {_model_of(t)}, c0_rule={_rule_of(t)})"
+                     for t in data["tables"])
+    raise ParameterError(f"no calibration for L0 = {L0:g} m, h = {h:g} m, wetting model {model!r}, c0_rule "
+                         f"{c0_rule!r} in {name}; calibrated: {have}. Run `sphlab calibrate` at this resolution.")
 
 
 def _invert(xs, ys, target: float, what: str, unit: str, xname: str) -> float:
@@ -464,15 +490,17 @@ def _invert(xs, ys, target: float, what: str, unit: str, xname: str) -> float:
     return float(np.interp(target, ys, xs))
 
 
-def alpha1_for_gamma(gamma: float, L0: float = 2.5e-5, h: float = 7.5e-5, model: str = "standard") -> float:
+def alpha1_for_gamma(gamma: float, L0: float = 2.5e-5, h: float = 7.5e-5, model: str = "standard",
+                     c0_rule: str = "fixed") -> float:
     """The α1 (J) that gives surface tension ``gamma`` (N/m) at resolution (L0, h), from the shipped table.
 
-    ``model`` names the wetting model (``docs/model.md``). The ``thermal`` table was measured under
-    ``c0_rule=cohesion`` (its entry's ``params`` say so): its α1 holds for a liquid whose sound speed
-    follows α1, and γ is linear in α1 through the origin.
+    ``model`` names the wetting model and ``c0_rule`` the droplet's sound-speed rule the table was
+    measured under (``docs/model.md`` §4, §4g): ``fixed`` (one c0 for every α1; the standard table,
+    which the sessile and capillary scenes' fixed c0 match) or ``cohesion`` (c0 ∝ √α1; the thermal
+    table, linear through the origin). A pair with no shipped table raises, listing those there are.
     """
     g = check_real("gamma", gamma, "N/m")
-    t = _table_for(SURFACE_TENSION_TABLE, L0, h, model)
+    t = _table_for(SURFACE_TENSION_TABLE, L0, h, model, c0_rule)
     return _invert(t["alpha1"], t["gamma"], g, "gamma", "N/m", "alpha1")
 
 

@@ -42,8 +42,9 @@ def test_inverse_helpers_reproduce_table_points():
                             (cal.CONTACT_ANGLE_TABLE, "alpha2", "theta", cal.alpha2_for_theta)):
         for e in cal.load_table(name)["tables"]:
             models.add(cal._model_of(e))
+            rule = {"c0_rule": cal._rule_of(e)} if inv is cal.alpha1_for_gamma else {}
             for a, v in zip(e[x], e[y]):
-                assert inv(v, e["L0"], e["h"], model=cal._model_of(e)) == pytest.approx(a, rel=1e-9)
+                assert inv(v, e["L0"], e["h"], model=cal._model_of(e), **rule) == pytest.approx(a, rel=1e-9)
     assert {"standard", "thermal"} <= models
     # between points: monotone interpolation stays between the neighbours
     a = cal.alpha1_for_gamma(0.5 * (t["gamma"][1] + t["gamma"][2]), L0, H)
@@ -63,6 +64,12 @@ def test_inverse_helpers_reject_out_of_range_and_unknown_resolution():
         cal.alpha2_for_theta(60.0, L0, H, model="warm")
     with pytest.raises(ParameterError, match="wetting model 'fluid'"):
         cal.alpha2_for_theta(60.0, L0, H, model="fluid")
+    with pytest.raises(ParameterError, match="model"):
+        cal.alpha2_for_theta(60.0, L0, H, model=["thermal"])          # not a name: refused, not a TypeError
+    with pytest.raises(ParameterError, match="c0_rule.*valid: fixed, cohesion"):
+        cal.alpha1_for_gamma(0.2, L0, H, c0_rule="adaptive")
+    with pytest.raises(ParameterError, match="c0_rule 'cohesion'"):   # no standard table under the rule is shipped
+        cal.alpha1_for_gamma(0.2, L0, H, c0_rule="cohesion")
 
 
 def test_calibrate_bad_input_names_alpha():
@@ -91,7 +98,7 @@ def test_cli_surface_tension_small_run(tmp_path, capsys):
     assert "alpha1" not in res["params"] and res["params"]["seed"] == 1
 
 
-def test_cli_surface_tension_compare_draws_earlier_results_and_refuses_bad_files(tmp_path, capsys):
+def test_cli_surface_tension_compare_draws_earlier_results_and_refuses_bad_files(tmp_path, capsys, monkeypatch):
     earlier = tmp_path / "fixed.json"
     earlier.write_text(json.dumps({"alpha1": [2e-4, 5.42e-4], "gamma": [0.18, 0.29], "gamma_sem": [0.01, 0.01],
                                    "fit": {"k": 405.0, "b": 0.1, "r2": 0.93}, "params": {"c0": 12.5}}))
@@ -105,12 +112,23 @@ def test_cli_surface_tension_compare_draws_earlier_results_and_refuses_bad_files
     png = out / "surface_tension_compare.png"
     assert f"comparison figure: {png}" in text and png.stat().st_size > 0
     assert cal.surface_tension_label({"params": {"c0": 12.5}}) == "standard, c0 = 12.5 m/s"
-    assert "∝ √α1" in cal.surface_tension_label({"params": {"c0": 12.5, "c0_rule": "cohesion",
-                                                                     "alpha1_ref": 5.42e-4}})
-    bad = tmp_path / "bad.json"
-    bad.write_text(json.dumps({"alpha1": [1e-4], "gamma": [0.1]}))
-    for args, msg in ((["--compare", str(bad), "--out", str(out)], "not a surface_tension.json"),
-                      (["--compare", str(tmp_path / "none.json"), "--out", str(out)], "cannot read"),
+    assert "∝ √α1 (12.5 m/s at 0.000542 J)" in cal.surface_tension_label({"params": {"c0": 12.5,
+                                                                                       "c0_rule": "cohesion"}})
+    # bad files are refused before any drop runs (a typo must not cost the calibration)
+    def no_run(*a, **k):
+        raise AssertionError("a drop ran before --compare was checked")
+    monkeypatch.setattr(cal, "calibrate_surface_tension", no_run)
+    good = json.loads(earlier.read_text())
+    bads = [{"alpha1": [1e-4], "gamma": [0.1]}, {**good, "alpha1": ["2e-4", "5.42e-4"]},
+            {**good, "fit": {"k": "x", "b": 0.1, "r2": 0.9}}, {**good, "params": [1, 2]},
+            {**good, "params": {"c0": "fast"}}, {**good, "gamma_sem": [0.01]}, [1, 2]]
+    for i, b in enumerate(bads):
+        bad = tmp_path / f"bad{i}.json"
+        bad.write_text(json.dumps(b))
+        assert main(["calibrate", "surface-tension", "--alphas", "2e-4,5.42e-4", "--compare", str(bad), "--out",
+                     str(out), *small]) == 2, b
+        assert "not a surface_tension.json" in capsys.readouterr().err
+    for args, msg in ((["--compare", str(tmp_path / "none.json"), "--out", str(out)], "cannot read"),
                       (["--compare", str(earlier)], "needs --out")):
         assert main(["calibrate", "surface-tension", "--alphas", "2e-4,5.42e-4", *args, *small]) == 2
         assert msg in capsys.readouterr().err
@@ -237,3 +255,13 @@ def test_ship_table_replaces_the_entry_of_its_resolution(tmp_path):
     tabs = json.loads(path.read_text())["tables"]
     assert [(t["L0"], cal._model_of(t)) for t in tabs] == [(L0, "standard"), (L0, "thermal"), (5e-5, "standard")]
     assert tabs[0]["theta"] == [130.123, 80.0] and tabs[1]["theta"] == [149.0, 61.0]
+    # and a table of another sound-speed rule: a standard table under c0_rule=cohesion keeps the fixed-c0 one
+    st = tmp_path / "st.json"
+    fixed = {"L0": L0, "h": H, "alpha1": [1e-4, 5e-4], "gamma": [0.14, 0.28], "params": {"c0_rule": "fixed"}}
+    st.write_text(json.dumps({"version": 1, "tables": [fixed]}))
+    res_st = {"quantity": "surface_tension", "L0": L0, "h": H, "alpha1": [1e-4, 5e-4], "gamma": [0.05, 0.27],
+              "gamma_std": [0.0, 0.0], "radius": [1e-3, 1e-3], "params": {"c0_rule": "cohesion"}, "wall_seconds": 1.0}
+    cal.ship_table(res_st, "sphlab calibrate surface-tension --alphas 1e-4 5e-4 --set c0_rule=cohesion", str(st))
+    tabs = json.loads(st.read_text())["tables"]
+    assert [cal._key_of(t) for t in tabs] == [("standard", "fixed"), ("standard", "cohesion")]
+    assert tabs[0] == fixed

@@ -280,10 +280,12 @@ def test_under_the_cohesion_rule_gamma_is_linear_in_alpha1(laplace_runs):
 
 @pytest.mark.filterwarnings("ignore:droplet. a drop of radius")        # a 7 L0 drop: gamma is not read
 def test_the_cohesion_rule_rescales_the_thermostat_too():
-    """Under the rule the thermostat's speed and rate scale with c0: a thermal drop at α1 = 1e-4 J retraces the
-    5.42e-4 J one, its positions equal and its velocities ∝ √α1 (a speed left unscaled would break this)."""
-    kw = dict(side=14 * L0, start="circle", thermal_speed=0.5, damp_start=2e-5, damp_end=6e-5, measure_start=8e-5,
-              t_end=1e-4, c0_rule="cohesion")
+    """Under the rule the thermostat's speed and rate scale with c0: a drop of the `thermal` wetting model at
+    α1 = 1e-4 J retraces the 5.42e-4 J one, its positions equal and its velocities ∝ √α1 (a speed left unscaled
+    would break this: without thermostat_rate in the list, 99 against 117 steps) — so its γ(α1), like every
+    model's, is linear under the rule."""
+    kw = dict(side=14 * L0, start="circle", wetting_model="thermal", damp_start=2e-5, damp_end=6e-5,
+              measure_start=8e-5, t_end=1e-4, c0_rule="cohesion")
     runs = {}
     for a in (5.42e-4, 1e-4):
         sc = Droplet(alpha1=a, **kw)
@@ -301,8 +303,22 @@ def test_the_cohesion_rule_needs_a_cohesion():
     from sphlab.errors import ParameterError
     with pytest.raises(ParameterError, match="alpha1 > 0"):
         Droplet(alpha1=0.0, c0_rule="cohesion")
-    with pytest.raises(ParameterError, match="alpha1_ref"):
-        Droplet(alpha1_ref=-1.0, c0_rule="cohesion")
+    # a rescaled value must stay in its parameter's range: alpha1 = 1e3 J would run at c0 = 1.7e4 m/s
+    with pytest.raises(ParameterError, match=r"c0_rule = 'cohesion'.*c0 becomes 16978.9.*valid range"):
+        Droplet(alpha1=1e3, c0_rule="cohesion")
+    with pytest.raises(ParameterError, match=r"dt becomes.*parameter 'dt'"):
+        Droplet(alpha1=1e-12, dt=1e-3, c0_rule="cohesion")
+    # in a calibration every drop is checked before the first runs
+    from sphlab import calibrate
+    ran = []
+    monkey = calibrate.run_scene
+    try:
+        calibrate.run_scene = lambda *a, **k: ran.append(a) or monkey(*a, **k)
+        with pytest.raises(ParameterError, match="alpha1 > 0"):
+            calibrate.calibrate_surface_tension([1e-4, 0.0], c0_rule="cohesion")
+    finally:
+        calibrate.run_scene = monkey
+    assert ran == []
     with pytest.raises(ParameterError, match="c0_rule"):
         Droplet(c0_rule="adaptive")
     sc = Droplet(alpha1=5.42e-4, c0_rule="cohesion")

@@ -123,11 +123,18 @@ def test_thermal_model_meets_the_sessile_criteria_at_ci_size(thermal_runs):
     assert s["base_width"] > 2 * Sessile(**SESSILE_PRESET).semicircle_radius + 4 * 2.5e-5             # it advanced
     assert q["base_width"] < np.sqrt(4 * 0.6e-6) - 1.5 * 2.5e-5                                  # it receded
     assert abs(s["angle"] - q["angle"]) <= 12.0
+    assert q["angle"] < s["angle"]              # the receded angle below the advanced one, as hysteresis orders them
     for m in (s, q):
         assert m["angle_max"] - m["angle_min"] < 6.0                                            # settled
     th = [r["a1e-4"]["angle"], r["a3.5e-4"]["angle"], s["angle"]]
     assert th[0] > th[1] > th[2] and th[0] - th[2] >= 50.0
-    assert s["angle"] == pytest.approx(59.9, abs=2.0) and th[0] == pytest.approx(149.8, abs=3.0)
+    # on the shipped thermal table (1e-4, 5.69e-4 J) and at the measured 102.2 deg between its points
+    from sphlab.calibrate import CONTACT_ANGLE_TABLE, _table_for
+    tab = _table_for(CONTACT_ANGLE_TABLE, 2.5e-5, 7.5e-5, model="thermal")
+    a2, theta = np.asarray(tab["alpha2"]), np.asarray(tab["theta"])
+    assert th[0] == pytest.approx(float(theta[np.isclose(a2, 1e-4)][0]), abs=1.0)
+    assert s["angle"] == pytest.approx(float(theta[np.isclose(a2, 5.69e-4)][0]), abs=1.0)
+    assert th[1] == pytest.approx(102.2, abs=3.0) and q["angle"] == pytest.approx(55.3, abs=4.0)
     # the smooth wall's rows lie (k + 1/2) s behind its face y = 0: a particle above the face is farther than s/2
     # from the top row, the particle wall's criterion (test_no_liquid_enters_the_solid); measured min 0.13 L0
     for name, m in r.items():

@@ -257,6 +257,9 @@ class Scene(ABC):
         resume : bool
             Continue from ``out_dir/checkpoint.npz``, with what the scene's
             observers had recorded up to it (so the measurement covers the whole run).
+        t_end : float, optional
+            Simulated end time (s) of the run as it is integrated, i.e. in the units of
+            :attr:`effective` (the scene's ``t_end`` as rescaled by a ``c0_rule``); default its ``t_end``.
         """
         from ..io import load_checkpoint, save_snapshot
         from ..observers import Checkpointer, SnapshotWriter, restore_observers

@@ -213,6 +213,17 @@ class Droplet(Scene):
     def __init__(self, **overrides) -> None:
         super().__init__(**wm.with_model(type(self), overrides))
         self._effective = wm.cohesion_scaled(self.p)
+        if self._effective is not self.p:
+            # a rescaled value must still lie in its parameter's range (c0 <= 1e4 m/s, dt <= 1 s, ...)
+            table = self.param_table()
+            for k, v in self._effective.items():
+                if v != self.p[k]:
+                    try:
+                        table[k].validate(v)
+                    except ParameterError as exc:
+                        raise ParameterError(f"under c0_rule = 'cohesion' (alpha1 = {self.p.alpha1:g} J, "
+                                             f"alpha1_ref = {self.p.alpha1_ref:g} J) {k} becomes {v:g}: {exc}; "
+                                             "bring alpha1 closer to alpha1_ref or set c0_rule=fixed") from None
 
     @property
     def effective(self):
