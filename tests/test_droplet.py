@@ -325,3 +325,7 @@ def test_the_cohesion_rule_needs_a_cohesion():
     assert sc.effective == sc.p                      # at alpha1_ref the rule changes nothing
     d = Droplet()
     assert d.p.c0_rule == "fixed" and d.effective is d.p
+    sc = Droplet(alpha1=1e-4, c0_rule="cohesion")
+    assert sc.effective.c0 == pytest.approx(12.5 * math.sqrt(1e-4 / 5.42e-4))
+    sc.p["alpha1"] = 5.42e-4                         # the effective values follow p; they are no stale copy
+    assert sc.effective.c0 == 12.5

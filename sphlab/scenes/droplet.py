@@ -212,11 +212,11 @@ class Droplet(Scene):
 
     def __init__(self, **overrides) -> None:
         super().__init__(**wm.with_model(type(self), overrides))
-        self._effective = wm.cohesion_scaled(self.p)
-        if self._effective is not self.p:
+        e = self.effective
+        if e is not self.p:
             # a rescaled value must still lie in its parameter's range (c0 <= 1e4 m/s, dt <= 1 s, ...)
             table = self.param_table()
-            for k, v in self._effective.items():
+            for k, v in e.items():
                 if v != self.p[k]:
                     try:
                         table[k].validate(v)
@@ -227,8 +227,11 @@ class Droplet(Scene):
 
     @property
     def effective(self):
-        """The parameters the run uses: ``p`` with the ``c0_rule`` applied (speeds, rates and times rescaled)."""
-        return self._effective
+        """The parameters the run uses: ``p`` with the ``c0_rule`` applied (speeds, rates and times rescaled).
+
+        Derived from ``p`` on every access, so it never lags behind it (``p`` itself under ``fixed``).
+        """
+        return wm.cohesion_scaled(self.p)
 
     def check(self):
         p = self.p
