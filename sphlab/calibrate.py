@@ -28,7 +28,8 @@ from importlib import resources
 import numpy as np
 
 from .errors import ParameterError
-from .validation import check_array, check_int, check_nonnegative, check_positive, check_real, split_list
+from .validation import (check_array, check_choice, check_int, check_nonnegative, check_positive, check_real,
+                         split_list)
 
 #: droplet settings of the calibration runs (a circle start of radius ≈ 29 L0 at the default L0 =
 #: 25 µm, damped relaxation, short averaging window); user parameters override them
@@ -134,11 +135,12 @@ def calibrate_surface_tension(alphas, out_dir: str | None = None, plot: bool = T
     t0 = time.perf_counter()
     params = {**DROPLET_PRESET, **scene_params}
     from .scenes import get_scene
-    for a in alphas:                  # every drop's parameters checked before the first runs (alpha1 = 0 under
-        get_scene("droplet")(**{**params, "alpha1": a})           # c0_rule = cohesion, a rescaled c0 out of range)
+    # every drop's parameters checked before the first run (alpha1 = 0 under c0_rule = cohesion, a rescaled c0
+    # out of range): a bad last alpha1 must not cost the others
+    checked = [get_scene("droplet")(**{**params, "alpha1": a}) for a in alphas]
+    p = checked[0].p
     runs = [[run_scene("droplet", {**params, "alpha1": a, **({} if sd is None else {"seed": sd})}, progress)
              for a in alphas] for sd in (seeds or [None])]
-    p = get_scene("droplet")(**{**params, "alpha1": alphas[0]}).p
     gam = np.array([[r["gamma"] for r in row] for row in runs])
     field = lambda key: np.array([[r[key] for r in row] for row in runs])        # noqa: E731
     out = {"quantity": "surface_tension", "alpha1": alphas, "gamma": gam.mean(axis=0).tolist(),
@@ -337,11 +339,15 @@ def plot_surface_tension(results, path: str, labels=None) -> str:
     return path
 
 
-def read_results(paths, what: str, check) -> list:
+def read_results(paths, what: str, check, out_dir: str | None) -> list:
     """Earlier results (JSON files named ``what``) for a ``--compare`` option, read and checked before any run.
 
-    ``check(path, result)`` raises :class:`~sphlab.errors.ParameterError` for a file that is not one.
+    ``check(path, result)`` raises :class:`~sphlab.errors.ParameterError` for a file that is not one; a
+    comparison without ``out_dir`` (``--out``, where its figure goes) is refused too.
     """
+    paths = list(paths or ())
+    if paths and not out_dir:
+        raise ParameterError("--compare needs --out DIR (the comparison figure is written there)")
     out = []
     for path in paths:
         try:
@@ -455,13 +461,11 @@ def _key_of(table: dict) -> tuple:
 
 
 def _table_for(name: str, L0: float, h: float, model: str = "standard", c0_rule: str = "fixed") -> dict:
-    from .scenes.wetting_model import MODELS
+    from .scenes.wetting_model import C0_RULES, MODELS
     L0 = check_positive("L0", L0, "m")
     h = check_positive("h", h, "m")
-    if not isinstance(model, str) or model not in MODELS:
-        raise ParameterError(f"model = {model!r} is no wetting model; valid: {', '.join(MODELS)}")
-    if not isinstance(c0_rule, str) or c0_rule not in ("fixed", "cohesion"):
-        raise ParameterError(f"c0_rule = {c0_rule!r} is no sound-speed rule; valid: fixed, cohesion")
+    check_choice("model", model, MODELS)
+    check_choice("c0_rule", c0_rule, C0_RULES)
     data = load_table(name)
     for t in data["tables"]:
         if (math.isclose(t["L0"], L0, rel_tol=1e-6) and math.isclose(t["h"], h, rel_tol=1e-6)
@@ -567,9 +571,7 @@ def _cmd(args) -> int:
         return 0
     if args.what == "surface-tension":
         seeds = None if args.seeds is None else _ints(args.seeds, "seeds")
-        if args.compare and not args.out:
-            raise ParameterError("--compare needs --out DIR (the comparison figure is written there)")
-        earlier = read_results(args.compare or (), "surface_tension.json", _check_surface_tension)
+        earlier = read_results(args.compare, "surface_tension.json", _check_surface_tension, args.out)
         res = calibrate_surface_tension(_floats(args.alphas, "alphas", "J"), out_dir=args.out,
                                         progress=bool(args.progress), seeds=seeds, **params)
         if earlier:

@@ -157,9 +157,9 @@ def plot_flow_curve(curves, path: str, labels=None) -> str:
     return path
 
 
-def _read_curves(paths) -> list:
-    """Earlier :func:`flow_curve` results (``flow_curve.json`` files) for ``--compare``."""
-    return read_results(paths, "flow_curve.json", _check_curve)
+def _read_curves(paths, out_dir: str | None) -> list:
+    """Earlier :func:`flow_curve` results (``flow_curve.json`` files) for ``--compare`` (needs ``out_dir``)."""
+    return read_results(paths, "flow_curve.json", _check_curve, out_dir)
 
 
 def _check_curve(path: str, c) -> None:
@@ -180,9 +180,7 @@ def _cmd(args) -> int:
     from .scenes import get_scene
     params = get_scene("kolmogorov").parse_assignments(args.set, reserved={"stress": "--stresses"})
     # checked before the runs, so that a typo does not cost the whole flow curve
-    if args.compare and not args.out:
-        raise ParameterError("--compare needs --out DIR (the comparison figure is written there)")
-    earlier = _read_curves(args.compare or ())
+    earlier = _read_curves(args.compare, args.out)
     res = flow_curve(_floats(args.stresses, "stresses", "Pa"), out_dir=args.out, progress=bool(args.progress),
                      **params)
     png = None

@@ -299,7 +299,7 @@ def test_the_cohesion_rule_rescales_the_thermostat_too():
     assert np.abs(v0).max() > 0.1                      # a thermal drop: the check compares motion, not rest
 
 
-def test_the_cohesion_rule_needs_a_cohesion():
+def test_the_cohesion_rule_needs_a_cohesion(monkeypatch):
     from sphlab.errors import ParameterError
     with pytest.raises(ParameterError, match="alpha1 > 0"):
         Droplet(alpha1=0.0, c0_rule="cohesion")
@@ -311,13 +311,9 @@ def test_the_cohesion_rule_needs_a_cohesion():
     # in a calibration every drop is checked before the first runs
     from sphlab import calibrate
     ran = []
-    monkey = calibrate.run_scene
-    try:
-        calibrate.run_scene = lambda *a, **k: ran.append(a) or monkey(*a, **k)
-        with pytest.raises(ParameterError, match="alpha1 > 0"):
-            calibrate.calibrate_surface_tension([1e-4, 0.0], c0_rule="cohesion")
-    finally:
-        calibrate.run_scene = monkey
+    monkeypatch.setattr(calibrate, "run_scene", lambda *a, **k: ran.append(a))
+    with pytest.raises(ParameterError, match="alpha1 > 0"):
+        calibrate.calibrate_surface_tension([1e-4, 0.0], c0_rule="cohesion")
     assert ran == []
     with pytest.raises(ParameterError, match="c0_rule"):
         Droplet(c0_rule="adaptive")

@@ -212,18 +212,6 @@ class Droplet(Scene):
 
     def __init__(self, **overrides) -> None:
         super().__init__(**wm.with_model(type(self), overrides))
-        e = self.effective
-        if e is not self.p:
-            # a rescaled value must still lie in its parameter's range (c0 <= 1e4 m/s, dt <= 1 s, ...)
-            table = self.param_table()
-            for k, v in e.items():
-                if v != self.p[k]:
-                    try:
-                        table[k].validate(v)
-                    except ParameterError as exc:
-                        raise ParameterError(f"under c0_rule = 'cohesion' (alpha1 = {self.p.alpha1:g} J, "
-                                             f"alpha1_ref = {self.p.alpha1_ref:g} J) {k} becomes {v:g}: {exc}; "
-                                             "bring alpha1 closer to alpha1_ref or set c0_rule=fixed") from None
 
     @property
     def effective(self):
@@ -231,7 +219,7 @@ class Droplet(Scene):
 
         Derived from ``p`` on every access, so it never lags behind it (``p`` itself under ``fixed``).
         """
-        return wm.cohesion_scaled(self.p)
+        return wm.cohesion_scaled(self.p, self.param_table())
 
     def check(self):
         p = self.p
@@ -241,7 +229,8 @@ class Droplet(Scene):
             raise ParameterError(f"damp_start ({p.damp_start:g} s) must be <= damp_end ({p.damp_end:g} s)")
         if p.measure_start >= p.t_end:
             raise ParameterError(f"measure_start ({p.measure_start:g} s) must be < t_end ({p.t_end:g} s)")
-        wm.cohesion_factor(p)                    # alpha1 = 0 under c0_rule = cohesion: a clear error now
+        # under c0_rule = cohesion: alpha1 = 0, or a rescaled value out of its range, is refused now, not at build()
+        wm.cohesion_scaled(p, self.param_table())
 
     @property
     def h(self) -> float:

@@ -109,9 +109,11 @@ def thermostat_forces(p) -> list:
 #: rule (Table 1's α1: the shipped model's c0 = 12.5 m/s belongs to it)
 ALPHA1_REF = 5.42e-4
 
-#: parameters that scale like a speed or a rate (∝ √α1) and like a time (∝ 1/√α1) under the ``cohesion`` rule
-COHESION_SPEEDS = ("c0", "thermal_speed", "thermostat_rate", "damping")
-COHESION_TIMES = ("damp_start", "damp_end", "measure_start", "t_end", "dt")
+#: under the ``cohesion`` rule a parameter scales as (√(α1/α1_ref))^power, the power read from its unit: speeds and
+#: rates with the speed scale, times against it; every other unit (lengths, energies, ratios) is unchanged
+COHESION_POWERS = {"m/s": 1, "1/s": 1, "s": -1}
+#: the sound-speed rules a droplet (and a shipped γ table) can be under
+C0_RULES = ("fixed", "cohesion")
 
 SOUND_SPEED_PARAMS = (
     Param("c0_rule", "fixed", "", "sound speed across alpha1: fixed (c0 as given for every alpha1, the "
@@ -119,7 +121,7 @@ SOUND_SPEED_PARAMS = (
           "with the capillary speed V_max ~ sqrt(alpha1): c0, thermal_speed and the damping and thermostat rates "
           "scale by "
           "sqrt(alpha1/alpha1_ref), every time by sqrt(alpha1_ref/alpha1); docs/model.md §4g)", kind="str",
-          choices=("fixed", "cohesion")),
+          choices=C0_RULES),
     Param("alpha1_ref", ALPHA1_REF, "J", "the alpha1 at which c0, the rates and the times are stated under "
           "c0_rule=cohesion", lo=0.0, lo_open=True),
 )
@@ -144,20 +146,28 @@ def cohesion_factor(p) -> float:
     return math.sqrt(p.alpha1 / p.alpha1_ref)
 
 
-def cohesion_scaled(p):
-    """A copy of the resolved parameters ``p`` with the ``cohesion`` rule applied (``p`` itself under ``fixed``).
+def cohesion_scaled(p, table: dict):
+    """The resolved parameters ``p`` with the ``cohesion`` rule applied (``p`` itself under ``fixed``).
 
-    Speeds and rates (:data:`COHESION_SPEEDS`) are multiplied by :func:`cohesion_factor`, times
-    (:data:`COHESION_TIMES`) divided by it; only the names ``p`` has are touched.
+    ``table`` is the scene's parameter table (``Scene.param_table()``): each parameter is rescaled by
+    the power of :func:`cohesion_factor` its unit has in :data:`COHESION_POWERS` (c0, thermal_speed,
+    thermostat_rate, damping up; damp_start, damp_end, measure_start, t_end, dt down for the droplet)
+    and must still lie in its range, or :class:`~sphlab.errors.ParameterError` names the rule.
     """
+    from ..errors import ParameterError
     s = cohesion_factor(p)
     if s == 1.0:
         return p
     q = type(p)(p)
-    for k in COHESION_SPEEDS:
-        if k in q:
-            q[k] = q[k] * s
-    for k in COHESION_TIMES:
-        if k in q:
-            q[k] = q[k] / s
+    for k, prm in table.items():
+        power = COHESION_POWERS.get(prm.unit)
+        if power is None or k not in q:
+            continue
+        q[k] = q[k] * s ** power
+        try:
+            prm.validate(q[k])
+        except ParameterError as exc:
+            raise ParameterError(f"under c0_rule = 'cohesion' (alpha1 = {p.alpha1:g} J, alpha1_ref = "
+                                 f"{p.alpha1_ref:g} J) {k} becomes {q[k]:g}: {exc}; bring alpha1 closer to "
+                                 "alpha1_ref or set c0_rule=fixed") from None
     return q
