@@ -591,7 +591,8 @@ def _cmd(args) -> int:
         print(f"{a:<14.4g} {v:<13.5g} {s:.3g}")
     if "fit" in res:
         f = res["fit"]
-        print(f"fit: gamma = {f['k']:.5g} * alpha1 + {f['b']:.4g}  (R^2 = {f['r2']:.4f})")
+        print(f"fit: gamma = {f['k']:.5g} * alpha1 {'-' if f['b'] < 0 else '+'} {abs(f['b']):.4g}  "
+              f"(R^2 = {f['r2']:.4f})")
         if "fit_seeds" in res:
             r2 = [g["r2"] for g in res["fit_seeds"]]
             print(f"each seed's own fit: R^2 = {min(r2):.4f} ... {max(r2):.4f} (seeds {res['seeds']})")

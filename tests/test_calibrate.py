@@ -111,6 +111,8 @@ def test_cli_surface_tension_compare_draws_earlier_results_and_refuses_bad_files
     text = capsys.readouterr().out
     png = out / "surface_tension_compare.png"
     assert f"comparison figure: {png}" in text and png.stat().st_size > 0
+    fit = next(line for line in text.splitlines() if line.startswith("fit: gamma = "))
+    assert "+ -" not in fit and "- -" not in fit            # a negative intercept reads "- 3.9e-13", not "+ -3.9e-13"
     assert cal.surface_tension_label({"params": {"c0": 12.5}}) == "standard, c0 = 12.5 m/s"
     assert "∝ √α1 (12.5 m/s at 0.000542 J)" in cal.surface_tension_label({"params": {"c0": 12.5,
                                                                                        "c0_rule": "cohesion"}})

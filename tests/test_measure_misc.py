@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from sphlab.errors import ParameterError
+from sphlab.errors import ParameterError, ParameterTypeError
 from sphlab.measure import (bootstrap, bracke_1989, bulk_mask, cos_difference, cox_1986,
                             fit_power_law, free_surface, jiang_1979, laplace_slope,
                             seebergh_berg_1992, surface_indicators, virial_pressure, windowed,
@@ -256,3 +256,8 @@ def test_power_law_angle_inverts_eq2_and_has_no_angle_beyond_its_range():
     assert np.isnan(power_law_angle(10.0, 65.0, 1.2, 0.5, "advance"))        # cos θd < -1
     with pytest.raises(ParameterError, match="direction"):
         power_law_angle(ca, 65.0, 1.2, 0.5, "sideways")
+    for bad, what in (((-1e-3,), "ca"), ((ca, 190.0), "theta_s"), ((ca, 65.0, -0.1), "A"),
+                      ((ca, 65.0, 1.2, float("nan")), "B"), ((ca, 65.0, 1.2, "half"), "B")):
+        args = (*bad, *(ca, 65.0, 1.2, 0.5)[len(bad):])
+        with pytest.raises((ParameterError, ParameterTypeError), match=what):
+            power_law_angle(*args)

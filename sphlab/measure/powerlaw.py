@@ -22,7 +22,7 @@ import numpy as np
 from scipy.optimize import curve_fit
 
 from ..errors import ParameterError
-from ..validation import check_array, check_choice, check_real
+from ..validation import check_array, check_choice, check_nonnegative, check_range, check_real
 
 __all__ = ["PowerLawFit", "fit_power_law", "cos_difference", "power_law_angle", "jiang_1979", "bracke_1989",
            "seebergh_berg_1992", "cox_1986"]
@@ -127,7 +127,7 @@ def cos_difference(theta_d, theta_s):
 def _angles(ca, theta_s):
     c = check_array("ca", ca)
     if np.any(c < 0):
-        raise ParameterError("ca must be >= 0 (valid range: [0, inf)) for the advancing correlations")
+        raise ParameterError("ca must be >= 0 (valid range: [0, inf))")
     t = check_array("theta_s", theta_s)
     if np.any((t < 0) | (t > 180)):
         raise ParameterError("theta_s must lie in [0, 180] degrees")
@@ -150,9 +150,12 @@ def power_law_angle(ca, theta_s: float, A: float, B: float, direction: str = "ad
     """θd (deg) of Eq. 2 at ``ca``: ``cos θd = cos θs ∓ A Ca^B`` (− advancing, + receding); NaN where the law
     leaves [−1, 1]. The inverse of :func:`fit_power_law` for drawing a fitted law as angles."""
     check_choice("direction", direction, ("advance", "recede"))
-    c = check_array("ca", ca)
+    c, _ = _angles(ca, 0.0)
+    ts = check_range("theta_s", theta_s, 0.0, 180.0, "deg")
+    A = check_nonnegative("A", A)
+    B = check_real("B", B)
     sign = 1.0 if direction == "advance" else -1.0
-    return _angle_of_cos(np.cos(np.radians(check_real("theta_s", theta_s, "deg"))) - sign * A * c ** B)
+    return _angle_of_cos(np.cos(np.radians(ts)) - sign * A * c ** B)
 
 
 def jiang_1979(ca, theta_s):
