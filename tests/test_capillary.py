@@ -577,6 +577,34 @@ def test_fig6_benchmark_cases_cover_the_ramp_and_sample_fast_runs_finely():
     assert [c["seed"] for c in seeded] == [1, 2] and all(c["t_end"] == old[0]["t_end"] for c in seeded)
 
 
+def test_wall_spacing_benchmark_pairs_cases_and_table():
+    """benchmarks/wall_spacing.py: each (spacing, alpha2, seed) gets an advancing and a receding probe and the
+    receding dip run; the table takes the starts' angles from the probes and θ − θs from the dip run."""
+    import importlib.util
+    from pathlib import Path
+    path = Path(__file__).resolve().parents[1] / "benchmarks" / "wall_spacing.py"
+    spec = importlib.util.spec_from_file_location("wall_spacing", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    assert mod.parse_pairs("0.74:5.3e-4, 0.76:5.69e-4") == [(0.74, 5.3e-4), (0.76, 5.69e-4)]
+    for bad in ("0.74", "0.74:x", "0.74:1:2", ""):
+        with pytest.raises(SystemExit, match="--pairs"):
+            mod.parse_pairs(bad)
+    cases = mod.cases([(0.74, 5.3e-4)], [1, 2], 0.02)
+    assert len(cases) == 6 and {c["seed"] for c in cases} == {1, 2}
+    assert [c["direction"] for c in cases[:3]] == ["advance", "recede", "recede"] and cases[2]["speed"] == 0.02
+    for c in cases:
+        get_scene("capillary")(**c)                                    # every case is a valid scene
+    m = {0: (81.0, 80.5), 1: (73.0, 72.0), 2: (73.0, 58.0)}
+    recs = [{"status": "ok", "params": c, "measured": {"theta_start": m[i % 3][0], "theta": m[i % 3][1]}}
+            for i, c in enumerate(cases[:3])]
+    recs.append({"status": "failed", "params": cases[3], "error": "RuntimeError: x"})
+    rows = mod.table(recs, 0.02)
+    assert rows[0] == {"wall_spacing": 0.74, "alpha2": 5.3e-4, "seed": 1, "theta_advance": 81.0,
+                       "theta_recede": 73.0, "dip": -15.0, "hysteresis": 8.0}
+    assert rows[1]["errors"] == ["RuntimeError: x"] and "hysteresis" not in rows[1]
+
+
 def test_theta_ca_figure_against_each_runs_own_start_draws_the_mean_over_starts():
     """Three starts at 76, 80 and 88° that each rise by 2, 4 and 6° at a speed: the figure's points are those
     rises (mean and standard error over starts), not the starts' spread."""
