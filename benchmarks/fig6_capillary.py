@@ -22,6 +22,9 @@ three starts, ≈ 40 min on two cores):
 
     python benchmarks/fig6_capillary.py --out runs/fig6r --speeds 2e-4,1e-3,5e-3,2e-2,1e-1,3e-1,7e-1 \
         --ramp 5e-4 --min-samples 40 --seeds 1,2,3 --workers 2
+
+The same with ``--preset coarse_w74`` (the wall lattice at 0.74 L0, α2 = 5.3e-4 J) is the configuration that
+meets the issue's Fig. 6 criteria (twentieth run: 84 cases, 46 min on two cores).
 """
 from __future__ import annotations
 

@@ -906,6 +906,40 @@ def test_coarse_smooth_tube_moves_the_angles_only_with_fvis(tmp_path):
         assert sign * (th - ts) >= 10.0
 
 
+def test_coarse_w74_preset_is_the_coarse_tube_with_its_wall_lattice_at_074_L0():
+    cls = get_scene("capillary")
+    sc = cls(preset="coarse_w74")
+    assert (sc.p.L0, sc.p.h_factor, sc.p.wall_model, sc.p.wall_spacing, sc.p.alpha2) == \
+        (5e-5, 3.0, "particles", 0.74, 5.3e-4)
+    same = cls(preset="coarse", wall_spacing=0.74, alpha2=5.3e-4)          # how the twentieth run set it
+    assert sc._relax_key() == same._relax_key() and sc._relax_key() != cls(preset="coarse")._relax_key()
+    P = sc.geometry()
+    walls = P.x[P.fields["tag"] == 1]
+    dy = np.diff(np.unique(np.round(walls[:, 1] / sc.p.L0, 6)))
+    assert dy == pytest.approx(0.74, abs=1e-6)                            # the side walls' lattice
+    sub = P.x[P.fields["tag"] == 2]
+    assert np.diff(np.unique(np.round(sub[:, 0] / sc.p.L0, 6))) == pytest.approx(24 / 32, abs=1e-6)
+
+
+@pytest.mark.slow
+def test_coarse_w74_receding_line_slides_where_the_076_lattice_sticks(tmp_path):
+    """Receding at 20 mm/s without F_vis, one start (seed 2), 60 ms: on the 0.76 L0 lattice (the ``coarse``
+    preset) the line sticks and the angle falls 15.7° below its start; on the 0.74 L0 lattice (``coarse_w74``) it
+    stays within 1° (twentieth run: −0.3°). And that wall keeps a static hysteresis: its advancing start lies
+    above its receding one (81.4° against 73.4°). ≈ 6 min."""
+    got = {}
+    for preset, direction, speed in (("coarse", "recede", 0.02), ("coarse_w74", "recede", 0.02),
+                                     ("coarse_w74", "advance", 0.7)):
+        m = get_scene("capillary")(preset=preset, seed=2, direction=direction, speed=speed, eta_star=0.0,
+                                   ramp=5e-4, cache=str(tmp_path)).run().measured
+        got[preset, direction] = (m["theta"], m["theta_start"])
+    th, ts = got["coarse", "recede"]
+    assert th - ts < -10.0
+    th, ts = got["coarse_w74", "recede"]
+    assert abs(th - ts) < 2.0
+    assert got["coarse_w74", "advance"][1] - ts > 4.0
+
+
 def test_coarse_smooth_preset_is_the_coarse_tube_with_smooth_walls_and_its_alpha2():
     cls = get_scene("capillary")
     sc = cls(preset="coarse_smooth")
