@@ -22,9 +22,10 @@ import json
 import os
 import statistics
 
+from sphlab.errors import ParameterError
 from sphlab.scenes import get_scene
 from sphlab.sweep import Sweep
-from sphlab.validation import split_list
+from sphlab.validation import check_positive, split_list
 
 PROBE = {"speed": 0.7, "ramp": 5e-4, "eta_star": 0.0}      # a 1.7 ms run: only its start's angle is read
 
@@ -35,9 +36,13 @@ def parse_pairs(text: str) -> list[tuple[float, float]]:
     for item in split_list(text):
         try:
             s, a = (float(v) for v in item.split(":"))
-        except ValueError:
-            raise SystemExit(f"--pairs: each item must be SPACING:ALPHA2 (L0:J), got {item!r}") from None
-        out.append((s, a))
+            pair = (check_positive("--pairs spacing", s, "L0"), check_positive("--pairs alpha2", a, "J"))
+        except (ValueError, ParameterError) as exc:
+            raise SystemExit(f"--pairs: each item must be SPACING:ALPHA2 (L0:J), both > 0, got {item!r}"
+                             f" ({exc})") from None
+        if pair in out:
+            raise SystemExit(f"--pairs: {item!r} is given twice")
+        out.append(pair)
     if not out:
         raise SystemExit("--pairs: give at least one SPACING:ALPHA2")
     return out
@@ -55,18 +60,21 @@ def cases(pairs, seeds, dip: float | None) -> list[dict]:
     return out
 
 
-def table(records: list[dict], dip: float | None) -> list[dict]:
+def table(records: list[dict]) -> list[dict]:
     """One row per (spacing, alpha2, seed): θs,a, θs,r, their difference and the dip run's θ − θs."""
     rows: dict[tuple, dict] = {}
     for rec in records:
         p, m = rec["params"], rec.get("measured") or {}
         key = (p["wall_spacing"], p["alpha2"], p["seed"])
         row = rows.setdefault(key, {"wall_spacing": key[0], "alpha2": key[1], "seed": key[2]})
-        if rec.get("status") != "ok":
-            row.setdefault("errors", []).append(rec.get("error"))
+        if rec.get("status") != "ok" or m.get("theta_start") is None:
+            row.setdefault("errors", []).append(rec.get("error", "no angle measured"))
             continue
-        if dip and p["speed"] == dip:
-            row["dip"] = m["theta"] - m["theta_start"]
+        if p["speed"] != PROBE["speed"]:                  # the dip run: a probe is at PROBE's speed
+            if m.get("theta") is None:
+                row.setdefault("errors", []).append("dip run: no steady angle")
+            else:
+                row["dip"] = m["theta"] - m["theta_start"]
         else:
             row[f"theta_{p['direction']}"] = m["theta_start"]
     for row in rows.values():
@@ -92,10 +100,15 @@ def main(argv=None) -> int:
         raise SystemExit(f"--seeds: comma-separated integers, got {args.seeds!r}") from None
     if args.dip < 0 or args.dip == PROBE["speed"]:
         raise SystemExit(f"--dip must be >= 0 m/s and not the probes' {PROBE['speed']} m/s, got {args.dip}")
-    base = get_scene("capillary").parse_assignments(args.set)
+    reserved = {"wall_spacing": "--pairs", "alpha2": "--pairs", "seed": "--seeds", "speed": "--dip",
+                "direction": "--dip", "eta_star": "--dip", "ramp": "--dip"}
+    try:
+        base = get_scene("capillary").parse_assignments(args.set, reserved=reserved)
+    except ParameterError as exc:
+        raise SystemExit(f"--set: {exc}") from None
     recs = Sweep("capillary", cases(pairs, seeds, args.dip or None), args.out, base=base,
                  workers=args.workers).run()
-    rows = table(recs, args.dip or None)
+    rows = table(recs)
     with open(os.path.join(args.out, "wall_spacing.json"), "w") as fh:
         json.dump(rows, fh, indent=1)
     fmt = lambda v: f"{v:8.2f}" if isinstance(v, float) else f"{'—':>8s}"   # noqa: E731

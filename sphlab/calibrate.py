@@ -290,6 +290,12 @@ def _plot(out_dir, name, x, y, yerr, xlabel, ylabel, fit, title) -> str:
     return path
 
 
+def fit_line(fit: dict) -> str:
+    """The printed form of a γ(α1) fit ``{"k", "b", "r2"}``: ``gamma = k * alpha1 ± |b|  (R^2 = ...)``."""
+    b = fit["b"]
+    return f"fit: gamma = {fit['k']:.5g} * alpha1 {'-' if b < 0 else '+'} {abs(b):.4g}  (R^2 = {fit['r2']:.4f})"
+
+
 def surface_tension_label(result: dict) -> str:
     """A legend label for a γ(α1) result: its wetting model, sound-speed rule and c0 (from its ``params``)."""
     p = result.get("params", {})
@@ -591,8 +597,7 @@ def _cmd(args) -> int:
         print(f"{a:<14.4g} {v:<13.5g} {s:.3g}")
     if "fit" in res:
         f = res["fit"]
-        print(f"fit: gamma = {f['k']:.5g} * alpha1 {'-' if f['b'] < 0 else '+'} {abs(f['b']):.4g}  "
-              f"(R^2 = {f['r2']:.4f})")
+        print(fit_line(f))
         if "fit_seeds" in res:
             r2 = [g["r2"] for g in res["fit_seeds"]]
             print(f"each seed's own fit: R^2 = {min(r2):.4f} ... {max(r2):.4f} (seeds {res['seeds']})")

@@ -111,8 +111,10 @@ def test_cli_surface_tension_compare_draws_earlier_results_and_refuses_bad_files
     text = capsys.readouterr().out
     png = out / "surface_tension_compare.png"
     assert f"comparison figure: {png}" in text and png.stat().st_size > 0
-    fit = next(line for line in text.splitlines() if line.startswith("fit: gamma = "))
-    assert "+ -" not in fit and "- -" not in fit            # a negative intercept reads "- 3.9e-13", not "+ -3.9e-13"
+    assert cal.fit_line({"k": 532.4, "b": -3.885e-13, "r2": 1.0}) == \
+        "fit: gamma = 532.4 * alpha1 - 3.885e-13  (R^2 = 1.0000)"              # not "+ -3.885e-13"
+    assert cal.fit_line({"k": 405.15, "b": 0.081, "r2": 0.935}).endswith("alpha1 + 0.081  (R^2 = 0.9350)")
+    assert any(line.startswith("fit: gamma = ") for line in text.splitlines())
     assert cal.surface_tension_label({"params": {"c0": 12.5}}) == "standard, c0 = 12.5 m/s"
     assert "∝ √α1 (12.5 m/s at 0.000542 J)" in cal.surface_tension_label({"params": {"c0": 12.5,
                                                                                        "c0_rule": "cohesion"}})

@@ -587,7 +587,7 @@ def test_wall_spacing_benchmark_pairs_cases_and_table():
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     assert mod.parse_pairs("0.74:5.3e-4, 0.76:5.69e-4") == [(0.74, 5.3e-4), (0.76, 5.69e-4)]
-    for bad in ("0.74", "0.74:x", "0.74:1:2", ""):
+    for bad in ("0.74", "0.74:x", "0.74:1:2", "", "0:5e-4", "nan:5e-4", "0.74:-1e-4", "0.74:5e-4,0.74:5e-4"):
         with pytest.raises(SystemExit, match="--pairs"):
             mod.parse_pairs(bad)
     cases = mod.cases([(0.74, 5.3e-4)], [1, 2], 0.02)
@@ -599,10 +599,21 @@ def test_wall_spacing_benchmark_pairs_cases_and_table():
     recs = [{"status": "ok", "params": c, "measured": {"theta_start": m[i % 3][0], "theta": m[i % 3][1]}}
             for i, c in enumerate(cases[:3])]
     recs.append({"status": "failed", "params": cases[3], "error": "RuntimeError: x"})
-    rows = mod.table(recs, 0.02)
+    recs.append({"status": "ok", "params": cases[4], "measured": {"theta_start": None}})
+    rows = mod.table(recs)
     assert rows[0] == {"wall_spacing": 0.74, "alpha2": 5.3e-4, "seed": 1, "theta_advance": 81.0,
                        "theta_recede": 73.0, "dip": -15.0, "hysteresis": 8.0}
-    assert rows[1]["errors"] == ["RuntimeError: x"] and "hysteresis" not in rows[1]
+    assert rows[1]["errors"] == ["RuntimeError: x", "no angle measured"] and "hysteresis" not in rows[1]
+    # a dip run at any speed but the probes' is read as the dip, never as a start's angle
+    fast = mod.cases([(0.74, 5.3e-4)], [1], 0.3)
+    rows = mod.table([{"status": "ok", "params": c, "measured": {"theta_start": 80.0 - 5 * i, "theta": 70.0}}
+                      for i, c in enumerate(fast)])
+    assert (rows[0]["theta_advance"], rows[0]["theta_recede"], rows[0]["dip"]) == (80.0, 75.0, 70.0 - 70.0)
+    for argv, what in ((["--pairs", "0.74:5.3e-4", "--set", "seed=3"], "--seeds"),
+                       (["--pairs", "0.74:5.3e-4", "--set", "alpha2=1e-4"], "--pairs"),
+                       (["--pairs", "0.74:5.3e-4", "--dip", "0.7"], "--dip")):
+        with pytest.raises(SystemExit, match=what):
+            mod.main(argv)
 
 
 def test_theta_ca_figure_against_each_runs_own_start_draws_the_mean_over_starts():
@@ -924,9 +935,9 @@ def test_coarse_w74_preset_is_the_coarse_tube_with_its_wall_lattice_at_074_L0():
 @pytest.mark.slow
 def test_coarse_w74_receding_line_slides_where_the_076_lattice_sticks(tmp_path):
     """Receding at 20 mm/s without F_vis, one start (seed 2), 60 ms: on the 0.76 L0 lattice (the ``coarse``
-    preset) the line sticks and the angle falls 15.7° below its start; on the 0.74 L0 lattice (``coarse_w74``) it
-    stays within 1° (twentieth run: −0.3°). And that wall keeps a static hysteresis: its advancing start lies
-    above its receding one (81.4° against 73.4°). ≈ 6 min."""
+    preset) the line sticks and the angle falls 15.75° below its start; on the 0.74 L0 lattice (``coarse_w74``)
+    it stays within 2° (twentieth run: −0.33°). And that wall keeps a static hysteresis: its advancing start lies
+    more than 4° above its receding one (81.35° against 73.42°). ≈ 6 min."""
     got = {}
     for preset, direction, speed in (("coarse", "recede", 0.02), ("coarse_w74", "recede", 0.02),
                                      ("coarse_w74", "advance", 0.7)):
