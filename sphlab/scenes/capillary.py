@@ -52,8 +52,8 @@ PRESETS = {
     "coarse_smooth": {"L0": 5.0e-5, "h_factor": 3.0, "wall_model": "smooth", "alpha2": 6.4e-4},
     # the coarse tube with its wall lattice at 0.74 L0 (the substrate stays at W/32 = 0.75 L0) and an alpha2 for
     # it: a static hysteresis of 4-8 deg (three starts), and without F_vis a receding dip of at most 2.9 deg where
-    # the 0.76 L0 lattice's line sticks and slips (means 4-6 deg, single starts to 16, at 5-20 mm/s); docs/dynamic_contact_angle.md,
-    # twentieth run
+    # the 0.76 L0 lattice's line sticks and slips (means 4-6 deg, single starts to 16, at 5-20 mm/s);
+    # docs/dynamic_contact_angle.md, twentieth run
     "coarse_w74": {"L0": 5.0e-5, "h_factor": 3.0, "wall_spacing": 0.74, "alpha2": 5.3e-4},
     "tiny": {"L0": 7.5e-5, "h_factor": 3.0, "liquid_height": 1.2e-3, "travel": 2.0e-4},
 }
