@@ -56,7 +56,7 @@ def cases(pairs, seeds, dip: float | None) -> list[dict]:
             common = {"wall_spacing": s, "alpha2": a, "seed": seed}
             out += [{**common, **PROBE, "direction": d} for d in ("advance", "recede")]
             if dip:
-                out.append({**common, "direction": "recede", "speed": dip, "ramp": 5e-4, "eta_star": 0.0})
+                out.append({**common, **PROBE, "direction": "recede", "speed": dip})
     return out
 
 

@@ -559,13 +559,8 @@ def test_ramp_accelerates_the_substrate_and_keeps_its_travel(tmp_path):
         cls(**base, ramp=0.01)                                             # longer than 2 travel / speed
 
 
-def test_fig6_benchmark_cases_cover_the_ramp_and_sample_fast_runs_finely():
-    import importlib.util
-    from pathlib import Path
-    path = Path(__file__).resolve().parents[1] / "benchmarks" / "fig6_capillary.py"
-    spec = importlib.util.spec_from_file_location("fig6_capillary", path)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
+def test_fig6_benchmark_cases_cover_the_ramp_and_sample_fast_runs_finely(load_benchmark):
+    mod = load_benchmark("fig6_capillary")
     base = {"preset": "coarse", "ramp": 5e-4}
     cases = {c["speed"]: c for c in mod.fig6_cases([2e-4, 0.3, 0.7], [0.003], ["advance"], base, 0.06, 40)}
     assert cases[2e-4]["t_end"] == 0.06 and "sample_dt" not in cases[2e-4]          # capped; default sampling
@@ -577,15 +572,10 @@ def test_fig6_benchmark_cases_cover_the_ramp_and_sample_fast_runs_finely():
     assert [c["seed"] for c in seeded] == [1, 2] and all(c["t_end"] == old[0]["t_end"] for c in seeded)
 
 
-def test_wall_spacing_benchmark_pairs_cases_and_table():
+def test_wall_spacing_benchmark_pairs_cases_and_table(load_benchmark):
     """benchmarks/wall_spacing.py: each (spacing, alpha2, seed) gets an advancing and a receding probe and the
     receding dip run; the table takes the starts' angles from the probes and θ − θs from the dip run."""
-    import importlib.util
-    from pathlib import Path
-    path = Path(__file__).resolve().parents[1] / "benchmarks" / "wall_spacing.py"
-    spec = importlib.util.spec_from_file_location("wall_spacing", path)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
+    mod = load_benchmark("wall_spacing")
     assert mod.parse_pairs("0.74:5.3e-4, 0.76:5.69e-4") == [(0.74, 5.3e-4), (0.76, 5.69e-4)]
     for bad in ("0.74", "0.74:x", "0.74:1:2", "", "0:5e-4", "nan:5e-4", "0.74:-1e-4", "0.74:5e-4,0.74:5e-4"):
         with pytest.raises(SystemExit, match="--pairs"):
@@ -925,10 +915,11 @@ def test_coarse_w74_preset_is_the_coarse_tube_with_its_wall_lattice_at_074_L0():
     same = cls(preset="coarse", wall_spacing=0.74, alpha2=5.3e-4)          # how the twentieth run set it
     assert sc._relax_key() == same._relax_key() and sc._relax_key() != cls(preset="coarse")._relax_key()
     P = sc.geometry()
-    walls = P.x[P.fields["tag"] == 1]
+    from sphlab.scenes.capillary import SUBSTRATE_TAG, WALL_TAG
+    walls = P.x[P.fields["tag"] == WALL_TAG]
     dy = np.diff(np.unique(np.round(walls[:, 1] / sc.p.L0, 6)))
     assert dy == pytest.approx(0.74, abs=1e-6)                            # the side walls' lattice
-    sub = P.x[P.fields["tag"] == 2]
+    sub = P.x[P.fields["tag"] == SUBSTRATE_TAG]
     assert np.diff(np.unique(np.round(sub[:, 0] / sc.p.L0, 6))) == pytest.approx(24 / 32, abs=1e-6)
 
 

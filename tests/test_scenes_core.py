@@ -140,18 +140,13 @@ def test_poiseuille_finer_resolution():
     assert m["l2_error_rel_vmax"] < 0.05
 
 
-def test_set_assignments_are_typed_and_reserved_ones_name_their_option():
+def test_set_assignments_are_typed_and_reserved_ones_name_their_option(load_benchmark):
     cls = get_scene("capillary")
     assert cls.parse_assignments(["ramp=5e-4", "seed=2"]) == {"ramp": 5e-4, "seed": 2}
     with pytest.raises(ParameterError, match="no parameter 'sped'"):
         cls.parse_assignments(["sped=1"])
     with pytest.raises(ParameterError, match=r"--set speed: .*use --speeds"):
         cls.parse_assignments(["ramp=5e-4", "speed=0.3"], reserved={"speed": "--speeds"})
-    import importlib.util
-    import os
-    path = os.path.join(os.path.dirname(__file__), os.pardir, "benchmarks", "meniscus_shape.py")
-    spec = importlib.util.spec_from_file_location("meniscus_shape", path)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
+    mod = load_benchmark("meniscus_shape")
     with pytest.raises(ParameterError, match="use --eta-star"):
         mod.main(["--speeds", "0.02", "--set", "eta_star=0.001"])

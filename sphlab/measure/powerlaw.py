@@ -124,10 +124,15 @@ def cos_difference(theta_d, theta_s):
     return float(out) if out.ndim == 0 else out
 
 
-def _angles(ca, theta_s):
+def _capillary_numbers(ca) -> np.ndarray:
     c = check_array("ca", ca)
     if np.any(c < 0):
         raise ParameterError("ca must be >= 0 (valid range: [0, inf))")
+    return c
+
+
+def _angles(ca, theta_s):
+    c = _capillary_numbers(ca)
     t = check_array("theta_s", theta_s)
     if np.any((t < 0) | (t > 180)):
         raise ParameterError("theta_s must lie in [0, 180] degrees")
@@ -150,7 +155,7 @@ def power_law_angle(ca, theta_s: float, A: float, B: float, direction: str = "ad
     """θd (deg) of Eq. 2 at ``ca``: ``cos θd = cos θs ∓ A Ca^B`` (− advancing, + receding); NaN where the law
     leaves [−1, 1]. The inverse of :func:`fit_power_law` for drawing a fitted law as angles."""
     check_choice("direction", direction, ("advance", "recede"))
-    c, _ = _angles(ca, 0.0)
+    c = _capillary_numbers(ca)
     ts = check_range("theta_s", theta_s, 0.0, 180.0, "deg")
     A = check_nonnegative("A", A)
     B = check_real("B", B)
