@@ -42,7 +42,7 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-from .backends import available_backends
+from .engines import available_backends
 
 #: Benchmark specs of the registered scenes: the resolution parameter and its values, the error the
 #: scene's ``measure`` reports, fixed parameter overrides, the end time of the error run.
@@ -359,9 +359,8 @@ def work_rows(backends, budget_s: float, n_side: int, log) -> list[dict]:
             if "extra_forces" in kw:   # fresh instances per solver (set-up stores state on them)
                 kw["extra_forces"] = _clone(kw["extra_forces"])
             s = block_solver(n_side, backend=backend, **kw)
-            if s.engine is not None:       # one thread: the comparison is of work, not of scheduling
-                from .backends.numba_backend import ThreadPolicy
-                s.engine.threads = ThreadPolicy(1)
+            if s.backend == "numba":       # one thread: the comparison is of work, not of scheduling
+                s.engine.threads = 1
             s.run(n_steps=3)
             solvers.append(s)
         # round-robin: load on a shared machine hits every variant alike

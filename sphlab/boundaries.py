@@ -17,7 +17,6 @@ from typing import Callable
 
 import numpy as np
 
-from ._scatter import scatter_scalar, scatter_vector
 from .errors import ParameterError
 from .particles import SOLID
 from .validation import check_array, check_int, check_real
@@ -152,19 +151,21 @@ class DummyWall(Boundary):
             particles.fields.setdefault("u_wall", particles.v.copy())
 
     def prepare(self, ctx):
+        from .engines.numpy_engine import segment_sum
         P = ctx.particles
         fs = ctx.group("fs")
         nf = ctx.n_fluid
         n = P.n
         sw = np.zeros(n)
         sp = np.zeros(n)
-        if fs is not None and len(fs):
+        pairs = fs is not None and len(fs) > 0
+        if pairs:
             W = fs.W
-            i, j = fs.i, fs.j
-            scatter_scalar(sw, j, W)
+            i, j = np.asarray(fs.i), fs.j
+            sw = segment_sum(j, W, n)
             # x_w − x_f = −dx (dx = x_f − x_w in the fs group)
-            gdx = -(fs.dx @ self._g)
-            scatter_scalar(sp, j, (P.p[i] + P.rho[i] * gdx) * W)
+            gdx = -(np.asarray(fs.dx) @ self._g)
+            sp = segment_sum(j, (P.p[i] + P.rho[i] * gdx) * W, n)
         solid = slice(nf, n)
         has = sw[solid] > 0
         ps = np.where(has, sp[solid] / np.where(has, sw[solid], 1.0), 0.0)
@@ -174,8 +175,9 @@ class DummyWall(Boundary):
         P.rho[solid] = ctx.eos.density(ps)
         if self.no_slip:
             sv = np.zeros((n, P.dim))
-            if fs is not None and len(fs):
-                scatter_vector(sv, fs.j, P.v.take(fs.i, axis=0) * fs.W[:, None])
+            if pairs:
+                for k in range(P.dim):
+                    sv[:, k] = segment_sum(j, P.v[i, k] * W, n)
             vt = np.where(has[:, None], sv[solid] / np.where(has, sw[solid], 1.0)[:, None], P.v[solid])
             P.fields["u_wall"][solid] = 2.0 * P.v[solid] - vt
             P.fields["u_wall"][:nf] = P.v[:nf]

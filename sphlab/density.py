@@ -1,27 +1,36 @@
 """Density: summation (paper Eq. 8) or continuity (paper Eq. 3)."""
 from __future__ import annotations
 
-from abc import ABC, abstractmethod
+from abc import ABC
 
 import numpy as np
 
-from ._scatter import scatter_weighted
 
 
 class DensityModel(ABC):
-    """How fluid densities are obtained each evaluation."""
+    """How fluid densities are obtained each evaluation: a pair function summed per particle.
+
+    The ``pair`` function is read like a force's (argument names declare
+    what it reads, :mod:`sphlab.forces.base`) and returns a scalar; over
+    fluid–fluid pairs ``j`` receives the same function with ``i`` and ``j``
+    exchanged. Both engines evaluate it.
+    """
 
     groups: tuple = ("ff",)
     #: True when ρ is a state variable advanced by the integrator
     evolves: bool = False
 
-    @abstractmethod
-    def update(self, ctx) -> np.ndarray | None:
-        """Set ``ctx.particles.rho`` for fluids (summation) or return dρ/dt (continuity)."""
+    @staticmethod
+    def pair(*args):  # pragma: no cover - every subclass defines it
+        raise NotImplementedError
+
+    def self_term(self, particles, kernel) -> np.ndarray | None:
+        """A per-particle part added to the pair sum (None: none)."""
+        return None
 
 
 class SummationDensity(DensityModel):
-    """ρ_i = Σ_j m_j W_ij including the self term (paper Eq. 8).
+    """ρ_i = Σ_j m_j W_ij including the self term m_i W(0) (paper Eq. 8).
 
     Parameters
     ----------
@@ -36,25 +45,19 @@ class SummationDensity(DensityModel):
         self.solids = bool(solids)
         self.groups = ("ff", "fs") if self.solids else ("ff",)
 
-    def update(self, ctx):
-        P = ctx.particles
-        nf = ctx.n_fluid
-        rho = np.zeros(P.n)
-        rho[:nf] = P.m[:nf] * ctx.kernel.w0()
-        for g, pg in ctx.groups(self.groups):
-            mi, mj = ctx.pair_masses(pg)
-            scatter_weighted(rho, pg.i, pg.W, mj, 1.0)
-            if g == "ff":
-                scatter_weighted(rho, pg.j, pg.W, mi, 1.0)
-        P.rho[:nf] = rho[:nf]
-        return None
+    @staticmethod
+    def pair(m_j, W):
+        return m_j * W
+
+    def self_term(self, particles, kernel):
+        return particles.m * kernel.w0()
 
     def __repr__(self) -> str:
         return f"SummationDensity(solids={self.solids})"
 
 
 class ContinuityDensity(DensityModel):
-    """dρ_i/dt = Σ_j m_j (v_i − v_j)·∇_i W_ij (paper Eq. 3, SPH form).
+    """dρ_i/dt = Σ_j m_j v_ij·∇_i W_ij (paper Eq. 3, SPH form), with ∇_i W_ij = F x_ij.
 
     Parameters
     ----------
@@ -68,17 +71,9 @@ class ContinuityDensity(DensityModel):
         self.solids = bool(solids)
         self.groups = ("ff", "fs") if self.solids else ("ff",)
 
-    def update(self, ctx):
-        P = ctx.particles
-        drho = np.zeros(P.n)
-        for g, pg in ctx.groups(self.groups):
-            vdw = ctx.velocity_dot_separation(pg) * pg.F          # v_ij·∇_i W_ij = F v_ij·x_ij
-            mi, mj = ctx.pair_masses(pg)
-            scatter_weighted(drho, pg.i, vdw, mj, 1.0)
-            if g == "ff":
-                scatter_weighted(drho, pg.j, vdw, mi, 1.0)
-        drho[ctx.n_fluid:] = 0.0
-        return drho
+    @staticmethod
+    def pair(m_j, vx, F):
+        return m_j * vx * F
 
     def __repr__(self) -> str:
         return f"ContinuityDensity(solids={self.solids})"

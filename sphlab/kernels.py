@@ -14,7 +14,7 @@ The Gaussian is truncated at ``q = 3``; the mass it loses there is
 from __future__ import annotations
 
 import math
-from abc import ABC, abstractmethod
+from abc import ABC
 
 import numpy as np
 
@@ -33,9 +33,10 @@ class Kernel(ABC):
 
     Notes
     -----
-    Subclasses define the dimensionless shape :meth:`w`, its derivative
-    :meth:`dwdq`, the support ``q_max`` and the normalisation constants
-    ``_sigma`` (coefficient of ``h^-d`` for d = 1, 2, 3).
+    Subclasses give the shape functions ``shapes = (w, dwdq)`` (module-level,
+    elementwise in ``q``: the same functions run in the NumPy and the numba
+    engine), the support ``q_max`` and the normalisation constants ``_sigma``
+    (coefficient of ``h^-d`` for d = 1, 2, 3).
     """
 
     name: str = "kernel"
@@ -48,13 +49,23 @@ class Kernel(ABC):
         self.sigma = self._sigma[self.dim - 1] / self.h ** self.dim
 
     # --- dimensionless shape -------------------------------------------------
-    @abstractmethod
-    def w(self, q: np.ndarray) -> np.ndarray:
-        """Un-normalised shape w(q), zero for q >= q_max."""
+    #: the shape functions ``(w, dw/dq)``, elementwise in ``q`` (both engines evaluate these)
+    shapes: tuple = ()
+    #: 1D shape functions where they differ from the 2D/3D ones
+    shapes_1d: tuple | None = None
 
-    @abstractmethod
-    def dwdq(self, q: np.ndarray) -> np.ndarray:
+    @property
+    def shape_functions(self) -> tuple:
+        """``(w, dwdq)`` of this kernel's dimension: plain elementwise functions of ``q``."""
+        return self.shapes_1d if self.dim == 1 and self.shapes_1d else self.shapes
+
+    def w(self, q) -> np.ndarray:
+        """Un-normalised shape w(q), zero for q >= q_max."""
+        return self.shape_functions[0](np.asarray(q, dtype=float))
+
+    def dwdq(self, q) -> np.ndarray:
         """Derivative dw/dq, zero for q >= q_max."""
+        return self.shape_functions[1](np.asarray(q, dtype=float))
 
     # --- dimensional kernel --------------------------------------------------
     @property
@@ -92,6 +103,87 @@ class Kernel(ABC):
         return f"{type(self).__name__}(h={self.h:g}, dim={self.dim})"
 
 
+def gaussian_w(q):
+    """Truncated Gaussian shape ``exp(−q²)`` for q < 3, else 0."""
+    return np.where(q < 3.0, np.exp(-q * q), 0.0)
+
+
+def gaussian_dwdq(q):
+    return np.where(q < 3.0, -2.0 * q * np.exp(-q * q), 0.0)
+
+
+def cubic_w(q):
+    """Cubic B-spline shape: ``1 − 3/2 q² + 3/4 q³`` (q ≤ 1), ``1/4 (2 − q)³`` (1 < q ≤ 2)."""
+    t = np.maximum(2.0 - q, 0.0)
+    s = np.maximum(1.0 - q, 0.0)
+    return 0.25 * t * t * t - s * s * s
+
+
+def cubic_dwdq(q):
+    t = np.maximum(2.0 - q, 0.0)
+    s = np.maximum(1.0 - q, 0.0)
+    return -0.75 * t * t + 3.0 * s * s
+
+
+def quintic_w(q):
+    """Quintic spline shape ``(3−q)⁵ − 6(2−q)⁵ + 15(1−q)⁵``, terms dropped where negative."""
+    a = np.maximum(3.0 - q, 0.0)
+    b = np.maximum(2.0 - q, 0.0)
+    c = np.maximum(1.0 - q, 0.0)
+    return a ** 5 - 6.0 * b ** 5 + 15.0 * c ** 5
+
+
+def quintic_dwdq(q):
+    a = np.maximum(3.0 - q, 0.0)
+    b = np.maximum(2.0 - q, 0.0)
+    c = np.maximum(1.0 - q, 0.0)
+    return -5.0 * (a ** 4 - 6.0 * b ** 4 + 15.0 * c ** 4)
+
+
+def wendland_c2_w(q):
+    """Wendland C2 shape (2D/3D): ``(1 − q/2)⁴ (2q + 1)``."""
+    t = np.maximum(1.0 - 0.5 * q, 0.0)
+    return t ** 4 * (2.0 * q + 1.0)
+
+
+def wendland_c2_dwdq(q):
+    t = np.maximum(1.0 - 0.5 * q, 0.0)
+    return -5.0 * q * t ** 3
+
+
+def wendland_c2_w_1d(q):
+    """Wendland C2 shape (1D): ``(1 − q/2)³ (1.5 q + 1)``."""
+    t = np.maximum(1.0 - 0.5 * q, 0.0)
+    return t ** 3 * (1.5 * q + 1.0)
+
+
+def wendland_c2_dwdq_1d(q):
+    t = np.maximum(1.0 - 0.5 * q, 0.0)
+    return -1.5 * t * t * (1.5 * q + 1.0) + 1.5 * t ** 3
+
+
+def wendland_c4_w(q):
+    """Wendland C4 shape (2D/3D): ``(1 − q/2)⁶ (35/12 q² + 3q + 1)``."""
+    t = np.maximum(1.0 - 0.5 * q, 0.0)
+    return t ** 6 * (35.0 / 12.0 * q * q + 3.0 * q + 1.0)
+
+
+def wendland_c4_dwdq(q):
+    t = np.maximum(1.0 - 0.5 * q, 0.0)
+    return -3.0 * t ** 5 * (35.0 / 12.0 * q * q + 3.0 * q + 1.0) + t ** 6 * (35.0 / 6.0 * q + 3.0)
+
+
+def wendland_c4_w_1d(q):
+    """Wendland C4 shape (1D): ``(1 − q/2)⁵ (2q² + 2.5q + 1)``."""
+    t = np.maximum(1.0 - 0.5 * q, 0.0)
+    return t ** 5 * (2.0 * q * q + 2.5 * q + 1.0)
+
+
+def wendland_c4_dwdq_1d(q):
+    t = np.maximum(1.0 - 0.5 * q, 0.0)
+    return -2.5 * t ** 4 * (2.0 * q * q + 2.5 * q + 1.0) + t ** 5 * (4.0 * q + 2.5)
+
+
 class Gaussian(Kernel):
     """Gaussian kernel (paper Eq. 7), truncated at q = 3.
 
@@ -101,116 +193,57 @@ class Gaussian(Kernel):
     name = "gaussian"
     q_max = 3.0
     _sigma = (1.0 / math.sqrt(math.pi), 1.0 / math.pi, 1.0 / math.pi ** 1.5)
-
-    def w(self, q):
-        q = np.asarray(q, dtype=float)
-        return np.where(q < self.q_max, np.exp(-q * q), 0.0)
-
-    def dwdq(self, q):
-        q = np.asarray(q, dtype=float)
-        return np.where(q < self.q_max, -2.0 * q * np.exp(-q * q), 0.0)
+    shapes = (gaussian_w, gaussian_dwdq)
 
 
 class CubicSpline(Kernel):
     """Cubic B-spline (paper Eq. 15; Monaghan & Lattanzio 1985), support 2h.
 
-    ``w = 1 − 3/2 q² + 3/4 q³`` (q ≤ 1), ``1/4 (2 − q)³`` (1 < q ≤ 2);
     sigma_d = 2/(3h), 10/(7π h²), 1/(π h³).
     """
 
     name = "cubic"
     q_max = 2.0
     _sigma = (2.0 / 3.0, 10.0 / (7.0 * math.pi), 1.0 / math.pi)
-
-    def w(self, q):
-        q = np.asarray(q, dtype=float)
-        t = np.clip(2.0 - q, 0.0, None)
-        inner = 1.0 - 1.5 * q * q + 0.75 * q ** 3
-        return np.where(q <= 1.0, inner, 0.25 * t ** 3)
-
-    def dwdq(self, q):
-        q = np.asarray(q, dtype=float)
-        t = np.clip(2.0 - q, 0.0, None)
-        inner = -3.0 * q + 2.25 * q * q
-        return np.where(q <= 1.0, inner, -0.75 * t * t)
+    shapes = (cubic_w, cubic_dwdq)
 
 
 class QuinticSpline(Kernel):
     """Quintic spline (Morris, Fox & Zhu 1997), support 3h.
 
-    ``w = (3−q)⁵ − 6(2−q)⁵ + 15(1−q)⁵`` (terms dropped where negative);
     sigma_d = 1/(120 h), 7/(478 π h²), 1/(120 π h³).
     """
 
     name = "quintic"
     q_max = 3.0
     _sigma = (1.0 / 120.0, 7.0 / (478.0 * math.pi), 1.0 / (120.0 * math.pi))
-
-    def w(self, q):
-        q = np.asarray(q, dtype=float)
-        a = np.clip(3.0 - q, 0.0, None)
-        b = np.clip(2.0 - q, 0.0, None)
-        c = np.clip(1.0 - q, 0.0, None)
-        return a ** 5 - 6.0 * b ** 5 + 15.0 * c ** 5
-
-    def dwdq(self, q):
-        q = np.asarray(q, dtype=float)
-        a = np.clip(3.0 - q, 0.0, None)
-        b = np.clip(2.0 - q, 0.0, None)
-        c = np.clip(1.0 - q, 0.0, None)
-        return -5.0 * (a ** 4 - 6.0 * b ** 4 + 15.0 * c ** 4)
+    shapes = (quintic_w, quintic_dwdq)
 
 
 class WendlandC2(Kernel):
     """Wendland C2 kernel (Wendland 1995; Dehnen & Aly 2012), support 2h.
 
-    2D/3D: ``w = (1 − q/2)⁴ (2q + 1)``, sigma = 7/(4π h²), 21/(16π h³).
-    1D: ``w = (1 − q/2)³ (1.5 q + 1)``, sigma = 5/(8 h).
+    sigma = 5/(8 h) (1D), 7/(4π h²), 21/(16π h³).
     """
 
     name = "wendland_c2"
     q_max = 2.0
     _sigma = (5.0 / 8.0, 7.0 / (4.0 * math.pi), 21.0 / (16.0 * math.pi))
-
-    def w(self, q):
-        q = np.asarray(q, dtype=float)
-        t = np.clip(1.0 - 0.5 * q, 0.0, None)
-        if self.dim == 1:
-            return t ** 3 * (1.5 * q + 1.0)
-        return t ** 4 * (2.0 * q + 1.0)
-
-    def dwdq(self, q):
-        q = np.asarray(q, dtype=float)
-        t = np.clip(1.0 - 0.5 * q, 0.0, None)
-        if self.dim == 1:
-            return -1.5 * t * t * (1.5 * q + 1.0) + 1.5 * t ** 3
-        return -5.0 * q * t ** 3
+    shapes = (wendland_c2_w, wendland_c2_dwdq)
+    shapes_1d = (wendland_c2_w_1d, wendland_c2_dwdq_1d)
 
 
 class WendlandC4(Kernel):
     """Wendland C4 kernel (Dehnen & Aly 2012), support 2h.
 
-    2D/3D: ``w = (1 − q/2)⁶ (35/12 q² + 3q + 1)``, sigma = 9/(4π h²), 495/(256π h³).
-    1D: ``w = (1 − q/2)⁵ (2q² + 2.5q + 1)``, sigma = 3/(4 h).
+    sigma = 3/(4 h) (1D), 9/(4π h²), 495/(256π h³).
     """
 
     name = "wendland_c4"
     q_max = 2.0
     _sigma = (3.0 / 4.0, 9.0 / (4.0 * math.pi), 495.0 / (256.0 * math.pi))
-
-    def w(self, q):
-        q = np.asarray(q, dtype=float)
-        t = np.clip(1.0 - 0.5 * q, 0.0, None)
-        if self.dim == 1:
-            return t ** 5 * (2.0 * q * q + 2.5 * q + 1.0)
-        return t ** 6 * (35.0 / 12.0 * q * q + 3.0 * q + 1.0)
-
-    def dwdq(self, q):
-        q = np.asarray(q, dtype=float)
-        t = np.clip(1.0 - 0.5 * q, 0.0, None)
-        if self.dim == 1:
-            return -2.5 * t ** 4 * (2.0 * q * q + 2.5 * q + 1.0) + t ** 5 * (4.0 * q + 2.5)
-        return -3.0 * t ** 5 * (35.0 / 12.0 * q * q + 3.0 * q + 1.0) + t ** 6 * (35.0 / 6.0 * q + 3.0)
+    shapes = (wendland_c4_w, wendland_c4_dwdq)
+    shapes_1d = (wendland_c4_w_1d, wendland_c4_dwdq_1d)
 
 
 KERNELS: dict[str, type[Kernel]] = {

@@ -27,8 +27,7 @@ from .context import StepContext
 from .density import DensityModel, make_density
 from .eos import EquationOfState
 from .errors import ParameterError, ParameterTypeError, SimulationDiverged, SphlabError
-from ._scatter import scatter_gradient
-from .forces.base import Force, GradientForce
+from .forces.base import Force, PairForce
 from .integrators import Integrator, make_integrator
 from .kernels import Kernel
 from .neighbours import Domain, NeighbourSearch
@@ -243,18 +242,15 @@ class Solver:
     t0 : float
         Start time (s).
     backend : {"auto", "numpy", "numba"}
-        Who evaluates the forces (:mod:`sphlab.backends`): ``"numpy"`` the
-        reference classes, ``"numba"`` fused compiled loops (the ``fast``
-        extra), ``"auto"`` (default) numba when available. The resolved name
-        is :attr:`backend`.
+        Which engine runs the pair functions (:mod:`sphlab.engines`): the
+        NumPy engine, or the numba engine compiled from the same functions;
+        ``"auto"`` (default) numba when available. The resolved name is
+        :attr:`backend`.
     precision : {"float64", "float32"}
-        Precision of the per-step pair quantities (separations, kernel
-        values, pair terms). ``"float32"`` is a NumPy-path option (≈ 1.3–1.4×
-        faster on the reference block; accelerations within ~2e-7 of
-        float64, ``tests/test_numpy_path.py``): separations are taken in
-        float64 and rounded once, particle state and the per-particle sums
-        stay float64. With ``backend="auto"`` it selects the NumPy path; the
-        numba backend computes in float64 only.
+        Precision of the pair separations of the NumPy engine (``"float32"``
+        halves their memory traffic; particle state and the per-particle sums
+        stay float64). With ``backend="auto"`` it selects the NumPy engine;
+        the numba engine computes in float64 only.
     """
 
     def __init__(self, particles: Particles, kernel: Kernel, forces: Iterable[Force], eos: EquationOfState,
@@ -294,9 +290,6 @@ class Solver:
         #: forces dropped at set-up because they are identically zero
         self.dropped_forces = [f for f in forces if not f.active]
         self.forces = [f for f in forces if f.active]
-        #: NumPy path: add the coefficients of all :class:`GradientForce` terms (pressure,
-        #: artificial viscosity) and scatter once per pair group (False: one scatter per force)
-        self.fuse_gradient_forces = True
 
         # periodicity from the boundaries
         per = [None] * self.particles.dim
@@ -334,9 +327,17 @@ class Solver:
             backend = "numpy"
         self.neighbours = NeighbourSearch(cutoffs or {"ff": kernel.support}, self.skin, self.domain,
                                           dtype=np.float32 if precision == "float32" else np.float64)
-        from .backends import make_engine
-        #: the backend in use ("numpy" or "numba") and its engine (None for the NumPy reference)
-        self.backend, self.engine = make_engine(self, backend)
+        from .engines import make_engine
+        from .engines.terms import bind, force_terms
+        #: pair terms per group: the density model's, then every pair force's (built once; see sphlab.engines)
+        self.density_terms = {g: [bind(self.density, self.density.pair, "sum", g, kernel.support, self.particles)]
+                              for g in self.density.groups if g in self.neighbours.groups}
+        self.force_terms = {g: [t for f in self.forces if isinstance(f, PairForce) and g in f.groups
+                                for t in force_terms(f, g, kernel, self.particles)]
+                            for g in self.neighbours.groups}
+        #: the engine that runs the pair terms, and its name ("numpy" or "numba")
+        self.engine = make_engine(self, backend)
+        self.backend = self.engine.name
 
         self.t = float(t0)
         self.step_count = 0
@@ -366,65 +367,56 @@ class Solver:
         advanced by ``rho_kick · dρ/dt`` on the new geometry (see
         :mod:`sphlab.integrators`).
         """
-        if self.engine is not None:
-            return self.engine.derivatives(rho_kick)
         P = self.particles
-        pairs = self.neighbours.update(P.x, self.n_fluid, self.kernel)
-        ctx = StepContext(P, pairs, self.kernel, self.eos, self.t, self.n_fluid)
+        nf = self.n_fluid
+        f = slice(0, nf)
+        self.neighbours.refresh(P.x, nf)
+        ctx = StepContext(P, self.kernel, self.eos, self.t, nf, neighbours=self.neighbours)
         drho = None
-        f = slice(0, self.n_fluid)
-        if not self.density.evolves:
-            self.density.update(ctx)
-        elif rho_kick:
-            drho = self.density.update(ctx)
+        if not self.density.evolves:                       # summation density (Eq. 8): the first pair loop
+            P.rho[f] = self._density_sum(ctx)[f]
+        elif rho_kick:                                     # continuity, kicked on the new geometry
+            drho = self._density_sum(ctx)
             P.rho[f] += rho_kick * drho[f]
         P.p[f] = self.eos.pressure(P.rho[f])
         ctx.c = self.eos.sound_speed(P.rho)
         for b in self.boundaries:
             b.prepare(ctx)
         acc = np.zeros_like(P.x)
-        fused = self._gradient_forces() if self.fuse_gradient_forces else ()
-        if fused:
-            self._accelerate_gradient(ctx, fused, acc)
+        sums: dict = {}
+        fuse = self.density.evolves and drho is None       # continuity sums ride along the force loop
+        for g in self.neighbours.groups:
+            terms = self.force_terms.get(g, [])
+            if fuse:
+                terms = terms + self.density_terms.get(g, [])
+            if terms:
+                self.engine.run(ctx, g, terms, acc, sums, ctx.reductions)
+        if fuse:
+            drho = sums.get(self.density, np.zeros(P.n))
         for force in self.forces:
-            if force not in fused:
+            if not isinstance(force, PairForce):
                 force.accelerate(ctx, acc)
-        if self.density.evolves and drho is None:
-            drho = self.density.update(ctx)
-        acc[self.n_fluid:] = 0.0
+        acc[nf:] = 0.0
+        if drho is not None:
+            drho[nf:] = 0.0
         self.ctx = ctx
         return acc, drho
 
-    def _gradient_forces(self) -> tuple:
-        """The :class:`GradientForce` terms, fused when there are two or more.
-
-        A subclass that overrides ``accelerate`` keeps its own method.
-        """
-        g = tuple(f for f in self.forces
-                  if isinstance(f, GradientForce) and type(f).accelerate is GradientForce.accelerate)
-        return g if len(g) > 1 else ()
-
-    @staticmethod
-    def _accelerate_gradient(ctx, forces, acc) -> None:
-        """All gradient forces in one scatter per group: Σ_forces s_ij, then ``scatter_gradient``.
-
-        Equal to calling each force's ``accelerate`` up to round-off (one
-        scatter instead of one per force).
-        """
-        names = dict.fromkeys(g for f in forces for g in f.groups)
-        for g, pg in ctx.groups(tuple(names)):
-            s = None
-            for f in forces:
-                if g in f.groups:
-                    c = f.coefficient(ctx, g, pg)
-                    s = c if s is None else s + c
-            mi, mj = ctx.pair_masses(pg)
-            scatter_gradient(acc, pg, s, mi, mj, symmetric=g == "ff")
+    def _density_sum(self, ctx) -> np.ndarray:
+        """The density model's pair sum (plus its self term) over its groups, per particle."""
+        sums: dict = {}
+        for g, terms in self.density_terms.items():
+            self.engine.run(ctx, g, terms, None, sums, {})
+        out = sums.get(self.density)
+        out = np.zeros(self.particles.n) if out is None else out
+        own = self.density.self_term(self.particles, self.kernel)
+        return out if own is None else out + own
 
     def density_rate(self) -> np.ndarray:
-        """dρ/dt on the last evaluation's pair geometry with the current velocities."""
-        self.ctx.velocities_changed()
-        return self.density.update(self.ctx)
+        """dρ/dt with the current velocities on the current positions (continuity density)."""
+        drho = self._density_sum(self.ctx)
+        drho[self.n_fluid:] = 0.0
+        return drho
 
     def advance_solids(self, t0: float, t1: float) -> None:
         for b in self.boundaries:
@@ -466,17 +458,9 @@ class Solver:
             self._remember()
         dt = float("nan")
         try:
-            pending = getattr(self, "_pending_limits", None)
-            if pending is not None:
-                # first step after load_state: the limits the uninterrupted run computed here
-                self._pending_limits = None
-                self.timestep.limits = lambda ctx, acc, forces, _lim=pending: dict(_lim)
-                try:
-                    dt = self.timestep(self.ctx, self.acc, self.forces)
-                finally:
-                    del self.timestep.limits
-            else:
-                dt = self.timestep(self.ctx, self.acc, self.forces)
+            # first step after load_state: the limits the uninterrupted run computed here
+            pending, self._pending_limits = getattr(self, "_pending_limits", None), None
+            dt = self.timestep(self.ctx, self.acc, self.forces, limits=pending)
             self._in_step = True
             self.integrator.step(self, dt)
         except (ValueError, FloatingPointError, ZeroDivisionError, OverflowError) as exc:

@@ -590,8 +590,9 @@ def check_overhead(scene: str = "hydrostatic", params: dict | None = None, steps
     sc = _scene(scene, **(params or {}))
     s = sc.build()
     if backend is not None:
-        from .backends import make_engine
-        s.backend, s.engine = make_engine(s, backend)
+        from .engines import make_engine
+        s.engine = make_engine(s, backend)
+        s.backend = s.engine.name
     s.run(n_steps=5)
     check = s.checks or DivergenceCheck()
     timer = {"check": 0.0, "copy": 0.0}
@@ -716,7 +717,7 @@ def cmd_stress(args) -> int:
         summary["largest_stable"] = {f"{s}/{g}": f for (s, g), f in largest_stable(runs).items()}
         summary["skipped"] = skipped
     if args.overhead:
-        from .backends import available_backends
+        from .engines import available_backends
         ov = [check_overhead("hydrostatic", dict(L0=L0, width=0.2, height=0.2), steps=steps, backend=b)
               for b in available_backends() for L0, steps in ((0.02, 300), (0.005, 100))]
         for o in ov:

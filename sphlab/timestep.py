@@ -64,8 +64,9 @@ class TimeStep:
                 out[fo.name] = float(lim)
         return out
 
-    def __call__(self, ctx, acc, forces) -> float:
-        lim = self.limits(ctx, acc, forces)
+    def __call__(self, ctx, acc, forces, limits: dict[str, float] | None = None) -> float:
+        """The Δt (s) of the next step; ``limits`` replaces :meth:`limits` (a restored checkpoint's)."""
+        lim = dict(limits) if limits is not None else self.limits(ctx, acc, forces)
         self.last_limits = lim
         dt_lim = self.safety * min(lim.values())
         if self.dt_max is not None:

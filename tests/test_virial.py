@@ -5,7 +5,7 @@ import pytest
 from sphlab.eos import TaitEOS
 from sphlab.errors import ParameterError
 from sphlab.forces import ArtificialViscosity, PressureGradient
-from sphlab.forces.pairwise import CACHE_KEY, PairwiseForce
+from sphlab.forces.pairwise import PairwiseForce
 from sphlab.kernels import make_kernel
 from sphlab.boundaries import Periodic
 from sphlab.measure.virial import force_virials, mechanical_pressure
@@ -69,7 +69,12 @@ def test_pair_force_virial_matches_the_forces_own_record():
     sc.run()
     s = sc.solver
     vir = force_virials(s)
-    stored = np.asarray(s.ctx.cache[CACHE_KEY]["virial"])[:s.n_fluid]
+    # the pair force's own law, summed by hand over the fluid pairs: ½ Σ_j r·F with F = −α1 u'(r) r̂
+    pw = next(f for f in s.forces if isinstance(f, PairwiseForce))
+    pg = s.ctx.group("ff")
+    r = np.sqrt(pg.r2)
+    w = np.where(r < pw.potential.range, -pw.alpha1 * pw.potential.du(r) * r, 0.0)
+    stored = 0.5 * (np.bincount(pg.i, w, s.n_fluid) + np.bincount(pg.j, w, s.n_fluid))
     assert np.allclose(vir["PairwiseForce"], stored, rtol=1e-9, atol=1e-12 * np.abs(stored).max())
     assert set(vir) == {"PressureGradient", "ArtificialViscosity", "PairwiseForce"}
     s.ctx.t = s.t - 1e-9                                             # as if the state had moved on

@@ -10,25 +10,19 @@ in 2D), lengths in m, accelerations in m/s².
 """
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
-from .._scatter import scatter_scalar, scatter_vector
-from ..forces.base import Force
-
-#: ctx.cache key under which the reference force leaves its virial (same layout as PairwiseForce's)
-CACHE_KEY = "pairwise"
+from ..forces.base import PairForce
 
 #: units of the strength s: a force per unit depth in 2D, a force in 3D
 UNITS = {2: "N/m", 3: "N"}
 
 
-class CosineForceReference(Force):
+class CosineForceReference(PairForce):
     """Tartakovsky–Meakin cosine pair force among liquid particles (Tartakovsky & Meakin 2005).
 
-    ``F_ij = s cos(1.5 π r/h_tm) r̂_ij`` for ``r <= h_tm``; ``a_i += F_ij/m_i``, ``a_j −= F_ij/m_j``.
-    Leaves ``virial`` (n,) = ½ Σ_j r_ij·F_ij (J per unit depth in 2D) in ``ctx.cache["pairwise"]``.
+    ``F_ij = s cos(1.5 π r/h_tm) x_ij/r`` for ``r <= h_tm``; ``a_i += F_ij/m_i`` (and the
+    engine gives ``j`` the reaction ``−F_ij/m_j``).
 
     Parameters
     ----------
@@ -42,6 +36,7 @@ class CosineForceReference(Force):
     """
 
     groups = ("ff",)
+    along = ("x",)
 
     def __init__(self, s: float, h_tm: float, r_cut: float | None = None) -> None:
         self.s = float(s)
@@ -53,24 +48,12 @@ class CosineForceReference(Force):
         return self.s != 0.0
 
     def cutoff(self, kernel) -> float:
-        return self.r_cut
+        # pairs exactly at r = h_tm count (F = s cos(1.5 π) there): a hair beyond it
+        return self.r_cut * (1.0 + 1e-12)
 
-    def accelerate(self, ctx, acc):
-        P = ctx.particles
-        ff = ctx.group("ff")
-        if ff is None or not len(ff):
-            return
-        k = ff.within(self.r_cut)
-        i, j, r, dx = ff.i[k], ff.j[k], ff.r[k], ff.dx[k]
-        mag = self.s * np.cos(1.5 * math.pi * r / self.h_tm)
-        f = dx * (mag / np.where(r > 0, r, 1.0))[:, None]          # force on i from j (N/m)
-        scatter_vector(acc, i, f / P.m[i][:, None])
-        scatter_vector(acc, j, -f / P.m[j][:, None])
-        w = 0.5 * np.einsum("ij,ij->i", dx, f)
-        vir = np.zeros(P.n)
-        scatter_scalar(vir, i, w)
-        scatter_scalar(vir, j, w)
-        ctx.cache[CACHE_KEY] = {"i": i, "j": j, "dx": dx, "f": f, "virial": vir}
+    @staticmethod
+    def pair(m_i, r, s, h_tm):
+        return s * np.cos(1.5 * np.pi * r / h_tm) / (r * m_i)
 
 
 def zero_crossing(h_tm: float) -> float:
@@ -95,13 +78,13 @@ def test_context(h_tm: float, n_side: int = 4, seed: int = 7):
     kernel = make_kernel("gaussian", L0, 2)
     radius = max(kernel.support, 1.2 * float(h_tm))
     search = NeighbourSearch({"ff": radius}, skin=0.0)
-    pairs = search.update(P.x, P.n, kernel)
-    return StepContext(particles=P, pairs=pairs, kernel=kernel, eos=TaitEOS(1000.0, 12.5), t=0.0, n_fluid=P.n)
+    search.refresh(P.x, P.n)
+    return StepContext(particles=P, kernel=kernel, eos=TaitEOS(1000.0, 12.5), t=0.0, n_fluid=P.n,
+                       neighbours=search)
 
 
 def reference_acceleration(s: float, h_tm: float, ctx, r_cut: float | None = None) -> np.ndarray:
     """Acceleration (m/s²) of :class:`CosineForceReference` on the particles of ``ctx``."""
     acc = np.zeros_like(ctx.particles.x)
     CosineForceReference(s, h_tm, r_cut).accelerate(ctx, acc)
-    ctx.cache.clear()
     return acc

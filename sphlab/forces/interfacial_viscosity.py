@@ -21,10 +21,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._scatter import scatter_vector
 from ..errors import ParameterError
 from ..validation import check_nonnegative, check_positive
-from .base import Force
+from .base import SUM_MAX, PairForce
 
 
 def slip_to_eta_star(eta: float, L0: float, Ls: float) -> float:
@@ -66,7 +65,12 @@ def eta_star_to_slip(eta: float, eta_star: float, L0: float) -> float:
     return 0.5 * L0 * (eta / eta_star - 1.0)
 
 
-class InterfacialViscosity(Force):
+def drag_rate(m_i, m_j, eta_star, L0, rho0, area_exp, S_scale):
+    """Eq. 19's ``S_j η*/(L0/2)/m_i`` (1/s), with ``S_j = S_scale·(m_j/ρ0)^area_exp``: F_ij/m_i = −rate·Δv_t."""
+    return S_scale * (m_j / rho0) ** area_exp * eta_star / (0.5 * L0) / m_i
+
+
+class InterfacialViscosity(PairForce):
     """Interfacial viscous force of paper Eq. 19 on liquid particles next to solids.
 
     Parameters
@@ -91,13 +95,17 @@ class InterfacialViscosity(Force):
     """
 
     groups = ("fs",)
+    along = ("v", "n")
+    dt_reduce = SUM_MAX
 
     def __init__(self, eta_star: float, L0: float, area_weighting: bool = True) -> None:
         self.eta_star = check_nonnegative("eta_star", eta_star, "Pa s")
         self.L0 = check_positive("L0", L0, "m")
         self.area_weighting = bool(area_weighting)
-        self._kmax = None
-        self._weights = None
+        # S_j = S_scale·(m_j/ρ0)^area_exp: s_j^(d−1) with s_j = (m_j/ρ0)^(1/d) (area weighting) or L0^(d−1)
+        self.area_exp = 0.0
+        self.S_scale = 1.0
+        self.rho0 = 1.0
 
     @classmethod
     def from_slip_length(cls, eta: float, L0: float, Ls: float, **kw) -> "InterfacialViscosity":
@@ -129,12 +137,19 @@ class InterfacialViscosity(Force):
         nn = np.linalg.norm(np.asarray(nrm, dtype=float)[solid], axis=1)
         if np.any(np.abs(nn - 1.0) > 1e-6):
             raise ParameterError("the 'normal' field of every solid particle must be a unit vector")
-        w = np.ones(particles.n)
-        if self.area_weighting:
-            s = (particles.m / eos.rho0) ** (1.0 / d)
-            w = (s / self.L0) ** (d - 1)
-        self._weights = w
-        self._dim = d
+        self.rho0 = float(eos.rho0)
+        self.area_exp = (d - 1) / d if self.area_weighting else 0.0
+        self.S_scale = 1.0 if self.area_weighting else self.L0 ** (d - 1)
+
+    @staticmethod
+    def pair(m_i, m_j, vn, eta_star, L0, rho0, area_exp, S_scale):
+        # a_ij = −k Δv_t with Δv_t = v_ij − (v_ij·n_j) n_j: coefficients of v_ij and n_j
+        k = drag_rate(m_i, m_j, eta_star, L0, rho0, area_exp, S_scale)
+        return -k, k * vn
+
+    @staticmethod
+    def dt_pair(m_i, m_j, eta_star, L0, rho0, area_exp, S_scale):
+        return drag_rate(m_i, m_j, eta_star, L0, rho0, area_exp, S_scale)
 
     def slip_pairs(self, ctx):
         """Liquid indices, solid indices and relative tangential velocities Δv_t (m/s) of Eq. 19's pairs.
@@ -155,44 +170,25 @@ class InterfacialViscosity(Force):
         dv = P.v[i] - P.v[j]
         return i, j, dv - np.einsum("ij,ij->i", dv, n)[:, None] * n
 
-    def contact_weights(self, j: np.ndarray) -> np.ndarray:
-        """Each pair's contact area in units of ``L0^(d−1)`` (1 without ``area_weighting``)."""
-        return self._weights[j] if self._weights is not None else np.ones(np.size(j))
-
-    def pair_forces(self, ctx):
-        """Liquid indices, solid indices and forces on the liquid (N/m in 2D) of the interacting pairs."""
-        pairs = self.slip_pairs(ctx)
-        if pairs is None:
-            return None
-        i, j, dvt = pairs
-        return i, j, -self.drag_coefficients(j, ctx.particles.dim)[:, None] * dvt
+    def contact_weights(self, j: np.ndarray, particles) -> np.ndarray:
+        """Each pair's contact area ``S_j`` in units of ``L0^(d−1)`` (1 without ``area_weighting``)."""
+        d = particles.dim
+        return self.S_scale * (particles.m[j] / self.rho0) ** self.area_exp / self.L0 ** (d - 1)
 
     def unit_coefficient(self, dim: int) -> float:
         """Eq. 19's ``L0^(d−1) η*/(L0/2)`` for a pair of unit contact weight (N·s/m² in 2D, N·s/m in 3D)."""
         return self.L0 ** (dim - 1) * self.eta_star / (0.5 * self.L0)
 
-    def drag_coefficients(self, j: np.ndarray, dim: int) -> np.ndarray:
+    def drag_coefficients(self, j: np.ndarray, particles) -> np.ndarray:
         """Eq. 19's ``S_j η*/(L0/2)`` of pairs with solids ``j``: F = −coef·Δv_t (N·s/m² in 2D, N·s/m in 3D)."""
-        return self.contact_weights(j) * self.unit_coefficient(dim)
-
-    def accelerate(self, ctx, acc):
-        pairs = self.slip_pairs(ctx)
-        if pairs is None:
-            self._kmax = None
-            return
-        i, j, dvt = pairs
-        P = ctx.particles
-        coef = self.drag_coefficients(j, P.dim)          # once: the force and its drag rate
-        scatter_vector(acc, i, (-coef[:, None] * dvt) / P.m[i][:, None])
-        # drag rate per liquid particle, for the time-step limit
-        rate = np.bincount(i, weights=coef / P.m[i], minlength=P.n)
-        self._kmax = float(rate.max())
+        return self.contact_weights(j, particles) * self.unit_coefficient(particles.dim)
 
     def timestep_limit(self, ctx):
-        """Explicit drag stability ``Δt <= 0.5/k_max`` with k_max the largest drag rate (1/s)."""
-        if not self._kmax:
+        """Explicit drag stability ``Δt <= 0.5/k_max`` with k_max the largest summed drag rate of a particle (1/s)."""
+        k = ctx.reduced(self)
+        if not k:
             return None
-        return 0.5 / self._kmax
+        return 0.5 / k
 
     def __repr__(self) -> str:
         return f"InterfacialViscosity(eta_star={self.eta_star:g} Pa s, L0={self.L0:g} m)"

@@ -29,23 +29,13 @@ import math
 
 import numpy as np
 
-from .._scatter import scatter_scalar, scatter_vector
 from ..errors import ParameterError
-from ..kernels import CubicSpline
+from ..kernels import cubic_dwdq, cubic_w
 from ..validation import check_choice, check_nonnegative, check_positive
-from .base import Force
+from .base import PairForce
 
 _SIGMA = {"none": 1.0, "1d": 2.0 / 3.0, "2d": 10.0 / (7.0 * math.pi), "3d": 1.0 / math.pi}
 _DIMS = {"none": 0, "1d": 1, "2d": 2, "3d": 3}
-
-#: ``ctx.cache`` key under which the force leaves its pair data for measurements
-CACHE_KEY = "pairwise"
-
-
-def _spline():
-    # shape functions of the cubic spline of Eq. 15 (sphlab.kernels.CubicSpline)
-    return CubicSpline(1.0, 1)
-
 
 def spline_d2w(q: np.ndarray) -> np.ndarray:
     """Second derivative d²w/dq² of the un-normalised cubic spline (Eq. 15)."""
@@ -74,9 +64,9 @@ class PairPotential:
         self.normalisation = check_choice("normalisation", normalisation, tuple(_SIGMA))
         d = _DIMS[self.normalisation]
         s = _SIGMA[self.normalisation]
-        self._a1 = self.C * s / self.h1 ** d
-        self._a2 = self.D * s / self.h2 ** d
-        self._k = _spline()
+        #: the amplitudes ``C·σ/h1^d`` and ``D·σ/h2^d`` of the two spline terms (1 for ``normalisation="none"``)
+        self.A1 = self.C * s / self.h1 ** d
+        self.A2 = self.D * s / self.h2 ** d
 
     @property
     def range(self) -> float:
@@ -86,17 +76,17 @@ class PairPotential:
     def u(self, r) -> np.ndarray:
         """u(r) per unit α (dimensionless with ``normalisation="none"``)."""
         r = np.asarray(r, dtype=float)
-        return self._a1 * self._k.w(r / self.h1) - self._a2 * self._k.w(r / self.h2)
+        return self.A1 * cubic_w(r / self.h1) - self.A2 * cubic_w(r / self.h2)
 
     def du(self, r) -> np.ndarray:
         """du/dr per unit α (1/m)."""
         r = np.asarray(r, dtype=float)
-        return (self._a1 / self.h1) * self._k.dwdq(r / self.h1) - (self._a2 / self.h2) * self._k.dwdq(r / self.h2)
+        return potential_du(r, self.A1, self.A2, self.h1, self.h2)
 
     def d2u(self, r) -> np.ndarray:
         """d²u/dr² per unit α (1/m²)."""
         r = np.asarray(r, dtype=float)
-        return (self._a1 / self.h1 ** 2) * spline_d2w(r / self.h1) - (self._a2 / self.h2 ** 2) * spline_d2w(r / self.h2)
+        return (self.A1 / self.h1 ** 2) * spline_d2w(r / self.h1) - (self.A2 / self.h2 ** 2) * spline_d2w(r / self.h2)
 
     def zero_force_distance(self) -> float:
         """Distance (m) where the force changes from repulsive to attractive (nan if it never does)."""
@@ -131,6 +121,11 @@ class PairPotential:
                 f"normalisation={self.normalisation!r})")
 
 
+def potential_du(r, A1, A2, h1, h2):
+    """``du/dr`` of Eq. 13 per unit α (1/m): ``A1/h1·w'(r/h1) − A2/h2·w'(r/h2)``, ``w`` the spline of Eq. 15."""
+    return A1 / h1 * cubic_dwdq(r / h1) - A2 / h2 * cubic_dwdq(r / h2)
+
+
 def _lattice_distances(spacing: float, radius: float, dim: int) -> np.ndarray:
     n = int(np.ceil(radius / spacing)) + 1
     ax = np.arange(-n, n + 1) * spacing
@@ -139,11 +134,13 @@ def _lattice_distances(spacing: float, radius: float, dim: int) -> np.ndarray:
     return r[(r > 0) & (r < radius)]
 
 
-class PairwiseForce(Force):
+class PairwiseForce(PairForce):
     """Pairwise cohesion/adhesion force of paper Eqs. 13–15 (Li et al. 2018).
 
-    ``a_i += Σ_j F_ij/m_i`` with ``F_ij = −α_ij u'(r_ij) r̂_ij``; for liquid–liquid
-    pairs also ``a_j −= F_ij/m_j`` (Newton's third law); solids are not moved.
+    ``a_i += Σ_j F_ij/m_i`` with ``F_ij = −α_ij u'(r_ij) x_ij/r_ij``; for
+    liquid–liquid pairs also ``a_j −= F_ij/m_j`` (Newton's third law); solids
+    are not moved. ``α_ij`` is α1 over fluid–fluid pairs and α2 over
+    fluid–solid pairs (:meth:`parameters`).
 
     Parameters
     ----------
@@ -162,11 +159,6 @@ class PairwiseForce(Force):
         otherwise at :meth:`setup` against the solver's kernel.
     normalisation : {"none", "1d", "2d", "3d"}
         Normalisation of the spline (default un-normalised, ``w(0) = 1``).
-    store_virial : bool
-        Leave per-pair and per-particle virial data in ``ctx.cache["pairwise"]``
-        (for the Young–Laplace pressure): ``i``, ``j``, ``dx`` (m), ``f``
-        (pair force on i, N), ``virial`` (n,) = ½ Σ_j r_ij·F_ij of every
-        particle (J), for liquid–liquid pairs.
     dt_coefficient : float
         Coefficient c_t of the stiffness limit ``Δt <= c_t·sqrt(m/(α K))``
         (``K`` from :meth:`PairPotential.lattice_stiffness` at the particle
@@ -182,11 +174,10 @@ class PairwiseForce(Force):
 
     def __init__(self, alpha1: float, alpha2: float = 0.0, C: float = 1.0, D: float = 1.0,
                  h1: float = 1.0, h2: float = 1.0, h: float | None = None, normalisation: str = "none",
-                 store_virial: bool = True, dt_coefficient: float = math.sqrt(2.0)) -> None:
+                 dt_coefficient: float = math.sqrt(2.0)) -> None:
         self.alpha1 = check_nonnegative("alpha1", alpha1, "J")
         self.alpha2 = check_nonnegative("alpha2", alpha2, "J")
         self.potential = PairPotential(C, D, h1, h2, normalisation)
-        self.store_virial = bool(store_virial)
         self.dt_coefficient = check_nonnegative("dt_coefficient", dt_coefficient)
         self.h = None
         if h is not None:
@@ -242,42 +233,18 @@ class PairwiseForce(Force):
         self._stiffness = self.potential.lattice_stiffness(spacing, particles.dim)
 
     # --- the force ---------------------------------------------------------
-    def pair_forces(self, pg, alpha: float):
-        """Indices (into ``pg``) of interacting pairs and their forces on ``i`` (N)."""
-        k = pg.within(self.potential.range)
-        r = pg.r[k]
-        with np.errstate(invalid="ignore", divide="ignore"):
-            s = np.where(r > 0.0, -alpha * self.potential.du(r) / np.where(r > 0.0, r, 1.0), 0.0)
-        return k, pg.dx[k] * s[:, None]
+    along = ("x",)
 
-    def pair_virial(self, ctx, pg):
-        if self.alpha1 <= 0:
-            return np.zeros(0, dtype=np.intp), np.zeros(0)
-        k, f = self.pair_forces(pg, self.alpha1)
-        return k, np.einsum("ij,ij->i", pg.dx[k], f)
+    def parameters(self, group: str) -> dict:
+        """α of the pair function: α1 over fluid–fluid pairs, α2 over fluid–solid pairs (J)."""
+        p = self.potential
+        return {"alpha": self.alpha1 if group == "ff" else self.alpha2, "A1": p.A1, "A2": p.A2,
+                "h1": p.h1, "h2": p.h2}
 
-    def accelerate(self, ctx, acc):
-        P = ctx.particles
-        n = P.n
-        ff = ctx.group("ff")
-        if ff is not None and len(ff) and self.alpha1 > 0:
-            k, f = self.pair_forces(ff, self.alpha1)
-            i, j = ff.i[k], ff.j[k]
-            scatter_vector(acc, i, f / P.m[i][:, None])
-            scatter_vector(acc, j, -f / P.m[j][:, None])
-            if self.store_virial:
-                dx = ff.dx[k]
-                w = 0.5 * np.einsum("ij,ij->i", dx, f)
-                vir = np.zeros(n)
-                scatter_scalar(vir, i, w)
-                scatter_scalar(vir, j, w)
-                ctx.cache[CACHE_KEY] = {"i": i, "j": j, "dx": dx, "f": f, "virial": vir}
-        if "fs" in self.groups:
-            fs = ctx.group("fs")
-            if fs is not None and len(fs):
-                k, f = self.pair_forces(fs, self.alpha2)
-                i = fs.i[k]
-                scatter_vector(acc, i, f / P.m[i][:, None])
+    @staticmethod
+    def pair(m_i, r, alpha, A1, A2, h1, h2):
+        # F_ij = −α u'(r) x_ij/r (Eq. 14); a_i = F_ij/m_i
+        return -alpha * potential_du(r, A1, A2, h1, h2) / (r * m_i)
 
     def timestep_limit(self, ctx):
         """Stiffness limit ``c_t·sqrt(m_min/(α_max K))`` (s), or None when disabled."""
@@ -291,23 +258,25 @@ class PairwiseForce(Force):
                 f"h1={self.h1:g} m, h2={self.h2:g} m, normalisation={self.potential.normalisation!r})")
 
 
-def pair_virial_pressure(ctx_or_cache, particles, mask, dim: int | None = None) -> np.ndarray:
+def pair_virial_pressure(solver, mask=slice(None)) -> np.ndarray:
     """Per-particle virial pressure ``ρ_i/(d m_i)·½ Σ_j r_ij·F_ij`` (Pa) of the liquid–liquid pair force.
+
+    Read at the solver's current state (the pair geometry of its last
+    evaluation); zero for every particle when the scene has no active
+    :class:`PairwiseForce`.
 
     Parameters
     ----------
-    ctx_or_cache : StepContext or dict
-        The solver's last context (``solver.ctx``) or its ``cache``.
-    particles : Particles
+    solver : Solver
+        A solver that has evaluated its forces (a step, or ``solver.derivatives()``).
     mask : array of bool or indices
         Particles to return.
-    dim : int, optional
-        Dimension (default ``particles.dim``).
     """
-    cache = getattr(ctx_or_cache, "cache", ctx_or_cache)
-    if CACHE_KEY not in cache:
-        raise ParameterError("no pairwise virial in the context: run the solver with a PairwiseForce "
-                             "(store_virial=True) first")
-    d = particles.dim if dim is None else dim
-    vir = cache[CACHE_KEY]["virial"]
-    return (vir * particles.rho / (d * particles.m))[mask]
+    from ..measure.virial import force_virials
+    P = solver.particles
+    vir = force_virials(solver).get("PairwiseForce")
+    if vir is None:
+        return np.zeros(P.n)[mask]
+    full = np.zeros(P.n)
+    full[:vir.size] = vir
+    return (full * P.rho / (P.dim * P.m))[mask]

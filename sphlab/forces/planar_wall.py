@@ -150,7 +150,6 @@ class PlanarWall(Force):
                                                                                "kg/m^d")
         self.table_points = check_int("table_points", table_points, 50, 100000)
         self._table = None
-        self._closest = None
         self.anchor_tag = None if anchor_tag is None else check_int("anchor_tag", anchor_tag, 0, 2 ** 62)
         self._anchor = None
 
@@ -248,12 +247,10 @@ class PlanarWall(Force):
         d = self.distance(P.x[:ctx.n_fluid])      # fluids come first
         idx = np.flatnonzero(d < self._table[0][-1])
         if idx.size == 0:
-            self._closest = None
             return
         d = d[idx]
         a = self.normal_acceleration(d, P.m[idx])
         acc[idx] += a[:, None] * self.normal
-        self._closest = float(d.min())
 
     def penetrating(self, solver) -> np.ndarray:
         """Indices of liquid particles behind the plane of the wall's first solid row."""
@@ -264,10 +261,14 @@ class PlanarWall(Force):
 
     def timestep_limit(self, ctx):
         """``1/sqrt(k)`` (s), k the largest force gradient per unit mass beyond the closest particle."""
-        if self._closest is None or self._table is None:
+        if self._table is None:
             return None
+        d = self.distance(ctx.particles.x[:ctx.n_fluid])
         td = self._table[0]
-        k = float(np.interp(self._closest, td, self._stiff))
+        d = d[d < td[-1]]
+        if d.size == 0:
+            return None
+        k = float(np.interp(float(d.min()), td, self._stiff))
         return 1.0 / math.sqrt(k) if k > 0 else None
 
     def __repr__(self) -> str:

@@ -1,13 +1,13 @@
 """Symmetric SPH pressure gradient (paper Eq. 9)."""
 from __future__ import annotations
 
-from .base import GradientForce
+from .base import PairForce
 
 
-class PressureGradient(GradientForce):
+class PressureGradient(PairForce):
     """Momentum-conserving pressure force, paper Eq. 9 (Monaghan 1992).
 
-    ``dv_i/dt = −Σ_j m_j (P_i/ρ_i² + P_j/ρ_j²) ∇_i W_ij``
+    ``dv_i/dt = −Σ_j m_j (P_i/ρ_i² + P_j/ρ_j²) ∇_i W_ij``,  ``∇_i W_ij = F_ij x_ij``
 
     Parameters
     ----------
@@ -17,19 +17,15 @@ class PressureGradient(GradientForce):
         repulsive-wall model, solids stay out of the pressure sum.
     """
 
+    along = ("x",)
+
     def __init__(self, solids: bool = False) -> None:
         self.solids = bool(solids)
         self.groups = ("ff", "fs") if self.solids else ("ff",)
 
-    def coefficient(self, ctx, group, pg):
-        P = ctx.particles
-        key = ("p/rho^2",)
-        pr = ctx.cache.get(key)
-        if pr is None:
-            pr = ctx.cache[key] = P.p / P.rho ** 2
-        s = ctx.gather_i(pg, pr)
-        s += ctx.gather_j(pg, pr)
-        return s
+    @staticmethod
+    def pair(m_j, p_i, rho_i, p_j, rho_j, F):
+        return -m_j * (p_i / rho_i ** 2 + p_j / rho_j ** 2) * F
 
     def __repr__(self) -> str:
         return f"PressureGradient(solids={self.solids})"

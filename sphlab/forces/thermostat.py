@@ -5,7 +5,6 @@ import math
 
 import numpy as np
 
-from .._scatter import scatter_pair_vector
 from ..validation import check_int, check_nonnegative, check_positive
 from .base import Force
 
@@ -85,7 +84,10 @@ class DPDThermostat(Force):
         a = (-self.rate * w * w * ev + math.sqrt(2.0 * self.rate) * self.speed * w * xi)[:, None] * e
         m = ctx.particles.m
         # i gets a, j gets −(m_i/m_j) a: the pair's momentum is conserved for any masses
-        scatter_pair_vector(acc, i, j, a, 1.0, m[i] / m[j])
+        from ..engines.numpy_engine import segment_sum
+        ratio = m[i] / m[j]
+        for k in range(acc.shape[1]):
+            acc[:, k] += segment_sum(i, a[:, k], acc.shape[0]) - segment_sum(j, ratio * a[:, k], acc.shape[0])
 
     def pair_virial(self, ctx, pg):
         """The dissipative pairs' ``r_ij·F_ij = −m_i κ w² (e·v_ij) r`` (J; J/m in 2D).

@@ -3,9 +3,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._scatter import scatter_pair_weighted
 from ..validation import check_int, check_nonnegative, check_positive
-from .base import Force, GradientForce
+from .base import PairForce
 
 
 def av_shear_viscosity(alpha: float, h: float, c: float, rho0: float, dim: int = 2) -> float:
@@ -43,22 +42,25 @@ def av_alpha_for_viscosity(eta: float, h: float, c: float, rho0: float, dim: int
     return check_nonnegative("eta", eta, "Pa s") / av_shear_viscosity(1.0, h, c, rho0, dim)
 
 
-class ArtificialViscosity(GradientForce):
+class ArtificialViscosity(PairForce):
     """Monaghan artificial viscosity, paper Eqs. 10–12.
 
     ``dv_i/dt = −Σ_j m_j Π_ij ∇_i W_ij`` with
-    ``Π_ij = (−α c̄_ij μ_ij + β μ_ij²)/ρ̄_ij`` for ``v_ij·r_ij < 0`` (else 0),
-    ``μ_ij = h v_ij·r_ij / (r_ij² + ε h²)``.
+    ``Π_ij = (−α c̄_ij μ_ij + β μ_ij²)/ρ̄_ij`` for ``v_ij·x_ij < 0`` (else 0),
+    ``μ_ij = h v_ij·x_ij / (r_ij² + ε h²)``, ``c̄``, ``ρ̄`` the pair means.
 
     Parameters
     ----------
     alpha, beta : float
-        Linear and quadratic coefficients (the paper: α = 1, β = 0).
+        Linear and quadratic coefficients (the paper: α = 1, β = 0), >= 0.
     eps : float
-        Regularisation ε (0.01, paper Eq. 12).
+        Regularisation ε (0.01, paper Eq. 12), > 0.
     solids : bool
-        Also act across fluid–solid pairs (using the wall's velocity).
+        Also act across fluid–solid pairs (with the wall's ghost velocity).
     """
+
+    along = ("x",)
+    ghost_velocity = True
 
     def __init__(self, alpha: float = 1.0, beta: float = 0.0, eps: float = 0.01, solids: bool = False) -> None:
         self.alpha = check_nonnegative("alpha", alpha)
@@ -71,24 +73,11 @@ class ArtificialViscosity(GradientForce):
     def active(self) -> bool:
         return self.alpha > 0 or self.beta > 0
 
-    def coefficient(self, ctx, group, pg):
-        P = ctx.particles
-        h = ctx.kernel.h
-        # only approaching pairs (v_ij·r_ij < 0) are damped: min(v·r, 0) makes the others 0
-        m = np.minimum(ctx.velocity_dot_separation(pg, ghost=group != "ff"), 0.0)
-        m /= pg.r2 + self.eps * h * h            # μ_ij / h (1/s)
-        # Π = (−α c̄ μ + β μ²)/ρ̄ with c̄ = (c_i + c_j)/2, ρ̄ = (ρ_i + ρ_j)/2 and μ = h·m:
-        # Π = m [−α h (c_i + c_j) + 2 β h² m] / (ρ_i + ρ_j); −α h is applied per particle, before the gathers
-        ac = ctx.c * (-self.alpha * h)
-        s = ctx.gather_i(pg, ac)
-        s += ctx.gather_j(pg, ac)
-        if self.beta:
-            s += (2.0 * self.beta * h * h) * m
-        s *= m
-        rbar = ctx.gather_i(pg, P.rho)
-        rbar += ctx.gather_j(pg, P.rho)          # 2 ρ̄_ij
-        s /= rbar
-        return s
+    @staticmethod
+    def pair(m_j, c_i, c_j, rho_i, rho_j, vx, r2, F, h, alpha, beta, eps):
+        mu = h * np.minimum(vx, 0.0) / (r2 + eps * h * h)        # only approaching pairs are damped
+        Pi = (-alpha * 0.5 * (c_i + c_j) * mu + beta * mu * mu) / (0.5 * (rho_i + rho_j))
+        return -m_j * Pi * F
 
     def timestep_limit(self, ctx):
         # ν = α h c/8, the viscosity of Π on every pair (twice the shear viscosity of the switched form,
@@ -102,19 +91,24 @@ class ArtificialViscosity(GradientForce):
         return f"ArtificialViscosity(alpha={self.alpha:g}, beta={self.beta:g}, solids={self.solids})"
 
 
-class LaminarViscosity(Force):
+class LaminarViscosity(PairForce):
     """Physical viscosity of Morris, Fox & Zhu (1997), Eq. 4's μ∇²v/ρ term.
 
-    ``dv_i/dt = Σ_j m_j (μ_i + μ_j)/(ρ_i ρ_j) · (r_ij·∇_i W_ij)/(r_ij² + ε h²) · v_ij``
+    ``dv_i/dt = Σ_j m_j (μ_i + μ_j)/(ρ_i ρ_j) · (x_ij·∇_i W_ij)/(r_ij² + ε h²) · v_ij``
 
     Parameters
     ----------
     eta : float
-        Dynamic viscosity η (Pa·s), the same for all particles.
+        Dynamic viscosity η (Pa·s), the same for all particles, >= 0.
     solids : bool
-        Include fluid–solid pairs; solids show the velocity ``ctx.wall_velocity()``
-        (the no-slip ghost velocity when a :class:`~sphlab.boundaries.DummyWall` is used).
+        Include fluid–solid pairs; solids show their ghost velocity ``u_wall``
+        where a :class:`~sphlab.boundaries.DummyWall` sets one.
+    eps : float
+        Regularisation ε, > 0.
     """
+
+    along = ("v",)
+    ghost_velocity = True
 
     def __init__(self, eta: float, solids: bool = False, eps: float = 0.01) -> None:
         self.eta = check_nonnegative("eta", eta, "Pa s")
@@ -126,27 +120,13 @@ class LaminarViscosity(Force):
     def active(self) -> bool:
         return self.eta > 0
 
-    def accelerate(self, ctx, acc):
-        for g, pg in ctx.groups(self.groups):
-            f = self._coefficient(ctx, pg)[:, None] * ctx.velocity_difference(pg, ghost=g != "ff")
-            mi, mj = ctx.pair_masses(pg)
-            scatter_pair_weighted(acc, pg, f, mi, mj, symmetric=g == "ff")
-
-    def _coefficient(self, ctx, pg) -> np.ndarray:
-        """``s_ij = (μ_i + μ_j)/(ρ_i ρ_j) · r_ij·∇_i W_ij / (r_ij² + ε h²)`` of the pairs of ``pg``."""
-        P = ctx.particles
-        h = ctx.kernel.h
-        # r_ij·∇_i W_ij = F r²
-        return 2.0 * self.eta / (P.rho.take(pg.i) * P.rho.take(pg.j)) * pg.r2 * pg.F / (pg.r2 + self.eps * h * h)
-
-    def pair_virial(self, ctx, pg):
-        # F_ij = m_i m_j s_ij v_ij is not central: r_ij·F_ij = m_i m_j s_ij (r_ij·v_ij), the viscous stress's share
-        mi, mj = ctx.pair_masses(pg)
-        return None, np.asarray(mi) * np.asarray(mj) * self._coefficient(ctx, pg) * ctx.velocity_dot_separation(pg)
+    @staticmethod
+    def pair(m_j, rho_i, rho_j, r2, F, h, eta, eps):
+        # x_ij·∇_i W_ij = F r²
+        return m_j * 2.0 * eta / (rho_i * rho_j) * F * r2 / (r2 + eps * h * h)
 
     def timestep_limit(self, ctx):
-        rho0 = ctx.eos.rho0
-        return 0.125 * ctx.kernel.h ** 2 * rho0 / self.eta
+        return 0.125 * ctx.kernel.h ** 2 * ctx.eos.rho0 / self.eta
 
     def __repr__(self) -> str:
         return f"LaminarViscosity(eta={self.eta:g} Pa s, solids={self.solids})"

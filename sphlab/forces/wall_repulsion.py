@@ -18,19 +18,17 @@ import math
 
 import numpy as np
 
-from .._scatter import scatter_vector
 from ..validation import check_nonnegative, check_positive
-from .base import Force
+from .base import MIN, PairForce
 
 
-def mk_wendland(q) -> np.ndarray:
+def mk_wendland(q):
     """``(1 + 2.5q + 2q²)(2 − q)⁵`` for q < 2, else 0 (dimensionless)."""
-    q = np.asarray(q, dtype=float)
-    t = np.clip(2.0 - q, 0.0, None)
+    t = np.maximum(2.0 - q, 0.0)
     return (1.0 + 2.5 * q + 2.0 * q * q) * t ** 5
 
 
-class WallRepulsion(Force):
+class WallRepulsion(PairForce):
     """Monaghan–Kajtar (2009) repulsive wall force on liquid particles (acts on fluid–solid pairs).
 
     Parameters
@@ -50,12 +48,13 @@ class WallRepulsion(Force):
     """
 
     groups = ("fs",)
+    along = ("x",)
+    dt_reduce = MIN
 
     def __init__(self, K: float, h_mk: float, beta: float = 1.0) -> None:
         self.K = check_nonnegative("K", K, "m^2/s^2")
         self.h_mk = check_positive("h_mk", h_mk, "m")
         self.beta = check_positive("beta", beta)
-        self._closest = None
 
     @classmethod
     def for_sound_speed(cls, c0: float, h_mk: float, beta: float = 1.0, factor: float = 0.01) -> "WallRepulsion":
@@ -70,39 +69,26 @@ class WallRepulsion(Force):
     def cutoff(self, kernel) -> float:
         return 2.0 * self.h_mk
 
+    @staticmethod
+    def pair(m_i, m_j, r2, r, K, beta, h_mk):
+        return (K / beta) * mk_wendland(r / h_mk) / r2 * (2.0 * m_j / (m_i + m_j))
+
+    @staticmethod
+    def dt_pair(r):
+        # the closest liquid–solid distance: the stiffest point of the 1/r force
+        return r
+
     def radial(self, r) -> np.ndarray:
         """``(K/β)·W(r/h_mk)/r`` (m/s²): the acceleration along ``r̂`` between equal masses (0 at r = 0)."""
         r = np.asarray(r, dtype=float)
         with np.errstate(invalid="ignore", divide="ignore"):
             return np.where(r > 0, (self.K / self.beta) * mk_wendland(r / self.h_mk) / np.where(r > 0, r, 1.0), 0.0)
 
-    def accelerations(self, dx: np.ndarray, r: np.ndarray, mi: np.ndarray, mj: np.ndarray) -> np.ndarray:
-        """Per-pair accelerations (m/s²) of liquid particles at ``dx = x_i − x_j``, ``r = |dx|``."""
-        with np.errstate(invalid="ignore", divide="ignore"):
-            s = np.where(r > 0, (self.K / self.beta) * mk_wendland(r / self.h_mk) / np.where(r > 0, r * r, 1.0), 0.0)
-        s *= 2.0 * mj / (mi + mj)
-        return dx * s[:, None]
-
-    def accelerate(self, ctx, acc):
-        fs = ctx.group("fs")
-        if fs is None or len(fs) == 0:
-            self._closest = None
-            return
-        k = fs.within(2.0 * self.h_mk)
-        if k.size == 0:
-            self._closest = None
-            return
-        P = ctx.particles
-        i, j = fs.i[k], fs.j[k]
-        r = fs.r[k]
-        scatter_vector(acc, i, self.accelerations(fs.dx[k], r, P.m[i], P.m[j]))
-        self._closest = float(np.min(r))
-
     def timestep_limit(self, ctx):
-        """``0.25·sqrt(r_min/|a|(r_min))`` at the closest liquid–solid distance of the last evaluation."""
-        if self._closest is None or self._closest <= 0:
+        """``0.25·sqrt(r_min/|a|(r_min))`` at the closest liquid–solid distance of the evaluation."""
+        r = ctx.reduced(self)
+        if r is None or not r > 0:
             return None
-        r = self._closest
         a = 2.0 * float(self.radial(r))
         if a <= 0:
             return None

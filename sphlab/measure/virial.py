@@ -46,7 +46,6 @@ import warnings
 
 import numpy as np
 
-from .._scatter import scatter_scalar
 from ..context import StepContext
 from ..errors import ParameterError
 from ..neighbours import NeighbourSearch
@@ -86,6 +85,7 @@ def force_virials(solver, velocities: str = "evaluation") -> dict[str, np.ndarra
         Force class name → virial (J; J/m in 2D) of the liquid particles,
         shape ``(n_fluid,)``, for each force whose pair terms were summed.
     """
+    from ..engines.numpy_engine import segment_sum
     from ..validation import check_choice
     check_choice("velocities", velocities, VELOCITIES)
     nf = solver.n_fluid
@@ -122,8 +122,7 @@ def force_virials(solver, velocities: str = "evaluation") -> dict[str, np.ndarra
             vir = out.get(f.name)
             if vir is None:
                 vir = out[f.name] = np.zeros(nf)
-            scatter_scalar(vir, ii, 0.5 * w)
-            scatter_scalar(vir, jj, 0.5 * w)
+            vir += segment_sum(ii, 0.5 * w, nf) + segment_sum(jj, 0.5 * w, nf)
     finally:
         P.v[...] = now
         ctx.velocities_changed()
@@ -140,7 +139,7 @@ def _fresh_context(solver, forces) -> StepContext:
     search = NeighbourSearch({"ff": radius}, 0.0, solver.domain)
     x = np.array(P.x[:nf], dtype=float)
     search.build(x, nf)
-    ctx = StepContext(P, {"ff": search.geometry(x, kernel, "ff")}, kernel, solver.eos, float(solver.t), nf)
+    ctx = StepContext(P, kernel, solver.eos, float(solver.t), nf, neighbours=search)
     ctx.c = solver.eos.sound_speed(P.rho)
     return ctx
 

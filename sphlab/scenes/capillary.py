@@ -513,8 +513,8 @@ class Capillary(Scene):
             return out
         i, j, dvt = pairs
         P = solver.particles
-        coef = fv.drag_coefficients(j, P.dim)
-        w = fv.contact_weights(j)
+        coef = fv.drag_coefficients(j, P)
+        w = fv.contact_weights(j, P)
         nx = P.fields["normal"][j, 0]
         band = self.p.shear_band * self.p.L0
         for side, on in (("left", nx > 0.5), ("right", nx < -0.5)):   # the left wall's normal points to +x

@@ -24,7 +24,7 @@ from ..eos import LinearEOS, TaitEOS
 from ..errors import ParameterError
 from ..forces import ArtificialViscosity, PressureGradient
 from ..forces.damping import RelaxationDamping
-from ..forces.pairwise import CACHE_KEY, PairwiseForce
+from ..forces.pairwise import PairwiseForce
 from ..kernels import make_kernel
 from ..measure.stats import block_sem
 from ..measure.surface import boundary_ring
@@ -120,14 +120,12 @@ def bulk_pressure(solver, center, radius: float, depth: float, method: str = "eo
     V = float(vol.sum())
     p_eos = float(np.sum(vol * P.p[:nf][m]) / V)
     p_kin = kinetic_pressure(P, m, V, evaluation_velocity(solver))
-    cache = solver.ctx.cache.get(CACHE_KEY) if solver.ctx is not None else None
-    if cache is not None:
-        p_vir = float(np.asarray(cache["virial"])[:nf][m].sum() / (P.dim * V))
-    elif not any(isinstance(f, PairwiseForce) for f in solver.forces):
-        p_vir = 0.0    # no pair force (the solver drops one with alpha1 = 0): the EOS pressure is all there is
+    if any(isinstance(f, PairwiseForce) for f in solver.forces):
+        from ..measure.virial import force_virials
+        vir = force_virials(solver).get("PairwiseForce")
+        p_vir = 0.0 if vir is None else float(vir[m].sum() / (P.dim * V))
     else:
-        raise ParameterError("bulk_pressure needs the pairwise virial of the last step (PairwiseForce with "
-                             "store_virial=True)")
+        p_vir = 0.0    # no pair force (the solver drops one with alpha1 = 0): the EOS pressure is all there is
     out = {"p": p_eos + p_vir + p_kin, "p_eos": p_eos, "p_virial": p_vir, "p_kinetic": p_kin, "n": int(m.sum()),
            "rho": float(np.mean(P.rho[:nf][m])), "shallow": bool(shallow)}
     if method == "mechanical":

@@ -1,0 +1,426 @@
+"""The numba engine: one fused loop per pair group, generated from the pair functions themselves.
+
+For a pair group and the list of terms that run over it (a density sum, the
+pair forces, their time-step reductions) :func:`loop_source` writes a Python
+module that contains
+
+* the **source of every pair function** and of the helpers they call (the
+  kernel's shape functions, ``potential_du`` …), copied from where they are
+  defined — so an edit of ``PressureGradient.pair`` is what runs here too;
+* one ``loop`` over the Verlet candidate pairs that computes, per pair, the
+  separation and only the pair quantities some term reads (``r``, ``W``,
+  ``F``, ``vx`` …), calls each term inside its radius and adds the result
+  onto the particles exactly as the NumPy engine does.
+
+The module is written to a cache folder under a name derived from its text
+(``SPHLAB_CACHE_DIR``, default ``~/.cache/sphlab``) and compiled by numba
+with ``cache=True``: a composition is compiled once per machine, and an
+edited pair function gives another text, hence another module. Read the
+generated file to see what runs (:attr:`NumbaEngine.sources`).
+
+Parallelism without write races: the pairs (sorted by ``i``) are cut into a
+number of chunks that depends only on their count, each chunk adds into its
+own accumulator, and the accumulators are summed in a fixed order — the
+result is the same for any thread count.
+"""
+from __future__ import annotations
+
+import builtins
+import hashlib
+import importlib.util
+import inspect
+import math
+import os
+import re
+import sys
+import tempfile
+import textwrap
+import types
+
+import numpy as np
+
+from ..errors import ParameterError
+from .terms import PAIR_QUANTITIES, Term, swap
+
+#: pairs per chunk below which a loop runs as one chunk; at most MAX_CHUNKS chunks
+CHUNK_PAIRS = 20000
+MAX_CHUNKS = 16
+
+
+def cache_dir() -> str:
+    """Folder of the generated modules (created on first use; a temporary folder if it cannot be)."""
+    base = os.environ.get("SPHLAB_CACHE_DIR") or os.path.join(
+        os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache"), "sphlab")
+    path = os.path.join(base, "numba")
+    try:
+        os.makedirs(path, exist_ok=True)
+        if os.access(path, os.W_OK):
+            return path
+    except OSError:
+        pass
+    path = os.path.join(tempfile.gettempdir(), f"sphlab-numba-{os.getuid() if hasattr(os, 'getuid') else 0}")
+    os.makedirs(path, exist_ok=True)
+    return path
+
+
+# --- copying the pair functions' source ---------------------------------------------------------
+
+def _function_source(fn, alias: str) -> str:
+    """``fn``'s source, dedented, decorators dropped, renamed ``alias``."""
+    try:
+        src = textwrap.dedent(inspect.getsource(fn))
+    except (OSError, TypeError) as exc:
+        raise ParameterError(f"the numba engine compiles pair functions from their source, and the source of "
+                             f"{fn.__qualname__} cannot be read ({exc}); define it in a file or a notebook cell, "
+                             "or use backend='numpy'") from None
+    lines = src.splitlines()
+    while lines and lines[0].lstrip().startswith("@"):
+        lines.pop(0)
+    src = "\n".join(lines)
+    src, n = re.subn(r"^def\s+\w+\s*\(", f"def {alias}(", src, count=1)
+    if n != 1:
+        raise ParameterError(f"{fn.__qualname__}: a pair function must be a plain 'def' (not a lambda) for the "
+                             "numba engine; or use backend='numpy'")
+    return src
+
+
+def _global_names(code) -> set[str]:
+    names = set(code.co_names)
+    for c in code.co_consts:
+        if isinstance(c, types.CodeType):
+            names |= _global_names(c)
+    return names
+
+
+class _Module:
+    """The text of a generated module: imports, constants, copied functions, the loop."""
+
+    def __init__(self) -> None:
+        self.imports: dict[str, str] = {"np": "numpy", "math": "math"}
+        self.constants: dict[str, float] = {}
+        self.functions: dict[str, tuple[object, str]] = {}
+
+    def add_function(self, fn, alias: str | None = None, owner: str = "") -> str:
+        """Copy ``fn`` (and, recursively, the plain functions it calls) into the module; return its name there."""
+        fn = getattr(fn, "py_func", fn)                 # an njit function: its Python source
+        alias = alias or fn.__name__
+        seen = self.functions.get(alias)
+        if seen is not None:
+            if seen[0] is fn:
+                return alias
+            raise ParameterError(f"two different functions named {alias!r} are called by the pair functions of "
+                                 "this solver; rename one (the numba engine copies them into one module)")
+        self.functions[alias] = (fn, "")            # reserve the name before recursing
+        for name in sorted(_global_names(fn.__code__)):
+            if name not in fn.__globals__:
+                continue
+            g = fn.__globals__[name]
+            if isinstance(g, types.ModuleType):
+                self.imports[name] = g.__name__
+            elif isinstance(g, (bool, int, float, np.integer, np.floating)) and not isinstance(g, np.bool_):
+                self.constants[name] = float(g) if isinstance(g, (float, np.floating)) else int(g)
+            elif isinstance(getattr(g, "py_func", g), types.FunctionType):
+                self.add_function(g)
+            elif hasattr(builtins, name):
+                continue
+            else:
+                raise ParameterError(f"{owner or fn.__qualname__} reads the global {name!r} "
+                                     f"({type(g).__name__}); the numba engine compiles only modules (np, math), "
+                                     "plain functions and numbers from a pair function's globals; "
+                                     "pass it as a parameter (an attribute of the force) or use backend='numpy'")
+        self.functions[alias] = (fn, _function_source(fn, alias))
+        return alias
+
+    def text(self, loop: str) -> str:
+        out = ["# generated by sphlab.engines.numba_engine from the pair functions it names; do not edit",
+               "from numba import njit, prange"]
+        out += [f"import {mod} as {name}" for name, mod in sorted(self.imports.items())]
+        out += [f"{name} = {value!r}" for name, value in sorted(self.constants.items())]
+        for alias, (fn, src) in self.functions.items():
+            out += ["", "", f"# from {fn.__module__}.{fn.__qualname__}", "@njit(cache=True)", src]
+        out += ["", "", loop, ""]
+        return "\n".join(out)
+
+
+# --- the loop -----------------------------------------------------------------------------------
+
+class LoopPlan:
+    """The layout of one generated loop's inputs: which per-particle quantities (rows of ``Q``) and
+    which numbers (entries of ``prm``) it reads, in order."""
+
+    def __init__(self, terms: list[Term]) -> None:
+        self.quantities: list[str] = []
+        self.numbers: list[tuple[int, str]] = []     # (term index, parameter name) per prm entry after the fixed ones
+        for t in terms:
+            for arg, q, side in t.particle_args:
+                if q not in self.quantities:
+                    self.quantities.append(q)
+        if "m" not in self.quantities:
+            self.quantities.append("m")              # the reaction's m_i/m_j
+        # prm: [cut2, h, sigma, then per term: radius², then its parameters in argument order]
+        self.offsets: list[int] = []
+        k = 3
+        for n, t in enumerate(terms):
+            self.offsets.append(k)
+            k += 1 + sum(1 for a in t.args if a in t.params)
+        self.size = k
+
+    def row(self, q: str) -> int:
+        return self.quantities.index(q)
+
+    def values(self, terms, cut: float, kernel) -> np.ndarray:
+        out = np.empty(self.size)
+        out[0] = cut * cut
+        out[1] = kernel.h
+        out[2] = kernel.sigma
+        for off, t in zip(self.offsets, terms):
+            out[off] = t.radius * t.radius
+            vals = [t.params[a] for a in t.args if a in t.params]
+            out[off + 1: off + 1 + len(vals)] = vals
+        return out
+
+
+def loop_source(terms: list[Term], dim: int, periodic: bool, kernel) -> tuple[str, LoopPlan]:
+    """The generated module's text for ``terms`` over one pair group (see the module notes)."""
+    plan = LoopPlan(terms)
+    mod = _Module()
+    kw = mod.add_function(kernel.shape_functions[0], owner=f"{type(kernel).__name__}.shapes")
+    kdw = mod.add_function(kernel.shape_functions[1], owner=f"{type(kernel).__name__}.shapes")
+    names = []
+    for n, t in enumerate(terms):
+        names.append(mod.add_function(t.fn, alias=f"term{n}_{type(t.owner).__name__}_{t.fn.__name__}",
+                                      owner=t.label))
+    need = set()
+    for t in terms:
+        need |= set(t.pair_args)
+        if t.kind == "acc" and t.reaction:
+            need.add("m")
+    kernel_needed = bool(need & {"W", "dWdr", "F"})
+    ghost_needed = any(t.ghost for t in terms)
+    vel_dirs = any("v" in t.along for t in terms) or bool(need & {"vx", "vn"})
+    D = range(dim)
+    L = []
+    a = L.append
+    a("def loop(I, J, bounds, x, per_L, per_iL, v, vg, nrm, Q, prm, acc_c, sum_c, min_c):")
+    a("    cut2 = prm[0]")
+    a("    h = prm[1]")
+    a("    sigma = prm[2]")
+    a("    ih = 1.0 / h")
+    a("    sigh = sigma / h")
+    a("    for t in prange(bounds.size - 1):")
+    a("        acc = acc_c[t]")
+    a("        sm = sum_c[t]")
+    a("        mn = min_c[t]")
+    a("        acc[:, :] = 0.0")
+    a("        sm[:, :] = 0.0")
+    a("        mn[:] = np.inf")
+    a("        for p in range(bounds[t], bounds[t + 1]):")
+    a("            i = I[p]")
+    a("            j = J[p]")
+    for k in D:
+        a(f"            dx{k} = x[i, {k}] - x[j, {k}]")
+        if periodic:
+            a(f"            dx{k} -= per_L[{k}] * np.rint(dx{k} * per_iL[{k}])")
+    a("            r2 = " + " + ".join(f"dx{k} * dx{k}" for k in D))
+    a("            if r2 >= cut2 or r2 == 0.0:")
+    a("                continue")
+    a("            r = math.sqrt(r2)")
+    if kernel_needed:
+        a("            q = r * ih")
+        a(f"            W = sigma * {kw}(q)")
+        a(f"            dWdr = sigh * {kdw}(q)")
+        a("            F = dWdr / r")
+    if vel_dirs:
+        for k in D:
+            a(f"            dv{k} = v[i, {k}] - v[j, {k}]")
+        a("            vx = " + " + ".join(f"dv{k} * dx{k}" for k in D))
+        if "vn" in need:
+            a("            vn = " + " + ".join(f"dv{k} * nrm[j, {k}]" for k in D))
+    if ghost_needed:
+        for k in D:
+            a(f"            gv{k} = v[i, {k}] - vg[j, {k}]")
+        a("            vxg = " + " + ".join(f"gv{k} * dx{k}" for k in D))
+        if "vn" in need:
+            a("            vng = " + " + ".join(f"gv{k} * nrm[j, {k}]" for k in D))
+    if "xn" in need:
+        a("            xn = " + " + ".join(f"dx{k} * nrm[j, {k}]" for k in D))
+    n_sum = n_min = 0
+    acc_terms = [t for t in terms if t.kind == "acc"]
+    react = any(t.reaction for t in acc_terms)
+    if acc_terms:
+        for k in D:
+            a(f"            ai{k} = 0.0")
+            if react:
+                a(f"            aj{k} = 0.0")
+    for n, t in enumerate(terms):
+        off = plan.offsets[n]
+
+        def expr(arg, swapped=False):
+            arg = swap(arg) if swapped else arg
+            if arg in t.params:
+                return f"prm[{off + 1 + [b for b in t.args if b in t.params].index(arg)}]"
+            if arg in PAIR_QUANTITIES:
+                if t.ghost and arg in ("vx", "vn"):
+                    return arg + "g"
+                return arg
+            q, side = arg[:-2], arg[-1]
+            return f"Q[{plan.row(q)}, {side}]"
+
+        call = f"{names[n]}(" + ", ".join(expr(x) for x in t.args) + ")"
+        a(f"            if r2 < prm[{off}]:  # {t.label}")
+        if t.kind == "acc":
+            cs = [f"c{n}_{k}" for k in range(len(t.along))]
+            a(f"                {', '.join(cs)} = {call}" if len(cs) > 1 else f"                {cs[0]} = {call}")
+            vec = {"x": "dx", "v": "gv" if t.ghost else "dv", "n": None}
+            for k in D:
+                parts = []
+                for c, d in zip(cs, t.along):
+                    parts.append(f"{c} * nrm[j, {k}]" if d == "n" else f"{c} * {vec[d]}{k}")
+                a(f"                a{k} = " + " + ".join(parts))
+                a(f"                ai{k} += a{k}")
+                if t.reaction:
+                    a(f"                aj{k} += a{k}")
+        elif t.kind in ("sum", "sum_max"):
+            a(f"                sm[{n_sum}, i] += {call}")
+            if t.reaction:
+                swapped = f"{names[n]}(" + ", ".join(expr(x, True) for x in t.args) + ")"
+                a(f"                sm[{n_sum}, j] += {swapped}")
+            n_sum += 1
+        else:  # min
+            a(f"                mn[{n_min}] = min(mn[{n_min}], {call})")
+            n_min += 1
+    if acc_terms:
+        for k in D:
+            a(f"            acc[i, {k}] += ai{k}")
+        if react:                          # the reaction −(m_i/m_j) a_ij of every fluid–fluid term at once
+            m = plan.row("m")
+            a(f"            s = Q[{m}, i] / Q[{m}, j]")
+            for k in D:
+                a(f"            acc[j, {k}] -= s * aj{k}")
+    body = "\n".join(L)
+    # one body, compiled twice on demand: parallel over the chunks, or serial for a single chunk
+    # (a serial loop compiles several times faster, and small scenes have one chunk)
+    loops = (body.replace("def loop(", "def loop_serial(").replace("prange(", "range(")
+             + "\n\n\nloop_serial = njit(cache=True)(loop_serial)\n\n\n"
+             + body + "\n\n\nloop = njit(parallel=True, cache=True)(loop)")
+    return mod.text(loops), plan
+
+
+def _load(source: str):
+    """Write ``source`` under its hash in :func:`cache_dir` (once) and import it."""
+    digest = hashlib.sha1(source.encode()).hexdigest()[:16]
+    name = f"sphlab_loop_{digest}"
+    if name in sys.modules:
+        return sys.modules[name]
+    path = os.path.join(cache_dir(), name + ".py")
+    if not os.path.exists(path):
+        tmp = f"{path}.{os.getpid()}.tmp"
+        with open(tmp, "w") as fh:
+            fh.write(source)
+        os.replace(tmp, path)
+    spec = importlib.util.spec_from_file_location(name, path)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module
+    spec.loader.exec_module(module)
+    return module
+
+
+def chunk_bounds(n_pairs: int) -> np.ndarray:
+    """Chunk boundaries of a pair list: their number depends on ``n_pairs`` only (not on the threads)."""
+    nc = int(min(MAX_CHUNKS, max(1, n_pairs // CHUNK_PAIRS)))
+    return np.linspace(0, n_pairs, nc + 1).astype(np.int64)
+
+
+class NumbaEngine:
+    """Runs each pair group's terms in one loop generated from their pair functions (see the module notes).
+
+    Attributes
+    ----------
+    threads : int or None
+        Threads for the loops (None: numba's default, all cores).
+    sources : dict
+        The generated module's text per pair group (what runs).
+    """
+
+    name = "numba"
+
+    def __init__(self, solver) -> None:
+        import numba  # noqa: F401 - fail here, not mid-run
+        self.solver = solver
+        self.threads: int | None = None
+        self.sources: dict = {}
+        self._loops: dict = {}
+        self._buffers: dict = {}
+
+    def _loop(self, group: str, terms, dim: int, periodic: bool, kernel):
+        key = (group, tuple(id(t) for t in terms), dim, periodic)
+        hit = self._loops.get(key)
+        if hit is None:
+            src, plan = loop_source(terms, dim, periodic, kernel)
+            module = _load(src)
+            hit = self._loops[key] = (module.loop, module.loop_serial, plan)
+            self.sources[group if group not in self.sources else f"{group}:{len(self.sources)}"] = src
+        return hit
+
+    def _buffer(self, key, shape) -> np.ndarray:
+        b = self._buffers.get(key)
+        if b is None or b.shape != shape:
+            b = self._buffers[key] = np.empty(shape)
+        return b
+
+    def run(self, ctx, group: str, terms, acc, sums, reduced) -> None:
+        s = self.solver
+        P = ctx.particles
+        I, J = s.neighbours.candidates(group)
+        if I.size == 0:
+            return
+        dim = P.dim
+        periodic = s.domain.is_periodic
+        loop, loop_serial, plan = self._loop(group, terms, dim, periodic, ctx.kernel)
+        n = P.n
+        Q = np.empty((len(plan.quantities), n))
+        for k, q in enumerate(plan.quantities):
+            Q[k] = ctx.c if q == "c" else (getattr(P, q) if q in ("m", "rho", "p") else P.fields[q])
+        prm = plan.values(terms, s.neighbours.cutoffs[group], ctx.kernel)
+        per_L = s.domain.lengths(dim)
+        per_iL = np.divide(1.0, per_L, out=np.zeros(dim), where=per_L > 0)
+        vg = P.fields.get("u_wall", P.v) if any(t.ghost for t in terms) else P.v
+        nrm = P.fields.get("normal")
+        nrm = np.zeros((1, dim)) if nrm is None else np.ascontiguousarray(nrm, dtype=float)
+        bounds = chunk_bounds(I.size)
+        nc = bounds.size - 1
+        n_sum = sum(1 for t in terms if t.kind in ("sum", "sum_max"))
+        n_min = sum(1 for t in terms if t.kind == "min")
+        acc_c = self._buffer((group, "acc"), (nc, n, dim))
+        sum_c = self._buffer((group, "sum"), (nc, max(n_sum, 1), n))
+        min_c = self._buffer((group, "min"), (nc, max(n_min, 1)))
+        import numba
+        before = numba.get_num_threads()
+        if self.threads:
+            numba.set_num_threads(max(1, min(int(self.threads), numba.config.NUMBA_NUM_THREADS)))
+        if nc == 1:
+            loop = loop_serial
+        try:
+            loop(I, J, bounds, P.x, per_L, per_iL, P.v, vg, nrm, Q, prm, acc_c, sum_c, min_c)
+        finally:
+            numba.set_num_threads(before)
+        if any(t.kind == "acc" for t in terms):
+            acc += acc_c.sum(axis=0)
+        k_sum = k_min = 0
+        total = sum_c.sum(axis=0) if n_sum else None
+        for t in terms:
+            if t.kind == "sum":
+                sums[t.owner] = sums[t.owner] + total[k_sum] if t.owner in sums else total[k_sum].copy()
+                k_sum += 1
+            elif t.kind == "sum_max":
+                prev = reduced.get((t.owner, "sums"))
+                tot = total[k_sum] if prev is None else prev + total[k_sum]
+                reduced[(t.owner, "sums")] = tot
+                if tot.size and np.any(tot > 0):
+                    reduced[t.owner] = float(tot.max())
+                k_sum += 1
+            elif t.kind == "min":
+                v = float(min_c[:, k_min].min())
+                if math.isfinite(v):
+                    reduced[t.owner] = min(v, reduced.get(t.owner, math.inf))
+                k_min += 1

@@ -1,0 +1,197 @@
+"""The NumPy engine: pair functions evaluated on arrays of pairs, summed with a segment sum.
+
+This is the path to read (and to step through in a debugger). For one pair
+group it takes the pairs ``(i, j)`` inside the group's cut-off with their
+separations ``x_ij`` (from :meth:`NeighbourSearch.geometry
+<sphlab.neighbours.NeighbourSearch.geometry>`), and for each term:
+
+1. keeps the pairs inside the term's radius (coincident pairs never count),
+2. gathers what the pair function's argument names ask for (``rho_i`` is
+   ``rho[i]``, ``W`` the kernel at ``r``, ``vx`` is ``v_ij·x_ij`` …),
+3. calls the pair function once on those arrays, and
+4. sums the result onto the particles with :func:`segment_sum` — the
+   acceleration ``a_ij = A x_ij + B v_ij + C n_j`` onto ``i``, and over
+   fluid–fluid pairs the reaction ``−(m_i/m_j) a_ij`` onto ``j``.
+
+Only elementwise operations, gathers and :func:`segment_sum` are used, so the
+same code can run on another array namespace; the one NumPy-specific call
+is the ``bincount`` inside :func:`segment_sum`.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .terms import Term, force_terms, swap
+
+
+def segment_sum(idx: np.ndarray, values, n: int) -> np.ndarray:
+    """``out[k] = Σ values[p]`` over the pairs ``p`` with ``idx[p] == k``, for ``k < n``."""
+    values = np.broadcast_to(np.asarray(values, dtype=float), idx.shape)
+    return np.bincount(idx, weights=values, minlength=n)
+
+
+class PairView:
+    """The pairs of one group inside one radius, and every quantity a pair function may read (on first use)."""
+
+    def __init__(self, ctx, pg, radius: float) -> None:
+        keep = (pg.r2 < radius * radius) & (pg.r2 > 0.0)
+        self.ctx = ctx
+        self.i = np.asarray(pg.i)[keep]
+        self.j = np.asarray(pg.j)[keep]
+        self.dx = np.asarray(pg.dx, dtype=float)[keep]
+        self.r2 = np.asarray(pg.r2, dtype=float)[keep]
+        self._cache: dict = {}
+
+    def __len__(self) -> int:
+        return self.i.size
+
+    def _particle(self, quantity: str) -> np.ndarray:
+        ctx = self.ctx
+        P = ctx.particles
+        if quantity == "c":
+            return ctx.c
+        if quantity in ("m", "rho", "p"):
+            return getattr(P, quantity)
+        return P.fields[quantity]
+
+    def velocity_j(self, ghost: bool) -> np.ndarray:
+        P = self.ctx.particles
+        return P.fields["u_wall"] if ghost else P.v
+
+    def dv(self, ghost: bool) -> np.ndarray:
+        key = ("dv", ghost)
+        if key not in self._cache:
+            self._cache[key] = self.ctx.particles.v[self.i] - self.velocity_j(ghost)[self.j]
+        return self._cache[key]
+
+    def normal_j(self) -> np.ndarray:
+        return self.ctx.particles.fields["normal"][self.j]
+
+    def get(self, name: str, ghost: bool = False):
+        """The array an argument ``name`` of a pair function reads (see :mod:`sphlab.forces.base`)."""
+        key = (name, ghost if name in ("vx", "vn") else False)
+        out = self._cache.get(key)
+        if out is not None:
+            return out
+        kernel = self.ctx.kernel
+        if name == "r2":
+            out = self.r2
+        elif name == "r":
+            out = np.sqrt(self.r2)
+        elif name == "h":
+            out = kernel.h
+        elif name == "W":
+            out = kernel.sigma * kernel.shape_functions[0](self.get("r") / kernel.h)
+        elif name == "dWdr":
+            out = kernel.sigma / kernel.h * kernel.shape_functions[1](self.get("r") / kernel.h)
+        elif name == "F":
+            out = self.get("dWdr") / self.get("r")
+        elif name == "vx":
+            out = np.einsum("pk,pk->p", self.dv(ghost), self.dx)
+        elif name == "vn":
+            out = np.einsum("pk,pk->p", self.dv(ghost), self.normal_j())
+        elif name == "xn":
+            out = np.einsum("pk,pk->p", self.dx, self.normal_j())
+        else:                                  # a particle quantity: rho_i, m_j, ...
+            side = self.i if name.endswith("_i") else self.j
+            out = self._particle(name[:-2])[side]
+        self._cache[key] = out
+        return out
+
+    def direction(self, d: str, ghost: bool) -> np.ndarray:
+        if d == "x":
+            return self.dx
+        if d == "v":
+            return self.dv(ghost)
+        return self.normal_j()
+
+
+def call(term: Term, view: PairView, swapped: bool = False):
+    """The pair function of ``term`` on the pairs of ``view`` (``swapped``: with ``i`` and ``j`` exchanged)."""
+    args = []
+    for a in term.args:
+        if a in term.params:
+            args.append(term.params[a])
+        else:
+            args.append(view.get(swap(a) if swapped else a, term.ghost))
+    return term.fn(*args)
+
+
+def acceleration(term: Term, view: PairView):
+    """``a_ij`` (n_pairs, d) of an ``"acc"`` term."""
+    coef = call(term, view)
+    if len(term.along) == 1:
+        coef = (coef,)
+    a = 0.0
+    for c, d in zip(coef, term.along):
+        a = a + np.asarray(c, dtype=float)[..., None] * view.direction(d, term.ghost)
+    return np.broadcast_to(a, view.dx.shape)
+
+
+def evaluate(ctx, pg, terms, acc: np.ndarray | None, sums: dict, reduced: dict) -> None:
+    """Run ``terms`` over the pair group ``pg``: accelerations into ``acc``, sums into ``sums[term.owner]``,
+    time-step reductions into ``reduced[term.owner]``."""
+    if pg is None or len(pg) == 0:
+        return
+    P = ctx.particles
+    n = P.n
+    views: dict[float, PairView] = {}
+    for t in terms:
+        view = views.get(t.radius)
+        if view is None:
+            view = views[t.radius] = PairView(ctx, pg, t.radius)
+        if len(view) == 0:
+            continue
+        i, j = view.i, view.j
+        if t.kind == "acc":
+            a = acceleration(t, view)
+            ratio = P.m[i] / P.m[j] if t.reaction else None
+            for k in range(P.dim):
+                acc[:, k] += segment_sum(i, a[:, k], n)
+                if t.reaction:
+                    acc[:, k] -= segment_sum(j, ratio * a[:, k], n)
+        elif t.kind == "sum":
+            s = segment_sum(i, call(t, view), n)
+            if t.reaction:
+                s += segment_sum(j, call(t, view, swapped=True), n)
+            sums[t.owner] = sums[t.owner] + s if t.owner in sums else s
+        elif t.kind == "min":
+            v = float(np.min(call(t, view)))
+            reduced[t.owner] = min(v, reduced.get(t.owner, np.inf))
+        else:  # sum_max
+            s = segment_sum(i, call(t, view), n)
+            prev = reduced.get((t.owner, "sums"))
+            s = s if prev is None else prev + s
+            reduced[(t.owner, "sums")] = s
+            reduced[t.owner] = float(s.max())
+
+
+class NumpyEngine:
+    """Evaluates the terms of a solver's pair groups with NumPy arrays (see the module notes)."""
+
+    name = "numpy"
+
+    def __init__(self, solver) -> None:
+        self.solver = solver
+
+    def run(self, ctx, group: str, terms, acc, sums, reduced) -> None:
+        evaluate(ctx, ctx.group(group), terms, acc, sums, reduced)
+
+
+def add_pair_force(ctx, force, acc: np.ndarray) -> None:
+    """Add the acceleration of one :class:`~sphlab.forces.base.PairForce` on ``ctx``'s pairs (NumPy)."""
+    for g in force.groups:
+        pg = ctx.group(g)
+        if pg is None or len(pg) == 0:
+            continue
+        terms = [t for t in force_terms(force, g, ctx.kernel, ctx.particles) if t.kind == "acc"]
+        evaluate(ctx, pg, terms, acc, {}, {})
+
+
+def pair_virial(ctx, force, pg):
+    """``r_ij·F_ij`` (J; J/m in 2D) of a pair force over the fluid–fluid pairs of ``pg``: ``(k, w)``."""
+    term = [t for t in force_terms(force, "ff", ctx.kernel, ctx.particles) if t.kind == "acc"][0]
+    keep = np.flatnonzero((np.asarray(pg.r2) < term.radius ** 2) & (np.asarray(pg.r2) > 0.0))
+    view = PairView(ctx, pg, term.radius)
+    a = acceleration(term, view)
+    return keep, ctx.particles.m[view.i] * np.einsum("pk,pk->p", a, view.dx)

@@ -1,0 +1,158 @@
+"""What a pair function reads: its argument names, resolved once per force and pair group.
+
+Both engines bind a pair function (:meth:`PairForce.pair
+<sphlab.forces.base.PairForce.pair>`, a density model's ``pair``, a
+``dt_pair``) to a :class:`Term`: which per-particle quantities of ``i`` and
+``j`` it reads, which pair quantities, and the values of its parameters.
+The NumPy engine then gathers arrays by these names; the numba engine writes
+the same names into its generated loop.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import ParameterError
+from ..forces.base import DIRECTIONS, pair_arguments
+
+#: pair quantities a pair function may read, with their units
+PAIR_QUANTITIES = {
+    "r": "m", "r2": "m^2", "W": "m^-d", "dWdr": "m^-(d+1)", "F": "m^-(d+2)",
+    "vx": "m^2/s", "vn": "m/s", "xn": "m", "h": "m",
+}
+#: per-particle quantities every scene has (besides scalar particle fields)
+PARTICLE_QUANTITIES = ("m", "rho", "p", "c")
+#: pair quantities symmetric in i <-> j (a scalar sum over fluid–fluid pairs may read only these)
+SYMMETRIC = ("r", "r2", "W", "dWdr", "F", "vx", "h")
+
+
+@dataclass
+class Term:
+    """A pair function bound to its owner for one pair group.
+
+    Attributes
+    ----------
+    owner : object
+        The force or density model the function belongs to.
+    fn : callable
+        The elementwise pair function.
+    args : tuple of str
+        Its argument names, in order.
+    kind : {"acc", "sum", "min", "sum_max"}
+        ``"acc"``: returns coefficients of :attr:`along` (an acceleration);
+        ``"sum"``: a scalar summed per particle (both particles of a
+        fluid–fluid pair, ``j`` with ``i`` and ``j`` swapped); ``"min"`` and
+        ``"sum_max"``: a time-step reduction.
+    along : tuple of str
+        Directions of an ``"acc"`` term.
+    radius : float
+        Pairs with ``r >= radius`` (m) are skipped.
+    params : dict
+        Parameter name → value (floats).
+    ghost : bool
+        Read ``v_j`` from the ``u_wall`` field (fluid–solid pairs of a viscous term).
+    reaction : bool
+        Give ``j`` the reaction (fluid–fluid pairs of an ``"acc"`` term) or the swapped sum (``"sum"``).
+    """
+
+    owner: object
+    fn: object
+    args: tuple
+    kind: str
+    group: str
+    radius: float
+    along: tuple = ()
+    params: dict = field(default_factory=dict)
+    ghost: bool = False
+    reaction: bool = False
+
+    @property
+    def particle_args(self) -> list[tuple[str, str, str]]:
+        """``(argument, quantity, side)`` of every per-particle argument (side ``"i"`` or ``"j"``)."""
+        out = []
+        for a in self.args:
+            if a not in self.params and a not in PAIR_QUANTITIES:
+                out.append((a, a[:-2], a[-1]))
+        return out
+
+    @property
+    def pair_args(self) -> list[str]:
+        return [a for a in self.args if a in PAIR_QUANTITIES]
+
+    @property
+    def label(self) -> str:
+        return f"{type(self.owner).__name__}.{self.fn.__name__}[{self.group}]"
+
+
+def _parameter(owner, name: str, group: str):
+    getter = getattr(owner, "parameters", None)
+    if getter is not None:
+        table = getter(group)
+        if name in table:
+            return table[name]
+    return getattr(owner, name, None)
+
+
+def bind(owner, fn, kind: str, group: str, radius: float, particles, along: tuple = (),
+         ghost: bool = False) -> Term:
+    """Resolve the argument names of ``fn`` (see :mod:`sphlab.forces.base`) into a :class:`Term`.
+
+    Raises
+    ------
+    ParameterError
+        An argument is neither a particle quantity, a pair quantity nor a
+        numeric parameter of ``owner``; or a direction is unknown.
+    """
+    args = pair_arguments(fn)
+    fields = {k for k, a in particles.fields.items() if a.ndim == 1}
+    params = {}
+    name = f"{type(owner).__name__}.{fn.__name__}"
+    for a in args:
+        if a in PAIR_QUANTITIES:
+            if a in ("vn", "xn") and "normal" not in particles.fields:
+                raise ParameterError(f"{name} reads {a!r}, which needs a 'normal' field on the particles "
+                                     "(see sphlab.particles.wall_layers)")
+            continue
+        if len(a) > 2 and a[-2:] in ("_i", "_j") and (a[:-2] in PARTICLE_QUANTITIES or a[:-2] in fields):
+            continue
+        v = _parameter(owner, a, group)
+        if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, float, np.integer, np.floating)):
+            valid = ", ".join([f"{q}_i/{q}_j" for q in PARTICLE_QUANTITIES] + sorted(PAIR_QUANTITIES))
+            raise ParameterError(f"{name} reads {a!r}, which is neither a particle quantity nor a pair quantity "
+                                 f"({valid}, or a scalar particle field + _i/_j) nor a numeric attribute of the "
+                                 f"{type(owner).__name__}")
+        params[a] = float(v)
+    for d in along:
+        if d not in DIRECTIONS:
+            raise ParameterError(f"{name}: unknown direction {d!r} in along; valid: {', '.join(DIRECTIONS)}")
+    if "n" in along and "normal" not in particles.fields:
+        raise ParameterError(f"{name} returns a coefficient of n_j, which needs a 'normal' field on the particles")
+    reaction = group == "ff" and kind in ("acc", "sum")
+    if kind == "sum" and reaction:
+        asym = [a for a in args if a in PAIR_QUANTITIES and a not in SYMMETRIC]
+        if asym:
+            raise ParameterError(f"{name}: a scalar pair sum over fluid–fluid pairs may read only the symmetric "
+                                 f"pair quantities {', '.join(SYMMETRIC)}, not {', '.join(asym)}")
+    if not radius > 0:       # inf: every pair of the group
+        raise ParameterError(f"{name}: the pair radius must be a positive length (m), got {radius!r}")
+    return Term(owner, fn, args, kind, group, float(radius), tuple(along), params, bool(ghost), reaction)
+
+
+def swap(arg: str) -> str:
+    """The argument that reads the other particle (``rho_i`` ↔ ``rho_j``); pair quantities are unchanged."""
+    if arg.endswith("_i"):
+        return arg[:-2] + "_j"
+    if arg.endswith("_j"):
+        return arg[:-2] + "_i"
+    return arg
+
+
+def force_terms(force, group: str, kernel, particles) -> list[Term]:
+    """The :class:`Term` objects of one :class:`~sphlab.forces.base.PairForce` over ``group``."""
+    radius = force.cutoff(kernel)
+    ghost = bool(force.ghost_velocity) and group == "fs" and "u_wall" in particles.fields
+    out = [bind(force, force.pair, "acc", group, radius, particles, tuple(force.along), ghost)]
+    if force.dt_reduce is not None:
+        out.append(bind(force, force.dt_pair, force.dt_reduce.value, group, radius, particles, (), ghost))
+    return out

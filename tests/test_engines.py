@@ -1,0 +1,285 @@
+"""Engines (sphlab.engines): the numba engine, generated from the pair functions, against the NumPy engine.
+
+Every pair-force class of the package (found by walking the PairForce
+subclasses, so a new class without a case here fails), the density models,
+every kernel, 1D/2D/3D, with and without solids, periodic or not:
+accelerations, dρ/dt, densities and wall pressures of ``backend="numba"``
+must equal ``backend="numpy"`` to 1e-10 relative (float64; max |difference|
+over max |reference|). Also: a user's pair force gets the compiled path; an
+edit of a built-in pair function changes what the default backend runs; the
+result does not depend on the thread count.
+"""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from sphlab import (DummyWall, MovingWall, Particles, Periodic, Solver, TaitEOS, TimeStep, box, jitter,
+                    make_kernel, wall_layers)
+from sphlab.engines import BACKENDS, available_backends, numba_available, resolve_backend
+from sphlab.errors import ParameterError
+from sphlab.forces import (ArtificialViscosity, Gravity, InterfacialViscosity, LaminarViscosity, PairwiseForce,
+                           PressureGradient, WallRepulsion)
+from sphlab.forces.base import PairForce
+
+
+@pytest.fixture
+def numba():
+    return pytest.importorskip("numba")
+
+
+RTOL = 1e-10
+L0 = 1e-3
+RHO0 = 1000.0
+
+
+@pytest.fixture
+def numba():
+    return pytest.importorskip("numba")
+
+
+def rel(a, b):
+    """max |a − b| / max |b| (0 when both vanish)."""
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    scale = np.max(np.abs(b)) if b.size else 0.0
+    diff = np.max(np.abs(a - b)) if b.size else 0.0
+    return diff / scale if scale > 0 else diff
+
+
+def scene(dim: int, solids: bool, seed: int = 3, n: int = 7, moving: bool = False) -> Particles:
+    """A jittered fluid block with random velocities (and a floor of dummy particles), fluids first."""
+    rng = np.random.default_rng(seed)
+    hi = [n * L0] * dim
+    fluid = box([0.0] * dim, hi, L0, RHO0)
+    fluid.x[:] = jitter(fluid.x, 0.2 * L0, rng)
+    fluid.v[:] = rng.normal(0.0, 0.05, fluid.v.shape)
+    fluid.rho[:] = RHO0 * (1.0 + 0.01 * rng.standard_normal(fluid.n))
+    parts = [fluid]
+    if solids:
+        lo = [-3 * L0] * dim
+        top = [n * L0 + 3 * L0] * dim
+        top[-1] = 0.0
+        normal = [0.0] * dim
+        normal[-1] = 1.0
+        wall = wall_layers(lo, top, L0, normal, 3, RHO0)
+        if moving:
+            wall.fields["tag"] = np.full(wall.n, 7)
+            fluid.fields["tag"] = np.zeros(fluid.n, dtype=int)
+            wall.v[:, 0] = 0.02
+        parts.append(wall)
+    return Particles.concatenate(parts)
+
+
+def pair(particles, forces_fn, density, boundaries_fn=lambda: (), kernel="cubic", h=1.3, periodic=False,
+         dim=None):
+    """The same solver twice: (numpy, numba)."""
+    dim = particles.dim if dim is None else dim
+    k = make_kernel(kernel, h * L0, dim)
+    out = []
+    for backend in ("numpy", "numba"):
+        bnd = list(boundaries_fn())
+        if periodic:
+            bnd.append(Periodic(0, -0.5 * L0, particles.x[:, 0].max() + 0.5 * L0 + 0.3 * L0))
+        dens = density() if callable(density) else density
+        out.append(Solver(particles.copy(), k, forces_fn(), TaitEOS(RHO0, 10.0), boundaries=bnd, density=dens,
+                          timestep=TimeStep(fixed=1e-5), checks=None, backend=backend))
+    return out
+
+
+def assert_same_evaluation(a: Solver, b: Solver, rho_kick: float = 0.0):
+    acc_a, dr_a = a.derivatives(rho_kick)
+    acc_b, dr_b = b.derivatives(rho_kick)
+    assert b.backend == "numba" and a.backend == "numpy"
+    assert np.abs(acc_a).max() > 0
+    assert rel(acc_b, acc_a) < RTOL
+    assert (dr_a is None) == (dr_b is None)
+    if dr_a is not None:
+        assert rel(dr_b, dr_a) < RTOL
+        assert rel(b.density_rate(), a.density_rate()) < RTOL
+    assert rel(b.particles.rho, a.particles.rho) < RTOL
+    assert rel(b.particles.p, a.particles.p) < RTOL
+    if "u_wall" in a.particles.fields:
+        assert rel(b.particles.fields["u_wall"], a.particles.fields["u_wall"]) < RTOL
+    return acc_a, acc_b
+
+
+
+def all_subclasses(cls):
+    out = set()
+    for c in cls.__subclasses__():
+        out |= {c} | all_subclasses(c)
+    return out
+
+
+#: one instance factory per pair-force class of the package (solids: whether the scene has a wall)
+CASES = {
+    PressureGradient: lambda solids, dim: PressureGradient(solids=solids),
+    ArtificialViscosity: lambda solids, dim: ArtificialViscosity(alpha=0.7, beta=0.4, solids=solids),
+    LaminarViscosity: lambda solids, dim: LaminarViscosity(eta=0.05, solids=solids),
+    PairwiseForce: lambda solids, dim: PairwiseForce.from_ratios(1e-4, 2e-4 if solids else 0.0, C=1.0, D=1.2,
+                                                                 k1=0.25, k2=0.5, h=1.3 * L0),
+    WallRepulsion: lambda solids, dim: WallRepulsion(K=0.5, h_mk=0.6 * L0),
+    InterfacialViscosity: lambda solids, dim: InterfacialViscosity(eta_star=0.003, L0=L0),
+}
+
+
+class NeighbourDrag(PairForce):
+    """A user's pair force as tutorial 06 writes one: a_i = −k Σ_j m_j W_ij v_ij."""
+
+    along = ("v",)
+
+    def __init__(self, k):
+        self.k = k
+
+    @staticmethod
+    def pair(k, m_j, W):
+        return -k * m_j * W
+
+
+def test_every_pair_force_class_of_the_package_has_a_case():
+    package = {c for c in all_subclasses(PairForce) if c.__module__.startswith("sphlab.")}
+    assert package == set(CASES), f"add a case for {sorted(c.__name__ for c in package ^ set(CASES))}"
+
+
+@pytest.mark.parametrize("dim", [1, 2, 3])
+@pytest.mark.parametrize("solids", [False, True])
+@pytest.mark.parametrize("force", sorted(list(CASES) + [NeighbourDrag], key=lambda c: c.__name__),
+                         ids=lambda c: c.__name__)
+def test_engines_agree_for_every_pair_force(numba, dim, solids, force):
+    if force in (WallRepulsion, InterfacialViscosity) and not solids:
+        pytest.skip("a wall force needs a wall")
+    P = scene(dim, solids)
+    make = (lambda s, d: NeighbourDrag(2.0)) if force is NeighbourDrag else CASES[force]
+    forces = lambda: [make(solids, dim)] + ([PressureGradient(solids=True)] if solids else [])  # noqa: E731
+    bnd = (lambda: [DummyWall(no_slip=True)]) if solids else (lambda: ())
+    a, b = pair(P, forces, "summation_solids" if solids else "summation", bnd)
+    acc_a, acc_b = assert_same_evaluation(a, b)
+    if force is NeighbourDrag:       # the user's force is compiled into the loop, not run beside it
+        assert any("term0_NeighbourDrag_pair(" in src for src in b.engine.sources.values())
+
+
+@pytest.mark.parametrize("dim", [1, 2, 3])
+@pytest.mark.parametrize("model", ["summation", "continuity", "summation_solids", "continuity_solids"])
+def test_density_models_agree(numba, dim, model):
+    P = scene(dim, True)
+    a, b = pair(P, lambda: [PressureGradient(solids=True), ArtificialViscosity(solids=True)], model,
+                lambda: [DummyWall(gravity=[0.0] * (dim - 1) + [-9.81], no_slip=True)])
+    assert_same_evaluation(a, b)
+    if model.startswith("continuity"):
+        assert_same_evaluation(a, b, rho_kick=1e-5)
+
+
+@pytest.mark.parametrize("kernel", ["gaussian", "cubic", "quintic", "wendland_c2", "wendland_c4"])
+@pytest.mark.parametrize("dim", [1, 2, 3])
+def test_every_kernel_agrees(numba, kernel, dim):
+    P = scene(dim, False)
+    a, b = pair(P, lambda: [PressureGradient(), ArtificialViscosity(), LaminarViscosity(0.05)], "summation",
+                kernel=kernel)
+    assert_same_evaluation(a, b)
+
+
+def test_periodic_moving_wall_several_steps_agree(numba):
+    P = scene(2, True, moving=True)
+    a, b = pair(P, lambda: [PressureGradient(solids=True), ArtificialViscosity(solids=True),
+                            InterfacialViscosity(0.003, L0), WallRepulsion(0.5, 0.6 * L0), Gravity([0.0, -9.81])],
+                "continuity_solids", lambda: [DummyWall(gravity=[0.0, -9.81]), MovingWall(7, [0.02, 0.0])],
+                periodic=True)
+    a.run(n_steps=5)
+    b.run(n_steps=5)
+    assert rel(b.particles.x, a.particles.x) < RTOL
+    assert rel(b.particles.v, a.particles.v) < 1e-8
+    # the pair-reduced time-step limits are the same numbers in both engines
+    for f in a.forces:
+        if isinstance(f, PairForce) and f.dt_reduce is not None:
+            fb = b.forces[a.forces.index(f)]
+            assert a.ctx.reduced(f) == pytest.approx(b.ctx.reduced(fb), rel=1e-12)
+
+
+def test_editing_a_builtin_pair_function_changes_the_default_backend(monkeypatch):
+    """A student's edit of Eq. 9 is what runs, whichever engine 'auto' picks."""
+    P = scene(2, False)
+    k = make_kernel("gaussian", 1.3 * L0, 2)
+
+    def run():
+        s = Solver(P.copy(), k, [PressureGradient()], TaitEOS(RHO0, 10.0), timestep=TimeStep(fixed=1e-6),
+                   checks=None)
+        s.run(n_steps=2)
+        return s.particles.v.copy(), s.backend
+
+    v0, backend = run()
+    original = PressureGradient.pair
+
+    def doubled(m_j, p_i, rho_i, p_j, rho_j, F):
+        return -2.0 * m_j * (p_i / rho_i ** 2 + p_j / rho_j ** 2) * F
+
+    monkeypatch.setattr(PressureGradient, "pair", staticmethod(doubled))
+    v1, backend1 = run()
+    assert backend1 == backend == resolve_backend("auto")
+    dv0 = v0 - P.v
+    dv1 = v1 - P.v
+    assert rel(dv1, 2.0 * dv0) < 1e-3 and rel(dv1, dv0) > 0.5
+    monkeypatch.setattr(PressureGradient, "pair", original)
+
+
+def test_result_does_not_depend_on_the_thread_count(numba):
+    """Chunks are cut by the pair count only: 1 thread and all threads give bit-identical results."""
+    from sphlab.engines.numba_engine import chunk_bounds
+    P = scene(2, True, n=40)                      # > 20 000 candidate pairs: several chunks
+    k = make_kernel("gaussian", 3.0 * L0, 2)
+    out = []
+    for threads in (1, numba.config.NUMBA_NUM_THREADS):
+        s = Solver(P.copy(), k, [PressureGradient(solids=True), ArtificialViscosity(1.0, 0.5, solids=True)],
+                   TaitEOS(RHO0, 10.0), boundaries=[DummyWall()], density="continuity_solids",
+                   timestep=TimeStep(fixed=1e-5), checks=None, backend="numba")
+        s.engine.threads = threads
+        s.run(n_steps=3)
+        out.append((s.particles.x.copy(), s.particles.v.copy(), s.particles.rho.copy()))
+    assert chunk_bounds(len(s.neighbours.candidates("ff")[0])).size > 2
+    for a, b in zip(*out):
+        np.testing.assert_array_equal(a, b)
+
+
+def test_backend_names_and_errors(monkeypatch):
+    assert BACKENDS == ("auto", "numpy", "numba")
+    assert "numpy" in available_backends()
+    with pytest.raises(ParameterError, match="backend must be one of"):
+        resolve_backend("cuda")
+    monkeypatch.setenv("SPHLAB_BACKEND", "numpy")
+    assert resolve_backend("auto") == "numpy"
+    monkeypatch.setenv("SPHLAB_BACKEND", "fortran")
+    with pytest.raises(ParameterError, match="SPHLAB_BACKEND"):
+        resolve_backend("auto")
+
+
+def test_a_pair_function_reading_an_unknown_name_is_refused():
+    class Bad(PairForce):
+        @staticmethod
+        def pair(m_j, temperature_k):
+            return m_j * temperature_k
+
+    P = scene(2, False)
+    with pytest.raises(ParameterError, match="temperature_k"):
+        Solver(P, make_kernel("cubic", 1.3 * L0, 2), [Bad()], TaitEOS(RHO0, 10.0), backend="numpy")
+
+
+def test_unneeded_pair_groups_are_never_built():
+    P = scene(2, True)
+    s = Solver(P, make_kernel("cubic", 1.3 * L0, 2), [PressureGradient()], TaitEOS(RHO0, 10.0), backend="numpy")
+    assert s.groups == ("ff",)
+
+
+def test_interfacial_viscosity_pairs_at_exactly_L0_agree(numba):
+    """Liquid rows exactly L0 above the solids (a lattice): Eq. 19's r <= L0 holds the same in both engines."""
+    y0 = 4.066351196e-3                                  # here every (y + L0) - y rounds to just above L0
+    wall = wall_layers([0.0, y0 - 3 * L0], [12 * L0, y0], L0, [0.0, 1.0], 3, RHO0)
+    fluid = Particles.create(wall.x[wall.x[:, 1] > y0 - L0] + [0.0, L0], mass=RHO0 * L0 ** 2, rho0=RHO0)
+    rng = np.random.default_rng(5)
+    fluid.v[:, 0] = rng.normal(0.0, 0.02, fluid.n)
+    P = Particles.concatenate([fluid, wall])
+    dy = P.x[:fluid.n, 1] - wall.x[wall.x[:, 1] > y0 - L0, 1]
+    assert np.all(dy > L0)                               # the round-off the tolerance is for
+    a, b = pair(P, lambda: [InterfacialViscosity(eta_star=0.003, L0=L0)], "summation")
+    acc_a, acc_b = a.derivatives()[0], b.derivatives()[0]
+    expected = -(L0 * 0.003 / (0.5 * L0)) * fluid.v[:, 0] / fluid.m
+    np.testing.assert_allclose(acc_a[:fluid.n, 0], expected, rtol=1e-12)
+    np.testing.assert_allclose(acc_b[:fluid.n, 0], expected, rtol=1e-12)
