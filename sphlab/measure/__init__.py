@@ -35,14 +35,14 @@ from .laplace import (LaplaceFit, bulk_mask, laplace_slope, virial_pressure,
 from .powerlaw import (PowerLawFit, bracke_1989, cos_difference, cox_1986, fit_power_law,
                        jiang_1979, power_law_angle, seebergh_berg_1992)
 from .stats import Measured, block_sem, bootstrap, windowed
-from .surface import boundary_ring, free_surface, surface_indicators
+from .surface import boundary_ring, drop_shape, free_surface, surface_indicators
 from .virial import evaluation_velocity, force_virials, mechanical_pressure
 from .triple_line import (DynamicAngleSamples, capillary_number, dynamic_angle_samples,
                           meniscus_curvature_drift, smoothed_derivative, steady_window)
 
 __all__ = [
     "CircleFit", "SphereFit", "fit_circle", "fit_sphere", "circle_distances",
-    "free_surface", "surface_indicators", "boundary_ring",
+    "free_surface", "surface_indicators", "boundary_ring", "drop_shape",
     "contact_angle_from_circle", "sessile_contact_angle", "capillary_contact_angles", "meniscus_profile",
     "sessile_contact_angle_3d", "SessileResult3D",
     "SessileResult", "CapillaryResult",

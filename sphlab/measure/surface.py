@@ -26,7 +26,7 @@ from scipy.spatial import cKDTree
 from ..errors import ParameterError
 from ..validation import check_array, check_int, check_positive, check_range
 
-__all__ = ["free_surface", "surface_indicators", "boundary_ring"]
+__all__ = ["free_surface", "surface_indicators", "boundary_ring", "drop_shape"]
 
 # Radii are enlarged by this relative amount so that lattice neighbours lying
 # exactly at radius_factor*spacing are counted deterministically.
@@ -169,3 +169,42 @@ def boundary_ring(x, center, n_bins: int) -> tuple[np.ndarray, np.ndarray]:
     last = np.flatnonzero(np.r_[b[order][1:] != b[order][:-1], True])
     idx = order[last]
     return idx, rad[idx]
+
+
+def drop_shape(x: np.ndarray, spacing: float) -> dict:
+    """Shape of a 2D drop: fitted radius, circularity, boundary-radius spread.
+
+    Parameters
+    ----------
+    x : ndarray (n, 2)
+        Liquid positions (m).
+    spacing : float
+        Particle spacing L0 (m).
+
+    Returns
+    -------
+    dict
+        ``center`` (m), ``radius`` (m; the circle fitted to the outermost
+        particles plus ``spacing/2``), ``radius_area`` (m; ``sqrt(n L0²/π)``),
+        ``circularity`` (4πA/P² of the convex hull, 1 for a circle, π/4 for a
+        square), ``spread`` (max − min distance of the outermost particles to
+        the fitted centre, in units of L0), ``ring_rms`` (rms of that distance, L0).
+    """
+    from scipy.spatial import ConvexHull
+    from .circle import fit_circle
+    x = np.asarray(x, dtype=float)
+    if x.ndim != 2 or x.shape[1] != 2 or x.shape[0] < 8:
+        raise ParameterError(f"drop_shape needs (n >= 8, 2) positions, got {x.shape}")
+    r_a = math.sqrt(x.shape[0] * spacing ** 2 / math.pi)
+    n_bins = max(16, int(2 * math.pi * r_a / (1.5 * spacing)))
+    c0 = x.mean(axis=0)
+    idx, _ = boundary_ring(x, c0, n_bins)
+    fit = fit_circle(x[idx])
+    idx, rad = boundary_ring(x, fit.center, n_bins)
+    fit = fit_circle(x[idx])
+    rad = np.linalg.norm(x[idx] - fit.center, axis=1)
+    hull = ConvexHull(x)
+    circ = 4.0 * math.pi * hull.volume / hull.area ** 2
+    return {"center": fit.center, "radius": float(fit.radius + 0.5 * spacing), "radius_area": r_a,
+            "circularity": float(circ), "spread": float((rad.max() - rad.min()) / spacing),
+            "ring_rms": float(np.std(rad) / spacing)}

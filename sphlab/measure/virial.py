@@ -213,7 +213,7 @@ class PressureProfile(Observer):
     """Mechanical pressure of a drop against depth below its surface, averaged over the samples of a window.
 
     Every ``every`` steps from ``t_start`` (s) the liquid particles are binned by their depth
-    ``R − |x − c|`` below the drop's fitted boundary (:func:`sphlab.scenes.droplet.drop_shape`), in bins
+    ``R − |x − c|`` below the drop's fitted boundary (:func:`sphlab.measure.surface.drop_shape`), in bins
     ``spacing`` (m) wide, and each bin's kinetic term and pair virials are summed; :meth:`profile` divides
     by the bins' summed volumes ``Σ m/ρ``. Shows how deep the surface's pressure ripple reaches (where
     a Young–Laplace bulk may start, docs/model.md §4, §6f) and that the bulk is flat.
@@ -251,7 +251,7 @@ class PressureProfile(Observer):
     def __call__(self, solver) -> None:
         if solver.t < self.t_start * (1 - 1e-12):
             return
-        from ..scenes.droplet import drop_shape
+        from .surface import drop_shape
         P, nf = solver.particles, solver.n_fluid
         self.dim = P.dim
         x = P.x[:nf]

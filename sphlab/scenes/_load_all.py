@@ -1,9 +1,8 @@
-"""Import every scene module so that the registry is complete."""
+"""Import every scene module of this package (each registers its scene class with ``@register``)."""
 import importlib
+import pkgutil
 
-for _mod in ("hydrostatic", "poiseuille", "dambreak", "droplet", "sessile", "sessile3d", "capillary", "kolmogorov"):
-    try:
-        importlib.import_module(f"sphlab.scenes.{_mod}")
-    except ModuleNotFoundError as exc:  # a scene module not written yet
-        if exc.name != f"sphlab.scenes.{_mod}":
-            raise
+for _info in pkgutil.iter_modules(__path__ if "__path__" in globals() else
+                                  [__import__("os").path.dirname(__file__)]):
+    if not _info.name.startswith("_") and _info.name not in ("base", "wetting_model"):
+        importlib.import_module(f"sphlab.scenes.{_info.name}")
