@@ -3,7 +3,7 @@
 * the reference block (3 600 fluid particles, Gaussian h = 3 L0, ≈ 220
   neighbours, continuity density, Tait, pressure gradient + AV): NumPy in
   float64 and with float32 pair quantities (``precision="float32"``), and
-  numba on 1 thread, on all threads, and with the default thread policy;
+  numba on 1 thread and on all threads;
 * the capillary tube at paper resolution (L0 = 25 µm, 4 518 particles) with
   every force of the paper (pairwise α1/α2, wall repulsion, interfacial
   viscosity, gravity, AV, summation density, moving substrate).
@@ -25,7 +25,7 @@ import time
 
 import numpy as np
 
-from sphlab.backends import numba_available
+from sphlab.engines import numba_available
 from sphlab.bench import block_solver
 
 
@@ -47,18 +47,17 @@ def main(argv=None) -> int:
     cap = [("capillary paper", "numpy", None, lambda: capillary("numpy"))]
     if numba_available():
         import numba
-        from sphlab.backends.numba_backend import ThreadPolicy
         top = numba.config.NUMBA_NUM_THREADS
-        for th in (1, top, "auto"):
+        for th in sorted({1, top}):
             configs.append(("block", "numba", th, lambda: block_solver(60, backend="numba")))
-        for th in (1, top, "auto"):
+        for th in sorted({1, top}):
             cap.append(("capillary paper", "numba", th, lambda: capillary("numba")))
     configs += cap
     solvers = []
     for name, backend, th, make in configs:
         s = make()
         if th is not None:
-            s.engine.threads = ThreadPolicy(th)
+            s.engine.threads = th
         s.run(n_steps=3)
         solvers.append(s)
     wall = [[] for _ in solvers]

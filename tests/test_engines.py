@@ -20,6 +20,7 @@ from sphlab.engines import BACKENDS, available_backends, numba_available, resolv
 from sphlab.errors import ParameterError
 from sphlab.forces import (ArtificialViscosity, Gravity, InterfacialViscosity, LaminarViscosity, PairwiseForce,
                            PressureGradient, WallRepulsion)
+from sphlab.exercises._solutions_force import CosineForceReference
 from sphlab.forces.base import PairForce
 
 
@@ -120,11 +121,12 @@ CASES = {
                                                                  k1=0.25, k2=0.5, h=1.3 * L0),
     WallRepulsion: lambda solids, dim: WallRepulsion(K=0.5, h_mk=0.6 * L0),
     InterfacialViscosity: lambda solids, dim: InterfacialViscosity(eta_star=0.003, L0=L0),
+    CosineForceReference: lambda solids, dim: CosineForceReference(s=1e-3, h_tm=2.5 * L0),
 }
 
 
 class NeighbourDrag(PairForce):
-    """A user's pair force as tutorial 06 writes one: a_i = −k Σ_j m_j W_ij v_ij."""
+    """A user's pair force written as the how-to writes one: a_i = −k Σ_j m_j W_ij v_ij."""
 
     along = ("v",)
 

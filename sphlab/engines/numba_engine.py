@@ -195,7 +195,8 @@ def loop_source(terms: list[Term], dim: int, periodic: bool, kernel) -> tuple[st
         need |= set(t.pair_args)
         if t.kind == "acc" and t.reaction:
             need.add("m")
-    kernel_needed = bool(need & {"W", "dWdr", "F"})
+    need_W = "W" in need
+    need_dW = bool(need & {"dWdr", "F"})
     ghost_needed = any(t.ghost for t in terms)
     vel_dirs = any("v" in t.along for t in terms) or bool(need & {"vx", "vn"})
     D = range(dim)
@@ -225,9 +226,11 @@ def loop_source(terms: list[Term], dim: int, periodic: bool, kernel) -> tuple[st
     a("            if r2 >= cut2 or r2 == 0.0:")
     a("                continue")
     a("            r = math.sqrt(r2)")
-    if kernel_needed:
+    if need_W or need_dW:
         a("            q = r * ih")
+    if need_W:
         a(f"            W = sigma * {kw}(q)")
+    if need_dW:
         a(f"            dWdr = sigh * {kdw}(q)")
         a("            F = dWdr / r")
     if vel_dirs:

@@ -27,30 +27,25 @@ module                         tutorial
 ``speed_accuracy``             07_speed_vs_accuracy
 =============================  ===========================================
 
-A tutorial's module may not exist yet; adding ``sphlab/exercises/<name>.py``
-with an ``__all__`` of ``check_*`` functions is all it takes (build results
-with :func:`sphlab.exercises._core.right`/``wrong``).
+Adding ``sphlab/exercises/<name>.py`` with an ``__all__`` of ``check_*``
+functions is all it takes: the modules of this package are found, not listed
+(build results with :func:`sphlab.exercises._core.right`/``wrong``).
 """
 from __future__ import annotations
 
 import importlib
+import pkgutil
 
 from ._core import CheckResult
 
-#: check modules, in tutorial order (missing ones are skipped)
-MODULES = ("kernels", "first_simulation", "surface_tension", "wetting", "dynamic_contact_angle",
-           "own_force", "speed_accuracy")
+#: check modules: every public module of this package
+MODULES = tuple(m.name for m in pkgutil.iter_modules(__path__) if not m.name.startswith("_"))
 
 __all__ = ["CheckResult", "MODULES", "list_checks"]
 
 _CHECKS: dict[str, list[str]] = {}
 for _name in MODULES:
-    try:
-        _mod = importlib.import_module(f"{__name__}.{_name}")
-    except ModuleNotFoundError as _exc:          # that tutorial's checks are not written yet
-        if _exc.name != f"{__name__}.{_name}":
-            raise
-        continue
+    _mod = importlib.import_module(f"{__name__}.{_name}")
     _CHECKS[_name] = list(getattr(_mod, "__all__", ()))
     for _fn in _CHECKS[_name]:
         globals()[_fn] = getattr(_mod, _fn)

@@ -256,27 +256,3 @@ class PairwiseForce(PairForce):
     def __repr__(self) -> str:
         return (f"PairwiseForce(alpha1={self.alpha1:g} J, alpha2={self.alpha2:g} J, C={self.C:g}, D={self.D:g}, "
                 f"h1={self.h1:g} m, h2={self.h2:g} m, normalisation={self.potential.normalisation!r})")
-
-
-def pair_virial_pressure(solver, mask=slice(None)) -> np.ndarray:
-    """Per-particle virial pressure ``ρ_i/(d m_i)·½ Σ_j r_ij·F_ij`` (Pa) of the liquid–liquid pair force.
-
-    Read at the solver's current state (the pair geometry of its last
-    evaluation); zero for every particle when the scene has no active
-    :class:`PairwiseForce`.
-
-    Parameters
-    ----------
-    solver : Solver
-        A solver that has evaluated its forces (a step, or ``solver.derivatives()``).
-    mask : array of bool or indices
-        Particles to return.
-    """
-    from ..measure.virial import force_virials
-    P = solver.particles
-    vir = force_virials(solver).get("PairwiseForce")
-    if vir is None:
-        return np.zeros(P.n)[mask]
-    full = np.zeros(P.n)
-    full[:vir.size] = vir
-    return (full * P.rho / (P.dim * P.m))[mask]
