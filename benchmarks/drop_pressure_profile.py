@@ -1,7 +1,7 @@
 """Pressure against depth in a drop, read as exerted and at the end-of-step velocities (docs/model.md §6f).
 
 Runs one ``droplet`` (the Young–Laplace protocol of
-:func:`sphlab.calibrate.droplet_protocol` for the given side, any scene
+:func:`sphlab.studies.calibrate.droplet_protocol` for the given side, any scene
 parameters on top) with two :class:`sphlab.measure.virial.PressureProfile`
 observers over its averaging window: one reads the velocity-dependent forces
 and the kinetic term with the velocities of the force evaluation (what the
@@ -23,7 +23,7 @@ import time
 
 import numpy as np
 
-from sphlab.calibrate import droplet_protocol
+from sphlab.studies.calibrate import droplet_protocol
 from sphlab.measure.virial import PressureProfile
 from sphlab.scenes import get_scene
 from sphlab.scenes.droplet import Droplet

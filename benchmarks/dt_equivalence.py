@@ -1,6 +1,6 @@
 """Does a larger time step give the same static contact angles? (issue #5, item 5)
 
-Runs the CI-sized sessile drop (:data:`sphlab.calibrate.SESSILE_PRESET`:
+Runs the CI-sized sessile drop (:data:`sphlab.studies.calibrate.SESSILE_PRESET`:
 0.6 mm², L0 = 25 µm, h = 3 L0, α2 = 5.69e-4 J, 3 ms, angles averaged over
 2.5–3 ms) from both starts (semicircle and flat rectangle) and several
 jitter seeds, with
@@ -27,7 +27,7 @@ import time
 
 import numpy as np
 
-from sphlab.calibrate import SESSILE_PRESET
+from sphlab.studies.calibrate import SESSILE_PRESET
 from sphlab.errors import SimulationDiverged
 from sphlab.scenes.sessile import Sessile
 

@@ -1,7 +1,7 @@
 """Side-by-side timing of the engine against another checkout of sphlab (e.g. the commit before a change).
 
 Each measurement is a fresh subprocess that imports sphlab from one source
-tree, builds the block of ``sphlab.bench.block_solver`` (n_side² particles,
+tree, builds the block of ``sphlab.tools.bench.block_solver`` (n_side² particles,
 continuity density, pressure gradient + artificial viscosity) and times
 ``steps`` steps after a warm-up; the trees are measured in interleaved rounds
 (A B A B …) so that a loaded machine slows both alike. Prints the median
@@ -24,7 +24,7 @@ CHILD = r'''
 import json, os, resource, sys, time
 sys.path.insert(0, sys.argv[1])
 n_side, backend, threads, steps = int(sys.argv[2]), sys.argv[3], int(sys.argv[4]), int(sys.argv[5])
-from sphlab.bench import block_solver
+from sphlab.tools.bench import block_solver
 s = block_solver(n_side, backend=backend)
 if backend == "numba":
     import numba

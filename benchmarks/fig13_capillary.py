@@ -5,7 +5,7 @@
 For η = 0.013, 0.04 and 0.185 Pa·s (Table 1) the artificial viscosity is set
 so that the model's bulk viscosity is η (``av_from_eta=true``:
 α = 8η/(ρ0 h c)), η* = 0.075 η, advancing and receding, at three substrate
-speeds; then ``sphlab.dca.analyse`` draws θd vs Ca per η with the power law
+speeds; then ``sphlab.studies.dca.analyse`` draws θd vs Ca per η with the power law
 fitted at η = 0.04 (``collapse_ratio_0.075.png``) beside the usual figures.
 Each case moves the substrate for ``min(travel/speed, --max-time)`` seconds.
 Finished cases are skipped when the command is run again.
@@ -16,8 +16,8 @@ import argparse
 import json
 import time
 
-from sphlab.dca import analyse
-from sphlab.sweep import Sweep
+from sphlab.studies.dca import analyse
+from sphlab.studies.sweep import Sweep
 
 
 def main(argv=None) -> int:

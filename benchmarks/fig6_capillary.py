@@ -32,9 +32,9 @@ import argparse
 import json
 import time
 
-from sphlab.dca import analyse
+from sphlab.studies.dca import analyse
 from sphlab.scenes import get_scene
-from sphlab.sweep import Sweep, grid
+from sphlab.studies.sweep import Sweep, grid
 
 
 def fig6_cases(speeds, stars, directions, base: dict, max_time: float, min_samples: int = 0,

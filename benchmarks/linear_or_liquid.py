@@ -30,7 +30,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from _rows import replot, save  # noqa: E402
 from yield_stress import DROPLET_KEYS, R_PAPER, bracket, parse  # noqa: E402
 
-from sphlab.calibrate import (LINEARITY_PRESET, PAPER_ALPHA1, SQUARE_PRESET, run_scene,  # noqa: E402
+from sphlab.studies.calibrate import (LINEARITY_PRESET, PAPER_ALPHA1, SQUARE_PRESET, run_scene,  # noqa: E402
                               calibrate_surface_tension)
 from sphlab.errors import SimulationDiverged  # noqa: E402
 from sphlab.scenes import get_scene  # noqa: E402

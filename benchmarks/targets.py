@@ -26,11 +26,11 @@ import time
 import numpy as np
 
 from sphlab.engines import numba_available
-from sphlab.bench import block_solver
+from sphlab.tools.bench import block_solver
 
 
 def capillary(backend):
-    from sphlab.bench import backend_env
+    from sphlab.tools.bench import backend_env
     from sphlab.scenes import get_scene
     with backend_env(backend):
         return get_scene("capillary")(preset="paper", relax_time=0.0, cache="none", jitter=0.0,

@@ -12,7 +12,7 @@ at substrate speed V (m/s) without the interfacial force: on the 0.76 L0 lattice
 slips at 5–20 mm/s and its angle falls below the static one (the fourteenth run there), which the Fig. 6
 criterion "without F_vis within ±4°" does not allow.
 
-The cases run as a :class:`sphlab.sweep.Sweep` in ``--out`` (finished ones are skipped on a re-run); the table is
+The cases run as a :class:`sphlab.studies.sweep.Sweep` in ``--out`` (finished ones are skipped on a re-run); the table is
 printed and written to ``OUT/wall_spacing.json``.
 """
 from __future__ import annotations
@@ -24,7 +24,7 @@ import statistics
 
 from sphlab.errors import ParameterError
 from sphlab.scenes import get_scene
-from sphlab.sweep import Sweep
+from sphlab.studies.sweep import Sweep
 from sphlab.validation import check_positive, split_list
 
 PROBE = {"speed": 0.7, "ramp": 5e-4, "eta_star": 0.0}      # a 1.7 ms run: only its start's angle is read

@@ -3,9 +3,9 @@
 For each configuration (scene parameters shared by the ``kolmogorov`` and
 ``droplet`` scenes, e.g. ``c0=20,pair_D=0.0025``) the script brackets the yield
 stress of the liquid on a ladder of stress amplitudes (Kolmogorov flow in a
-24 L0 box, window 2–5 ms; a stress "flows" by :func:`sphlab.rheology.is_flowing`)
+24 L0 box, window 2–5 ms; a stress "flows" by :func:`sphlab.studies.rheology.is_flowing`)
 and measures γ(α1 = 5.42e-4 J) with the shipped calibration protocol
-(:data:`sphlab.calibrate.DROPLET_PRESET`). It prints a table with the figure of
+(:data:`sphlab.studies.calibrate.DROPLET_PRESET`). It prints a table with the figure of
 merit τ_lo·R/γ for the paper's sessile drop (R = 1.26 mm)::
 
     python benchmarks/yield_stress.py "" "wetting_model=fluid" "c0=30,pair_D=0.0015" "jitter=0.45"
@@ -16,8 +16,8 @@ import argparse
 import math
 import time
 
-from sphlab.calibrate import DROPLET_PRESET, run_scene
-from sphlab.rheology import is_flowing
+from sphlab.studies.calibrate import DROPLET_PRESET, run_scene
+from sphlab.studies.rheology import is_flowing
 from sphlab.scenes import get_scene
 from sphlab.validation import split_list
 

@@ -15,8 +15,17 @@ import warnings
 
 from .errors import SimulationDiverged, SphlabError
 
+def plugin_modules() -> tuple[str, ...]:
+    """The modules of ``sphlab.studies`` and ``sphlab.tools``: each may add sub-commands through
+    ``register_cli(subparsers)`` (found, not listed)."""
+    import pkgutil
+    from . import studies, tools
+    return tuple(f"{pkg.__name__}.{m.name}" for pkg in (studies, tools)
+                 for m in pkgutil.iter_modules(pkg.__path__) if not m.name.startswith("_"))
+
+
 #: modules that may add sub-commands through ``register_cli(subparsers)``
-PLUGIN_MODULES = ("sphlab.calibrate", "sphlab.rheology", "sphlab.sweep", "sphlab.dca", "sphlab.bench", "sphlab.stress")
+PLUGIN_MODULES = plugin_modules()
 
 
 class _Parser(argparse.ArgumentParser):
@@ -195,7 +204,7 @@ def main(argv=None) -> int:
     if extra and not getattr(args, "sweep", False):
         ap.error(f"unrecognized arguments: {' '.join(extra)}")
     if getattr(args, "sweep", False):
-        from .sweep import cmd_sweep
+        from .studies.sweep import cmd_sweep
         func = lambda a: cmd_sweep(a, extra)  # noqa: E731
     else:
         func = getattr(args, "func", None)

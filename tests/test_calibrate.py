@@ -5,7 +5,7 @@ import os
 import numpy as np
 import pytest
 
-from sphlab import calibrate as cal
+from sphlab.studies import calibrate as cal
 from sphlab.cli import main
 from sphlab.errors import ParameterError
 
@@ -178,7 +178,7 @@ def test_cli_refuses_a_set_of_what_the_command_sweeps_and_repeated_values_before
                                                                                          monkeypatch):
     """A --set of the swept parameter was silently overridden (or clashed: a raw TypeError for laplace's
     alpha1), and two equal alphas gave a "fit" through one point; both stop before a drop is run."""
-    from sphlab import calibrate
+    from sphlab.studies import calibrate
     monkeypatch.setattr(calibrate, "run_scene", lambda *a, **k: pytest.fail("ran a drop"))
     assert main(["calibrate", *argv]) == 2
     assert said in capsys.readouterr().err

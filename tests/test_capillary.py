@@ -18,7 +18,7 @@ TINY = {"preset": "tiny", "relax_time": 0.003, "t_end": 0.003, "sample_dt": 1.5e
 
 @pytest.fixture(scope="module")
 def sweep_dir(tmp_path_factory):
-    from sphlab.sweep import Sweep, grid
+    from sphlab.studies.sweep import Sweep, grid
     out = tmp_path_factory.mktemp("capsweep")
     cache = str(out / "cache")
     Sweep("capillary", grid(speed=[0.005, 0.02]), str(out), base={**TINY, "cache": cache},
@@ -72,7 +72,7 @@ def test_faster_substrate_moves_contact_line_faster(sweep_dir):
 
 
 def test_dca_analysis_writes_tables_and_figures(sweep_dir, tmp_path):
-    from sphlab.dca import analyse
+    from sphlab.studies.dca import analyse
     res = analyse(str(sweep_dir), str(tmp_path))
     assert len(res["cases"]) == 2
     recs = {(r["measured"]["speed"]): r["measured"]["steady"] for r in json.load(open(sweep_dir / "results.json"))}
@@ -188,12 +188,12 @@ def test_a_cache_that_is_a_file_is_refused_and_an_unwritable_one_costs_no_work(t
 
 
 def _case(direction, ca, theta):
-    from sphlab.dca import CaseSamples
+    from sphlab.studies.dca import CaseSamples
     return CaseSamples(direction, ca * 0.28 / 0.04, 0.003, 0.04, np.array([ca]), np.array([theta]), theta, ca)
 
 
 def test_quasi_static_extrapolates_only_an_expected_trend():
-    from sphlab.dca import quasi_static
+    from sphlab.studies.dca import quasi_static
     # advancing angle rising with Ca: extrapolated along log10 Ca to Ca = 1e-6
     th, method = quasi_static([_case("advance", 1e-3, 72.0), _case("advance", 1e-2, 80.0)], "advance")
     assert th == pytest.approx(72.0 - 8.0 * 3.0) and "extrapolated" in method
@@ -204,7 +204,7 @@ def test_quasi_static_extrapolates_only_an_expected_trend():
 
 def _synthetic_law(direction, eta, ratio, A, B, theta_s, rng):
     """Cases whose angles follow Eq. 2 with (A, B) at eta* = ratio * eta (a few Ca per case)."""
-    from sphlab.dca import CaseSamples
+    from sphlab.studies.dca import CaseSamples
     out = []
     sign = 1.0 if direction == "advance" else -1.0
     for speed in (1e-4, 1e-3, 1e-2):
@@ -216,7 +216,7 @@ def _synthetic_law(direction, eta, ratio, A, B, theta_s, rng):
 
 def test_collapse_figure_at_equal_eta_star_over_eta(tmp_path):
     """Paper Fig. 13: cases at three bulk viscosities with the same eta*/eta are grouped and drawn."""
-    from sphlab.dca import collapse_groups, fig_collapse
+    from sphlab.studies.dca import collapse_groups, fig_collapse
     rng = np.random.default_rng(2)
     cases = []
     for eta in (0.013, 0.04, 0.185):
@@ -241,7 +241,7 @@ def test_collapse_figure_against_each_runs_own_start_fits_the_law_whatever_the_s
     """Two starts 8° apart whose runs follow one Eq. 2 law from their own static angle: read against each run's
     own start the reference fit recovers (A, B) and every η's points lie on the same Δθ curve."""
     import re
-    from sphlab.dca import CaseSamples, fig_collapse
+    from sphlab.studies.dca import CaseSamples, fig_collapse
     A, B, cases = 1.2, 0.5, []
     for eta in (0.013, 0.04, 0.185):
         for seed, ts in ((1, 62.0), (2, 70.0)):
@@ -286,7 +286,7 @@ def test_av_from_eta_gives_the_liquid_the_bulk_viscosity():
 
 def test_quasi_static_averages_runs_at_one_speed():
     """Two eta* at the slowest speed are one point (not a line to extrapolate along)."""
-    from sphlab.dca import CaseSamples, quasi_static
+    from sphlab.studies.dca import CaseSamples, quasi_static
     mk = lambda es, speed, ca, th: CaseSamples("advance", speed, es, 0.04, np.array([ca]), np.array([th]), th, ca)  # noqa: E731
     cases = [mk(0.0, 2e-4, 1.3746e-4, 84.082), mk(0.003, 2e-4, 1.3745e-4, 84.081), mk(0.0, 2e-3, 3.4e-4, 77.0)]
     th, method = quasi_static(cases, "advance")
@@ -296,7 +296,7 @@ def test_quasi_static_averages_runs_at_one_speed():
 def test_load_records_merges_sweeps_run_into_one_directory(tmp_path):
     """A second sweep into the same directory (e.g. more eta* values) rewrites results.json with its own
     grid; the analysis still sees every finished case file."""
-    from sphlab.dca import load_records
+    from sphlab.studies.dca import load_records
     (tmp_path / "cases").mkdir()
     a = {"id": "a", "scene": "capillary", "status": "ok"}
     b = {"id": "b", "scene": "capillary", "status": "ok"}
@@ -314,7 +314,7 @@ def test_load_records_merges_sweeps_run_into_one_directory(tmp_path):
 
 def test_power_law_takes_theta_s_from_its_own_bulk_viscosity():
     """With av_from_eta the relaxed meniscus depends on eta: each eta's fit uses its own slow run."""
-    from sphlab.dca import CaseSamples, power_law
+    from sphlab.studies.dca import CaseSamples, power_law
     spread = np.linspace(0.9, 1.1, 5)
     mk = lambda eta, speed, th: CaseSamples("advance", speed, 0.075 * eta, eta, spread * speed * eta / 0.28,  # noqa: E731
                                             th + spread - 1.0, th, speed * eta / 0.28)
@@ -371,7 +371,7 @@ def test_quasi_static_start_is_a_static_meniscus_past_a_step(tmp_path):
 
 
 def test_quasi_static_angle_is_the_static_start_when_every_run_has_one():
-    from sphlab.dca import CaseSamples, fit_table, quasi_static
+    from sphlab.studies.dca import CaseSamples, fit_table, quasi_static
     mk = lambda speed, th, ts, start="quasi_static": CaseSamples(  # noqa: E731
         "recede", speed, 0.003, 0.04, np.array([speed * 0.04 / 0.28] * 3), np.array([th - 0.5, th, th + 0.5]),
         th, speed * 0.04 / 0.28, ts, start)
@@ -455,7 +455,7 @@ def test_wall_shear_recorded_and_zero_without_fvis(sweep_dir, tmp_path):
 
 
 def test_force_balance_pairs_each_case_with_its_eta_star_zero_run(tmp_path):
-    from sphlab.dca import CaseSamples, fig_force_balance, force_balance
+    from sphlab.studies.dca import CaseSamples, fig_force_balance, force_balance
 
     def case(es, shear, speed=0.02, direction="recede"):
         return CaseSamples(direction, speed, es, 0.04, np.array([1e-3]), np.array([70.0]), 70.0, 1e-3,
@@ -474,7 +474,7 @@ def test_force_balance_pairs_each_case_with_its_eta_star_zero_run(tmp_path):
 
 def test_ab_figure_without_fvis_fits_draws_quietly(tmp_path):
     import warnings
-    from sphlab.dca import fig_ab_vs_eta_star
+    from sphlab.studies.dca import fig_ab_vs_eta_star
     rows = [{"direction": "recede", "eta_star": 0.0, "A": 0.02, "A_err": 0.01, "B": 0.1, "B_err": 0.05}]
     with warnings.catch_warnings():
         warnings.simplefilter("error")                       # matplotlib's "no artists with labels" warning
@@ -485,7 +485,7 @@ def test_ab_figure_without_fvis_fits_draws_quietly(tmp_path):
 def test_power_law_per_case_is_not_flattened_by_the_noise_of_slow_runs():
     """Many slow-run samples whose |θ − θs| is noise pull a per-sample B towards 0; the per-run fit (one mean point
     a run) recovers the B the run means follow."""
-    from sphlab.dca import CaseSamples, fit_table, power_law
+    from sphlab.studies.dca import CaseSamples, fit_table, power_law
     rng = np.random.default_rng(3)
     theta_s, A, B = 80.0, 2.0, 0.5
     cases = []
@@ -508,7 +508,7 @@ def test_power_law_per_case_is_not_flattened_by_the_noise_of_slow_runs():
 def test_power_law_against_each_runs_own_start_recovers_a_b_across_realizations():
     """Three realizations of the static start sit at 76, 80 and 88°, and each run follows Eq. 2 about its own start:
     ``reference="start"`` recovers A and B exactly; one pooled θs fits the starts' spread as rate dependence."""
-    from sphlab.dca import CaseSamples, fit_table, power_law
+    from sphlab.studies.dca import CaseSamples, fit_table, power_law
     A, B = 1.5, 0.5
     cases = []
     for start in (76.0, 80.0, 88.0):
@@ -532,7 +532,7 @@ def test_power_law_against_each_runs_own_start_recovers_a_b_across_realizations(
     with pytest.raises(ParameterError, match="reference"):
         fit_table(cases, reference="own")
     # the density figure fits and draws the samples against the same references
-    from sphlab.dca import fig_power_law_density
+    from sphlab.studies.dca import fig_power_law_density
     fig, ax = fig_power_law_density(cases, "advance", 0.003, reference="start")
     assert "own starts" in ax.get_title() and f"B = {B:.3f}" in ax.get_legend().get_texts()[0].get_text()
 
@@ -609,7 +609,7 @@ def test_wall_spacing_benchmark_pairs_cases_and_table(load_benchmark):
 def test_theta_ca_figure_against_each_runs_own_start_draws_the_mean_over_starts():
     """Three starts at 76, 80 and 88° that each rise by 2, 4 and 6° at a speed: the figure's points are those
     rises (mean and standard error over starts), not the starts' spread."""
-    from sphlab.dca import CaseSamples, fig_theta_vs_ca
+    from sphlab.studies.dca import CaseSamples, fig_theta_vs_ca
     cases = []
     for start, extra in ((76.0, -1.0), (80.0, 0.0), (88.0, 1.0)):
         for speed, ca, rise in ((2e-2, 3e-3, 2.0), (1e-1, 1.4e-2, 4.0), (3e-1, 4.2e-2, 6.0)):
@@ -645,7 +645,7 @@ def test_theta_ca_figure_against_each_runs_own_start_draws_the_mean_over_starts(
 def test_fit_table_errors_from_resampling_the_starts():
     """Four starts that all follow one law give no start-to-start spread; four that follow different B give a
     spread of B of the order of their differences, far above the fit's own standard error."""
-    from sphlab.dca import CaseSamples, fit_table
+    from sphlab.studies.dca import CaseSamples, fit_table
 
     def runs(laws):
         out = []
@@ -673,7 +673,7 @@ def test_fit_table_errors_from_resampling_the_starts():
                                         for ca in (3e-3, 1.4e-2, 4.2e-2, 0.11))
     (pooled,) = fit_table(runs([(1.5, 0.5)] * 4))
     assert "starts" not in pooled and "span_starts" not in pooled
-    from sphlab.dca import fig_ab_vs_eta_star
+    from sphlab.studies.dca import fig_ab_vs_eta_star
     fig, (a1, a2) = fig_ab_vs_eta_star([mixed])
     (bars,) = [c for c in a2.containers if c.get_label() == "advance, per run"]
     (seg,) = bars.lines[2]
@@ -688,7 +688,7 @@ def test_analyse_warns_when_pooling_runs_from_different_starts(tmp_path):
     names the remedy; analysed against each run's own start it does not."""
     import warnings
     import matplotlib.pyplot as plt
-    from sphlab.dca import analyse
+    from sphlab.studies.dca import analyse
     plt.close("all")
     (tmp_path / "cases").mkdir()
     k = 0
@@ -711,7 +711,7 @@ def test_analyse_warns_when_pooling_runs_from_different_starts(tmp_path):
 
 
 def test_ensemble_table_averages_over_starts_and_pairs_each_run_with_its_eta_star_zero_run():
-    from sphlab.dca import CaseSamples, ensemble_table
+    from sphlab.studies.dca import CaseSamples, ensemble_table
     cases = []
     for start, extra in ((76.0, -1.0), (80.0, 0.0), (88.0, 1.0)):
         for es, rise in ((0.0, 0.5), (0.003, 4.0)):
@@ -729,7 +729,7 @@ def test_ensemble_table_and_force_balance_average_and_pair_the_force_balance_per
     """The ensemble rows carry the force balance's means over starts (slip over speed, Young imbalance, F_vis on
     the contact band) with their standard errors, and `force_balance` pairs each F_vis run with the η* = 0 run
     of its own start, not with whichever start came last."""
-    from sphlab.dca import CaseSamples, ensemble_table, force_balance
+    from sphlab.studies.dca import CaseSamples, ensemble_table, force_balance
     cases = []
     for seed, (young0, slip) in ((1, (0.001, 0.29)), (2, (0.005, 0.31))):
         for es in (0.0, 0.003):
@@ -749,7 +749,7 @@ def test_ensemble_table_and_force_balance_average_and_pair_the_force_balance_per
 
 def test_dca_refuses_a_corrupt_sweep_table_and_skips_malformed_records_naming_them(tmp_path):
     import json
-    from sphlab.dca import load_records, samples
+    from sphlab.studies.dca import load_records, samples
     for text in ("{not json", '{"a": 1}', "[1, 2]"):
         (tmp_path / "results.json").write_text(text)
         with pytest.raises(ParameterError, match="results.json"):
@@ -778,7 +778,7 @@ def test_dca_refuses_a_corrupt_sweep_table_and_skips_malformed_records_naming_th
 def test_fit_table_fits_no_power_law_to_a_single_speed():
     """The samples of one speed scatter in Ca by the contact line's noise: fitting Eq. 2 to them reported a B
     (-0.06 +- 0.58 on a real run) that describes no rate dependence."""
-    from sphlab.dca import CaseSamples, fit_table
+    from sphlab.studies.dca import CaseSamples, fit_table
     rng = np.random.default_rng(3)
     ca = 3e-3 * np.exp(rng.normal(0, 0.3, 50))
     c = CaseSamples("advance", 0.02, 0.003, 0.04, ca, 80.0 + rng.normal(0, 1.0, 50), 80.0, float(ca.mean()),
@@ -790,7 +790,7 @@ def test_fit_table_fits_no_power_law_to_a_single_speed():
 def test_a_start_is_its_seed_and_angle_so_equal_angles_from_two_seeds_stay_two_starts():
     """Two seeds whose starts happen to share a static angle are two starts: each F_vis run is paired with the
     η* = 0 run of its own seed, and the records' ``params["seed"]`` is what tells them apart."""
-    from sphlab.dca import CaseSamples, _start_groups, ensemble_table, samples
+    from sphlab.studies.dca import CaseSamples, _start_groups, ensemble_table, samples
     cases = []
     for seed, offset in ((1, 0.0), (2, 2.0)):
         for es, rise in ((0.0, 0.0), (0.003, 4.0)):
@@ -833,7 +833,7 @@ def test_substrate_fills_the_tube_from_wall_to_wall(preset):
 def test_eta_star_trend_weighs_each_fit_by_its_error_and_ranks_them():
     """A = 100 η* exactly: the weighted slope is 100 with Spearman 1; a point with a large error barely moves the
     slope but does move the ranks; too few fits give no trend."""
-    from sphlab.dca import eta_star_trend
+    from sphlab.studies.dca import eta_star_trend
     stars = [0.0006, 0.0015, 0.003, 0.006, 0.009]
     rows = [{"direction": "advance", "eta_star": es, "A": 100 * es, "A_err": 0.01, "B": 0.4, "B_err": 0.1,
              "A_case": None, "A_case_err": None, "B_case": None, "B_case_err": None} for es in stars]

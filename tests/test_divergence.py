@@ -149,7 +149,7 @@ def test_divergence_check_validates(kw, err):
 
 def test_stress_sweep_finds_the_unstable_factor(tmp_path):
     """`sphlab stress` machinery: a tiny sweep separates a stable from a blown-up Δt and writes its outputs."""
-    from sphlab import stress
+    from sphlab.tools import stress
     runs = stress.sweep_scene("hydrostatic", ["kdk"], factors=[1.0, 25.0], n_ref=150)
     by_f = {r.factor: r for r in runs}
     assert by_f[1.0].stable and by_f[1.0].completed and by_f[1.0].steps == 150

@@ -3,14 +3,14 @@
 CI-sized runs at the paper's resolution (L0 = 25 µm, h = 3 L0, Gaussian
 kernel): a 30 x 30 square for the shape, circle starts of radius 29–45 L0
 (the Young–Laplace bulk must lie deeper than ~5 h below the surface) with
-the short damped protocol of :data:`sphlab.calibrate.DROPLET_PRESET`.
+the short damped protocol of :data:`sphlab.studies.calibrate.DROPLET_PRESET`.
 """
 import math
 
 import numpy as np
 import pytest
 
-from sphlab.calibrate import (DROPLET_PRESET, LINEARITY_PRESET, PAPER_ALPHA1, SQUARE_PRESET, droplet_protocol,
+from sphlab.studies.calibrate import (DROPLET_PRESET, LINEARITY_PRESET, PAPER_ALPHA1, SQUARE_PRESET, droplet_protocol,
                               laplace_consistency, linear_fit)
 from sphlab.measure import laplace_slope
 from sphlab.scenes.droplet import Droplet, drop_shape
@@ -64,7 +64,7 @@ SIDES = (1.325e-3, 1.6e-3, 1.9e-3)
 
 @pytest.fixture(scope="module")
 def laplace_set():
-    """α1 = 5.42e-4 J drops of three radii (≈ 29, 35, 42 L0), :func:`sphlab.calibrate.laplace_consistency`."""
+    """α1 = 5.42e-4 J drops of three radii (≈ 29, 35, 42 L0), :func:`sphlab.studies.calibrate.laplace_consistency`."""
     return laplace_consistency(5.42e-4, SIDES)
 
 
@@ -191,7 +191,7 @@ def test_below_six_metres_per_second_gamma_is_linear_from_every_start():
     """The concavity of γ(α1) is the summation-density skin's, whose share falls with c0 (docs/model.md §4): at
     c0 = 5 m/s, D = 0.028, a ±0.3 L0 start with no pair closer than 0.7 L0, each of three starts gives R² ≥ 0.99
     over the paper's seven α1 (measured 0.9975, 0.9922, 0.9960; the standard c0 = 12.5 m/s: 0.930). ≈ 6 min."""
-    from sphlab.calibrate import calibrate_surface_tension
+    from sphlab.studies.calibrate import calibrate_surface_tension
     cal = calibrate_surface_tension(PAPER_ALPHA1, plot=False, seeds=(1, 2, 3), **LINEARITY_PRESET,
                                     c0=5.0, pair_D=0.028, jitter=0.3, jitter_gap=0.7)
     print(cal["gamma"], [f["r2"] for f in cal["fit_seeds"]])
@@ -215,7 +215,7 @@ def test_at_seven_metres_per_second_the_square_rounds_from_every_start():
                    "0.9836, 0.9854 for seeds 1-4, 0.9848 for their mean; the tenth session's 0.9913 was seed 1's")
 def test_at_seven_metres_per_second_gamma_is_linear_from_every_start():
     """The issue's two droplet criteria at once would need R² ≥ 0.99 where the square rounds. ≈ 4 min."""
-    from sphlab.calibrate import calibrate_surface_tension
+    from sphlab.studies.calibrate import calibrate_surface_tension
     cal = calibrate_surface_tension(PAPER_ALPHA1, plot=False, seeds=SEEDS, **LINEARITY_PRESET, **SEVEN)
     print(cal["gamma"], cal["fit"], [f["r2"] for f in cal["fit_seeds"]])
     assert cal["fit"]["r2"] >= 0.99 and all(f["r2"] >= 0.99 for f in cal["fit_seeds"])
@@ -309,7 +309,7 @@ def test_the_cohesion_rule_needs_a_cohesion(monkeypatch):
     with pytest.raises(ParameterError, match=r"dt becomes.*parameter 'dt'"):
         Droplet(alpha1=1e-12, dt=1e-3, c0_rule="cohesion")
     # in a calibration every drop is checked before the first runs
-    from sphlab import calibrate
+    from sphlab.studies import calibrate
     ran = []
     monkeypatch.setattr(calibrate, "run_scene", lambda *a, **k: ran.append(a))
     with pytest.raises(ParameterError, match="alpha1 > 0"):

@@ -6,7 +6,7 @@ import pytest
 
 from sphlab.errors import ParameterError
 from sphlab.forces import KolmogorovForcing, av_alpha_for_viscosity, av_shear_viscosity
-from sphlab.rheology import flow_curve, yield_bracket
+from sphlab.studies.rheology import flow_curve, yield_bracket
 from sphlab.scenes import get_scene
 from sphlab.scenes.kolmogorov import fourier_mode
 
@@ -101,7 +101,7 @@ def test_rheology_cli_compares_curves(tmp_path, capsys):
 
 def test_rheology_cli_refuses_compare_without_out(tmp_path, capsys, monkeypatch):
     """``--compare`` writes its figure into ``--out``: without it the command stops before any run."""
-    from sphlab import rheology
+    from sphlab.studies import rheology
     from sphlab.cli import main
     monkeypatch.setattr(rheology, "flow_curve", lambda *a, **k: pytest.fail("ran the flow curve"))
     assert main(["rheology", "--stresses", "10", "--compare", str(tmp_path / "a.json")]) != 0
@@ -113,7 +113,7 @@ def test_rheology_cli_refuses_compare_without_out(tmp_path, capsys, monkeypatch)
                                          '"eta_expected": 0.1, "yield_stress": [0, 1]}', "equal")])
 def test_rheology_cli_refuses_a_compare_file_that_is_no_flow_curve_before_any_run(tmp_path, capsys, monkeypatch,
                                                                                    text, said):
-    from sphlab import rheology
+    from sphlab.studies import rheology
     from sphlab.cli import main
     monkeypatch.setattr(rheology, "flow_curve", lambda *a, **k: pytest.fail("ran the flow curve"))
     (tmp_path / "fc.json").write_text(text)
@@ -124,7 +124,7 @@ def test_rheology_cli_refuses_a_compare_file_that_is_no_flow_curve_before_any_ru
 
 
 def test_rheology_cli_refuses_a_set_of_the_swept_stress(capsys, monkeypatch):
-    from sphlab import rheology
+    from sphlab.studies import rheology
     from sphlab.cli import main
     monkeypatch.setattr(rheology, "flow_curve", lambda *a, **k: pytest.fail("ran the flow curve"))
     assert main(["rheology", "--stresses", "1", "2", "--set", "stress=5"]) == 2

@@ -25,5 +25,5 @@ def test_readme_commands_parse():
         args, extra = build_parser().parse_known_args(argv)
         assert not extra or getattr(args, "sweep", False), argv     # only a sweep takes scene options
         if argv[0] == "calibrate" and hasattr(args, "alphas"):
-            from sphlab.calibrate import _floats
+            from sphlab.studies.calibrate import _floats
             assert all(v > 0 for v in _floats(args.alphas, "alphas", "J")), argv

@@ -2,12 +2,12 @@
 
 CI-sized: 0.6 mm² drops (≈ 960 liquid particles) at the paper's resolution
 (L0 = 25 µm, h = 3 L0), 3 ms of simulated time, angles averaged over the
-window 2.5–3 ms (:data:`sphlab.calibrate.SESSILE_PRESET`).
+window 2.5–3 ms (:data:`sphlab.studies.calibrate.SESSILE_PRESET`).
 """
 import numpy as np
 import pytest
 
-from sphlab.calibrate import SESSILE_PRESET
+from sphlab.studies.calibrate import SESSILE_PRESET
 from sphlab.errors import ParameterError
 from sphlab.scenes.sessile import Sessile
 
@@ -83,7 +83,7 @@ def test_the_shipped_contact_angle_table_is_what_the_scene_measures(runs):
     """The shipped θs(α2) table (`calibrate contact-angle`, the same protocol) holds at today's code: the CI
     drops at α2 = 1e-4, 3.5e-4 (between two table points) and 5.69e-4 J land on it, and the flat start within
     4° of its documented 67.0° — a drift of the model, not only a reversed trend, fails here."""
-    from sphlab.calibrate import CONTACT_ANGLE_TABLE, _table_for
+    from sphlab.studies.calibrate import CONTACT_ANGLE_TABLE, _table_for
     tab = _table_for(CONTACT_ANGLE_TABLE, 2.5e-5, 7.5e-5)
     a2, theta = np.asarray(tab["alpha2"]), np.asarray(tab["theta"])
     for key, alpha2 in (("a1e-4", 1e-4), ("semicircle", 5.69e-4)):
@@ -129,7 +129,7 @@ def test_thermal_model_meets_the_sessile_criteria_at_ci_size(thermal_runs):
     th = [r["a1e-4"]["angle"], r["a3.5e-4"]["angle"], s["angle"]]
     assert th[0] > th[1] > th[2] and th[0] - th[2] >= 50.0
     # on the shipped thermal table (1e-4, 5.69e-4 J) and at the measured 102.2 deg between its points
-    from sphlab.calibrate import CONTACT_ANGLE_TABLE, _table_for
+    from sphlab.studies.calibrate import CONTACT_ANGLE_TABLE, _table_for
     tab = _table_for(CONTACT_ANGLE_TABLE, 2.5e-5, 7.5e-5, model="thermal")
     a2, theta = np.asarray(tab["alpha2"]), np.asarray(tab["theta"])
     assert th[0] == pytest.approx(float(theta[np.isclose(a2, 1e-4)][0]), abs=1.0)

@@ -5,7 +5,7 @@ import os
 import pytest
 
 from sphlab.errors import ParameterError
-from sphlab.sweep import Sweep, case_id, grid
+from sphlab.studies.sweep import Sweep, case_id, grid
 
 BASE = {"L0": 0.04, "t_end": 0.03}
 

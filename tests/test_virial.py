@@ -143,7 +143,7 @@ def test_thermostat_virial_has_zero_mean():
 
 def test_mechanical_and_eos_bulk_pressures_agree_for_a_drop_at_rest():
     """Without a thermostat the two Young–Laplace readings of the calibration drop agree (docs/model.md §6e)."""
-    from sphlab.calibrate import DROPLET_PRESET
+    from sphlab.studies.calibrate import DROPLET_PRESET
     eos = get_scene("droplet")(**{**DROPLET_PRESET, "pressure": "eos"}).run().measured
     mech = get_scene("droplet")(**{**DROPLET_PRESET, "pressure": "mechanical"}).run().measured
     assert mech["pressure_method"] == "mechanical" and eos["pressure_method"] == "eos"
@@ -166,7 +166,7 @@ def test_pressure_profile_of_a_drop_is_flat_in_its_bulk_and_reads_the_bulk_press
     """PressureProfile over the calibration drop: below 6.5 h its volume mean is the drop's own bulk pressure, the
     bulk is flat (measured: no 1 L0 bin of its 7, each of >= 10 particles, more than 11 % off; the bound is 15 %),
     and the surface bins carry the ripple of §4."""
-    from sphlab.calibrate import DROPLET_PRESET
+    from sphlab.studies.calibrate import DROPLET_PRESET
     from sphlab.measure.virial import PressureProfile
     from sphlab.scenes.droplet import Droplet
 

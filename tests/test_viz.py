@@ -333,7 +333,7 @@ def test_library_png_writers_keep_the_session_backend(tmp_path):
     """A notebook's backend (here: svg, already in use through pyplot) survives the library's PNG writers."""
     code = (
         "import matplotlib; matplotlib.use('svg'); import matplotlib.pyplot as plt\n"
-        "from sphlab.calibrate import _plot\n"
+        "from sphlab.studies.calibrate import _plot\n"
         f"p = _plot({str(tmp_path)!r}, 'a.png', [1.0, 2.0], [1.0, 2.1], None, 'x', 'y', None, 't')\n"
         "print(matplotlib.get_backend())\n")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)

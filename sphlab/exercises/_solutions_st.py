@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..calibrate import PAPER_ALPHA1
+from ..studies.calibrate import PAPER_ALPHA1
 from ..measure import virial_pressure as _virial_pressure
 from ..measure import young_laplace_surface_tension
 

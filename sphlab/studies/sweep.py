@@ -23,8 +23,8 @@ import traceback
 from dataclasses import dataclass
 from typing import Any, Iterable
 
-from .errors import ParameterError
-from .validation import split_list
+from ..errors import ParameterError
+from ..validation import split_list
 
 
 def case_id(scene: str, params: dict) -> str:
@@ -39,7 +39,7 @@ def case_id(scene: str, params: dict) -> str:
 
 def run_case(scene: str, params: dict, out_dir: str | None = None, keep_dir: bool = False) -> dict:
     """Run one case and return its record; never raises (errors are recorded)."""
-    from .scenes import get_scene
+    from ..scenes import get_scene
     t0 = time.perf_counter()
     rec: dict[str, Any] = {"scene": scene, "params": dict(params), "id": case_id(scene, params)}
     try:
@@ -50,7 +50,7 @@ def run_case(scene: str, params: dict, out_dir: str | None = None, keep_dir: boo
     except Exception as exc:  # recorded, so that one case never stops a sweep
         rec.update(status="failed", error=f"{type(exc).__name__}: {exc}",
                    traceback=traceback.format_exc(limit=5), wall_seconds=time.perf_counter() - t0)
-    from ._json import clean
+    from .._json import clean
     return clean(rec)
 
 
@@ -92,7 +92,7 @@ class Sweep:
     keep_runs: bool = False
 
     def __post_init__(self) -> None:
-        from .scenes import get_scene
+        from ..scenes import get_scene
         cls = get_scene(self.scene)
         self.base = dict(self.base or {})
         self.full_cases = []
@@ -208,7 +208,7 @@ class Sweep:
 
 
 def clean_records(records):
-    from ._json import clean
+    from .._json import clean
     return clean(records)
 
 
@@ -242,7 +242,7 @@ def _split_values(param, text: str) -> list:
 
 
 def cmd_sweep(args, extra: list[str]) -> int:
-    from .scenes import get_scene
+    from ..scenes import get_scene
     cls = get_scene(args.scene)
     table = cls.param_table()
     axes: dict[str, list] = {}
@@ -300,7 +300,7 @@ def cmd_sweep(args, extra: list[str]) -> int:
     recs = sw.run()
     n_ok = sum(r["status"] == "ok" for r in recs)
     if args.json:
-        from ._json import dumps
+        from .._json import dumps
         print(dumps({"scene": cls.name, "cases": len(recs), "ok": n_ok, "failed": len(recs) - n_ok,
                      "out_dir": out, "results": [flatten(r) for r in recs]}))
     else:

@@ -27,8 +27,8 @@ from importlib import resources
 
 import numpy as np
 
-from .errors import ParameterError
-from .validation import (check_array, check_choice, check_int, check_nonnegative, check_positive, check_real,
+from ..errors import ParameterError
+from ..validation import (check_array, check_choice, check_int, check_nonnegative, check_positive, check_real,
                          split_list)
 
 #: droplet settings of the calibration runs (a circle start of radius ≈ 29 L0 at the default L0 =
@@ -81,8 +81,8 @@ def write_json(out_dir: str, name: str, result: dict) -> str:
 
 def run_scene(name: str, params: dict, progress: bool = False) -> dict:
     """Run scene ``name`` with ``params`` and return its measurements plus ``steps``, ``wall_seconds`` (s) and
-    ``n_particles``: one point of a calibration table (also used by `sphlab.rheology` and the benchmarks)."""
-    from .scenes import get_scene
+    ``n_particles``: one point of a calibration table (also used by `sphlab.studies.rheology` and the benchmarks)."""
+    from ..scenes import get_scene
     scene = get_scene(name)(**params)
     res = scene.run(progress=progress)
     out = dict(res.measured)
@@ -134,7 +134,7 @@ def calibrate_surface_tension(alphas, out_dir: str | None = None, plot: bool = T
             raise ParameterError(f"seeds must be >= 2 distinct integers (one drop per seed and alpha1), got {seeds}")
     t0 = time.perf_counter()
     params = {**DROPLET_PRESET, **scene_params}
-    from .scenes import get_scene
+    from ..scenes import get_scene
     # every drop's parameters checked before the first run (alpha1 = 0 under c0_rule = cohesion, a rescaled c0
     # out of range): a bad last alpha1 must not cost the others
     checked = [get_scene("droplet")(**{**params, "alpha1": a}) for a in alphas]
@@ -200,7 +200,7 @@ def laplace_consistency(alpha1: float, sides=(1.325e-3, 1.6e-3, 1.9e-3), progres
         ``gamma`` (single drops, N/m), the :class:`~sphlab.measure.LaplaceFit` fields ``slope_gamma`` (N/m),
         ``intercept`` (Pa), ``r2``, ``runs`` and ``wall_seconds``; ``png`` when a figure was written.
     """
-    from .measure import laplace_slope
+    from ..measure import laplace_slope
     a = check_nonnegative("alpha1", alpha1, "J")
     sides = [float(check_positive("sides", x, "m")) for x in sides]
     if len(set(sides)) < 3:
@@ -252,7 +252,7 @@ def calibrate_contact_angle(alphas2, out_dir: str | None = None, plot: bool = Tr
     t0 = time.perf_counter()
     params = {**SESSILE_PRESET, **scene_params}
     rows = [run_scene("sessile", {**params, "alpha2": a}, progress) for a in alphas2]
-    from .scenes import get_scene
+    from ..scenes import get_scene
     p = get_scene("sessile")(**{**params, "alpha2": alphas2[0]}).p
     theta = [r["angle"] for r in rows]
     order = np.argsort(alphas2)
@@ -272,7 +272,7 @@ def calibrate_contact_angle(alphas2, out_dir: str | None = None, plot: bool = Tr
 
 
 def _plot(out_dir, name, x, y, yerr, xlabel, ylabel, fit, title) -> str:
-    from ._mpl import pyplot
+    from .._mpl import pyplot
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(5, 3.6))
     ax.errorbar(x, y, yerr=yerr, fmt="o", capsize=3, label="sphlab")
@@ -301,7 +301,7 @@ def surface_tension_label(result: dict) -> str:
     p = result.get("params", {})
     rule = p.get("c0_rule", "fixed")
     c0 = p.get("c0")
-    from .scenes.wetting_model import ALPHA1_REF
+    from ..scenes.wetting_model import ALPHA1_REF
     ref = p.get("alpha1_ref", ALPHA1_REF)
     speed = (f"c0 = {c0:g} m/s" if rule == "fixed" else f"c0 ∝ √α1 ({c0:g} m/s at {ref:g} J)") \
         if c0 is not None else f"c0_rule = {rule}"
@@ -315,7 +315,7 @@ def plot_surface_tension(results, path: str, labels=None) -> str:
     ``fit``; ``gamma_sem`` draws error bars where present. ``labels`` default to
     :func:`surface_tension_label`. Returns ``path``.
     """
-    from ._mpl import pyplot
+    from .._mpl import pyplot
     results = list(results)
     if not results:
         raise ParameterError("plot_surface_tension needs at least one result")
@@ -467,7 +467,7 @@ def _key_of(table: dict) -> tuple:
 
 
 def _table_for(name: str, L0: float, h: float, model: str = "standard", c0_rule: str = "fixed") -> dict:
-    from .scenes.wetting_model import C0_RULES, MODELS
+    from ..scenes.wetting_model import C0_RULES, MODELS
     L0 = check_positive("L0", L0, "m")
     h = check_positive("h", h, "m")
     check_choice("model", model, MODELS)
@@ -525,7 +525,7 @@ def alpha2_for_theta(theta: float, L0: float = 2.5e-5, h: float = 7.5e-5, model:
 # --- CLI ---------------------------------------------------------------------------------------------
 
 def _scene_overrides(name: str, assignments, reserved: dict[str, str] | None = None) -> dict:
-    from .scenes import get_scene
+    from ..scenes import get_scene
     return get_scene(name).parse_assignments(assignments, reserved=reserved)
 
 

@@ -1,6 +1,6 @@
 """Dynamic contact angle analysis of capillary sweeps (paper §3.2–3.3, Figs. 6–13).
 
-Reads the case records of a :class:`~sphlab.sweep.Sweep` of the ``capillary``
+Reads the case records of a :class:`~sphlab.studies.sweep.Sweep` of the ``capillary``
 scene (``OUT/results.json``), and
 
 * estimates the quasi-static angles θs,a / θs,r (method stated in the result),
@@ -24,11 +24,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._mpl import pyplot
-from .errors import ParameterError
-from .validation import check_choice
-from .measure import cos_difference, fit_power_law, power_law_angle
-from .measure.powerlaw import bracke_1989, jiang_1979, seebergh_berg_1992
+from .._mpl import pyplot
+from ..errors import ParameterError
+from ..validation import check_choice
+from ..measure import cos_difference, fit_power_law, power_law_angle
+from ..measure.powerlaw import bracke_1989, jiang_1979, seebergh_berg_1992
 
 
 @dataclass
@@ -817,7 +817,7 @@ def analyse(sweep_dir: str, out_dir: str | None = None, reference: str = "pooled
               **({"ensemble": ensemble_table(cases)} if reference == "start" else {}),
               **({"eta_star_trend": trend} if trend else {}),
               "collapse_groups": {f"{r:g}": e for r, e in groups.items()}, "force_balance": balance}
-    from ._json import dumps
+    from .._json import dumps
     with open(os.path.join(out_dir, "dca_analysis.json"), "w") as fh:
         fh.write(dumps(result, indent=1))
     return result
@@ -835,7 +835,7 @@ def register_cli(sub) -> None:
     def run(args):
         res = analyse(args.sweep_dir, args.out, reference=args.reference)
         if args.json:
-            from ._json import dumps
+            from .._json import dumps
             print(dumps(res))
         else:
             print(f"{'direction':<9} {'eta*':>8} {'speed':>9} {'Ca':>10} {'theta':>7}  {'window':<8}"

@@ -1,4 +1,4 @@
-"""Benchmark suite: run time against error (``sphlab bench`` / ``python -m sphlab.bench``).
+"""Benchmark suite: run time against error (``sphlab bench`` / ``python -m sphlab.tools.bench``).
 
 For every scene in the registry that has a benchmark spec (scenes not
 written yet are skipped), each resolution × kernel × backend × precision
@@ -42,7 +42,7 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-from .engines import available_backends
+from ..engines import available_backends
 
 #: Benchmark specs of the registered scenes: the resolution parameter and its values, the error the
 #: scene's ``measure`` reports, fixed parameter overrides, the end time of the error run.
@@ -189,9 +189,9 @@ def block_solver(n_side: int = 60, kernel: str = "gaussian", h_factor: float = 3
     precision : {"float64", "float32"}
         :class:`~sphlab.solver.Solver`'s pair precision (float32: NumPy path).
     """
-    from . import Particles, Solver, TaitEOS, TimeStep, box, jitter, make_kernel, wall_layers
-    from .boundaries import DummyWall, MovingWall
-    from .forces import ArtificialViscosity, PressureGradient
+    from .. import Particles, Solver, TaitEOS, TimeStep, box, jitter, make_kernel, wall_layers
+    from ..boundaries import DummyWall, MovingWall
+    from ..forces import ArtificialViscosity, PressureGradient
     rho0 = 1000.0
     fluid = box([0.0] * dim, [n_side * L0] * dim, L0, rho0)
     rng = np.random.default_rng(seed)
@@ -273,7 +273,7 @@ def scene_error(spec, measured: dict) -> tuple[str, float]:
 
 def scene_rows(name: str, quick: bool, backends, precisions, budget_s: float, log, with_error: bool = True):
     """Timing (and error) rows of one registered scene; [] when it has no usable spec."""
-    from .scenes import REGISTRY
+    from ..scenes import REGISTRY
     spec = SCENE_SPECS.get(name)
     cls = REGISTRY.get(name)
     if spec is None or cls is None:
@@ -331,17 +331,17 @@ def work_rows(backends, budget_s: float, n_side: int, log) -> list[dict]:
     run on one thread (the thread policy's choice would add scheduling noise
     to a comparison of work).
     """
-    from .forces import Gravity, LaminarViscosity
+    from ..forces import Gravity, LaminarViscosity
     extra_unused = []
     try:
-        from .forces.interfacial_viscosity import InterfacialViscosity
-        from .forces.wall_repulsion import WallRepulsion
+        from ..forces.interfacial_viscosity import InterfacialViscosity
+        from ..forces.wall_repulsion import WallRepulsion
         extra_unused = [WallRepulsion(K=0.09, h_mk=2.5e-5), InterfacialViscosity(0.003, 2.5e-5)]
     except ImportError:  # pragma: no cover
         pass
     zero = [LaminarViscosity(0.0), Gravity([0.0, 0.0])]
     try:
-        from .forces.interfacial_viscosity import InterfacialViscosity
+        from ..forces.interfacial_viscosity import InterfacialViscosity
         zero.append(InterfacialViscosity(0.0, 2.5e-5))
     except ImportError:  # pragma: no cover
         pass
@@ -471,7 +471,7 @@ def pareto_png(path: str, rows: list[Row]) -> bool:
     pts = [r for r in rows if math.isfinite(r.error) and math.isfinite(r.run_s) and r.error > 0]
     if not pts:
         return False
-    from ._mpl import pyplot
+    from .._mpl import pyplot
     plt = pyplot()
     scenes = sorted({r.scene for r in pts})
     ncol = min(3, len(scenes))
@@ -520,7 +520,7 @@ def machine() -> str:
 def run_suite(quick: bool = False, out_dir: str = "bench_out", scenes=None, backends=None,
               budget_s: float | None = None, with_error: bool = True, stream=sys.stdout) -> dict:
     """Run the suite; write ``bench.csv``, ``work.csv`` and ``pareto.png`` into ``out_dir``."""
-    from .scenes import REGISTRY, get_scene
+    from ..scenes import REGISTRY, get_scene
     get_scene("hydrostatic")               # loads every scene module
     os.makedirs(out_dir, exist_ok=True)
     backends = tuple(backends or available_backends())
@@ -588,14 +588,14 @@ def _add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def cmd_bench(args) -> int:
-    from .errors import ParameterError
+    from ..errors import ParameterError
     if args.backend:
         bad = [b for b in args.backend if b not in available_backends()]
         if bad:
             raise ParameterError(f"backend {bad[0]!r} is not available here; available: "
                                  f"{', '.join(available_backends())}")
     if args.scene:
-        from .scenes import get_scene
+        from ..scenes import get_scene
         for s in args.scene:
             get_scene(s)
             if s not in SCENE_SPECS:
@@ -607,7 +607,7 @@ def cmd_bench(args) -> int:
                     stream=sys.stderr if getattr(args, "json", False) else sys.stdout)
     if getattr(args, "json", False):
         import dataclasses
-        from ._json import dumps
+        from .._json import dumps
         rows = [dataclasses.asdict(r) if dataclasses.is_dataclass(r) else r for r in res["rows"]]
         print(dumps({"rows": rows, "csv": res["csv"], "png": res["png"]}))
     return 0
@@ -622,7 +622,7 @@ def register_cli(subparsers) -> None:
 
 
 def main(argv=None) -> int:
-    from .cli import main as cli_main
+    from ..cli import main as cli_main
     return cli_main(["bench", *(sys.argv[1:] if argv is None else argv)])
 
 

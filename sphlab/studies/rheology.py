@@ -18,8 +18,8 @@ import time
 import numpy as np
 
 from .calibrate import _floats, read_results, run_scene, write_json
-from .errors import ParameterError
-from .validation import check_nonnegative, check_range
+from ..errors import ParameterError
+from ..validation import check_nonnegative, check_range
 
 #: a case "flows" when its shear rate exceeds this fraction of the Newtonian rate τ0/η of its viscous terms ...
 FLOWING_FRACTION = 0.2
@@ -59,7 +59,7 @@ def yield_bracket(stresses, flowing) -> tuple[float, float]:
 
 
 def _scene_params(scene_params: dict) -> dict:
-    from .scenes import get_scene
+    from ..scenes import get_scene
     return dict(get_scene("kolmogorov")(**scene_params).p)
 
 
@@ -126,7 +126,7 @@ def plot_flow_curve(curves, path: str, labels=None) -> str:
     negative) are drawn as open markers at the plot's floor; the dashed line
     of each curve is its Newtonian rate τ0/η.
     """
-    from ._mpl import pyplot
+    from .._mpl import pyplot
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(5.6, 4.0))
     rates = [r for c in curves for r, f in zip(c["shear_rate"], c["flowing"]) if f and r > 0]
@@ -177,7 +177,7 @@ def _check_curve(path: str, c) -> None:
 
 
 def _cmd(args) -> int:
-    from .scenes import get_scene
+    from ..scenes import get_scene
     params = get_scene("kolmogorov").parse_assignments(args.set, reserved={"stress": "--stresses"})
     # checked before the runs, so that a typo does not cost the whole flow curve
     earlier = _read_curves(args.compare, args.out)

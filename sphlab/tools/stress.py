@@ -1,4 +1,4 @@
-"""Numerical-stability stress tests: ``sphlab stress`` (also ``python -m sphlab.stress``).
+"""Numerical-stability stress tests: ``sphlab stress`` (also ``python -m sphlab.tools.stress``).
 
 Time-step sweep
     For every registered scene (at a small size, :data:`PRESETS`) and every
@@ -55,11 +55,11 @@ from typing import Iterable
 
 import numpy as np
 
-from .errors import ParameterError, SimulationDiverged, SphlabError
-from .integrators import INTEGRATORS, make_integrator
-from .observers import Observer
-from .solver import DivergenceCheck
-from .validation import split_list
+from ..errors import ParameterError, SimulationDiverged, SphlabError
+from ..integrators import INTEGRATORS, make_integrator
+from ..observers import Observer
+from ..solver import DivergenceCheck
+from ..validation import split_list
 
 #: Δt factors of the sweep (× the computed limit)
 FACTORS = (0.1, 0.25, 0.5, 1.0, 1.5, 2.0, 3.0)
@@ -108,14 +108,14 @@ EXTREMES: dict[str, tuple] = {
 
 def available_scenes() -> list[str]:
     """Registered scene names (every scene module imported)."""
-    from .scenes import REGISTRY, get_scene
+    from ..scenes import REGISTRY, get_scene
     get_scene("hydrostatic")
     return sorted(REGISTRY)
 
 
 def small_params(name: str) -> dict:
     """The sweep's size for scene ``name``: :data:`PRESETS`, else ``preset="coarse"`` if offered, else {}."""
-    from .scenes import get_scene
+    from ..scenes import get_scene
     if name in PRESETS:
         return dict(PRESETS[name])
     p = get_scene(name).param_table().get("preset")
@@ -123,7 +123,7 @@ def small_params(name: str) -> dict:
 
 
 def _scene(name: str, **params):
-    from .scenes import get_scene
+    from ..scenes import get_scene
     cls = get_scene(name)
     table = cls.param_table()
     kw = {k: v for k, v in {**small_params(name), **params}.items() if k in table}
@@ -332,7 +332,7 @@ _ABBREV = {"density ratio": "ρ", "speed": "v", "liquid inside solids": "wall", 
 
 def plot_stability_map(runs: list[StabilityRun], path: str) -> str:
     """Scene × integrator (rows) against Δt factor (columns): green stable, red failed (with the reason)."""
-    from ._mpl import pyplot
+    from .._mpl import pyplot
     plt = pyplot()
     from matplotlib.colors import ListedColormap
     rows = sorted({(r.scene, r.integrator) for r in runs},
@@ -399,7 +399,7 @@ def internal_energy(eos, rho: np.ndarray, m: np.ndarray) -> float:
     linear: ``e = c0² [ln(ρ/ρ0) + ρ0/ρ − 1]`` (background pressure ignored).
     NaN for other EOS.
     """
-    from .eos import LinearEOS, TaitEOS
+    from ..eos import LinearEOS, TaitEOS
     rho = np.asarray(rho, dtype=float)
     if isinstance(eos, TaitEOS):
         chi, r0 = eos.chi, eos.rho0
@@ -514,7 +514,7 @@ class ExtremeRun:
 def parameter_extremes(scenes: Iterable[str] | None = None, n_steps: int = 400, wall_limit: float = 60.0,
                        log=None) -> list[ExtremeRun]:
     """Run each :data:`EXTREMES` value on every scene that has the parameter (adaptive Δt, ``n_steps`` steps)."""
-    from .scenes import get_scene
+    from ..scenes import get_scene
     out = []
     for name in scenes or available_scenes():
         table = get_scene(name).param_table()
@@ -590,7 +590,7 @@ def check_overhead(scene: str = "hydrostatic", params: dict | None = None, steps
     sc = _scene(scene, **(params or {}))
     s = sc.build()
     if backend is not None:
-        from .engines import make_engine
+        from ..engines import make_engine
         s.engine = make_engine(s, backend)
         s.backend = s.engine.name
     s.run(n_steps=5)
@@ -663,7 +663,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def cmd_stress(args) -> int:
     """Run what the options ask for; write CSV/PNG/JSON under ``--out``; print the Markdown table."""
-    from .scenes import REGISTRY
+    from ..scenes import REGISTRY
     scenes_all = available_scenes()
     for integ in args.integrators:
         if integ not in INTEGRATORS:
@@ -717,7 +717,7 @@ def cmd_stress(args) -> int:
         summary["largest_stable"] = {f"{s}/{g}": f for (s, g), f in largest_stable(runs).items()}
         summary["skipped"] = skipped
     if args.overhead:
-        from .engines import available_backends
+        from ..engines import available_backends
         ov = [check_overhead("hydrostatic", dict(L0=L0, width=0.2, height=0.2), steps=steps, backend=b)
               for b in available_backends() for L0, steps in ((0.02, 300), (0.005, 100))]
         for o in ov:
@@ -747,7 +747,7 @@ def cmd_stress(args) -> int:
     summary["wall_s"] = _time.perf_counter() - t_all
     print(f"\nstress: done in {summary['wall_s']:.0f} s; outputs in {args.out}", file=sys.stderr)
     if args.json:
-        from ._json import dumps
+        from .._json import dumps
         print(dumps(summary))      # strict JSON: a NaN (unstable case) becomes null
     return 0
 
@@ -761,9 +761,9 @@ def register_cli(subparsers) -> None:
 
 
 def main(argv=None) -> int:
-    """``python -m sphlab.stress``: the same as ``sphlab stress``."""
-    from .cli import _Parser
-    ap = _Parser(prog="python -m sphlab.stress", description="sphlab numerical-stability stress tests")
+    """``python -m sphlab.tools.stress``: the same as ``sphlab stress``."""
+    from ..cli import _Parser
+    ap = _Parser(prog="python -m sphlab.tools.stress", description="sphlab numerical-stability stress tests")
     add_arguments(ap)
     args = ap.parse_args(argv)
     try:

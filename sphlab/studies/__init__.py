@@ -1,0 +1,1 @@
+"""Studies built on the method: calibration, dynamic-contact-angle analysis, rheology, sweeps."""

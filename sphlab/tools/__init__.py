@@ -1,0 +1,1 @@
+"""Tools for the method's users: benchmarks of speed against error, stress tests."""
