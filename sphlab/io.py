@@ -22,7 +22,15 @@ import warnings
 
 import numpy as np
 
-from .errors import SnapshotError
+from .errors import ParameterError, SnapshotError, SphlabError
+
+
+class OutputError(SphlabError, OSError):
+    """An output file (checkpoint, snapshot, result) could not be written after the input was accepted.
+
+    The message names the file and the operating-system error; what was kept
+    on disk is the previous version of the file (writes are atomic).
+    """
 
 FORMAT = "sphlab-snapshot"
 FORMAT_VERSION = 1
@@ -72,7 +80,7 @@ def write_arrays(path: str, arrays: dict, kind: str = "snapshot", meta: dict | N
     payload["__header__"] = np.frombuffer(json.dumps(header, default=_json_default).encode(), dtype=np.uint8)
     # a unique temporary name in the target directory (same file system, so os.replace is atomic);
     # os.open with O_EXCL and mode 0o666 honours the umask, unlike tempfile.mkstemp (0o600)
-    tmp = os.path.join(d, f".tmp-{os.path.basename(path)}-{os.getpid()}-{secrets.token_hex(4)}.npz")
+    tmp = _tmp_name(d, os.path.basename(path), ".npz")
     fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0), 0o666)
     try:
         with os.fdopen(fd, "wb") as fh:
@@ -85,6 +93,102 @@ def write_arrays(path: str, arrays: dict, kind: str = "snapshot", meta: dict | N
             os.unlink(tmp)
         raise
     _fsync_dir(d)
+    return path
+
+
+def _tmp_name(d: str, base: str, ext: str) -> str:
+    """A temporary name unique to this process and call, in directory ``d`` (see :func:`clean_orphan_temps`)."""
+    return os.path.join(d, f".tmp-{base}-{os.getpid()}-{secrets.token_hex(4)}{ext}")
+
+
+_TMP_RE = re.compile(r"^\.tmp-.+-(\d+)-[0-9a-f]{8}(\.[A-Za-z0-9]+)?$")
+
+
+def _pid_alive(pid: int) -> bool:
+    """Whether process ``pid`` exists on this machine (a process of another user counts as alive)."""
+    if pid <= 0:
+        return False
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    except OSError:
+        return True
+    return True
+
+
+def clean_orphan_temps(directory: str) -> list[str]:
+    """Remove the temporary files (``.tmp-NAME-PID-XXXXXXXX.EXT``) left in ``directory`` by dead writers.
+
+    A writer killed between creating its temporary file and renaming it
+    (SIGKILL, power loss) leaves the file behind; one whose process still
+    runs is left alone. Returns the paths removed.
+    """
+    removed = []
+    try:
+        names = os.listdir(directory)
+    except OSError:
+        return removed
+    for name in names:
+        m = _TMP_RE.match(name)
+        if m and not _pid_alive(int(m.group(1))):
+            path = os.path.join(directory, name)
+            try:
+                os.unlink(path)
+                removed.append(path)
+            except OSError:
+                pass
+    return removed
+
+
+def write_text_atomic(path: str, text: str) -> str:
+    """Write ``text`` (UTF-8) to ``path`` atomically: a unique temporary file, fsynced, then ``os.replace``."""
+    path = os.fspath(path)
+    d = os.path.dirname(os.path.abspath(path))
+    tmp = _tmp_name(d, os.path.basename(path), ".txt")
+    fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+            fh.write(text)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+    _fsync_dir(d)
+    return path
+
+
+def check_output_dir(path, option: str = "--out") -> str:
+    """Make sure output can be written under ``path`` before anything runs; return it.
+
+    Creates the directory (and its parents) and writes and removes a probe
+    file in it, so that a path that is a file, lies under a file, on a
+    read-only file system or in a directory without write permission is
+    refused at once with one line (:class:`~sphlab.errors.ParameterError`
+    naming ``option``), not after the run.
+    """
+    if not isinstance(path, (str, os.PathLike)):
+        raise ParameterError(f"{option} must be a directory path, got {path!r}")
+    path = os.fspath(path)
+    if not path.strip():
+        raise ParameterError(f"{option} must be a directory path, got {path!r} (an empty name)")
+    if os.path.exists(path) and not os.path.isdir(path):
+        raise ParameterError(f"{option} {path}: exists and is not a directory; choose another path")
+    try:
+        os.makedirs(path, exist_ok=True)
+        probe = _tmp_name(path, "probe", ".txt")
+        fd = os.open(probe, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as exc:
+        reason = exc.strerror or type(exc).__name__
+        raise ParameterError(f"{option} {path}: cannot write there ({type(exc).__name__}: {reason}); choose a "
+                             "writable directory") from None
     return path
 
 
@@ -159,19 +263,30 @@ def save_snapshot(path: str, solver, meta: dict | None = None) -> str:
     return write_arrays(path, arrays, kind="snapshot", meta=meta)
 
 
-def load_snapshot(path: str):
+def load_snapshot(path: str, validate: bool | None = None):
     """Return ``(particles, t, step, meta)`` from a snapshot or checkpoint.
+
+    Parameters
+    ----------
+    validate : bool or None
+        Check the particle values (finite, positive masses and densities).
+        ``None`` (default): check, except in a divergence record (the
+        ``diverged.npz``/``last_good.npz`` of a failed run, whose metadata
+        names the failed step), which is read as it is for inspection:
+        negative or NaN densities included. Shapes and kinds are always checked.
 
     Raises
     ------
     SnapshotError
         See :func:`read_arrays`; also when arrays are missing or invalid.
     """
-    from .errors import SphlabError
     from .particles import Particles
     arrays, header = read_arrays(path)
+    meta = header.get("meta", {})
+    if validate is None:
+        validate = not (isinstance(meta, dict) and "failed_step" in meta)
     try:
-        P = Particles.from_arrays(arrays)
+        P = Particles.from_arrays(arrays, check_values=validate)
         t = float(arrays["t"])
         step = int(arrays["step"])
     except KeyError as exc:
@@ -270,9 +385,14 @@ def write_vtp(path: str, particles, t: float | None = None) -> str:
         cloud.field_data["TIME"] = np.array([t])
     d = os.path.dirname(os.path.abspath(path))
     os.makedirs(d, exist_ok=True)
-    tmp = os.path.join(d, ".tmp-" + os.path.basename(path))
-    cloud.save(tmp, binary=True)
-    os.replace(tmp, path)
+    tmp = _tmp_name(d, os.path.basename(path), ".vtp")
+    try:
+        cloud.save(tmp, binary=True)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
     return path
 
 
@@ -286,8 +406,4 @@ def write_pvd(path: str, frames: list[tuple[float, str]]) -> str:
         rel = os.path.relpath(os.path.abspath(f), base)
         lines.append(f'    <DataSet timestep="{t:.9g}" group="" part="0" file="{rel}"/>')
     lines += ["  </Collection>", "</VTKFile>", ""]
-    tmp = path + ".tmp"
-    with open(tmp, "w") as fh:
-        fh.write("\n".join(lines))
-    os.replace(tmp, path)
-    return path
+    return write_text_atomic(path, "\n".join(lines))

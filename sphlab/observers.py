@@ -49,8 +49,11 @@ class Observer:
         if self.every is not None and solver.step_count % self.every == 0:
             return True
         if self.interval is not None and self._next_t is not None and solver.t >= self._next_t - 1e-15:
-            while self._next_t <= solver.t + 1e-15:
-                self._next_t += self.interval
+            # the firings passed over in one go (a step longer than the interval): a loop here would run
+            # t/interval times, forever once the interval is below the float resolution of t
+            k = math.floor((solver.t + 1e-15 - self._next_t) / self.interval) + 1
+            nxt = self._next_t + self.interval if k <= 1 else self._next_t + k * self.interval
+            self._next_t = nxt if nxt > solver.t else math.nextafter(solver.t, math.inf)
             return True
         if self.wall_interval is not None and _time.perf_counter() >= self._next_wall:
             self._next_wall = _time.perf_counter() + self.wall_interval
@@ -182,16 +185,20 @@ class SnapshotWriter(Observer):
         super().start(solver)
 
     def __call__(self, solver):
-        from .io import save_snapshot, write_pvd, write_vtp
-        os.makedirs(self.out_dir, exist_ok=True)
+        from .io import OutputError, save_snapshot, write_pvd, write_vtp
         k = self._count
+        try:
+            os.makedirs(self.out_dir, exist_ok=True)
+            if "npz" in self.formats:
+                self.files.append(save_snapshot(os.path.join(self.out_dir, f"snap_{k:06d}.npz"), solver))
+            if "vtk" in self.formats:
+                f = write_vtp(os.path.join(self.out_dir, f"frame_{k:06d}.vtp"), solver.particles, solver.t)
+                self.frames.append((solver.t, f))
+                write_pvd(os.path.join(self.out_dir, f"{self.name}.pvd"), self.frames)
+        except OSError as exc:
+            raise OutputError(f"could not write snapshot {k} (t = {solver.t:.6g} s) in {self.out_dir}: "
+                              f"{type(exc).__name__}: {exc}") from exc
         self._count += 1
-        if "npz" in self.formats:
-            self.files.append(save_snapshot(os.path.join(self.out_dir, f"snap_{k:06d}.npz"), solver))
-        if "vtk" in self.formats:
-            f = write_vtp(os.path.join(self.out_dir, f"frame_{k:06d}.vtp"), solver.particles, solver.t)
-            self.frames.append((solver.t, f))
-            write_pvd(os.path.join(self.out_dir, f"{self.name}.pvd"), self.frames)
 
 
 class Checkpointer(Observer):
@@ -218,7 +225,9 @@ class Checkpointer(Observer):
     The final checkpoint (:meth:`finish`, also reached after SIGINT/SIGTERM
     with ``Solver.run(handle_signals=True)``) is skipped when the run diverged
     or stopped inside a step, so the previous good checkpoint is never
-    replaced by a broken state.
+    replaced by a broken state. A checkpoint that cannot be written raises
+    :class:`~sphlab.io.OutputError` (the file on disk, if any, is the previous
+    one: writes are atomic).
     """
 
     def __init__(self, out_dir: str, every: int | None = None, wall_interval: float | None = None,
@@ -231,6 +240,7 @@ class Checkpointer(Observer):
         #: checkpoints written so far, and the step of the last one
         self.written = 0
         self._last_step: int | None = None
+        self.last_written: tuple[int, float] | None = None
 
     def due(self, solver) -> bool:
         if self.every is None and self.wall_interval is None:
@@ -243,9 +253,16 @@ class Checkpointer(Observer):
         if self.keep:
             meta = {**meta, "observers": [{"type": type(o).__name__, "state": o.record_state()}
                                           for o in self.keep]}
-        save_checkpoint(self.path, solver, meta)
+        from .io import OutputError
+        try:
+            save_checkpoint(self.path, solver, meta)
+        except OSError as exc:
+            raise OutputError(f"could not write the checkpoint {self.path} at step {solver.step_count} "
+                              f"(t = {solver.t:.6g} s): {type(exc).__name__}: {exc}") from exc
         self.written += 1
         self._last_step = solver.step_count
+        #: (step, time in s) of the last checkpoint this observer wrote, None before the first
+        self.last_written = (solver.step_count, solver.t)
 
     def finish(self, solver):
         if getattr(solver, "diverged", None) is not None or getattr(solver, "_in_step", False):

@@ -54,25 +54,36 @@ class Particles:
     fields: dict = field(default_factory=dict)
 
     def __post_init__(self) -> None:
-        self.x = check_array("positions", self.x)
+        self._validate(values=True)
+
+    def _validate(self, values: bool) -> None:
+        """Check types and shapes; with ``values`` also finiteness and positive masses and densities."""
+        self.x = check_array("positions", self.x, finite=values)
         if self.x.ndim != 2 or self.x.shape[1] not in (1, 2, 3):
             raise ParameterError(f"positions must have shape (n, d) with d in 1..3, got {self.x.shape}")
         n, d = self.x.shape
-        self.v = check_array("velocities", self.v, shape=(n, d))
-        self.m = check_array("mass", self.m, shape=(n,))
-        if np.any(self.m <= 0):
+        self.v = check_array("velocities", self.v, shape=(n, d), finite=values)
+        self.m = check_array("mass", self.m, shape=(n,), finite=values)
+        if values and np.any(self.m <= 0):
             raise ParameterError("mass must be > 0 kg for every particle (valid range: (0, inf))")
-        self.rho = check_array("density", self.rho, shape=(n,))
-        if np.any(self.rho <= 0):
+        self.rho = check_array("density", self.rho, shape=(n,), finite=values)
+        if values and np.any(self.rho <= 0):
             raise ParameterError("density must be > 0 kg/m^d for every particle (valid range: (0, inf))")
-        self.p = check_array("pressure", self.p, shape=(n,))
-        self.kind = np.asarray(self.kind, dtype=np.int8)
-        if self.kind.shape != (n,) or not np.all(np.isin(self.kind, (FLUID, SOLID))):
-            raise ParameterError("kind must be an (n,) array of 0 (fluid) or 1 (solid)")
+        self.p = check_array("pressure", self.p, shape=(n,), finite=values)
+        self.kind = _kinds(self.kind)
+        if self.kind.shape != (n,):
+            raise ParameterError(f"kind must be an (n,) array of 0 (fluid) or 1 (solid), got shape {self.kind.shape}")
+        if not isinstance(self.fields, dict):
+            raise ParameterTypeError(f"fields must be a dict of per-particle arrays, got {type(self.fields).__name__}")
         for name, arr in list(self.fields.items()):
             arr = np.asarray(arr)
             if arr.shape[:1] != (n,):
                 raise ParameterError(f"field {name!r} must have first dimension n = {n}, got {arr.shape}")
+            if name == "normal":
+                # the wall normal orients the penetration check and the wall forces: NaN would disable them silently
+                if arr.shape != (n, d):
+                    raise ParameterError(f"field 'normal' must have shape (n, d) = {(n, d)}, got {arr.shape}")
+                arr = check_array("field 'normal'", arr, shape=(n, d), finite=values)
             self.fields[name] = arr
 
     # --- construction --------------------------------------------------------
@@ -86,7 +97,11 @@ class Particles:
         rho0 = check_positive("rho0", rho0, "kg/m^d")
         m = _broadcast("mass", mass, (n,))
         v = np.zeros((n, d)) if v is None else _broadcast("velocities", v, (n, d))
-        k = _broadcast("kind", kind, (n,), dtype=np.int8)
+        k = _kinds(kind)
+        try:
+            k = np.broadcast_to(k, (n,)).copy()
+        except ValueError:
+            raise ParameterError(f"kind must be a scalar or have shape {(n,)}, got {k.shape}") from None
         return cls(x=x.copy(), v=v, m=m, rho=np.full(n, rho0), p=np.zeros(n), kind=k, fields=dict(fields))
 
     @staticmethod
@@ -158,11 +173,22 @@ class Particles:
         return out
 
     @classmethod
-    def from_arrays(cls, arrays) -> "Particles":
-        """Inverse of :meth:`arrays`."""
+    def from_arrays(cls, arrays, check_values: bool = True) -> "Particles":
+        """Inverse of :meth:`arrays`.
+
+        ``check_values=False`` keeps the type, shape and kind checks but accepts
+        non-finite values and non-positive masses or densities: the state of a
+        diverged run, read for inspection (:func:`sphlab.io.load_snapshot`).
+        """
         fields = {k[6:]: np.array(arrays[k]) for k in arrays if k.startswith("field_")}
-        return cls(np.array(arrays["x"]), np.array(arrays["v"]), np.array(arrays["m"]),
-                   np.array(arrays["rho"]), np.array(arrays["p"]), np.array(arrays["kind"]), fields)
+        args = (np.array(arrays["x"]), np.array(arrays["v"]), np.array(arrays["m"]),
+                np.array(arrays["rho"]), np.array(arrays["p"]), np.array(arrays["kind"]), fields)
+        if check_values:
+            return cls(*args)
+        P = object.__new__(cls)
+        P.x, P.v, P.m, P.rho, P.p, P.kind, P.fields = args
+        P._validate(values=False)
+        return P
 
     def kinetic_energy(self) -> float:
         """Total kinetic energy of the fluid (J; J/m in 2D)."""
@@ -176,6 +202,17 @@ class Particles:
 
     def __repr__(self) -> str:
         return f"Particles(n={self.n}, dim={self.dim}, fluid={self.n_fluid}, solid={self.n_solid})"
+
+
+def _kinds(value) -> np.ndarray:
+    """Particle kinds as int8, refusing what a cast would silently change (0.7 -> 0, True -> 1, 256 -> 0)."""
+    raw = np.asarray(value)
+    if raw.dtype.kind not in "iuf" or (raw.dtype.kind == "f" and not np.all(np.isfinite(raw))):
+        raise ParameterTypeError(f"kind must be integers 0 (fluid) or 1 (solid), got dtype {raw.dtype}")
+    if not np.all(np.isin(raw, (FLUID, SOLID))):
+        bad = np.unique(raw[~np.isin(raw, (FLUID, SOLID))])[:5].tolist()
+        raise ParameterError(f"kind must be 0 (fluid) or 1 (solid) for every particle, got {bad}")
+    return raw.astype(np.int8)
 
 
 def _broadcast(name: str, value, shape: tuple, dtype=float) -> np.ndarray:

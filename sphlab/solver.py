@@ -34,7 +34,11 @@ from .kernels import Kernel
 from .neighbours import Domain, NeighbourSearch
 from .particles import Particles
 from .timestep import TimeStep
-from .validation import check_int, check_nonnegative, check_positive, check_range, check_real
+from .validation import check_cost, check_int, check_nonnegative, check_positive, check_range, check_real
+
+
+#: the most steps :meth:`Solver.run` accepts to reach ``t_end`` at its initial time step (10⁸: about a day at 1 ms/step)
+MAX_STEPS = 100_000_000
 
 
 class DivergenceCheck:
@@ -207,6 +211,23 @@ class DivergenceCheck:
         return np.unique(i[bad])
 
 
+def _check_cohesion(forces) -> None:
+    """Refuse a liquid pair force whose attraction is asked for (D > 0) but masked at every distance.
+
+    With ``h1 >= h2`` (scene parameters ``pair_k1 >= pair_k2``) and ``C >= D`` the
+    short-range repulsion covers the attraction: the "cohesion" then only pushes
+    particles apart and the run measures nothing it claims to.
+    """
+    from .forces.pairwise import PairwiseForce
+    for f in forces:
+        if isinstance(f, PairwiseForce) and f.alpha1 > 0 and f.D > 0:
+            if not math.isfinite(f.potential.zero_force_distance()):
+                raise ParameterError(
+                    f"PairwiseForce: with C = {f.C:.4g}, D = {f.D:.4g}, h1 = {f.h1:.4g} m and h2 = {f.h2:.4g} m the "
+                    "pair force is repulsive at every distance: no cohesion (the attraction D needs a longer range "
+                    "than the repulsion: h2 > h1, i.e. the scene parameter pair_k2 > pair_k1)")
+
+
 def _as_list(name: str, items, kind: type) -> list:
     """``items`` as a list: one ``kind`` instance is a list of one; something not iterable is refused."""
     if isinstance(items, kind):
@@ -332,13 +353,16 @@ class Solver:
                 raise ParameterError(f"precision='float32' is an option of the NumPy path; backend {backend!r} "
                                      "computes in float64 (use backend='numpy' or precision='float64')")
             backend = "numpy"
+        check_cost(self.particles, max(cutoffs.values(), default=kernel.support) + self.skin,
+                   n_groups=max(len(cutoffs), 1))
+        _check_cohesion(self.forces)
         self.neighbours = NeighbourSearch(cutoffs or {"ff": kernel.support}, self.skin, self.domain,
                                           dtype=np.float32 if precision == "float32" else np.float64)
         from .backends import make_engine
         #: the backend in use ("numpy" or "numba") and its engine (None for the NumPy reference)
         self.backend, self.engine = make_engine(self, backend)
 
-        self.t = float(t0)
+        self.t = check_real("t0", t0, "s")   # a NaN start time would never reach t_end: the run would not end
         self.step_count = 0
         self.dt = float("nan")
         self.acc: np.ndarray | None = None
@@ -542,8 +566,9 @@ class Solver:
                              kind="snapshot", meta=meta)
             except OSError:  # never hide the divergence behind a write error
                 pass
-        msg = (f"simulation diverged at step {self.step_count} (t = {self.t:.6g} s): {quantity} check failed for "
-               f"{idx.size} particle(s), e.g. {idx[:5].tolist()} ({detail}); {suggestion}")
+        which = (f"for {idx.size} particle(s), e.g. {idx[:5].tolist()} ({detail})" if idx.size else f"({detail})")
+        msg = (f"simulation diverged at step {self.step_count} (t = {self.t:.6g} s): {quantity} check failed "
+               f"{which}; {suggestion}")
         exc = SimulationDiverged(msg, step=self.step_count, time=self.t, quantity=quantity, particles=idx[:20],
                                  snapshot=snap, suggestion=suggestion)
         #: the failure, if the run diverged (checkpoint writers then keep the previous checkpoint)
@@ -556,7 +581,7 @@ class Solver:
 
     def run(self, t_end: float | None = None, n_steps: int | None = None,
             callbacks: Iterable[Callable] = (), progress: bool | None = False,
-            handle_signals: bool = False) -> "Solver":
+            handle_signals: bool = False, max_steps: int | None = MAX_STEPS) -> "Solver":
         """Run until simulated time ``t_end`` (s) or for ``n_steps`` steps.
 
         Parameters
@@ -574,15 +599,33 @@ class Solver:
             On SIGINT/SIGTERM finish the current step, let observers write
             their final output (a :class:`~sphlab.observers.Checkpointer`
             writes a checkpoint) and raise :class:`~sphlab.errors.RunInterrupted`.
-            A second signal interrupts at once (``KeyboardInterrupt``); no
+            The handlers stay installed until those final writes are done. A
+            second signal interrupts at once (``KeyboardInterrupt``); no
             checkpoint is written from a half-done step.
+        max_steps : int or None
+            Refuse (``ParameterError``, before the first step) a run to ``t_end``
+            that would take more steps than this at its initial time step
+            (default :data:`MAX_STEPS`; ``None``: no bound).
+
+        Before the first step the state must be finite (else
+        ``SimulationDiverged``, quantity ``"finite state"``) and a fixed time
+        step must not exceed the computed limit by more than
+        :data:`~sphlab.timestep.FIXED_DT_MAX_RATIO` (``ParameterError``).
 
         Raises
         ------
         SimulationDiverged
-            A stability check failed (see :class:`DivergenceCheck`).
+            A stability check failed (see :class:`DivergenceCheck`), or a fixed
+            time step exceeded its stated factor of the limit during the run.
         RunInterrupted
-            A signal stopped the run (only with ``handle_signals``).
+            A signal stopped the run (only with ``handle_signals``). When an
+            observer's final output (the checkpoint) could not be written, the
+            exception's ``output_error`` holds that error.
+        Exception
+            The error of an observer's :meth:`~sphlab.observers.Observer.finish`
+            when the run itself succeeded (a final checkpoint that could not be
+            written is never passed over in silence); when the run failed, its
+            own error is raised with the observer's error attached as a note.
         """
         if t_end is None and n_steps is None:
             raise ParameterError("run needs t_end (s) or n_steps")
@@ -590,8 +633,16 @@ class Solver:
             t_end = check_nonnegative("t_end", t_end, "s")
         if n_steps is not None:
             n_steps = check_int("n_steps", n_steps, 0)
+        if max_steps is not None:
+            max_steps = check_int("max_steps", max_steps, 1)
         from .observers import as_observer, ProgressBar
         obs = [as_observer(c) for c in callbacks]
+        if not math.isfinite(self.t):
+            raise ParameterError(f"the solver's time t = {self.t} s is not finite; the run could never reach t_end")
+        self._check_finite_start()
+        if self.acc is None:
+            self.acc, self.drho = self.derivatives()
+        self._check_start_step(t_end, max_steps)
         if progress is None:
             import sys
             progress = sys.stderr.isatty()
@@ -610,13 +661,14 @@ class Solver:
                     old[sig] = signal.signal(sig, _handler)
                 except ValueError:  # not the main thread
                     pass
+        from .timestep import TimeStepLimitExceeded
         start_step = self.step_count
         t_wall = _time.perf_counter()
         self._stop_requested = False
         self.diverged = None
+        failed: BaseException | None = None
+        finish_errors: list[tuple[object, Exception]] = []
         try:
-            if self.acc is None:
-                self.acc, self.drho = self.derivatives()
             for o in obs:
                 o.start(self)
             while True:
@@ -626,25 +678,73 @@ class Solver:
                     break
                 if self._stop_requested:
                     break
-                self.step()
+                t_before = self.t
+                try:
+                    self.step()
+                except TimeStepLimitExceeded as exc:
+                    self._diverged("time-step limit", np.arange(0), str(exc), "use a smaller fixed dt or the "
+                                   "adaptive step (dt = 0)", cause=exc)
+                if t_end is not None and not self.t > t_before:
+                    raise ParameterError(f"the time step {self.dt:.3g} s does not advance t = {t_before:.6g} s "
+                                         "(below the float resolution); the run would never reach t_end")
                 for o in obs:
                     o.maybe(self)
+        except BaseException as exc:
+            failed = exc
+            raise
         finally:
             self.wall_seconds += _time.perf_counter() - t_wall
-            for o in obs:
+            for o in obs:      # the signal handlers stay installed: a first signal cannot cut these writes
                 try:
                     o.finish(self)
-                except Exception:  # never mask the original error
-                    if not _in_exception():
-                        raise
+                except Exception as exc:
+                    finish_errors.append((o, exc))
             for sig, h in old.items():
                 signal.signal(sig, h)
+            if failed is not None:
+                for o, exc in finish_errors:      # never mask the run's own error, never hide the second one
+                    failed.add_note(f"also: {type(o).__name__}.finish failed: {type(exc).__name__}: {exc}")
         if received:
             from .errors import RunInterrupted
             name = signal.Signals(received[0]).name
-            raise RunInterrupted(f"stopped by {name} at step {self.step_count} (t = {self.t:.6g} s)",
+            exc = RunInterrupted(f"stopped by {name} at step {self.step_count} (t = {self.t:.6g} s)",
                                  signum=received[0], step=self.step_count, time=self.t)
+            #: the error of the final output (checkpoint), None when it was written
+            exc.output_error = finish_errors[0][1] if finish_errors else None
+            raise exc from exc.output_error
+        if finish_errors:
+            raise finish_errors[0][1]
         return self
+
+    def _check_finite_start(self) -> None:
+        """``SimulationDiverged`` (quantity ``"finite state"``) for NaN/inf positions, velocities or densities."""
+        P, nf = self.particles, self.n_fluid
+        with np.errstate(all="ignore"):
+            bad = ~np.isfinite(P.x).all(axis=1)
+            bad[:nf] |= ~(np.isfinite(P.v[:nf]).all(axis=1) & np.isfinite(P.rho[:nf]))
+        if bad.any():
+            idx = np.flatnonzero(bad)
+            self._diverged("finite state", idx, f"{idx.size} particle(s) have NaN/inf positions, velocities or "
+                           "densities before the run", "the state was set to non-finite values: reload a good "
+                           "snapshot or rebuild the scene")
+
+    def _check_start_step(self, t_end: float | None, max_steps: int | None) -> None:
+        """Before the first step: a fixed dt within its factor of the limit, and a bounded step count."""
+        if self.ctx is None or self.acc is None:
+            return
+        ts = self.timestep
+        lim = ts.limits(self.ctx, self.acc, self.forces)
+        if not lim:
+            return
+        dt_lim = ts.limit_of(lim)
+        ts.check_fixed(dt_lim, lim)
+        dt0 = ts.fixed if ts.fixed is not None else dt_lim
+        if t_end is not None and max_steps is not None and math.isfinite(dt0) and dt0 > 0:
+            est = (t_end - self.t) / dt0
+            if est > max_steps:
+                raise ParameterError(f"t_end = {t_end:.4g} s is about {est:.3g} steps of {dt0:.3g} s away "
+                                     f"(t = {self.t:.4g} s); a run takes at most max_steps = {max_steps:.3g} steps: "
+                                     "choose a smaller t_end")
 
     # --- state ---------------------------------------------------------------
     def state(self) -> dict[str, np.ndarray]:
@@ -761,8 +861,3 @@ class Solver:
         lines += [f"  dropped (zero): {f!r}" for f in self.dropped_forces]
         lines += [f"  boundary: {type(b).__name__}" for b in self.boundaries]
         return "\n".join(lines)
-
-
-def _in_exception() -> bool:
-    import sys
-    return sys.exc_info()[0] is not None

@@ -230,6 +230,7 @@ def run_factor(template, scene: str, integrator: str, factor: float, dt_limit: f
     s.integrator = make_integrator(integrator)
     s.timestep.fixed = factor * dt_limit
     s.timestep._warned = True                     # the sweep exceeds the limit on purpose
+    s.timestep.max_ratio = None                   # ... and must see what happens beyond the refusal factor
     s.checks = DivergenceCheck(rho_ratio=_density_bounds(s), max_mach=1.0, penetration=True)
     s.output_dir = None
     res = StabilityRun(scene, integrator, factor, factor * dt_limit, dt_limit, binding, t_sim, s.particles.n)

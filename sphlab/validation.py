@@ -79,7 +79,20 @@ def check_choice(name: str, value, choices) -> str:
 
 
 def check_array(name: str, value, shape: tuple | None = None, dtype=float, finite: bool = True) -> np.ndarray:
-    """Convert to an array of ``dtype``; check ``shape`` (``-1`` = any) and finiteness."""
+    """Convert to an array of ``dtype``; check ``shape`` (``-1`` = any) and finiteness.
+
+    For a floating ``dtype``, booleans, complex numbers and strings are
+    refused rather than converted (``True`` is no coordinate; the imaginary
+    part would be dropped).
+    """
+    if np.dtype(dtype).kind == "f":
+        try:
+            raw_kind = np.asarray(value).dtype.kind
+        except (TypeError, ValueError):
+            raw_kind = "O"
+        if raw_kind in "bcUSV":
+            what = {"b": "booleans", "c": "complex numbers", "U": "strings", "S": "bytes", "V": "records"}[raw_kind]
+            raise ParameterTypeError(f"{name} must be real numbers, got {what}")
     try:
         arr = np.asarray(value, dtype=dtype)
     except (TypeError, ValueError) as exc:
@@ -105,3 +118,61 @@ def check_vector(name: str, value, dim: int, unit: str = "") -> np.ndarray:
 def split_list(text: str) -> list[str]:
     """The items of a comma-separated command-line list, stripped, empty items dropped (``"a, b,,c"`` → 3)."""
     return [t.strip() for t in str(text).split(",") if t.strip()]
+
+
+#: the most particles one :class:`~sphlab.solver.Solver` accepts
+MAX_PARTICLES = 10_000_000
+#: bytes a neighbour pair costs, an estimate: its indices (2 × int64), separation and distance, kernel value and
+#: gradient (float64), doubled for the temporaries of a search
+PAIR_BYTES = 96
+
+
+def available_memory() -> int | None:
+    """Bytes of memory available to a new allocation (``MemAvailable`` of /proc/meminfo), None if unknown."""
+    try:
+        with open("/proc/meminfo") as fh:
+            for line in fh:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        pass
+    try:
+        import os
+        return int(os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE"))
+    except (ValueError, OSError, AttributeError):
+        return None
+
+
+def neighbour_memory(particles, radius: float, n_groups: int = 1) -> float:
+    """Estimated bytes of the neighbour lists of ``particles`` within ``radius`` (m).
+
+    Each particle has about ``V_d(radius) / v`` neighbours, ``v = m/ρ`` its
+    volume (m^d); a pair is stored once per group at :data:`PAIR_BYTES`.
+    """
+    import math as _m
+    d = particles.dim
+    vol = float(np.median(particles.m / particles.rho))
+    ball = {1: 2.0 * radius, 2: _m.pi * radius ** 2, 3: 4.0 / 3.0 * _m.pi * radius ** 3}[d]
+    per = ball / vol if vol > 0 and _m.isfinite(vol) else 0.0
+    return 0.5 * particles.n * per * PAIR_BYTES * n_groups
+
+
+def check_cost(particles, radius: float, n_groups: int = 1, memory: int | None = None) -> float:
+    """Refuse, before anything runs, a particle set too large to simulate here; return the memory estimate (bytes).
+
+    Raises :class:`~sphlab.errors.ParameterError` when there are more than
+    :data:`MAX_PARTICLES` particles, or when the neighbour lists
+    (:func:`neighbour_memory`) would need more than the available memory
+    (``memory`` bytes; default :func:`available_memory`).
+    """
+    n = particles.n
+    if n > MAX_PARTICLES:
+        raise ParameterError(f"{n} particles: a run holds at most {MAX_PARTICLES:.0e} (use a larger spacing L0 or a "
+                             "smaller domain)")
+    need = neighbour_memory(particles, radius, n_groups)
+    have = available_memory() if memory is None else memory
+    if have is not None and need > have:
+        raise ParameterError(f"{n} particles need about {need / 1e9:.3g} GB for their neighbour lists (pairs within "
+                             f"{radius:.3g} m), more than the {have / 1e9:.3g} GB available: use a larger spacing L0 "
+                             "or a smaller domain")
+    return need

@@ -10,6 +10,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import re
 import time as _time
 from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
@@ -20,6 +21,10 @@ import numpy as np
 from ..errors import ParameterError, ParameterTypeError
 from ..kernels import KERNELS
 from ..integrators import INTEGRATORS
+
+
+#: a plain decimal number as the command line takes it (no "_" separators, ASCII digits), or inf/nan
+_NUMBER = re.compile(r"^[+-]?(?:(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?|inf|infinity|nan)$", re.IGNORECASE | re.ASCII)
 
 
 @dataclass(frozen=True)
@@ -61,6 +66,9 @@ class Param:
             return self.validate(text)
         t = text.strip()
         try:
+            if self.kind in ("float", "int") and not _NUMBER.match(t):
+                # Python's float()/int() also read "1_0" (as 10) and non-ASCII digits: refuse what is no plain number
+                raise ValueError(t)
             if self.kind == "float":
                 value = float(t)
             elif self.kind == "int":
@@ -197,12 +205,14 @@ class Scene(ABC):
         table = cls.param_table()
         out = {}
         for a in assignments or []:
-            if "=" not in a:
+            if not isinstance(a, str) or "=" not in a:
                 raise ParameterError(f"--set expects name=value, got {a!r}")
             k, v = a.split("=", 1)
             k = k.strip()
             if k not in table:
                 raise ParameterError(f"scene {cls.name!r} has no parameter {k!r}; valid: {', '.join(sorted(table))}")
+            if k in out:     # the last one winning silently would hide a typo in a long command line
+                raise ParameterError(f"--set {k} given twice ({k}={out[k]!r} and {a.strip()!r}); give it once")
             if reserved and k in reserved:
                 raise ParameterError(f"--set {k}: this command sets {k!r} itself; use {reserved[k]}")
             out[k] = table[k].parse(v)
@@ -289,9 +299,9 @@ class Scene(ABC):
         res = RunResult(self.name, dict(self.p), solver.particles.n, solver.step_count, solver.t, wall,
                         measured, out_dir)
         if out_dir:
+            from ..io import write_text_atomic
             save_snapshot(os.path.join(out_dir, "final.npz"), solver, meta={"scene": self.name})
-            with open(os.path.join(out_dir, "result.json"), "w") as fh:
-                fh.write(res.to_json() + "\n")
+            write_text_atomic(os.path.join(out_dir, "result.json"), res.to_json() + "\n")
         return res
 
 
