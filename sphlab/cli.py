@@ -2,14 +2,25 @@
 
 Every sub-command shares one style: ``--set name=value`` for scene
 parameters (units and ranges in ``sphlab list SCENE``), ``--out DIR``,
-``--json`` (one JSON object as the last line of stdout). Errors in the input
-print one line and exit with status 2; a diverged run exits with status 3.
+``--json`` (one JSON object as the last line of stdout).
+
+Exit status of ``sphlab run``: 0 the run finished and its results were
+written; 2 the input was refused (one line; nothing ran: bad parameters, an
+``--out`` that cannot be written, a fixed ``dt`` above 1.5 × the computed
+limit, a run too large for this machine, a ``--resume`` past its ``t_end``);
+3 the run diverged (``last_good.npz``/``diverged.npz`` in ``--out``); 4 an
+output could not be written after the run started (the message names what
+was kept on disk); 128 + N a signal N stopped it (130 SIGINT, 143 SIGTERM)
+after its checkpoint was written, or after the results were completed when
+the signal came while they were being written.
 """
 from __future__ import annotations
 
 import argparse
 import importlib
 import json
+import os
+import signal
 import sys
 import warnings
 
@@ -71,14 +82,7 @@ def _resume_scene(cls, args):
                             f"not {cls.name!r}")
     table = cls.param_table()
     saved = {k: v for k, v in (meta.get("params") or {}).items() if k in table}
-    given = {}
-    for a in args.set or []:
-        if "=" not in a:
-            raise ParameterError(f"--set expects name=value, got {a!r}")
-        k, v = (t.strip() for t in a.split("=", 1))
-        if k not in table:
-            raise ParameterError(f"scene {cls.name!r} has no parameter {k!r}; valid: {', '.join(sorted(table))}")
-        given[k] = table[k].parse(v)
+    given = cls.parse_assignments(args.set or [])
     params = {**saved, **given}
     changed = sorted(k for k in given if k in saved and saved[k] != given[k] and k != "t_end")
     if changed:
@@ -89,24 +93,96 @@ def _resume_scene(cls, args):
     return cls(**params)
 
 
+#: the most snapshots ``--snapshots`` may ask for
+MAX_SNAPSHOTS = 100_000
+#: exit status when an output could not be written after the run started
+EXIT_OUTPUT = 4
+
+
+class _Stop(BaseException):
+    """A signal that stops ``sphlab run`` outside the solver's own handling (building, or a second signal)."""
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(signum)
+        self.signum = signum
+
+
+def _kept(out_dir: str, scene_name: str) -> str:
+    """What the checkpoint on disk in ``out_dir`` holds, read from the file itself (never from what was meant)."""
+    from .errors import SnapshotError
+    from .io import checkpoint_path, read_checkpoint_clock
+    ck = checkpoint_path(out_dir)
+    if not os.path.isfile(ck):
+        return f"no checkpoint was kept in {out_dir} (nothing to resume: rerun the command)"
+    try:
+        step, t = read_checkpoint_clock(ck)
+    except SnapshotError as exc:
+        return f"{ck} is unreadable ({exc}); nothing to resume"
+    return f"kept {ck} at step {step} (t = {t:.6g} s); continue with: sphlab run {scene_name} --resume {out_dir}"
+
+
+def _check_run_options(args) -> None:
+    """The options of ``sphlab run`` that need no scene: one line, exit 2, before anything is built."""
+    from .errors import ParameterError
+    if args.out is not None and not args.out.strip():
+        raise ParameterError(f"--out must be a directory path, got {args.out!r} (an empty name)")
+    if args.snapshots < 0 or args.snapshots > MAX_SNAPSHOTS:
+        raise ParameterError(f"--snapshots must be an integer in [0, {MAX_SNAPSHOTS}], got {args.snapshots}")
+    if args.vtk and not args.snapshots:
+        raise ParameterError("--vtk writes the --snapshots frames as VTK files too: give --snapshots N (N >= 1)")
+    if args.checkpoint_every is not None and args.checkpoint_every < 1:
+        raise ParameterError(f"--checkpoint-every must be an integer >= 1 (steps), got {args.checkpoint_every}")
+    if not (args.out or args.resume) and (args.checkpoint_every or args.snapshots or args.vtk):
+        raise ParameterError("--checkpoint-every, --snapshots and --vtk need --out DIR")
+
+
+def _check_resume_end(scene, out_dir: str) -> None:
+    """Refuse a ``--resume`` whose checkpoint is already at or past the scene's ``t_end``."""
+    from .errors import ParameterError
+    from .io import checkpoint_path, read_checkpoint_clock
+    step, t = read_checkpoint_clock(checkpoint_path(out_dir))
+    t_end = scene.effective.t_end
+    if t >= t_end * (1 - 1e-12):
+        raise ParameterError(f"--resume {out_dir}: its checkpoint is at t = {t:.6g} s (step {step}), at or past "
+                             f"t_end = {t_end:.6g} s: nothing to run; give a later end with --set t_end=...")
+
+
 def cmd_run(args) -> int:
-    from .errors import ParameterError, RunInterrupted
+    from .errors import RunInterrupted
+    from .io import OutputError, check_output_dir, clean_orphan_temps
     from .scenes import get_scene
     cls = get_scene(args.scene)
+    _check_run_options(args)
     if args.resume:
         scene = _resume_scene(cls, args)
     else:
         scene = cls.from_strings(args.set or [])
-    if not args.out and (args.checkpoint_every or args.snapshots or args.vtk):
-        raise ParameterError("--checkpoint-every, --snapshots and --vtk need --out DIR")
-    if args.checkpoint_every is not None and args.checkpoint_every < 1:
-        raise ParameterError(f"--checkpoint-every must be an integer >= 1 (steps), got {args.checkpoint_every}")
-    if args.snapshots < 0:
-        raise ParameterError(f"--snapshots must be >= 0, got {args.snapshots}")
+    if args.out:
+        check_output_dir(args.out)
+        for d in (args.out, os.path.join(args.out, "snapshots")):
+            clean_orphan_temps(d)            # temporaries of writers killed mid-write (SIGKILL)
+    if args.resume:
+        _check_resume_end(scene, args.out)
     progress = None if args.progress is None else args.progress
 
     def one_line_warning(message, category, filename, lineno, file=None, line=None):
         print(f"sphlab: warning: {message}", file=sys.stderr)
+
+    deferred: list[int] = []
+
+    def stop_or_defer(signum, frame):
+        s = getattr(scene, "solver", None)
+        if s is not None and getattr(s, "run_finished", False) and not deferred:
+            deferred.append(signum)          # the results are being measured and written: complete them first
+            return
+        raise _Stop(signum)
+    old = {}
+    if args.out:
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            try:
+                old[sig] = signal.signal(sig, stop_or_defer)
+            except ValueError:   # not the main thread
+                pass
     try:
         with warnings.catch_warnings():
             warnings.showwarning = one_line_warning
@@ -123,14 +199,38 @@ def cmd_run(args) -> int:
                               "quantity": exc.quantity, "suggestion": exc.suggestion, "snapshot": exc.snapshot}))
         return 3
     except RunInterrupted as exc:
-        from .io import checkpoint_path
-        ck = checkpoint_path(args.out)
-        print(f"sphlab: {exc}; checkpoint {ck}; continue with: sphlab run {scene.name} --resume {args.out}",
-              file=sys.stderr)
+        kept = _kept(args.out, scene.name)
+        err = getattr(exc, "output_error", None)
+        if err is not None:
+            print(f"sphlab: {exc}; the final checkpoint could not be written ({err}); {kept}", file=sys.stderr)
+        else:
+            print(f"sphlab: {exc}; {kept}", file=sys.stderr)
         if args.json:
+            from .io import checkpoint_path
+            ck = checkpoint_path(args.out)
             print(json.dumps({"scene": scene.name, "interrupted": True, "signal": exc.signum, "step": exc.step,
-                              "time": exc.time, "checkpoint": ck}))
+                              "time": exc.time, "checkpoint": ck if os.path.isfile(ck) else None,
+                              "output_error": None if err is None else str(err)}))
+        return EXIT_OUTPUT if err is not None else 128 + int(exc.signum)
+    except (OutputError, OSError) as exc:
+        if not args.out:
+            raise
+        print(f"sphlab: error: an output could not be written ({exc}); {_kept(args.out, scene.name)}",
+              file=sys.stderr)
+        return EXIT_OUTPUT
+    except _Stop as exc:
+        name = signal.Signals(exc.signum).name
+        where = ("while the results were written (each file is complete or absent: writes are atomic)"
+                 if deferred else "before the run started; nothing was written")
+        print(f"sphlab: stopped by {name} {where}", file=sys.stderr)
         return 128 + int(exc.signum)
+    finally:
+        for sig, h in old.items():
+            signal.signal(sig, h)
+    if deferred:
+        name = signal.Signals(deferred[0]).name
+        print(f"sphlab: {name} received while the results were written; they were completed first "
+              f"(result.json, final.npz in {args.out})", file=sys.stderr)
     d = res.to_dict()
     if not args.json:
         print(f"scene {res.scene}: {res.n_particles} particles, {res.steps} steps to t = {res.t_end:.4g} s "
@@ -141,7 +241,7 @@ def cmd_run(args) -> int:
             print(f"  output in {res.out_dir}")
     else:
         print(res.to_json())
-    return 0
+    return 128 + int(deferred[0]) if deferred else 0
 
 
 def _fmt(v) -> str:
@@ -163,13 +263,18 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_list)
 
     p = sub.add_parser("run", help="run a scene and print what it measured",
-                       description="Run a scene. Parameters: `sphlab list SCENE`.")
+                       description="Run a scene. Parameters: `sphlab list SCENE`. A fixed dt may exceed the "
+                                   "computed stability limit by at most 1.5 x (refused before the run above it).",
+                       epilog="exit status: 0 done; 2 input refused (nothing ran); 3 diverged; 4 an output could "
+                              "not be written (the message names what was kept); 128+N stopped by signal N")
     p.add_argument("scene", help="scene name (see `sphlab list`)")
     p.add_argument("--set", action="append", metavar="NAME=VALUE", help="set a scene parameter (SI units); repeatable")
     p.add_argument("--out", metavar="DIR", help="output directory (snapshots, checkpoint, result.json)")
     p.add_argument("--json", action="store_true", help="print one JSON object as the last line of stdout")
-    p.add_argument("--snapshots", type=int, default=0, metavar="N", help="write N evenly spaced snapshots (needs --out)")
-    p.add_argument("--vtk", action="store_true", help="also write VTK frames and a .pvd index for ParaView")
+    p.add_argument("--snapshots", type=int, default=0, metavar="N",
+                   help=f"write N evenly spaced snapshots (needs --out; N <= {MAX_SNAPSHOTS})")
+    p.add_argument("--vtk", action="store_true", help="write the --snapshots frames also as VTK with a .pvd index "
+                                                      "for ParaView (needs --snapshots)")
     p.add_argument("--checkpoint-every", type=int, default=None, metavar="STEPS", help="checkpoint interval (steps)")
     p.add_argument("--resume", metavar="DIR", help="continue the run in DIR from DIR/checkpoint.npz (its parameters; --set overrides)")
     g = p.add_mutually_exclusive_group()

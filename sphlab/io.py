@@ -306,6 +306,21 @@ def save_checkpoint(path: str, solver, meta: dict | None = None) -> str:
     return write_arrays(path, solver.state(), kind="checkpoint", meta=meta)
 
 
+def read_checkpoint_clock(path: str) -> tuple[int, float]:
+    """``(step, t)`` of the checkpoint at ``path`` (t in s), as it is on disk.
+
+    Raises
+    ------
+    SnapshotError
+        See :func:`read_arrays`; also when the step or time is missing.
+    """
+    arrays, _ = read_arrays(path, kind="checkpoint")
+    try:
+        return int(arrays["step"]), float(arrays["t"])
+    except (KeyError, TypeError, ValueError) as exc:
+        raise SnapshotError(f"{path}: no readable step/time ({exc})") from None
+
+
 def read_checkpoint_meta(path: str) -> dict:
     """The header metadata of a checkpoint (validates the file like :func:`load_checkpoint`)."""
     _, header = read_arrays(path, kind="checkpoint")

@@ -212,20 +212,33 @@ class DivergenceCheck:
 
 
 def _check_cohesion(forces) -> None:
-    """Refuse a liquid pair force whose attraction is asked for (D > 0) but masked at every distance.
+    """Refuse a liquid pair force that asks for attraction (D > 0) but is no cohesion.
 
-    With ``h1 >= h2`` (scene parameters ``pair_k1 >= pair_k2``) and ``C >= D`` the
-    short-range repulsion covers the attraction: the "cohesion" then only pushes
-    particles apart and the run measures nothing it claims to.
+    A cohesion force (paper Eq. 13) repels at short range and attracts beyond.
+    With ``h1 >= h2`` (scene parameters ``pair_k1 >= pair_k2``) the repulsion
+    covers the attraction at every distance, and with a short attractive
+    range the force attracts at short range and repels beyond (particles
+    clump): either way the run would not simulate a liquid with surface
+    tension, so it is refused.
     """
     from .forces.pairwise import PairwiseForce
     for f in forces:
-        if isinstance(f, PairwiseForce) and f.alpha1 > 0 and f.D > 0:
-            if not math.isfinite(f.potential.zero_force_distance()):
-                raise ParameterError(
-                    f"PairwiseForce: with C = {f.C:.4g}, D = {f.D:.4g}, h1 = {f.h1:.4g} m and h2 = {f.h2:.4g} m the "
-                    "pair force is repulsive at every distance: no cohesion (the attraction D needs a longer range "
-                    "than the repulsion: h2 > h1, i.e. the scene parameter pair_k2 > pair_k1)")
+        if not (isinstance(f, PairwiseForce) and f.alpha1 > 0 and f.D > 0):
+            continue
+        pot = f.potential
+        r = np.linspace(1e-3, 0.999, 999) * pot.range
+        force = -pot.du(r)
+        tol = 1e-9 * float(np.max(np.abs(force)))
+        what = ""
+        if force[0] < -tol:
+            what = "attracts at short range and repels beyond it (particles would clump)"
+        elif not np.any(force < -tol):
+            what = "repels at every distance (no cohesion)"
+        if what:
+            raise ParameterError(
+                f"PairwiseForce: with C = {f.C:.4g}, D = {f.D:.4g}, h1 = {f.h1:.4g} m and h2 = {f.h2:.4g} m the pair "
+                f"force {what}; a cohesion repels at short range and attracts beyond: it needs h2 > h1 (scene "
+                "parameters pair_k2 > pair_k1)")
 
 
 def _as_list(name: str, items, kind: type) -> list:
@@ -666,6 +679,8 @@ class Solver:
         t_wall = _time.perf_counter()
         self._stop_requested = False
         self.diverged = None
+        #: True once :meth:`run` has returned or raised (a caller's signal handler may then defer, not stop)
+        self.run_finished = False
         failed: BaseException | None = None
         finish_errors: list[tuple[object, Exception]] = []
         try:
@@ -704,6 +719,7 @@ class Solver:
             if failed is not None:
                 for o, exc in finish_errors:      # never mask the run's own error, never hide the second one
                     failed.add_note(f"also: {type(o).__name__}.finish failed: {type(exc).__name__}: {exc}")
+            self.run_finished = True
         if received:
             from .errors import RunInterrupted
             name = signal.Signals(received[0]).name
