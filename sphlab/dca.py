@@ -87,6 +87,9 @@ def load_records(path: str) -> list[dict]:
                 rows = json.load(fh)
         except (OSError, ValueError) as exc:
             raise ParameterError(f"{table}: unreadable sweep table ({exc})") from None
+        except RecursionError:
+            raise ParameterError(f"{table}: unreadable sweep table (JSON nested too deeply to be a table of "
+                                 "case records)") from None
         if not isinstance(rows, list) or not all(isinstance(r, dict) for r in rows):
             raise ParameterError(f"{table}: a sweep table is a JSON list of case records (objects), got "
                                  f"{type(rows).__name__}")
@@ -96,8 +99,8 @@ def load_records(path: str) -> list[dict]:
         try:
             with open(f) as fh:
                 r = json.load(fh)
-        except (OSError, ValueError):
-            continue                      # a case being written right now, or damaged: skip it
+        except (OSError, ValueError, RecursionError):
+            continue                      # damaged (or nested too deeply to be a record): skip it
         if not isinstance(r, dict):
             warnings.warn(f"{f}: not a case record (a JSON {type(r).__name__}); skipped", stacklevel=2)
             continue

@@ -697,8 +697,9 @@ class Solver:
                 try:
                     self.step()
                 except TimeStepLimitExceeded as exc:
-                    self._diverged("time-step limit", np.arange(0), str(exc), "use a smaller fixed dt or the "
-                                   "adaptive step (dt = 0)", cause=exc)
+                    self._diverged("time-step limit", np.arange(0), f"the fixed dt exceeds {self.timestep.max_ratio:g} "
+                                   "x the limit computed at this step", "the result would break its stability limit",
+                                   cause=exc)
                 if t_end is not None and not self.t > t_before:
                     raise ParameterError(f"the time step {self.dt:.3g} s does not advance t = {t_before:.6g} s "
                                          "(below the float resolution); the run would never reach t_end")

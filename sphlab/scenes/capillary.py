@@ -365,10 +365,16 @@ class Capillary(Scene):
 
     def _cached_state(self, name: str, meta: dict, make) -> Particles:
         """Particles of the cached state file ``name``, or of ``make()`` (a solver that has run), saved there."""
+        from ..errors import SnapshotError
         from ..io import load_snapshot, save_snapshot
         path = self._cache_file(name)
         if path and os.path.isfile(path):
-            return load_snapshot(path)[0]
+            try:
+                return load_snapshot(path)[0]
+            except SnapshotError as exc:
+                raise SnapshotError(f"the capillary start cache file {path} is unreadable ({exc}); it is a cache: "
+                                    f"delete it (rm {path}) to have the start recomputed, or run with "
+                                    "--set cache=none") from None
         solver = make()
         if path:
             try:
