@@ -18,14 +18,14 @@ def test_grid_and_case_id_stable():
 
 
 def test_failing_case_is_recorded_and_others_finish(tmp_path):
-    # dt = 0.01 s is ~20x the CFL limit (4.6e-4 s): that case must diverge, the other must not
+    # dt = 0.01 s is ~20x the CFL limit (4.6e-4 s): that case is refused before its first step, the other runs
     sw = Sweep("hydrostatic", [{"dt": 0.0}, {"dt": 0.01}], str(tmp_path), base={"L0": 0.04, "t_end": 0.3},
                scheduler="serial")
     recs = sw.run(log=None)
     status = {r["params"]["dt"]: r["status"] for r in recs}
     assert status == {0.0: "ok", 0.01: "failed"}
     failed = [r for r in recs if r["status"] == "failed"][0]
-    assert "SimulationDiverged" in failed["error"]
+    assert failed["error"].startswith("ParameterError: parameter 'dt'") and "stability limit" in failed["error"]
     assert os.path.isfile(tmp_path / "results.csv")
     assert len(os.listdir(tmp_path / "cases")) == 2
 
