@@ -426,3 +426,135 @@ def test_dca_on_deeply_nested_json_is_one_line(tmp_path, capsys):
     code, _, err = run_cli(capsys, ["dca", str(tmp_path)])
     line = one_line(err)
     assert code == 2 and "results.json" in line and "nested" in line
+
+
+# --- 4. sweeps: concurrency, worker death, SIGTERM -------------------------------------------------------------
+
+SWEEP = ["sweep", "hydrostatic", "--set", "L0=0.04"]
+
+
+def _children(pid: int) -> set[int]:
+    """Every descendant of ``pid`` (Linux /proc)."""
+    kids: dict[int, list[int]] = {}
+    for d in os.listdir("/proc"):
+        if d.isdigit():
+            try:
+                with open(f"/proc/{d}/stat") as fh:
+                    ppid = int(fh.read().rsplit(")", 1)[1].split()[1])
+            except (OSError, IndexError, ValueError):
+                continue
+            kids.setdefault(ppid, []).append(int(d))
+    out, todo = set(), [pid]
+    while todo:
+        for c in kids.get(todo.pop(), []):
+            if c not in out:
+                out.add(c)
+                todo.append(c)
+    return out
+
+
+def _alive(pid: int) -> bool:
+    try:
+        with open(f"/proc/{pid}/stat") as fh:
+            return fh.read().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:
+        return False
+
+
+def _worker_pids(out) -> dict[str, int]:
+    pids = {}
+    for f in glob.glob(os.path.join(str(out), "cases", "*.lock")):
+        try:
+            with open(f) as fh:
+                info = json.load(fh)
+        except (OSError, ValueError):
+            continue
+        if info.get("worker_pid") and info["worker_pid"] != info.get("pid"):
+            pids[f] = info["worker_pid"]
+    return pids
+
+
+def _wait_for(cond, timeout: float):
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < timeout:
+        v = cond()
+        if v:
+            return v
+        time.sleep(0.05)
+    return cond()
+
+
+def test_four_concurrent_sweeps_run_every_case_once_into_one_complete_table(tmp_path):
+    out = tmp_path / "S"
+    argv = sphlab_cmd(*SWEEP, "--set", "t_end=0.01", "--alpha", "0.1,0.2,0.3,0.4,0.5,0.6", "--out", str(out),
+                      "--workers", "1")
+    procs = [subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env())
+             for _ in range(4)]
+    outs = [p.communicate(timeout=240) for p in procs]
+    logs = "".join(o + e for o, e in outs)
+    assert [p.returncode for p in procs] == [0, 0, 0, 0], logs
+    assert "Traceback" not in logs
+    ran = [ln.split("]")[1].split(":")[0].strip() for ln in logs.splitlines() if ln.strip().startswith("[")]
+    assert len(ran) == 6 and len(set(ran)) == 6, logs       # every case run once, by one of the sweeps
+    table = json.loads((out / "results.json").read_text())
+    assert sorted(r["params"]["alpha"] for r in table) == [0.1, 0.2, 0.3, 0.4, 0.5, 0.6]
+    assert all(r["status"] == "ok" for r in table)
+    assert not glob.glob(str(out / "cases" / "*.lock")) and not glob.glob(str(out / "cases" / ".tmp-*"))
+    # a second sweep with another grid into the same directory: the table holds both grids
+    r = subprocess.run(sphlab_cmd(*SWEEP, "--set", "t_end=0.01", "--alpha", "0.7", "--out", str(out),
+                                  "--workers", "1"), capture_output=True, text=True, env=env(), timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert len(json.loads((out / "results.json").read_text())) == 7
+    assert len((out / "results.csv").read_text().strip().splitlines()) == 1 + 7
+
+
+def test_a_claim_of_a_dead_process_is_taken_over_and_a_live_one_is_not(tmp_path):
+    from sphlab.sweep import Sweep, case_id
+    sw = Sweep("hydrostatic", [{"alpha": 0.1}], str(tmp_path), base={"L0": 0.04, "t_end": 0.01}, scheduler="serial")
+    (tmp_path / "cases").mkdir()
+    cid = case_id("hydrostatic", sw.full_cases[0])
+    dead = subprocess.Popen([sys.executable, "-c", "pass"])
+    dead.wait()
+    import socket
+    lock = tmp_path / "cases" / f"{cid}.lock"
+    lock.write_text(json.dumps({"pid": dead.pid, "host": socket.gethostname()}))
+    assert sw._claim(cid) and json.loads(lock.read_text())["pid"] == os.getpid()
+    lock.write_text(json.dumps({"pid": os.getppid(), "host": socket.gethostname()}))
+    assert not sw._claim(cid)
+
+
+def test_a_worker_killed_with_sigkill_is_recorded_and_the_sweep_completes(tmp_path):
+    out = tmp_path / "K"
+    p = subprocess.Popen(sphlab_cmd(*SWEEP, "--set", "t_end=0.05", "--alpha", "0.1,0.2,0.3", "--out", str(out),
+                                    "--workers", "2"), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                         env=env())
+    pids = _wait_for(lambda: _worker_pids(out), 60)
+    assert pids, "no worker appeared"
+    victim = next(iter(pids.values()))
+    os.kill(victim, signal.SIGKILL)
+    o, e = p.communicate(timeout=180)
+    assert p.returncode == 1, e                      # one case failed (its worker died), the rest ok
+    assert "Traceback" not in e
+    table = json.loads((out / "results.json").read_text())
+    assert len(table) == 3
+    died = [r for r in table if r["status"] == "failed"]
+    assert len(died) == 1 and "WorkerDied" in died[0]["error"] and "SIGKILL" in died[0]["error"]
+    assert sum(r["status"] == "ok" for r in table) == 2
+
+
+def test_sigterm_stops_a_sweep_and_leaves_no_process_behind(tmp_path):
+    out = tmp_path / "T"
+    p = subprocess.Popen(sphlab_cmd(*SWEEP, "--set", "t_end=5", "--alpha", "0.1,0.2,0.3", "--out", str(out),
+                                    "--workers", "2"), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                         env=env())
+    assert _wait_for(lambda: len(_worker_pids(out)) == 2, 60), "the workers did not start"
+    family = _children(p.pid)
+    assert set(_worker_pids(out).values()) <= family
+    p.send_signal(signal.SIGTERM)
+    o, e = p.communicate(timeout=30)
+    assert p.returncode == 143, e
+    line = one_line(e.split("\n", 1)[1] if e.startswith("sweep ") else e)
+    assert "stopped by SIGTERM" in line and "rerun the same command" in line
+    assert _wait_for(lambda: not any(_alive(c) for c in family), 10), [c for c in family if _alive(c)]
+    assert not glob.glob(str(out / "cases" / "*.lock"))
+    assert json.loads((out / "results.json").read_text()) == []
