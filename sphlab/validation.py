@@ -153,7 +153,7 @@ def neighbour_memory(particles, radius: float, n_groups: int = 1) -> float:
     d = particles.dim
     vol = float(np.median(particles.m / particles.rho))
     ball = {1: 2.0 * radius, 2: _m.pi * radius ** 2, 3: 4.0 / 3.0 * _m.pi * radius ** 3}[d]
-    per = ball / vol if vol > 0 and _m.isfinite(vol) else 0.0
+    per = min(ball / vol, particles.n - 1) if vol > 0 and _m.isfinite(vol) else 0.0
     return 0.5 * particles.n * per * PAIR_BYTES * n_groups
 
 

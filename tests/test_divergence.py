@@ -36,6 +36,7 @@ def dt_limit(**kw) -> float:
 def test_too_large_dt_raises_with_last_good_snapshot(tmp_path, integrator):
     limit = dt_limit(integrator=integrator)
     s = hydrostatic(integrator=integrator, dt=20 * limit)
+    s.timestep.max_ratio = None          # past the refusal factor on purpose: the run must blow up
     s.output_dir = str(tmp_path)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", TimeStepWarning)
@@ -72,8 +73,10 @@ def test_stable_run_passes_every_check():
     assert idx is not None and idx.size == 0            # the check ran (fs pairs exist) and found nothing
 
 
-def test_cli_exits_3_with_one_line(tmp_path, capsys):
+def test_cli_exits_3_with_one_line(tmp_path, capsys, monkeypatch):
     from sphlab.cli import main
+    from sphlab.timestep import TimeStep
+    monkeypatch.setattr(TimeStep, "_over", lambda self, dt_lim, lim: "")   # let 20 x the limit run, to blow up
     limit = dt_limit()
     with warnings.catch_warnings():
         warnings.simplefilter("always", TimeStepWarning)

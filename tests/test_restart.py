@@ -185,6 +185,7 @@ def test_final_checkpoint_skipped_after_divergence(tmp_path):
     ck = Checkpointer(tmp_path, every=5)
     s.run(n_steps=5, callbacks=[ck])
     s.timestep.fixed = 50 * s.timestep.last_limits["cfl"]
+    s.timestep.max_ratio = None          # past the refusal factor on purpose: the run must blow up
     with pytest.raises(SimulationDiverged):
         s.run(n_steps=400, callbacks=[Checkpointer(tmp_path, every=1000)])
     arrays, _ = read_arrays(ck.path, kind="checkpoint")
@@ -262,7 +263,7 @@ def test_sigint_in_process_writes_checkpoint_and_raises(tmp_path):
 def test_cli_resume_with_other_particle_count_exits_2(tmp_path):
     from sphlab.cli import main
     out = str(tmp_path / "run")
-    assert main(["run", *SCENE[:-1], "--set", "t_end=0.003", "--out", out, "--checkpoint-every", "5",
+    assert main(["run", *SCENE[:-3], "--set", "t_end=0.003", "--out", out, "--checkpoint-every", "5",
                  "--no-progress"]) == 0
     assert main(["run", "hydrostatic", "--resume", out, "--set", "L0=0.025", "--no-progress"]) == 2
     assert main(["run", "dambreak", "--resume", out, "--no-progress"]) == 2      # another scene's checkpoint
