@@ -558,3 +558,37 @@ def test_sigterm_stops_a_sweep_and_leaves_no_process_behind(tmp_path):
     assert _wait_for(lambda: not any(_alive(c) for c in family), 10), [c for c in family if _alive(c)]
     assert not glob.glob(str(out / "cases" / "*.lock"))
     assert json.loads((out / "results.json").read_text()) == []
+
+
+# --- 8. the documented long-run figures are the committed data ---------------------------------------------------
+
+def test_stability_doc_long_run_table_is_long_run_json():
+    """docs/stability.md's long-run table quotes docs/stability/long_run.json, which its command writes."""
+    import re
+    doc = open(os.path.join(ROOT, "docs", "stability.md"), encoding="utf-8").read()
+    section = doc[doc.index("### Long run"):doc.index("## 5.")]
+    data = json.load(open(os.path.join(ROOT, "docs", "stability", "long_run.json")))
+    steps = re.search(r"--long-steps (\d+) --out docs/stability", section).group(1)
+    assert int(steps) == data["steps"] and f"{data['steps']} steps of the relaxed droplet" in section
+    assert f"{data['n_particles']} particles" in section and f"{data['relax_steps']} steps first" in section
+    assert f"from t = {1e3 * data['t_start']:.2g} ms to\n{1e3 * data['t_end']:.3g} ms" in section
+
+    def cell(label: str) -> str:
+        row = [ln for ln in section.splitlines() if ln.startswith(f"| {label}")]
+        assert len(row) == 1, label
+        return row[0].split("|")[2].strip()
+
+    def number(text: str, k: int = 0) -> float:
+        return float(re.findall(r"-?\d+(?:\.\d+)?(?:e[-+]?\d+)?", text)[k])
+
+    def two(v: float) -> float:          # the table's precision: two significant digits
+        return float(f"{v:.2g}")
+    e = cell("energy drift")
+    assert number(e, 0) == two(data["energy_drift_rel"]) and number(e, 1) == two(data["energy_max_dev_rel"])
+    assert number(cell("largest kinetic energy")) == two(data["ke_max"])
+    assert number(cell("largest momentum")) == two(data["momentum_max_rel"])
+    assert number(cell("mass drift")) == data["mass_drift_rel"]
+    assert number(cell("volume")) == two(data["volume_drift_rel"])
+    assert number(cell("escaped particles")) == data["escaped_max"]
+    assert number(cell("smallest fluid")) == two(data["min_r_L0_min"])
+    assert cell("failures") == ("none" if not data["failure"] else data["failure"])
