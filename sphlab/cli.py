@@ -69,8 +69,7 @@ def _resume_scene(cls, args):
 
     Refuses (SnapshotError, exit 2) a missing/corrupted checkpoint or one of another scene.
     """
-    import os
-    from .errors import ParameterError, SnapshotError
+    from .errors import SnapshotError
     from .io import checkpoint_path, read_checkpoint_meta
     if args.out and os.path.abspath(args.out) != os.path.abspath(args.resume):
         raise SnapshotError(f"--resume {args.resume} continues in that directory; drop --out {args.out}")

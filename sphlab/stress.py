@@ -683,7 +683,8 @@ def cmd_stress(args) -> int:
         raise ParameterError(f"--n-ref must be >= 1, got {n_ref}")
     if args.long_steps < 1:
         raise ParameterError(f"--long-steps must be >= 1, got {args.long_steps}")
-    os.makedirs(args.out, exist_ok=True)
+    from .io import check_output_dir
+    check_output_dir(args.out)          # before minutes of runs, not after them
     log = (lambda m: print(m, file=sys.stderr, flush=True))
     summary: dict = {"out": args.out}
     t_all = _time.perf_counter()

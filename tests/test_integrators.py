@@ -90,8 +90,8 @@ def oscillator_error(integrator: str, dt: float, omega=2 * np.pi, amp=1e-3) -> f
     c = np.array([0.5, 0.5])
     P = Particles.create((c + [amp, 0.0])[None, :], mass=1e-3, rho0=RHO0)
     s = Solver(P, make_kernel("cubic", 1e-3, 2), [Spring(omega, c)], TaitEOS(RHO0, 1.0),
-               integrator=integrator, timestep=TimeStep(fixed=dt), checks=None)
-    err = []
+               integrator=integrator, timestep=TimeStep(fixed=dt, max_ratio=None), checks=None)
+    err = []         # (one particle: the CFL limit of h/c means nothing here, the spring sets the accuracy)
 
     def record(sv):
         exact = c + amp * np.array([np.cos(omega * sv.t), 0.0])
@@ -134,7 +134,8 @@ def test_adaptive_step_is_the_minimum_limit_times_safety():
 def test_fixed_step_above_the_limit_warns_once():
     P = periodic_box(seed=2, speed=0.1)
     s = Solver(P, make_kernel("gaussian", 1.3 * L0, 2), [PressureGradient()], TaitEOS(RHO0, C0),
-               boundaries=[Periodic(0, 0.0, N * L0), Periodic(1, 0.0, N * L0)], timestep=TimeStep(fixed=1e-4))
+               boundaries=[Periodic(0, 0.0, N * L0), Periodic(1, 0.0, N * L0)],
+               timestep=TimeStep(fixed=1e-4, max_ratio=None))         # warn only, no refusal
     with pytest.warns(TimeStepWarning, match="exceeds the computed limit") as rec:
         s.run(n_steps=3)
     assert len([w for w in rec if issubclass(w.category, TimeStepWarning)]) == 1
