@@ -91,6 +91,7 @@ def _worker_main(conn, parent: int, scene: str, params: dict, out_dir: str | Non
     _die_with_parent()
     if os.getppid() != parent:          # the parent died before the request above took effect
         os._exit(1)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)   # a Ctrl-C reaches the whole group: the parent stops us
     rec = run_case(scene, params, out_dir, keep_dir)
     conn.send(rec)
     conn.close()
@@ -562,9 +563,19 @@ class Sweep:
             except (ImportError, OSError):
                 pass
             records = []
+            cache = self.__dict__.setdefault("_table_cache", {})
             for name in sorted(os.listdir(cases_dir)) if os.path.isdir(cases_dir) else []:
                 if name.endswith(".json") and not name.startswith("."):
-                    rec = self._read(os.path.join(cases_dir, name))
+                    path = os.path.join(cases_dir, name)
+                    try:
+                        st = os.stat(path)
+                    except OSError:
+                        continue
+                    key = (st.st_mtime_ns, st.st_size, st.st_ino)
+                    hit = cache.get(name)
+                    if hit is None or hit[0] != key:        # read a case file again only when it changed
+                        hit = cache[name] = (key, self._read(path))
+                    rec = hit[1]
                     if isinstance(rec, dict) and "id" in rec and "status" in rec:
                         records.append(rec)
             records.sort(key=_sort_key)

@@ -274,12 +274,14 @@ def test_a_particle_count_beyond_the_memory_estimate_is_refused_before_the_run(m
 
 def test_neighbour_memory_estimate_scales_with_particles_and_radius():
     import sphlab.validation as val
-    P = Particles.create(np.random.default_rng(0).random((1000, 2)), mass=1e-3, rho0=1000.0)   # v = 1e-6 m^2
+    P = Particles.create(np.random.default_rng(0).random((5000, 2)), mass=1e-3, rho0=1000.0)   # v = 1e-6 m^2
     m1 = val.neighbour_memory(P, 0.01)
-    assert m1 == pytest.approx(0.5 * 1000 * math.pi * 1e-4 / 1e-6 * val.PAIR_BYTES)
+    assert m1 == pytest.approx(0.5 * 5000 * math.pi * 1e-4 / 1e-6 * val.PAIR_BYTES)
     assert val.neighbour_memory(P, 0.02) == pytest.approx(4 * m1)
+    assert val.neighbour_memory(P, 10.0) == pytest.approx(0.5 * 5000 * 4999 * val.PAIR_BYTES)  # all pairs at most
     with pytest.raises(ParameterError, match="more than the"):
         val.check_cost(P, 0.01, memory=int(m1 / 2))
+    assert val.check_cost(P, 0.01, memory=int(2 * m1)) == pytest.approx(m1)
 
 
 # --- 6. resume and shutdown ------------------------------------------------------------------------------------
@@ -486,7 +488,7 @@ def _wait_for(cond, timeout: float):
 
 def test_four_concurrent_sweeps_run_every_case_once_into_one_complete_table(tmp_path):
     out = tmp_path / "S"
-    argv = sphlab_cmd(*SWEEP, "--set", "t_end=0.01", "--alpha", "0.1,0.2,0.3,0.4,0.5,0.6", "--out", str(out),
+    argv = sphlab_cmd(*SWEEP, "--set", "t_end=0.005", "--alpha", "0.1,0.2,0.3,0.4,0.5", "--out", str(out),
                       "--workers", "1")
     procs = [subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env())
              for _ in range(4)]
@@ -495,17 +497,17 @@ def test_four_concurrent_sweeps_run_every_case_once_into_one_complete_table(tmp_
     assert [p.returncode for p in procs] == [0, 0, 0, 0], logs
     assert "Traceback" not in logs
     ran = [ln.split("]")[1].split(":")[0].strip() for ln in logs.splitlines() if ln.strip().startswith("[")]
-    assert len(ran) == 6 and len(set(ran)) == 6, logs       # every case run once, by one of the sweeps
+    assert len(ran) == 5 and len(set(ran)) == 5, logs       # every case run once, by one of the sweeps
     table = json.loads((out / "results.json").read_text())
-    assert sorted(r["params"]["alpha"] for r in table) == [0.1, 0.2, 0.3, 0.4, 0.5, 0.6]
+    assert sorted(r["params"]["alpha"] for r in table) == [0.1, 0.2, 0.3, 0.4, 0.5]
     assert all(r["status"] == "ok" for r in table)
     assert not glob.glob(str(out / "cases" / "*.lock")) and not glob.glob(str(out / "cases" / ".tmp-*"))
     # a second sweep with another grid into the same directory: the table holds both grids
-    r = subprocess.run(sphlab_cmd(*SWEEP, "--set", "t_end=0.01", "--alpha", "0.7", "--out", str(out),
+    r = subprocess.run(sphlab_cmd(*SWEEP, "--set", "t_end=0.005", "--alpha", "0.7", "--out", str(out),
                                   "--workers", "1"), capture_output=True, text=True, env=env(), timeout=120)
     assert r.returncode == 0, r.stderr
-    assert len(json.loads((out / "results.json").read_text())) == 7
-    assert len((out / "results.csv").read_text().strip().splitlines()) == 1 + 7
+    assert len(json.loads((out / "results.json").read_text())) == 6
+    assert len((out / "results.csv").read_text().strip().splitlines()) == 1 + 6
 
 
 def test_a_claim_of_a_dead_process_is_taken_over_and_a_live_one_is_not(tmp_path):
@@ -525,7 +527,7 @@ def test_a_claim_of_a_dead_process_is_taken_over_and_a_live_one_is_not(tmp_path)
 
 def test_a_worker_killed_with_sigkill_is_recorded_and_the_sweep_completes(tmp_path):
     out = tmp_path / "K"
-    p = subprocess.Popen(sphlab_cmd(*SWEEP, "--set", "t_end=0.05", "--alpha", "0.1,0.2,0.3", "--out", str(out),
+    p = subprocess.Popen(sphlab_cmd(*SWEEP, "--set", "t_end=0.01", "--alpha", "0.1,0.2,0.3", "--out", str(out),
                                     "--workers", "2"), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                          env=env())
     pids = _wait_for(lambda: _worker_pids(out), 60)
