@@ -622,8 +622,8 @@ class Solver:
 
         Before the first step the state must be finite (else
         ``SimulationDiverged``, quantity ``"finite state"``) and a fixed time
-        step must not exceed the computed limit by more than
-        :data:`~sphlab.timestep.FIXED_DT_MAX_RATIO` (``ParameterError``).
+        step must not exceed the computed limit by more than the factor of
+        ``sphlab.timestep.FIXED_DT_MAX_RATIO`` (else ``ParameterError``).
 
         Raises
         ------
