@@ -71,6 +71,7 @@ def build(cls, params, dt, t_sim):
 
 def run_case(cls, params, dt, t_sim):
     solver = build(cls, params, dt, t_sim)
+    solver.timestep.max_ratio = None          # this scan probes steps beyond the refusal factor on purpose
     solver.derivatives()
     lim = solver.timestep.limits(solver.ctx, solver.derivatives()[0], solver.forces)
     n = int(np.ceil(t_sim / dt))
