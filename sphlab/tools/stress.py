@@ -230,6 +230,7 @@ def run_factor(template, scene: str, integrator: str, factor: float, dt_limit: f
     s.integrator = make_integrator(integrator)
     s.timestep.fixed = factor * dt_limit
     s.timestep._warned = True                     # the sweep exceeds the limit on purpose
+    s.timestep.max_ratio = None                   # ... and must see what happens beyond the refusal factor
     s.checks = DivergenceCheck(rho_ratio=_density_bounds(s), max_mach=1.0, penetration=True)
     s.output_dir = None
     res = StabilityRun(scene, integrator, factor, factor * dt_limit, dt_limit, binding, t_sim, s.particles.n)
@@ -683,7 +684,8 @@ def cmd_stress(args) -> int:
         raise ParameterError(f"--n-ref must be >= 1, got {n_ref}")
     if args.long_steps < 1:
         raise ParameterError(f"--long-steps must be >= 1, got {args.long_steps}")
-    os.makedirs(args.out, exist_ok=True)
+    from .io import check_output_dir
+    check_output_dir(args.out)          # before minutes of runs, not after them
     log = (lambda m: print(m, file=sys.stderr, flush=True))
     summary: dict = {"out": args.out}
     t_all = _time.perf_counter()
