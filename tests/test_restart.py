@@ -8,6 +8,7 @@ the checkpoint, so the neighbour-list state matters.
 """
 from __future__ import annotations
 
+import numbers
 import os
 import signal
 import subprocess
@@ -295,7 +296,10 @@ def test_resumed_scene_keeps_what_its_observers_recorded(tmp_path, name, params,
     else:
         assert 0 < len(first.recorder.samples) < len(second.recorder.samples) == len(ref.recorder.samples)
     for k, v in straight.measured.items():
-        assert resumed.measured[k] == pytest.approx(v, rel=1e-12, nan_ok=True), k
+        if isinstance(v, numbers.Real) and not isinstance(v, bool):
+            assert resumed.measured[k] == pytest.approx(v, rel=1e-12, nan_ok=True), k
+        else:                                                # labels, flags, lists: exactly equal
+            assert resumed.measured[k] == v, k
 
 
 def test_resume_refuses_other_observers(tmp_path):
