@@ -1,4 +1,4 @@
-"""Does a larger time step give the same static contact angles? (issue #5, item 5)
+"""Does a larger time step give the same static contact angles?
 
 Runs the CI-sized sessile drop (:data:`sphlab.calibrate.SESSILE_PRESET`:
 0.6 mm², L0 = 25 µm, h = 3 L0, α2 = 5.69e-4 J, 3 ms, angles averaged over

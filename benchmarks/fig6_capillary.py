@@ -15,16 +15,16 @@ the substrate pushes a particle into itself) on the ``coarse`` preset
 leaves, whose angle is θs,a / θs,r); η* is the value at Table 1's L0, applied
 at 50 µm with the same slip length (Eq. 18: η* ≈ 0.0056 Pa·s there).
 Finished cases are skipped when the command is run again. The static start
-is one realization of a pinned meniscus (docs/dynamic_contact_angle.md, twelfth
-run): ``--seeds 1,2,3`` runs every case from three of them and fits each run
-against its own start. The experiment of the thirteenth run there (Ca to ≈ 0.1,
-three starts, ≈ 40 min on two cores):
+is one realization of a pinned meniscus (docs/dynamic_contact_angle.md, *Method*):
+``--seeds 1,2,3`` runs every case from three of them and fits each run
+against its own start. The experiment to Ca ≈ 0.1 from three starts (≈ 40 min
+on two cores):
 
     python benchmarks/fig6_capillary.py --out runs/fig6r --speeds 2e-4,1e-3,5e-3,2e-2,1e-1,3e-1,7e-1 \
         --ramp 5e-4 --min-samples 40 --seeds 1,2,3 --workers 2
 
 The same with ``--preset coarse_w74`` (the wall lattice at 0.74 L0, α2 = 5.3e-4 J) is the configuration that
-meets the issue's Fig. 6 criteria (twentieth run: 84 cases, 46 min on two cores).
+meets the Fig. 6 criteria (84 cases, 46 min on two cores; docs/dynamic_contact_angle.md).
 """
 from __future__ import annotations
 

@@ -4,10 +4,10 @@ For each configuration (droplet/kolmogorov parameters, e.g. ``c0=3,pair_D=0.0252
 the standard model) the script measures
 
 * γ(α1) over the paper's seven α1 (2e-5 … 5.5e-4 J) on 1.6 mm drops (R ≈ 35 L0; damped from t = 0, which
-  the stiff c0 = 3 m/s pair force needs, window 0.65–0.9 ms) and the linear fit's k, b and R² (the issue's
+  the stiff c0 = 3 m/s pair force needs, window 0.65–0.9 ms) and the linear fit's k, b and R² (the
   criterion: R² ≥ 0.99);
 * whether it is a liquid: the 30 × 30 square relaxing undamped for 0.8 ms (circularity, boundary spread in
-  L0; the issue's criterion: ≥ 0.97 and < 1.5 L0) and the yield stress bracketed on the ladder of
+  L0; the criterion: ≥ 0.97 and < 1.5 L0) and the yield stress bracketed on the ladder of
   ``yield_stress.py`` (Kolmogorov flow, 24 L0 box), with its figure of merit τ_lo·R/γ for the paper's
   sessile drop (R = 1.26 mm);
 

@@ -1,4 +1,4 @@
-"""Speed-up of each NumPy-path optimisation on the issue's reference block (and numba beside it).
+"""Speed-up of each NumPy-path optimisation on the reference block (and numba beside it).
 
 The reference case: 3 600 fluid particles (60 × 60, L0 = 25 µm, jittered),
 Gaussian kernel h = 3 L0 cut at 3h (≈ 220 neighbours), continuity density,
@@ -15,7 +15,7 @@ B  + pair geometry from contiguous per-component gathers, column-major
      ``dx``/``gradW``, one shared exponential for W and dW/dr
 C  + scatters one component at a time, no ``(n_pairs, d)`` temporaries
 D  + ``np.add.reduceat`` on the sorted ``i`` index; ``take`` row gathers in
-     the force classes (the state at the end of the first session)
+     the force classes
 G  + pair gathers shared by all terms of one evaluation
      (``StepContext.velocity_difference``: v_i − v_j per component, once;
      ``StepContext.pair_masses``: scalars when all masses are equal;
@@ -25,8 +25,7 @@ G  + pair gathers shared by all terms of one evaluation
 H  + pressure gradient and artificial viscosity fused into one scatter
      (:class:`~sphlab.forces.base.GradientForce`; the library default)
 H32 H with float32 pair geometry (``solver.neighbours.dtype = float32``)
-   (H: the end of the second session)
-I  + third session: ``r`` only when read (the Gaussian's terms use ``r²``),
+I  + ``r`` only when read (the Gaussian's terms use ``r²``),
      the compacted ``i`` keeps its runs (``SortedIndex.compress_runs``), the
      gradient scatter as ``(s·F)·dx`` without a ∇W array, the artificial
      viscosity with two passes fewer (−αh applied per particle); the default
@@ -203,10 +202,10 @@ def _d_F(self):
     return self._F
 
 
-# --- the state at the end of the second session (level H) -------------------------------------
+# --- the state of level H -------------------------------------------------------
 
 def _h_geometry(self, x, kernel, group):
-    """Session-2 geometry: r = sqrt(r²) eagerly, compacted i re-searched for its runs."""
+    """Level-H geometry: r = sqrt(r²) eagerly, compacted i re-searched for its runs."""
     i, j = self._cand[group]
     d = x.shape[1]
     dx = np.empty((d, i.size))
@@ -232,7 +231,7 @@ def _h_geometry(self, x, kernel, group):
 
 
 def _h_F(self):
-    """Session-2 Gaussian factor: from r, q = r/h, with the support check."""
+    """Level-H Gaussian factor: from r, q = r/h, with the support check."""
     from sphlab.kernels import Gaussian
     if self._F is None:
         if type(self.kernel) is Gaussian:
@@ -320,7 +319,7 @@ def patched(level: str):
             setattr_(dens_mod.ContinuityDensity, "update", _d_continuity)
             setattr_(visc_mod.ArtificialViscosity, "accelerate", _d_artificial)
             setattr_(pres_mod.PressureGradient, "accelerate", _d_pressure)
-        if level not in ("I", "I32", "N"):      # every level before this session's
+        if level not in ("I", "I32", "N"):      # every level before I
             setattr_(nbm.NeighbourSearch, "geometry", _old_geometry if level == "A" else _h_geometry)
             setattr_(ctx_mod.StepContext, "gather_i", staticmethod(_h_gather_i))
             setattr_(ctx_mod.StepContext, "gather_j", staticmethod(_h_gather_j))
@@ -343,7 +342,7 @@ VARIANTS = [
     ("D0", "D without Verlet reuse (skin = 0: rebuild every step)", {"skin": 0.0}),
     ("E", "D + float32 pair geometry", {"float32": True}),
     ("G", "+ shared per-evaluation gathers and v.x, Gaussian factor, min()", {"fuse": False}),
-    ("H", "+ pressure and AV fused in one scatter (end of session 2)", {}),
+    ("H", "+ pressure and AV fused in one scatter", {}),
     ("H32", "H + float32 pair geometry", {"float32": True}),
     ("I", "+ r when read, runs kept, (s F) dx, leaner AV (default)", {}),
     ("I32", "I + float32 pair quantities end to end (precision='float32')", {"float32": True}),

@@ -1,4 +1,4 @@
-"""Largest stable fixed Δt of the paper's model in sphlab (issue #5, item 5).
+"""Largest stable fixed Δt of the paper's model in sphlab.
 
 For each case a scene is built with a fixed time step Δt and run for the
 same simulated time; a run is *stable* when no divergence check fires:

@@ -1,6 +1,6 @@
 """A/B timings of the fast-path switches, each against itself turned off, round-robin in one process.
 
-On the issue's reference block (3 600 fluid particles, Gaussian h = 3 L0,
+On the reference block (3 600 fluid particles, Gaussian h = 3 L0,
 continuity density, pressure + AV, KDK), each switch is timed with two
 otherwise identical solvers taking turns, so that load on a shared machine
 hits both alike; the last accelerations are compared (the switches must not

@@ -1,4 +1,4 @@
-"""The issue's target figures, measured round-robin in one run (ms per step, medians).
+"""The performance target figures, measured round-robin in one run (ms per step, medians).
 
 * the reference block (3 600 fluid particles, Gaussian h = 3 L0, ≈ 220
   neighbours, continuity density, Tait, pressure gradient + AV): NumPy in

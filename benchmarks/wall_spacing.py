@@ -7,9 +7,9 @@ Each pair ``S:A`` is a wall lattice spacing S (units of L0, the scene's ``wall_s
 strength A (J, ``alpha2``; a denser lattice wets more per α2, so each spacing needs its own). Per pair and seed
 (the start's disorder) it reports the static advancing and receding angles the scene's quasi-static step leaves
 (``theta_start`` of a ``direction=advance`` and a ``direction=recede`` run: the two ends of the hysteresis
-window, docs/dynamic_contact_angle.md, *Model and resolution*) and, with ``--dip V``, θ − θs of the receding run
+window, docs/dynamic_contact_angle.md, *Method*) and, with ``--dip V``, θ − θs of the receding run
 at substrate speed V (m/s) without the interfacial force: on the 0.76 L0 lattice the receding line sticks and
-slips at 5–20 mm/s and its angle falls below the static one (the fourteenth run there), which the Fig. 6
+slips at 5–20 mm/s and its angle falls below the static one (*Wall models compared* there), which the Fig. 6
 criterion "without F_vis within ±4°" does not allow.
 
 The cases run as a :class:`sphlab.sweep.Sweep` in ``--out`` (finished ones are skipped on a re-run); the table is

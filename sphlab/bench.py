@@ -15,7 +15,7 @@ gets
   ρ g (H − y), dam-break front vs Martin & Moyce …), with that run's wall
   time: the points of the run-time-vs-error (Pareto) plot.
 
-Also the issue's reference block (3 600 fluid particles, Gaussian kernel,
+Also the reference block (3 600 fluid particles, Gaussian kernel,
 h = 3 L0 cut at 3h, continuity density, Tait, pressure gradient + artificial
 viscosity), and "only the work the scene needs": the same block with forces
 it does not need (a wall force with no walls, zero coefficients, a wall no
@@ -170,7 +170,7 @@ def peak_memory(build, steps: int = 2) -> float:
 def block_solver(n_side: int = 60, kernel: str = "gaussian", h_factor: float = 3.0, backend: str = "auto",
                  extra_forces=(), wall: str | None = None, L0: float = 2.5e-5, c0: float = 3.0, dim: int = 2,
                  seed: int = 1, precision: str = "float64"):
-    """The issue's reference case: a block of ``n_side^dim`` fluid particles, one WCSPH step.
+    """The reference case: a block of ``n_side^dim`` fluid particles, one WCSPH step.
 
     Continuity density, Tait EOS (ρ0 = 1000, c0 = 3 m/s, χ = 7), pressure
     gradient + artificial viscosity (α = 1), fixed Δt = 4.15e-7 s (Table 1),

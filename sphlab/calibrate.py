@@ -37,7 +37,7 @@ DROPLET_PRESET = {"start": "circle", "side": 1.325e-3, "damp_start": 5e-5, "damp
                   "measure_start": 5.5e-4, "t_end": 7.5e-4}
 #: the paper's seven α1 values of Fig. 3b (J)
 PAPER_ALPHA1 = (2e-5, 1e-4, 2e-4, 3e-4, 4e-4, 5.42e-4, 5.5e-4)
-#: the issue's liquidity check: a 30 × 30 square at L0 = 25 µm relaxing undamped for 0.8 ms (circularity, spread)
+#: the liquidity check: a 30 × 30 square at L0 = 25 µm relaxing undamped for 0.8 ms (circularity, spread)
 SQUARE_PRESET = {"side": 30 * 2.5e-5, "start": "square", "damping": 0.0, "measure_start": 7e-4, "t_end": 8e-4,
                  "sample_every": 20}
 #: the linearity protocol of γ(α1) (docs/model.md §4): 1.6 mm circle drops (R ≈ 35 L0) damped from t = 0 — at
@@ -135,7 +135,7 @@ def calibrate_surface_tension(alphas, out_dir: str | None = None, plot: bool = T
     t0 = time.perf_counter()
     params = {**DROPLET_PRESET, **scene_params}
     from .scenes import get_scene
-    # every drop's parameters checked before the first run (alpha1 = 0 under c0_rule = cohesion, a rescaled c0
+    # every drop's parameters checked before any drop runs (alpha1 = 0 under c0_rule = cohesion, a rescaled c0
     # out of range): a bad last alpha1 must not cost the others
     checked = [get_scene("droplet")(**{**params, "alpha1": a}) for a in alphas]
     p = checked[0].p

@@ -238,7 +238,7 @@ def power_law(cases: list[CaseSamples], direction: str, eta_star: float, theta_s
     ``reference="start"`` measures every run against the static angle of its own start (``theta_start`` of a
     ``start="quasi_static"`` run) instead of one θs for all: runs from several realizations of the static
     meniscus (e.g. seeds of the initial disorder) sit at static angles that differ by more than the rate
-    dependence (docs/dynamic_contact_angle.md, twelfth run), and against a pooled θs that difference would be
+    dependence (docs/dynamic_contact_angle.md, *Method*), and against a pooled θs that difference would be
     fitted as Δcos. The returned θs is then the mean of the starts' angles.
 
     θs defaults to :func:`quasi_static` over the cases of that direction and

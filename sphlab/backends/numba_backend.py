@@ -385,7 +385,7 @@ def _wcsph_pass_2d(I, J, F, bounds, counts, x, m, rho, pr, c, v, h, fl, fp, acc_
 
     The same expressions in the same order as the general pass (results agree
     to round-off; tested), without its per-pair tests of flags, dimension and
-    periodicity: ≈ 15 % faster on the issue's reference block.
+    periodicity: ≈ 15 % faster on the reference block.
     """
     nt = bounds.size - 1
     doP = fl[0] != 0

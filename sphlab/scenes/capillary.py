@@ -48,12 +48,12 @@ PRESETS = {
     "coarse": {"L0": 5.0e-5, "h_factor": 3.0},
     # the coarse tube with smooth walls (no lattice corrugation: Eq. 19 is the only tangential wall force) and the
     # alpha2 that puts their static meniscus at the middle of the paper's hysteresis window (57.7-67.3 deg from
-    # seeds 1-5; paper 59.8 / 69.5): docs/dynamic_contact_angle.md, fifteenth run
+    # seeds 1-5; paper 59.8 / 69.5): docs/dynamic_contact_angle.md, *Wall models compared*
     "coarse_smooth": {"L0": 5.0e-5, "h_factor": 3.0, "wall_model": "smooth", "alpha2": 6.4e-4},
     # the coarse tube with its wall lattice at 0.74 L0 (the substrate stays at W/32 = 0.75 L0) and an alpha2 for
     # it: a static hysteresis of 4-8 deg (three starts), and without F_vis a receding dip of at most 2.9 deg where
     # the 0.76 L0 lattice's line sticks and slips (means 4-6 deg, single starts to 16, at 5-20 mm/s);
-    # docs/dynamic_contact_angle.md, twentieth run
+    # docs/dynamic_contact_angle.md, *The Fig. 6 experiment*
     "coarse_w74": {"L0": 5.0e-5, "h_factor": 3.0, "wall_spacing": 0.74, "alpha2": 5.3e-4},
     "tiny": {"L0": 7.5e-5, "h_factor": 3.0, "liquid_height": 1.2e-3, "travel": 2.0e-4},
 }
@@ -206,9 +206,9 @@ class Capillary(Scene):
 
         :func:`~sphlab.forces.viscosity.av_alpha_for_viscosity`: α = 16 η/(ρ0 h c)
         in 2D, the inverse of the switched AV's shear viscosity ρ0 α h c/16,
-        measured by Kolmogorov flow within 4 % (docs/model.md §6d). Until the
-        seventh session this used Monaghan's α h c/8, the viscosity of an AV
-        on every pair, which gave the liquid half the intended η.
+        measured by Kolmogorov flow within 4 % (docs/model.md §6d). Monaghan's
+        α h c/8, the viscosity of an AV on every pair, would give the liquid
+        half the intended η.
         """
         p = self.p
         if p.av_from_eta:
