@@ -8,7 +8,6 @@ the checkpoint, so the neighbour-list state matters.
 """
 from __future__ import annotations
 
-import numbers
 import os
 import signal
 import subprocess
@@ -295,10 +294,11 @@ def test_resumed_scene_keeps_what_its_observers_recorded(tmp_path, name, params,
         assert b == getattr(ref, series).data
     else:
         assert 0 < len(first.recorder.samples) < len(second.recorder.samples) == len(ref.recorder.samples)
+    number = lambda a: isinstance(a, (int, float)) and not isinstance(a, bool)   # noqa: E731
     for k, v in straight.measured.items():
-        if isinstance(v, numbers.Real) and not isinstance(v, bool):
+        if number(v) or (isinstance(v, list) and v and all(number(a) for a in v)):
             assert resumed.measured[k] == pytest.approx(v, rel=1e-12, nan_ok=True), k
-        else:                                                # labels, flags, lists: exactly equal
+        else:                                  # strings, flags, None, the warnings: the same object
             assert resumed.measured[k] == v, k
 
 
