@@ -511,7 +511,7 @@ def test_four_concurrent_sweeps_run_every_case_once_into_one_complete_table(tmp_
 
 
 def test_a_claim_of_a_dead_process_is_taken_over_and_a_live_one_is_not(tmp_path):
-    from sphlab.sweep import Sweep, case_id
+    from sphlab.studies.sweep import Sweep, case_id
     sw = Sweep("hydrostatic", [{"alpha": 0.1}], str(tmp_path), base={"L0": 0.04, "t_end": 0.01}, scheduler="serial")
     (tmp_path / "cases").mkdir()
     cid = case_id("hydrostatic", sw.full_cases[0])
