@@ -35,6 +35,7 @@ import re
 import sys
 import tempfile
 import textwrap
+import time
 import types
 
 import numpy as np
@@ -385,12 +386,18 @@ class NumbaEngine:
     Attributes
     ----------
     threads : int or None
-        Threads for the loops (None: numba's default, all cores).
+        Threads for the loops. None (default): each loop is timed on one
+        thread and on all of them for its first calls (and again every
+        :attr:`REPROBE` calls) and runs on the faster — on a loaded machine a
+        parallel region can wait longer for its threads than it saves. The
+        result is the same for any count.
     sources : dict
         The generated module's text per pair group (what runs).
     """
 
     name = "numba"
+    #: calls of a loop between two re-timings of its thread count (threads=None)
+    REPROBE = 200
 
     def __init__(self, solver) -> None:
         import numba  # noqa: F401 - fail here, not mid-run
@@ -400,6 +407,7 @@ class NumbaEngine:
         self._loops: dict = {}
         self._buffers: dict = {}
         self._kernel_state: dict = {}
+        self._timing: dict = {}
 
     def _loop(self, group: str, terms, dim: int, periodic: bool, kernel):
         key = (group, tuple(id(t) for t in terms), dim, periodic)
@@ -410,6 +418,28 @@ class NumbaEngine:
             hit = self._loops[key] = (module.loop, module.loop_serial, plan)
             self.sources[group if group not in self.sources else f"{group}:{len(self.sources)}"] = src
         return hit
+
+    def _choose_threads(self, loop, top: int) -> int:
+        """1 or ``top`` threads for this call of ``loop``: alternate while probing, then the faster."""
+        rec = self._timing.setdefault(id(loop), {"calls": 0, 1: [], top: [], "best": None})
+        if top == 1:
+            return 1
+        if rec["best"] is None or rec["calls"] % self.REPROBE < 6:
+            return 1 if rec["calls"] % 2 else top
+        return rec["best"]
+
+    def _record(self, loop, threads: int, seconds: float, filled: bool) -> None:
+        rec = self._timing.get(id(loop))
+        if rec is None or threads not in rec:
+            return
+        rec["calls"] += 1
+        if rec["calls"] % self.REPROBE <= 6 and not filled:       # a filling call does more work: not comparable
+            rec[threads] = (rec[threads] + [seconds])[-3:]
+        if rec["calls"] % self.REPROBE == 6 or rec["best"] is None and all(len(v) for k, v in rec.items()
+                                                                          if isinstance(k, int)):
+            keys = [k for k in rec if isinstance(k, int)]
+            if all(rec[k] for k in keys):
+                rec["best"] = min(keys, key=lambda k: sorted(rec[k])[len(rec[k]) // 2])
 
     def _kernel_cache(self, group, I, x, kernel, plan):
         """Per-pair kernel values of ``group`` at positions ``x``: the arrays and whether this loop fills them.
@@ -467,15 +497,22 @@ class NumbaEngine:
         min_c = self._buffer((group, "min"), (nc, max(n_min, 1)))
         import numba
         before = numba.get_num_threads()
-        if self.threads:
-            numba.set_num_threads(max(1, min(int(self.threads), numba.config.NUMBA_NUM_THREADS)))
-        if nc == 1:
-            loop = loop_serial
+        top = numba.config.NUMBA_NUM_THREADS
+        threads = max(1, min(int(self.threads), top)) if self.threads else self._choose_threads(loop, top)
+        if nc == 1 or threads == 1:
+            loop_run = loop_serial
+        else:
+            loop_run = loop
+            numba.set_num_threads(threads)
         KW, KF, fillW, fillF = self._kernel_cache(group, I, P.x, ctx.kernel, plan)
+        t0 = time.perf_counter()
         try:
-            loop(I, J, bounds, P.x, per_L, per_iL, P.v, vg, nrm, Q, prm, acc_c, sum_c, min_c, KW, KF, fillW, fillF)
+            loop_run(I, J, bounds, P.x, per_L, per_iL, P.v, vg, nrm, Q, prm, acc_c, sum_c, min_c, KW, KF, fillW,
+                     fillF)
         finally:
             numba.set_num_threads(before)
+        if not self.threads:
+            self._record(loop, threads, time.perf_counter() - t0, fillW or fillF)
         if any(t.kind == "acc" for t in terms):
             acc += acc_c.sum(axis=0)
         k_sum = k_min = 0

@@ -57,7 +57,7 @@ __all__ = ["evaluation_velocity", "force_virials", "kinetic_pressure", "mechanic
 VELOCITIES = ("evaluation", "current")
 
 
-def force_virials(solver, velocities: str = "evaluation") -> dict[str, np.ndarray]:
+def force_virials(solver, velocities: str = "evaluation", only=None) -> dict[str, np.ndarray]:
     """Per-particle virial ``½ Σ_j r_ij·F_ij`` of each liquid–liquid pair force at the solver's current state.
 
     Every active force that reads fluid–fluid pairs gives its own pair terms
@@ -78,6 +78,8 @@ def force_virials(solver, velocities: str = "evaluation") -> dict[str, np.ndarra
         Read the velocity-dependent forces with the velocities of the last
         evaluation (default: as exerted) or with the current ``particles.v``
         (the end-of-step velocities; biased under a thermostat, for comparison).
+    only : iterable of Force, optional
+        Sum only these of the solver's forces (default: every one).
 
     Returns
     -------
@@ -94,7 +96,8 @@ def force_virials(solver, velocities: str = "evaluation") -> dict[str, np.ndarra
     ctx = solver.ctx
     if ctx is None:
         raise ParameterError("force_virials needs a solver that has evaluated its forces (take a step first)")
-    forces = [f for f in solver.forces if "ff" in f.groups and f.active]
+    forces = [f for f in solver.forces if "ff" in f.groups and f.active
+              and (only is None or any(f is g for g in only))]
     if not forces:
         return {}
     if ctx.t != solver.t:

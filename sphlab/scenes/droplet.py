@@ -81,9 +81,10 @@ def bulk_pressure(solver, center, radius: float, depth: float, method: str = "eo
     V = float(vol.sum())
     p_eos = float(np.sum(vol * P.p[:nf][m]) / V)
     p_kin = kinetic_pressure(P, m, V, evaluation_velocity(solver))
-    if any(isinstance(f, PairwiseForce) for f in solver.forces):
+    pair_forces = [f for f in solver.forces if isinstance(f, PairwiseForce)]
+    if pair_forces:
         from ..measure.virial import force_virials
-        vir = force_virials(solver).get("PairwiseForce")
+        vir = force_virials(solver, only=pair_forces).get("PairwiseForce")
         p_vir = 0.0 if vir is None else float(vir[m].sum() / (P.dim * V))
     else:
         p_vir = 0.0    # no pair force (the solver drops one with alpha1 = 0): the EOS pressure is all there is
