@@ -135,8 +135,7 @@ def cmd_run(args) -> int:
     if not args.json:
         print(f"scene {res.scene}: {res.n_particles} particles, {res.steps} steps to t = {res.t_end:.4g} s "
               f"in {res.wall_seconds:.1f} s wall ({1e3 * res.wall_seconds / max(res.steps, 1):.2f} ms/step)")
-        for k, v in res.measured.items():
-            print(f"  {k:<28} {_fmt(v)}")
+        print(res.report())
         if res.out_dir:
             print(f"  output in {res.out_dir}")
     else:

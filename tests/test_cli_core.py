@@ -89,7 +89,7 @@ def test_run_prints_measurements(capsys):
     code, out, err = run_cli(capsys, ["run", "hydrostatic", "--no-progress", *TINY])
     assert code == 0
     assert out.startswith("scene hydrostatic:")
-    assert "pressure_error_max" in out
+    assert "largest |p - rho g (H - y)| / (rho g H) in the bulk" in out
 
 
 def test_list_shows_core_scenes_with_units(capsys):

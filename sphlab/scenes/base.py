@@ -129,6 +129,174 @@ class Params(dict):
             raise AttributeError(name) from None
 
 
+@dataclass(frozen=True)
+class Quantity:
+    """How a person reads one measured quantity: its label, SI unit and the paper's value where it has one.
+
+    Parameters
+    ----------
+    key : str
+        The key in :attr:`RunResult.measured` (the JSON field).
+    label : str
+        A short description ("surface tension γ by Young–Laplace").
+    unit : str
+        SI unit of the stored value ("" for a pure number).
+    spread : str, optional
+        Key of the ± figure printed beside the value (same unit).
+    paper : float, optional
+        The paper's (or the reference's) value, in ``unit``.
+    source : str
+        Where that value comes from ("Table 1").
+    when : tuple of (str, float)
+        Scene parameters at which ``paper`` holds (e.g. ``(("alpha1", 5.42e-4),)``); elsewhere it is not shown.
+    scale, shown_unit : float, str
+        The printed value is ``value * scale`` in ``shown_unit`` (e.g. 1e3 and "mm" for a length in m);
+        the JSON keeps the SI value.
+    """
+
+    key: str
+    label: str
+    unit: str = ""
+    spread: str | None = None
+    paper: float | None = None
+    source: str = ""
+    when: tuple = ()
+    scale: float = 1.0
+    shown_unit: str | None = None
+
+    def paper_value(self, params: dict) -> float | None:
+        """The paper's value at these scene parameters, or None (no value, or other parameters)."""
+        if self.paper is None:
+            return None
+        for name, value in self.when:
+            have = params.get(name)
+            if isinstance(value, str) or isinstance(have, str):
+                if have != value:
+                    return None
+            elif have is None or not math.isclose(float(have), float(value), rel_tol=1e-9, abs_tol=0.0):
+                return None
+        return self.paper
+
+
+def settling_check(t, values, window: tuple[float, float], label: str, unit: str = "", *,
+                   rel: float | None = None, abs_tol: float | None = None, min_samples: int = 5) -> list[str]:
+    """Why the samples of a measurement window do not make a settled result (``[]`` when they do).
+
+    Parameters
+    ----------
+    t, values : array-like
+        Sample times (s) and values (``unit``), the samples taken in the window.
+    window : (float, float)
+        The measurement window ``[start, end]`` (s) the run was asked for.
+    label, unit : str
+        Name and SI unit of the quantity, for the messages.
+    rel, abs_tol : float, optional
+        Tolerance: ``max(rel * |mean|, abs_tol)`` (``unit``). The result is not settled when the error of the
+        mean of the samples (block averages: they are correlated) exceeds it, or when the means of the window's
+        two halves differ by more than it (a drift).
+    min_samples : int
+        Fewer samples than this in the window cannot show either.
+
+    Returns
+    -------
+    list of str
+        One sentence per failed criterion, each saying what to change.
+    """
+    from ..measure.stats import block_sem
+    t = np.asarray(t, dtype=float)
+    v = np.asarray(values, dtype=float)
+    ok = np.isfinite(v)
+    t, v = t[ok], v[ok]
+    start, end = window
+    u = f" {unit}" if unit else ""
+    if v.size == 0 or t.max() < start * (1 - 1e-12):
+        return [f"the run ended before its measurement window [{start:.4g}, {end:.4g}] s: {label} is read from "
+                "its last state, not averaged; run to t_end > measure_start"]
+    if v.size < min_samples:
+        return [f"only {v.size} sample(s) of {label} in the window [{start:.4g}, {end:.4g}] s (at least "
+                f"{min_samples} are needed to see whether it settled): lengthen the window or sample more often"]
+    mean = float(v.mean())
+    tol = max(rel * abs(mean) if rel else 0.0, abs_tol or 0.0)
+    out = []
+    sem = block_sem(v) if v.size >= 16 else float(v.std(ddof=1) / math.sqrt(v.size))
+    if sem > tol:
+        out.append(f"{label} = {mean:.4g}{u} is uncertain by ± {sem:.2g}{u} (error of the mean over "
+                   f"{v.size} samples; tolerance {tol:.2g}{u}): lengthen the window (measure_start, t_end)")
+    half = v.size // 2
+    drift = float(v[v.size - half:].mean() - v[:half].mean())
+    if abs(drift) > tol:
+        out.append(f"{label} drifts by {drift:+.2g}{u} between the halves of the window [{t[0]:.4g}, "
+                   f"{t[-1]:.4g}] s (tolerance {tol:.2g}{u}): the run has not settled; start the window later "
+                   "and run longer")
+    return out
+
+
+def format_measured(measured: dict, quantities, params: dict) -> str:
+    """The measured quantities as a person reads them: one line each with label, value, unit and the paper's value.
+
+    Quantities of ``quantities`` (a sequence of :class:`Quantity`) missing from ``measured`` are skipped;
+    measured fields without a :class:`Quantity` are named in one closing line (they are in the JSON output).
+    ``measured["warnings"]`` become ``WARNING`` lines and a result that is not ``settled`` says so first.
+    """
+    rows = []
+    shown = {"settled", "warnings"}
+    chosen: dict[str, Quantity] = {}
+    for q in quantities:           # one row a key: the first entry whose paper value holds here, else the first
+        if q.key not in chosen or (chosen[q.key].paper_value(params) is None and q.paper_value(params) is not None):
+            chosen[q.key] = q
+    for q in chosen.values():
+        if q.key not in measured:
+            continue
+        v = measured[q.key]
+        shown.add(q.key)
+        if q.spread:
+            shown.add(q.spread)
+        unit = q.unit if q.shown_unit is None else q.shown_unit
+        text = _fmt_value(v, q.scale)
+        s = measured.get(q.spread) if q.spread else None
+        if isinstance(s, (int, float)) and not isinstance(s, bool) and math.isfinite(s):
+            text += f" ± {_fmt_value(s, q.scale, spread=True)}"
+        if unit and not isinstance(v, (bool, str)) and v is not None:
+            text += f" {unit}"
+        ref = q.paper_value(params)
+        if ref is not None:
+            note = f"paper {_fmt_value(ref, q.scale)}{' ' + unit if unit else ''}"
+            if q.source:
+                note += f" ({q.source})"
+            if isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and ref != 0:
+                note += f", {100.0 * (v - ref) / abs(ref):+.1f} %"
+            text += f"    [{note}]"
+        rows.append((q.label, text))
+    width = max([len(lab) for lab, _ in rows] + [10])
+    lines = []
+    warn = list(measured.get("warnings") or [])
+    if measured.get("settled") is False:
+        lines.append("  NOT SETTLED: these values are not a converged measurement (see the warnings below)")
+    lines += [f"  {lab:<{width}}  {text}" for lab, text in rows]
+    lines += [f"  WARNING: {w}" for w in warn]
+    rest = [k for k in measured if k not in shown]
+    if rest:
+        lines.append(f"  more fields with --json: {', '.join(rest)}")
+    return "\n".join(lines)
+
+
+def _fmt_value(v, scale: float = 1.0, spread: bool = False) -> str:
+    if isinstance(v, bool) or v is None or isinstance(v, str):
+        return {True: "yes", False: "no", None: "-"}.get(v, v) if not isinstance(v, str) else v
+    if isinstance(v, (int, np.integer)) and scale == 1.0:
+        return str(int(v))
+    if isinstance(v, (float, int, np.floating)):
+        x = float(v) * scale
+        if not math.isfinite(x):
+            return "not measurable" if math.isnan(x) else str(x)
+        return f"{x:.2g}" if spread else f"{x:.4g}"
+    if isinstance(v, (list, tuple)):
+        if len(v) == 2 and all(isinstance(a, (int, float)) for a in v):
+            return f"[{_fmt_value(v[0], scale)}, {_fmt_value(v[1], scale)}]"
+        return f"[{len(v)} values]"
+    return str(v)
+
+
 @dataclass
 class RunResult:
     """What a scene run measured."""
@@ -155,6 +323,16 @@ class RunResult:
         from .._json import dumps
         return dumps(self.to_dict())
 
+    @property
+    def settled(self) -> bool | None:
+        """False when the run did not reach or settle in its measurement window; None for a scene without one."""
+        return self.measured.get("settled")
+
+    def report(self) -> str:
+        """The measured quantities for a person (:func:`format_measured` with the scene's :attr:`Scene.quantities`)."""
+        cls = REGISTRY.get(self.scene)
+        return format_measured(self.measured, cls.quantities if cls is not None else (), self.params)
+
 
 class Scene(ABC):
     """A parameterised experiment.
@@ -167,6 +345,8 @@ class Scene(ABC):
     name: str = "scene"
     description: str = ""
     params: tuple = ()
+    #: how a person reads the measured quantities (:class:`Quantity`; printed by :meth:`RunResult.report`)
+    quantities: tuple = ()
 
     def __init__(self, **overrides) -> None:
         table = self.param_table()
@@ -178,7 +358,41 @@ class Scene(ABC):
         for name, prm in table.items():
             values[name] = prm.validate(overrides[name]) if name in overrides else prm.default
         self.p = Params(values)
+        self._added_forces: list = []
         self.check()
+
+    # --- forces added by the user -----------------------------------------------------------------
+    def add_force(self, force) -> "Scene":
+        """Add ``force`` (a :class:`~sphlab.forces.base.Force`) to the forces of every solver :meth:`build` returns.
+
+        The force joins the scene's own force list (after it) in :meth:`build`, so it shows in
+        ``solver.describe()`` and acts through the whole run; ``forces()`` overrides in subclasses keep working
+        beside it. Returns the scene (``Droplet().add_force(f).run()``). A force the scene cannot take is refused
+        with a :class:`~sphlab.errors.ParameterError` naming why (:meth:`check_force`).
+        """
+        from ..errors import ParameterTypeError
+        from ..forces.base import Force
+        if not isinstance(force, Force):
+            raise ParameterTypeError(f"add_force expects a sphlab.forces.base.Force instance, got "
+                                     f"{type(force).__name__} {force!r}")
+        if any(f is force for f in self._added_forces):
+            raise ParameterError(f"add_force: {force!r} was already added to scene {self.name!r}; add a second "
+                                 "instance for a second copy")
+        self.check_force(force)
+        self._added_forces.append(force)
+        return self
+
+    @property
+    def added_forces(self) -> tuple:
+        """The forces added with :meth:`add_force`, in order."""
+        return tuple(getattr(self, "_added_forces", ()))
+
+    def check_force(self, force) -> None:
+        """Raise :class:`~sphlab.errors.ParameterError` when this scene cannot take ``force`` (override)."""
+
+    def with_added_forces(self, forces) -> list:
+        """``forces`` (the scene's own) followed by the :attr:`added_forces`: what :meth:`build` hands the solver."""
+        return list(forces) + list(getattr(self, "_added_forces", ()))
 
     @classmethod
     def param_table(cls) -> dict[str, Param]:
@@ -241,6 +455,14 @@ class Scene(ABC):
         """Observers the scene needs for its measurement (time series …)."""
         return []
 
+    def assess(self, solver, measured: dict) -> tuple[bool | None, list[str]]:
+        """Whether the run settled in its measurement window, and what a reader must be warned about.
+
+        Returns ``(settled, warnings)``: ``settled`` is None for a scene without a measurement window.
+        Scenes with one override it (usually with :func:`settling_check` over their window's samples).
+        """
+        return None, []
+
     def run(self, out_dir: str | None = None, progress: bool | None = False, snapshots: int = 0,
             vtk: bool = False, checkpoint_every: int | None = None, resume: bool = False,
             t_end: float | None = None, handle_signals: bool = False) -> RunResult:
@@ -286,6 +508,9 @@ class Scene(ABC):
         solver.run(t_end=t_end, callbacks=obs, progress=progress, handle_signals=handle_signals)
         wall = _time.perf_counter() - t0
         measured = self.measure(solver)
+        settled, warns = self.assess(solver, measured)
+        measured["settled"] = settled
+        measured["warnings"] = list(measured.get("warnings") or []) + list(warns)
         res = RunResult(self.name, dict(self.p), solver.particles.n, solver.step_count, solver.t, wall,
                         measured, out_dir)
         if out_dir:

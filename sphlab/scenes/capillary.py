@@ -33,7 +33,7 @@ from ..observers import TimeSeries
 from ..particles import SOLID, Particles, box, jitter, lattice
 from ..solver import Solver
 from . import wetting_model as wm
-from .base import Param, Scene, register, with_named_set
+from .base import Param, Quantity, Scene, register, with_named_set
 
 SUBSTRATE_TAG = 2
 WALL_TAG = 1
@@ -139,8 +139,50 @@ class Capillary(Scene):
         *wm.THERMOSTAT_PARAMS,
     )
 
+    quantities = (
+        Quantity("theta", "dynamic contact angle (steady-window mean +- std)", "deg", spread="theta_std"),
+        Quantity("theta_start", "static angle of the start (quasi-static advancing)", "deg", paper=69.53,
+                 source="3.2, quasi-static advancing", when=(("start", "quasi_static"), ("direction", "advance"),
+                                                             ("alpha2", 5.69e-4))),
+        Quantity("theta_start", "static angle of the start (quasi-static receding)", "deg", paper=59.82,
+                 source="3.2, quasi-static receding", when=(("start", "quasi_static"), ("direction", "recede"),
+                                                            ("alpha2", 5.69e-4))),
+        Quantity("v_t", "contact-line speed v_t (+- std)", "m/s", spread="v_t_std"),
+        Quantity("Ca", "capillary number eta v_t / gamma", ""),
+        Quantity("direction", "substrate motion"),
+        Quantity("speed", "substrate speed", "m/s"),
+        Quantity("start", "start state"),
+        Quantity("eta_star", "interfacial viscosity eta* as given", "Pa s"),
+        Quantity("eta_star_applied", "eta* applied at this L0", "Pa s"),
+        Quantity("eta_model", "bulk shear viscosity of the model's liquid", "Pa s"),
+        Quantity("steady", "a steady window was found"),
+        Quantity("steady_curvature_tol", "curvature tolerance of the steady window", "1/m"),
+        Quantity("window_start", "steady window start", "s"),
+        Quantity("window_end", "steady window end", "s"),
+        Quantity("n_steady", "samples in the steady window"),
+        Quantity("samples", "meniscus samples"),
+        Quantity("theta_left_final", "left-wall angle, last sample", "deg"),
+        Quantity("theta_right_final", "right-wall angle, last sample", "deg"),
+        Quantity("fvis_wall", "F_vis on the wetted wall (per wall, along the motion)", "N/m"),
+        Quantity("fvis_contact", "F_vis on the contact-line region", "N/m"),
+        Quantity("fvis_drag", "F_vis drag magnitude", "N/m"),
+        Quantity("fvis_slip", "F_vis share against the slip", ""),
+        Quantity("wall_slip", "slip speed of the wall layer / substrate speed", ""),
+        Quantity("young_imbalance", "gamma (cos theta_s - cos theta_d), along the motion", "N/m"),
+    )
+
     def __init__(self, **overrides) -> None:
         super().__init__(**with_named_set(type(self), overrides, "preset", PRESETS, "coarse"))
+
+    def assess(self, solver, measured: dict) -> tuple[bool, list[str]]:
+        """Settled when the meniscus reached a steady window (its curvature stops changing, :meth:`measure`)."""
+        if measured.get("theta") is None:
+            return False, ["fewer than 5 meniscus samples with both contact angles: no dynamic angle; run longer "
+                           "(t_end, travel) or sample more often (sample_dt)"]
+        if not measured.get("steady"):
+            return False, ["the meniscus curvature kept changing: no steady window, theta is the mean of the last "
+                           "half of the run; run longer (travel) or loosen steady_tol"]
+        return True, []
 
     def check(self):
         p = self.p
@@ -333,6 +375,9 @@ class Capillary(Scene):
             out.append(WallRepulsion(**model["wall"]))
         if not relax:
             out.append(InterfacialViscosity(self.eta_star_applied, p.L0))
+            # forces added with add_force act on the moving run only: every run starts from the one cached
+            # static meniscus (relaxation and quasi-static step), which they would otherwise have to re-make
+            out += self.added_forces
         return out + wm.thermostat_forces(p)
 
     def _smooth_walls(self, alpha2: float, potential, wall: dict) -> list:

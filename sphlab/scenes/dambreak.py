@@ -22,7 +22,7 @@ from ..kernels import make_kernel
 from ..observers import TimeSeries
 from ..particles import Particles, box
 from ..solver import Solver
-from .base import Param, Scene, register
+from .base import Param, Quantity, Scene, register
 from .hydrostatic import tank_walls
 
 #: surge-front data files shipped with sphlab
@@ -108,6 +108,16 @@ class DamBreak(Scene):
         Param("t_end", 0.0, "s", "simulated time; 0 = until T = 3", lo=0.0),
     )
 
+    quantities = (
+        Quantity("front_max_rel_error", "largest relative error of the surge front Z(T), T <= T_compare", "",
+                 paper=0.0, source="Martin & Moyce 1952"),
+        Quantity("front_max_rel_error_koshizuka", "same against Koshizuka & Oka 1996", ""),
+        Quantity("n_a", "particles across the column width"),
+        Quantity("L0", "particle spacing", "m"),
+        Quantity("n_fluid", "fluid particles"),
+        Quantity("c0", "sound speed", "m/s"),
+    )
+
     def check(self):
         p = self.p
         if p.t_end == 0.0:
@@ -133,6 +143,15 @@ class DamBreak(Scene):
         p = self.p
         return p.c0 if p.c0 > 0 else 10.0 * math.sqrt(2.0 * p.g * 2.0 * p.a)
 
+    def forces(self) -> list:
+        """Pressure gradient (walls included), artificial viscosity (on the walls with ``wall_av``) and gravity.
+
+        The dummy walls extrapolate their pressure with gravity alone: a force added with :meth:`add_force`
+        acts on the fluid, not in that extrapolation.
+        """
+        p = self.p
+        return [PressureGradient(solids=True), ArtificialViscosity(p.alpha, solids=p.wall_av), Gravity([0.0, -p.g])]
+
     def build(self) -> Solver:
         p = self.p
         L0 = self.L0
@@ -148,10 +167,9 @@ class DamBreak(Scene):
         walls = tank_walls(width, 1.25 * H, L0, layers, p.rho0)
         particles = Particles.concatenate([fluid, *walls])
         g = np.array([0.0, -p.g])
-        forces = [PressureGradient(solids=True), ArtificialViscosity(p.alpha, solids=p.wall_av), Gravity(g)]
         # clamp: the falling free surface along the left wall would otherwise be pulled into it
         wall = DummyWall(gravity=g, no_slip=False, clamp_negative=True)
-        return Solver(particles, kernel, forces, eos, boundaries=[wall],
+        return Solver(particles, kernel, self.with_added_forces(self.forces()), eos, boundaries=[wall],
                       integrator=p.integrator, density="continuity_solids", timestep=self.timestep(),
                       name=self.name)
 

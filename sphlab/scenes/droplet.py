@@ -1,4 +1,4 @@
-"""A 2D liquid drop in vacuum, zero gravity: a square relaxes to a circle (paper Fig. 3a).
+"""A 2D liquid drop in vacuum, zero gravity: a jittered circle (or a square, paper Fig. 3a) relaxes to a round drop.
 
 The drop's surface tension is measured by Young–Laplace (paper Eq. 21,
 ``γ = ΔP·R`` in 2D): the bulk pressure is the EOS pressure plus the virial
@@ -33,7 +33,7 @@ from ..observers import SampleRecorder
 from ..particles import Particles, jitter, lattice
 from ..solver import DivergenceCheck, Solver
 from . import wetting_model as wm
-from .base import Param, Scene, register
+from .base import Param, Quantity, Scene, register, settling_check
 
 
 # --- measurement helpers (also used by calibrate and the sessile scenes) -------------------------
@@ -168,20 +168,29 @@ def _stat(samples, key):
 
 @register
 class Droplet(Scene):
-    """A square (or circular) block of liquid in vacuum relaxing to a circle; γ by Young–Laplace.
+    """A circular (or square) block of liquid in vacuum relaxing to a round drop; γ by Young–Laplace.
 
     The model (pairwise force shape, sound speed, initial disorder) is the
-    one documented in ``docs/model.md``; the defaults are a paper-resolution
-    run (L0 = 25 µm, h = 3 L0). CI-sized runs use a smaller ``side``.
+    one documented in ``docs/model.md``. The defaults are the calibration
+    drop at paper resolution (L0 = 25 µm, h = 3 L0): a jittered circle of
+    R ≈ 29 L0 (2 816 particles), damped over 0.05–0.5 ms and averaged over
+    0.55–0.75 ms, the protocol of the shipped γ(α1) table
+    (:data:`sphlab.calibrate.DROPLET_PRESET`); it gives γ = 0.289 N/m at
+    α1 = 5.42e-4 J (Table 1: 0.28). A square start (``start=square``, the
+    paper's Fig. 3a) needs a longer, undamped relaxation and, measured so,
+    reads γ ≈ 0.25 N/m: the square's collapse leaves the drop in another
+    state than the circle's damped one (docs/model.md §4).
     """
 
     name = "droplet"
-    description = "2D drop in vacuum: square -> circle; surface tension by Young-Laplace (paper Fig. 3)"
+    description = "2D drop in vacuum relaxing to a circle; surface tension by Young-Laplace (paper Fig. 3)"
     params = (
         Param("L0", 2.5e-5, "m", "particle spacing", lo=0.0, lo_open=True, hi=1.0),
         Param("h_factor", 3.0, "", "smoothing length h / L0 (Table 1: 3)", lo=1.0, hi=5.0),
-        Param("side", 1.1e-3, "m", "side of the initial square (circle: same area)", lo=0.0, lo_open=True),
-        Param("start", "square", "", "initial shape", kind="str", choices=("square", "circle")),
+        Param("side", 1.325e-3, "m", "side of the initial square (circle: same area; 1.325 mm: R = 29 L0, the "
+              "calibration drop)", lo=0.0, lo_open=True),
+        Param("start", "circle", "", "initial shape (square: the paper's Fig. 3a relaxation)", kind="str",
+              choices=("square", "circle")),
         Param("rho0", 1000.0, "kg/m^3", "reference density", lo=1.0, hi=1e5),
         Param("c0", wm.C0, "m/s", "artificial sound speed (Table 1: 3; see docs/model.md)", lo=0.0, lo_open=True, hi=1e4),
         Param("chi", 7.0, "", "Tait exponent", lo=1.0, hi=10.0),
@@ -200,14 +209,42 @@ class Droplet(Scene):
               "of every pair force, docs/model.md §6e) or auto (mechanical when the thermostat is on)", kind="str",
               choices=("auto", "eos", "mechanical")),
         Param("damping", 3.0e4, "1/s", "relaxation damping rate during [damp_start, damp_end]", lo=0.0),
-        Param("damp_start", 6.0e-4, "s", "start of the relaxation damping", lo=0.0),
-        Param("damp_end", 1.2e-3, "s", "end of the relaxation damping", lo=0.0),
-        Param("measure_start", 1.25e-3, "s", "start of the averaging window", lo=0.0),
+        Param("damp_start", 5.0e-5, "s", "start of the relaxation damping", lo=0.0),
+        Param("damp_end", 5.0e-4, "s", "end of the relaxation damping", lo=0.0),
+        Param("measure_start", 5.5e-4, "s", "start of the averaging window", lo=0.0),
         Param("sample_every", 10, "", "steps between samples in the window", kind="int", lo=1),
         Param("bulk_depth", 6.5, "h", "bulk = particles deeper than bulk_depth*h below the surface (6.5 at c0 = 12.5 m/s; the "
               "c0 = 20 m/s sets use 8: docs/model.md §4, §6e)", lo=0.0),
-        Param("t_end", 1.6e-3, "s", "simulated time", lo=0.0, lo_open=True),
+        Param("t_end", 7.5e-4, "s", "simulated time", lo=0.0, lo_open=True),
         *wm.SOUND_SPEED_PARAMS,
+    )
+
+    quantities = (
+        Quantity("gamma", "surface tension gamma = dP R (+- error of the mean)", "N/m", spread="gamma_sem",
+                 paper=0.28, source="Table 1, alpha1 = 5.42e-4 J", when=(("alpha1", 5.42e-4),)),
+        Quantity("gamma_std", "spread of the gamma samples (std)", "N/m"),
+        Quantity("pressure", "bulk pressure dP (EOS + virial + kinetic)", "Pa", spread="pressure_std"),
+        Quantity("p_eos", "  EOS part of dP", "Pa"),
+        Quantity("p_virial", "  pair-force virial part of dP", "Pa"),
+        Quantity("p_kinetic", "  kinetic part of dP", "Pa"),
+        Quantity("p_sph", "  SPH pressure-gradient virial", "Pa"),
+        Quantity("p_av", "  artificial-viscosity virial", "Pa"),
+        Quantity("p_thermostat", "  thermostat virial", "Pa"),
+        Quantity("pressure_method", "bulk-pressure method"),
+        Quantity("radius", "drop radius R (window mean)", "m", scale=1e3, shown_unit="mm"),
+        Quantity("radius_final", "drop radius at t_end", "m", scale=1e3, shown_unit="mm"),
+        Quantity("radius_area", "radius of a circle of the drop's area", "m", scale=1e3, shown_unit="mm"),
+        Quantity("bulk_density", "mean density of the bulk", "kg/m^3"),
+        Quantity("bulk_particles", "particles in the bulk (deeper than bulk_depth h)"),
+        Quantity("bulk_shallow", "bulk read over the inner half radius (drop too small)"),
+        Quantity("circularity", "circularity 4 pi A / P^2 (circle 1, square 0.785)"),
+        Quantity("spread_L0", "boundary radius max - min", "L0"),
+        Quantity("ring_rms_L0", "boundary radius rms", "L0"),
+        Quantity("max_speed", "largest particle speed at t_end", "m/s"),
+        Quantity("c0_effective", "sound speed under c0_rule", "m/s"),
+        Quantity("time_scale", "time scale factor under c0_rule"),
+        Quantity("window", "measurement window", "s"),
+        Quantity("n_samples", "samples in the window"),
     )
 
     def __init__(self, **overrides) -> None:
@@ -260,6 +297,12 @@ class Droplet(Scene):
         forces += wm.thermostat_forces(p)
         return forces
 
+    def check_force(self, force) -> None:
+        """A second :class:`PairwiseForce` is refused: γ reads the pair virial the scene's own one caches."""
+        if isinstance(force, PairwiseForce):
+            raise ParameterError("droplet: a second PairwiseForce would overwrite the pair virial gamma is read "
+                                 "from; replace the scene's own one by overriding forces() instead")
+
     def build(self) -> Solver:
         p = self.effective
         kernel = make_kernel(p.kernel, self.h, 2)
@@ -268,7 +311,8 @@ class Droplet(Scene):
         fluid = Particles.create(self.positions(), mass=p.rho0 * p.L0 ** 2, rho0=p.rho0)
         # the jittered start has corner particles far below rho0 (summation density): widen the range
         checks = DivergenceCheck(rho_ratio=(0.05, 5.0), max_mach=1.0)
-        return Solver(fluid, kernel, self.forces(), eos, density="summation", timestep=self.timestep(),
+        return Solver(fluid, kernel, self.with_added_forces(self.forces()), eos, density="summation",
+                      timestep=self.timestep(),
                       checks=checks, name=self.name)
 
     @property
@@ -284,6 +328,19 @@ class Droplet(Scene):
         self.recorder = DropRecorder(e.L0, e.bulk_depth * self.h, e.measure_start, e.sample_every,
                                      self.pressure_method)
         return [self.recorder]
+
+    def assess(self, solver, measured: dict) -> tuple[bool, list[str]]:
+        """Settled when γ's samples over ``[measure_start, t_end]`` have an error of the mean and a drift
+        within 3 % of γ, with no relaxation damping inside the window; warned: a shallow bulk."""
+        p = self.effective
+        S = [s for s in self.recorder.samples if s["t"] >= p.measure_start * (1 - 1e-12)]
+        warns = settling_check([s["t"] for s in S], [s["gamma"] for s in S], (p.measure_start, float(solver.t)),
+                               "gamma", "N/m", rel=0.03)
+        if p.damping > 0 and p.damp_end > p.measure_start and p.damp_start < float(solver.t):
+            warns.append(f"the relaxation damping acts until damp_end = {p.damp_end:.4g} s, inside the measurement "
+                         f"window from measure_start = {p.measure_start:.4g} s: the drop measured is a damped one; "
+                         "set measure_start > damp_end")
+        return not warns, warns
 
     def measure(self, solver) -> dict:
         p = self.effective
@@ -311,10 +368,12 @@ class Droplet(Scene):
         out["bulk_particles"] = int(np.mean([s["n"] for s in S]))
         out["bulk_shallow"] = any(s.get("shallow", False) for s in S)
         if out["bulk_shallow"]:
-            warnings.warn(f"droplet: a drop of radius {shape['radius'] / p.L0:.1f} L0 has no bulk {p.bulk_depth:g} h "
-                          f"= {p.bulk_depth * p.h_factor:g} L0 below its surface; its pressure (and gamma) was read "
-                          "over the inner half radius, within the surface's density ripple (docs/model.md §4): "
-                          "enlarge side or lower bulk_depth", stacklevel=2)
+            msg = (f"droplet: a drop of radius {shape['radius'] / p.L0:.1f} L0 has no bulk {p.bulk_depth:g} h "
+                   f"= {p.bulk_depth * p.h_factor:g} L0 below its surface; its pressure (and gamma) was read "
+                   "over the inner half radius, within the surface's density ripple (docs/model.md §4): "
+                   "enlarge side or lower bulk_depth")
+            out["warnings"] = [msg]
+            warnings.warn(msg, stacklevel=2)
         out.update({"radius_final": shape["radius"], "radius_area": shape["radius_area"],
                     "circularity": shape["circularity"], "spread_L0": shape["spread"],
                     "ring_rms_L0": shape["ring_rms"],

@@ -9,7 +9,7 @@ from ..forces import ArtificialViscosity, Gravity, PressureGradient
 from ..kernels import make_kernel
 from ..particles import Particles, box, wall_layers
 from ..solver import Solver
-from .base import Param, Scene, register
+from .base import Param, Quantity, Scene, register
 
 
 def tank_walls(width: float, height: float, L0: float, layers: int, rho0: float) -> list[Particles]:
@@ -45,6 +45,23 @@ class Hydrostatic(Scene):
         Param("t_end", 0.5, "s", "simulated time", lo=0.0, lo_open=True),
     )
 
+    quantities = (
+        Quantity("pressure_error_max", "largest |p - rho g (H - y)| / (rho g H) in the bulk", "", paper=0.0,
+                 source="hydrostatics"),
+        Quantity("pressure_error_rms", "rms of (p - rho g (H - y)) / (rho g H) in the bulk", "", paper=0.0,
+                 source="hydrostatics"),
+        Quantity("surface_height", "free-surface height H at t_end", "m"),
+        Quantity("bulk_particles", "bulk particles (a kernel support from walls and surface)"),
+        Quantity("max_speed", "largest particle speed at t_end (0 at rest)", "m/s"),
+    )
+
+    def assess(self, solver, measured: dict) -> tuple[None, list[str]]:
+        """No measurement window; warned: a column with no particle a kernel support away from its walls."""
+        if measured.get("bulk_particles", 0) == 0:
+            return None, ["no fluid particle lies a kernel support away from the walls and the surface: the pressure "
+                          "error is not measurable at this size; lower L0 or enlarge width and height"]
+        return None, []
+
     def check(self):
         p = self.p
         if p.width < 4 * p.L0 or p.height < 4 * p.L0:
@@ -55,6 +72,15 @@ class Hydrostatic(Scene):
     def c0(self) -> float:
         p = self.p
         return p.c0 if p.c0 > 0 else 10.0 * np.sqrt(2.0 * p.g * p.height)   # g > 0 (Param)
+
+    def forces(self) -> list:
+        """Pressure gradient and artificial viscosity (walls included) and gravity.
+
+        The dummy walls extrapolate their pressure with gravity alone: a force added with :meth:`add_force`
+        acts on the fluid, not in that extrapolation.
+        """
+        p = self.p
+        return [PressureGradient(solids=True), ArtificialViscosity(p.alpha, solids=True), Gravity([0.0, -p.g])]
 
     def build(self) -> Solver:
         p = self.p
@@ -69,8 +95,7 @@ class Hydrostatic(Scene):
         walls = tank_walls(p.width, p.height + 0.25 * p.height, p.L0, layers, p.rho0)
         particles = Particles.concatenate([fluid, *walls])
         g = np.array([0.0, -p.g])
-        forces = [PressureGradient(solids=True), ArtificialViscosity(p.alpha, solids=True), Gravity(g)]
-        return Solver(particles, kernel, forces, eos, boundaries=[DummyWall(gravity=g)],
+        return Solver(particles, kernel, self.with_added_forces(self.forces()), eos, boundaries=[DummyWall(gravity=g)],
                       integrator=p.integrator, density="continuity_solids", timestep=self.timestep(),
                       name=self.name)
 

@@ -43,7 +43,7 @@ from ..particles import Particles, jitter, lattice
 from ..solver import DivergenceCheck, Solver
 from ..boundaries import Periodic
 from . import wetting_model as wm
-from .base import Param, Scene, register
+from .base import Param, Quantity, Scene, register, settling_check
 
 
 def fourier_mode(x: np.ndarray, v: np.ndarray, k: float, axis: int = 0, across: int = 1) -> tuple[float, float]:
@@ -112,8 +112,41 @@ class Kolmogorov(Scene):
         Param("t_end", 3.0e-3, "s", "simulated time", lo=0.0, lo_open=True),
     )
 
+    quantities = (
+        Quantity("U", "forced velocity mode U (window mean +- std)", "m/s", spread="U_std"),
+        Quantity("U_early", "U over the first third of the window", "m/s"),
+        Quantity("U_late", "U over the last third of the window", "m/s"),
+        Quantity("U_newtonian", "U of a Newtonian liquid of viscosity eta_expected", "m/s"),
+        Quantity("U_over_newtonian", "U / U_newtonian (1: Newtonian with eta_expected)", ""),
+        Quantity("eta_apparent", "apparent viscosity tau0 / (k U)", "Pa s"),
+        Quantity("eta_av", "shear viscosity of the artificial viscosity", "Pa s"),
+        Quantity("eta_expected", "expected viscosity (artificial + eta)", "Pa s"),
+        Quantity("stress", "shear-stress amplitude tau0", "Pa"),
+        Quantity("shear_rate", "shear-rate amplitude k U", "1/s"),
+        Quantity("strain", "shear-strain amplitude k X (window mean)", ""),
+        Quantity("G_apparent", "apparent shear modulus tau0 / (k X)", "Pa"),
+        Quantity("U_cos", "cosine mode of v_x (0 when in phase)", "m/s"),
+        Quantity("mean_vx", "mean v_x (0: no net drift)", "m/s"),
+        Quantity("rho_mean", "mean density", "kg/m^3"),
+        Quantity("p_eos_mean", "mean EOS pressure", "Pa"),
+        Quantity("k", "forcing wavenumber", "1/m"),
+        Quantity("side", "box side", "m"),
+        Quantity("n_particles", "particles"),
+        Quantity("window", "measurement window", "s"),
+        Quantity("n_samples", "samples in the window"),
+    )
+
     def __init__(self, **overrides) -> None:
         super().__init__(**wm.with_model(type(self), overrides))
+
+    def assess(self, solver, measured: dict) -> tuple[bool, list[str]]:
+        """Settled when the mode U over ``[measure_start, t_end]`` has an error of the mean and a drift within
+        10 % of U (a liquid still accelerating, or a solid creeping to rest, drifts)."""
+        p = self.p
+        S = [s for s in self.recorder.samples if s["t"] >= p.measure_start * (1 - 1e-12)]
+        warns = settling_check([s["t"] for s in S], [s["U"] for s in S], (p.measure_start, float(solver.t)),
+                               "the velocity mode U", "m/s", rel=0.1)
+        return not warns, warns
 
     def check(self):
         p = self.p
@@ -154,6 +187,17 @@ class Kolmogorov(Scene):
             return p.stress * self.k * t / p.rho0
         return p.stress / (eta * self.k) * -np.expm1(-eta * self.k ** 2 * t / p.rho0)
 
+    def forces(self) -> list:
+        """SPH pressure and artificial viscosity, the pair force (Eq. 13), the forcing, and an optional viscosity
+        and thermostat."""
+        p = self.p
+        out = [PressureGradient(), ArtificialViscosity(p.av_alpha),
+               PairwiseForce(p.alpha1, 0.0, **wm.pair_arguments(p, self.h), h=self.h),
+               KolmogorovForcing(p.stress * self.k / p.rho0, self.side)]
+        if p.eta > 0:
+            out.append(LaminarViscosity(p.eta))
+        return out + wm.thermostat_forces(p)
+
     def build(self) -> Solver:
         p = self.p
         L = self.side
@@ -162,13 +206,7 @@ class Kolmogorov(Scene):
         if p.jitter > 0:
             x = jitter(x, p.jitter * p.L0, self.rng(), min_gap=p.jitter_gap * p.L0, boxsize=L)
         fluid = Particles.create(x, mass=p.rho0 * p.L0 ** 2, rho0=p.rho0)
-        forces = [PressureGradient(), ArtificialViscosity(p.av_alpha),
-                  PairwiseForce(p.alpha1, 0.0, **wm.pair_arguments(p, self.h), h=self.h),
-                  KolmogorovForcing(p.stress * self.k / p.rho0, L)]
-        if p.eta > 0:
-            forces.append(LaminarViscosity(p.eta))
-        forces += wm.thermostat_forces(p)
-        return Solver(fluid, kernel, forces, TaitEOS(p.rho0, p.c0, p.chi),
+        return Solver(fluid, kernel, self.with_added_forces(self.forces()), TaitEOS(p.rho0, p.c0, p.chi),
                       boundaries=[Periodic(0, 0.0, L), Periodic(1, 0.0, L)], density="summation",
                       timestep=self.timestep(), checks=DivergenceCheck(rho_ratio=(0.5, 2.0), max_mach=1.0),
                       name=self.name)

@@ -22,7 +22,7 @@ from ..forces import ArtificialViscosity, Gravity, LaminarViscosity, PressureGra
 from ..kernels import make_kernel
 from ..particles import Particles, box, wall_layers
 from ..solver import Solver
-from .base import Param, Scene, register
+from .base import Param, Quantity, Scene, register
 
 
 def poiseuille_velocity(y, t: float, L: float, nu: float, F: float, n_terms: int = 200) -> np.ndarray:
@@ -139,6 +139,20 @@ class Poiseuille(Scene):
             raise ParameterError("c0 = 0 means 10 v_max, but v_max = F L²/(8ν) = 0 (F = 0): set c0 > 0 m/s")
         return 10.0 * self.v_max
 
+    quantities = (
+        Quantity("l2_error_rel_vmax", "L2 error of v_x(y) against the series / v_max", "", paper=0.0,
+                 source="Morris et al. 1997 series"),
+        Quantity("max_error_rel_vmax", "largest error of v_x / v_max", ""),
+        Quantity("v_max_measured", "centre-line velocity", "m/s"),
+        Quantity("v_max_expected", "centre-line velocity of the series at t_end", "m/s"),
+        Quantity("v_max_ratio", "measured / expected centre-line velocity", "", paper=1.0,
+                 source="Morris et al. 1997 series"),
+        Quantity("max_uy_rel_vmax", "largest |v_y| / v_max (0 in the exact flow)", ""),
+        Quantity("density_error_max", "largest |rho / rho0 - 1|", ""),
+        Quantity("n_across", "fluid particles across the channel"),
+        Quantity("L0", "particle spacing", "m"),
+    )
+
     def check(self):
         p = self.p
         kernel = make_kernel(p.kernel, p.h_factor * self.L0, 2)
@@ -147,6 +161,12 @@ class Poiseuille(Scene):
             raise ParameterError(f"parameter 'n_along' = {p.n_along} is too short for the periodic direction: "
                                  f"needs >= {need} (two kernel supports) at kernel={p.kernel}, "
                                  f"h_factor={p.h_factor:g}")
+
+    def forces(self) -> list:
+        """Pressure gradient, Morris' laminar viscosity and the artificial one (walls included), the body force F."""
+        p = self.p
+        return [PressureGradient(solids=True), LaminarViscosity(p.nu * p.rho0, solids=True, eps=p.visc_eps),
+                ArtificialViscosity(p.alpha, solids=True), Gravity([p.F, 0.0])]
 
     def build(self) -> Solver:
         p = self.p
@@ -159,13 +179,11 @@ class Poiseuille(Scene):
         walls = [wall_layers([0.0, -layers * L0], [Lx, 0.0], L0, [0, 1], layers, p.rho0),
                  wall_layers([0.0, p.L], [Lx, p.L + layers * L0], L0, [0, -1], layers, p.rho0)]
         particles = Particles.concatenate([fluid, *walls])
-        eta = p.nu * p.rho0
-        forces = [PressureGradient(solids=True), LaminarViscosity(eta, solids=True, eps=p.visc_eps),
-                  ArtificialViscosity(p.alpha, solids=True), Gravity([p.F, 0.0])]
         # The body force is parallel to the plates: its wall-normal component, the only
         # one Adami's pressure extrapolation needs, is zero.
         boundaries = [Periodic(0, 0.0, Lx), DummyWall(gravity=None, no_slip=True)]
-        return Solver(particles, kernel, forces, eos, boundaries=boundaries, integrator=p.integrator,
+        return Solver(particles, kernel, self.with_added_forces(self.forces()), eos, boundaries=boundaries,
+                      integrator=p.integrator,
                       density=f"{p.density}_solids", timestep=self.timestep(), name=self.name)
 
     def analytic(self, y, t: float) -> np.ndarray:

@@ -33,7 +33,7 @@ from ..observers import SampleRecorder
 from ..particles import Particles, jitter, lattice, wall_layers
 from ..solver import DivergenceCheck, Solver
 from . import wetting_model as wm
-from .base import Param, Scene, register
+from .base import Param, Quantity, Scene, register, settling_check
 
 
 def surface_mask(x: np.ndarray, spacing: float, others=None) -> np.ndarray:
@@ -61,7 +61,14 @@ def film_particles(x: np.ndarray, spacing: float, wall_y: float, left: float, ri
 
 
 class AngleRecorder(SampleRecorder):
-    """Samples the sessile contact angle every ``every`` steps once ``t >= t_start``."""
+    """Samples the sessile contact angle every ``every`` steps once ``t >= t_start``.
+
+    Each sample's ``angle`` is the paper's measurement: one circle fitted to the free surface above the
+    first ``exclude_layers`` layers, intersected with the wall (its two contact angles are equal on a flat
+    wall, so ``angle`` is either). ``left`` and ``right`` are measured separately: each is the angle of a
+    circle fitted to that side's half of the same surface points only (the halves split at the centre of the
+    one-circle fit), so they differ when the drop is asymmetric (NaN when a half holds too few points).
+    """
 
     def __init__(self, spacing: float, wall_y: float, exclude_layers: float, t_start: float, every: int) -> None:
         super().__init__(every=every)
@@ -89,7 +96,14 @@ class AngleRecorder(SampleRecorder):
                                     surface_mask=mask)
         outer = sessile_contact_angle(x, self.spacing, self.wall_y, exclude_layers=self.exclude_layers,
                                       surface_mask=mask, outer_only=True)
-        return {"t": solver.t, "angle": res.angle, "left": res.left, "right": res.right,
+        sides = {}
+        for side in ("left", "right"):      # one circle a side: the one circle's two angles are the same number
+            try:
+                sides[side] = sessile_contact_angle(x, self.spacing, self.wall_y, exclude_layers=self.exclude_layers,
+                                                    surface_mask=mask, side=side).angle
+            except ParameterError:
+                sides[side] = float("nan")
+        return {"t": solver.t, "angle": res.angle, "left": sides["left"], "right": sides["right"],
                 "angle_outer": outer.angle, "rms_outer": outer.rms,
                 "base": res.base_width, "rms": res.rms, "n_fit": res.n,
                 "film": film_particles(x, self.spacing, self.wall_y, res.contact_left[0], res.contact_right[0]),
@@ -106,6 +120,20 @@ class AngleRecorder(SampleRecorder):
             pass  # no circle this sample (e.g. a drop still far from a cap)
 
 
+def assess_angle(scene, solver, measured: dict, tol: float = 1.0) -> tuple[bool, list[str]]:
+    """:meth:`Scene.assess` of a sessile scene: the angle samples of ``[measure_start, t_end]`` within ``tol`` (deg)."""
+    p = scene.p
+    S = [s for s in scene.recorder.samples if s["t"] >= p.measure_start * (1 - 1e-12)]
+    warns = settling_check([s["t"] for s in S], [s["angle"] for s in S], (p.measure_start, float(solver.t)),
+                           "the contact angle", "deg", abs_tol=tol)
+    if measured.get("error"):
+        warns.append(f"no contact angle: {measured['error']}")
+    if measured.get("film_particles"):
+        warns.append(f"{measured['film_particles']} liquid particles form a film beside the drop: it is spreading, "
+                     "its angle is not a static one (a weaker alpha2 or a denser wall)")
+    return not warns, warns
+
+
 def check_window(p) -> None:
     """The averaging window ``[measure_start, t_end]`` and the relaxation damping that must end before it."""
     if p.measure_start >= p.t_end:
@@ -113,6 +141,13 @@ def check_window(p) -> None:
     if p.damp_end > p.measure_start and p.damping > 0:
         raise ParameterError(f"damp_end ({p.damp_end:g} s) must be <= measure_start ({p.measure_start:g} s): "
                              "the damping is a relaxation device and must be off while measuring")
+
+
+def _nanmean(values) -> float:
+    """Mean of the finite values (NaN when there is none)."""
+    v = np.asarray(values, dtype=float)
+    v = v[np.isfinite(v)]
+    return float(v.mean()) if v.size else float("nan")
 
 
 def _cap_angle(area: float, base: float) -> float:
@@ -184,8 +219,35 @@ class Sessile(Scene):
               lo=0.0, hi=2.0, lo_open=True),
     )
 
+    quantities = (
+        Quantity("angle", "static contact angle (one circle fit, paper 3.2; +- std)", "deg", spread="angle_std",
+                 paper=65.0, source="Fig. 4b, alpha2 = 5.69e-4 J",
+                 when=(("alpha1", 5.42e-4), ("alpha2", 5.69e-4))),
+        Quantity("left", "left contact angle (circle fitted to the left half)", "deg"),
+        Quantity("right", "right contact angle (circle fitted to the right half)", "deg"),
+        Quantity("angle_min", "smallest angle sample", "deg"),
+        Quantity("angle_max", "largest angle sample", "deg"),
+        Quantity("cap_angle", "angle of a circular cap of this area and base", "deg"),
+        Quantity("angle_outer", "angle from the outermost surface particles", "deg"),
+        Quantity("base_width", "base width (between the contact points)", "m", scale=1e3, shown_unit="mm"),
+        Quantity("height", "drop height", "m", scale=1e3, shown_unit="mm"),
+        Quantity("fit_rms_L0", "rms distance of the fitted points to the circle", "L0"),
+        Quantity("fit_rms_outer_L0", "same, outermost particles", "L0"),
+        Quantity("min_gap_L0", "closest liquid particle to the wall surface", "L0"),
+        Quantity("film_particles", "particles of a wetting film beside the drop (0: none)"),
+        Quantity("max_speed", "largest particle speed at t_end", "m/s"),
+        Quantity("window", "measurement window", "s"),
+        Quantity("n_samples", "angle samples in the window"),
+        Quantity("error", "why no angle was measured"),
+    )
+
     def __init__(self, **overrides) -> None:
         super().__init__(**wm.with_model(type(self), overrides))
+
+    def assess(self, solver, measured: dict) -> tuple[bool, list[str]]:
+        """Settled when the angle samples of the window have an error of the mean and a drift within 1 deg;
+        warned: a wetting film (the drop is spreading, its angle is not a static one)."""
+        return assess_angle(self, solver, measured)
 
     def check(self):
         p = self.p
@@ -276,7 +338,8 @@ class Sessile(Scene):
         particles = Particles.concatenate([fluid, self.substrate()])
         checks = DivergenceCheck(rho_ratio=(0.05, 5.0), max_mach=1.0, penetration=True)
         density = "summation_solids" if p.wall_density else "summation"
-        return Solver(particles, kernel, self.forces(), eos, density=density, timestep=self.timestep(),
+        return Solver(particles, kernel, self.with_added_forces(self.forces()), eos, density=density,
+                      timestep=self.timestep(),
                       checks=checks, name=self.name)
 
     def observers(self, solver):
@@ -297,7 +360,7 @@ class Sessile(Scene):
         out = {"angle": float(a.mean()), "angle_std": float(a.std(ddof=1)) if a.size > 1 else 0.0,
                "angle_min": float(a.min()), "angle_max": float(a.max()), "n_samples": int(a.size),
                "window": [p.measure_start, float(solver.t)],
-               "left": float(np.mean([s["left"] for s in S])), "right": float(np.mean([s["right"] for s in S])),
+               "left": _nanmean([s["left"] for s in S]), "right": _nanmean([s["right"] for s in S]),
                "base_width": base, "height": float(np.mean([s["height"] for s in S])),
                "cap_angle": _cap_angle(p.area, base), "fit_rms_L0": float(np.mean([s["rms"] for s in S])) / p.L0,
                "min_gap_L0": float(min(s["min_gap"] for s in S)) / p.L0,

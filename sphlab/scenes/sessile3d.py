@@ -43,8 +43,8 @@ from ..kernels import KERNELS, make_kernel
 from ..particles import Particles, jitter, lattice, wall_layers
 from ..solver import DivergenceCheck, Solver
 from . import wetting_model as wm
-from .base import Param, Scene, register
-from .sessile import AngleRecorder, check_window
+from .base import Param, Quantity, Scene, register
+from .sessile import AngleRecorder, assess_angle, check_window
 
 #: the 2D model's α1 (J per metre of depth) at L0 = 25 µm times L0: the same α/m per pair
 L0_DEFAULT = 2.5e-5
@@ -130,6 +130,27 @@ class Sessile3D(Scene):
         Param("t_end", 2.5e-3, "s", "simulated time", lo=0.0, lo_open=True),
     )
 
+    quantities = (
+        Quantity("angle", "static contact angle (sphere fit; +- std)", "deg", spread="angle_std"),
+        Quantity("angle_min", "smallest angle sample", "deg"),
+        Quantity("angle_max", "largest angle sample", "deg"),
+        Quantity("base_radius", "base radius of the fitted sphere", "m", scale=1e3, shown_unit="mm"),
+        Quantity("contact_radius", "radius of the contact line", "m", scale=1e3, shown_unit="mm"),
+        Quantity("sphere_radius", "radius of the fitted sphere", "m", scale=1e3, shown_unit="mm"),
+        Quantity("height", "drop height", "m", scale=1e3, shown_unit="mm"),
+        Quantity("fit_rms_L0", "rms distance of the fitted points to the sphere", "L0"),
+        Quantity("min_gap_L0", "closest liquid particle to the wall surface", "L0"),
+        Quantity("n_liquid", "liquid particles"),
+        Quantity("max_speed", "largest particle speed at t_end", "m/s"),
+        Quantity("window", "measurement window", "s"),
+        Quantity("n_samples", "angle samples in the window"),
+        Quantity("error", "why no angle was measured"),
+    )
+
+    def assess(self, solver, measured: dict) -> tuple[bool, list[str]]:
+        """Settled when the angle samples of the window have an error of the mean and a drift within 1 deg."""
+        return assess_angle(self, solver, measured)
+
     def check(self):
         p = self.p
         if p.radius < 5 * p.L0:
@@ -196,7 +217,8 @@ class Sessile3D(Scene):
         fluid = Particles.create(x, mass=p.rho0 * p.L0 ** 3, rho0=p.rho0, normal=np.zeros_like(x))
         particles = Particles.concatenate([fluid, self.substrate()])
         checks = DivergenceCheck(rho_ratio=(0.05, 5.0), max_mach=1.0, penetration=True)
-        return Solver(particles, kernel, self.forces(), TaitEOS(p.rho0, p.c0, p.chi), density="summation",
+        return Solver(particles, kernel, self.with_added_forces(self.forces()), TaitEOS(p.rho0, p.c0, p.chi),
+                      density="summation",
                       timestep=self.timestep(), checks=checks, name=self.name)
 
     def observers(self, solver):
