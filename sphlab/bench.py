@@ -47,18 +47,24 @@ from .backends import available_backends
 #: Benchmark specs of the registered scenes: the resolution parameter and its values, the error the
 #: scene's ``measure`` reports, fixed parameter overrides, the end time of the error run.
 SCENE_SPECS: dict[str, dict] = {
-    "poiseuille": {"res": "n_across", "full": (10, 16, 24), "quick": (10,), "error": "l2_error_rel_vmax",
+    "poiseuille": {"res": "n_across", "full": (10, 16, 24), "quick": (10, 14), "error": "l2_error_rel_vmax",
                    "fixed": {}, "t_end": {"full": 0.5, "quick": 0.3}, "kernels": ("quintic", "wendland_c2")},
-    "hydrostatic": {"res": "L0", "full": (0.04, 0.02, 0.0133), "quick": (0.04,), "error": "pressure_error_rms",
+    # the bulk (a kernel support from walls and surface) is empty below ~8 particles across the 0.2 m column
+    "hydrostatic": {"res": "L0", "full": (0.02, 0.0133, 0.01), "quick": (0.02, 0.0133), "error": "pressure_error_rms",
                     "fixed": {"height": 0.4, "width": 0.2}, "t_end": {"full": 0.5, "quick": 0.25},
-                    "kernels": ("cubic", "wendland_c2")},
-    "dambreak": {"res": "n_a", "full": (8, 12, 20), "quick": (8,), "error": "front_max_rel_error",
+                    "kernels": ("cubic", "wendland_c2"),
+                    "valid": lambda m: None if m.get("bulk_particles", 0) > 0 else
+                    "no particle a kernel support away from the walls and the surface"},
+    "dambreak": {"res": "n_a", "full": (8, 12, 20), "quick": (8, 12), "error": "front_max_rel_error",
                  "fixed": {}, "t_end": {"full": None, "quick": None}, "kernels": ("cubic", "wendland_c2")},
-    # γ by Young–Laplace against the value the model is calibrated to (Table 1: 0.28 N/m)
+    # γ by Young–Laplace against the value the model is calibrated to (Table 1: 0.28 N/m), on the scene's drop
+    # (side 1.325 mm): at L0 = 50 or 35 µm it has no bulk 6.5 h deep (R < 22 L0), so the coarsest size is 30 µm
     # (error runs of the paper-model scenes on the compiled backend only: same physics, 10x the time)
-    "droplet": {"res": "L0", "full": (5e-5, 3.5e-5, 2.5e-5), "quick": (5e-5,),
+    "droplet": {"res": "L0", "full": (3e-5, 2.5e-5, 2e-5), "quick": (2.5e-5,),
                 "error": ("gamma_vs_0.28", lambda m: abs(m["gamma"] - 0.28) / 0.28), "fixed": {},
-                "t_end": {"full": None, "quick": None}, "kernels": ("gaussian",), "error_backends": ("numba",)},
+                "t_end": {"full": None, "quick": None}, "kernels": ("gaussian",), "error_backends": ("numba",),
+                "valid": lambda m: ("no bulk 6.5 h below the surface (R < 22 L0)" if m.get("bulk_shallow")
+                                    else None)},
     # contact-angle scatter (std of the angle samples in the averaging window, degrees)
     "sessile": {"res": "L0", "full": (5e-5, 3.5e-5), "quick": (5e-5,), "error": ("angle_std",), "fixed": {},
                 "t_end": {"full": None, "quick": None}, "kernels": ("gaussian",), "error_backends": ("numba",),
@@ -70,6 +76,9 @@ SCENE_SPECS: dict[str, dict] = {
                   "fixed": {"relax_time": 0.0, "cache": "none", "jitter": 0.0, "start": "relaxed"}, "t_end": None,
                   "kernels": ("gaussian",)},
 }
+
+#: the value column of an error run whose quantity is not defined at its size
+NOT_MEASURABLE = "not measurable at this size"
 
 
 @dataclass
@@ -271,6 +280,15 @@ def scene_error(spec, measured: dict) -> tuple[str, float]:
     return ("", float("nan")) if key is None else (key, float(measured[key]))
 
 
+def error_invalid(spec, measured: dict, value: float) -> str | None:
+    """Why a scene's error is not defined for this run (its ``valid`` check, or a non-finite value), else None."""
+    check = spec.get("valid")
+    why = check(measured) if check is not None else None
+    if why is None and not math.isfinite(value):
+        why = "the error is not finite"
+    return why
+
+
 def scene_rows(name: str, quick: bool, backends, precisions, budget_s: float, log, with_error: bool = True):
     """Timing (and error) rows of one registered scene; [] when it has no usable spec."""
     from .scenes import REGISTRY
@@ -314,6 +332,12 @@ def scene_rows(name: str, quick: bool, backends, precisions, budget_s: float, lo
                                 res_ = scene.run(t_end=t_end) if t_end else scene.run()
                                 row.error_name, row.error = scene_error(err_key, res_.measured)
                                 row.run_s, row.run_steps = res_.wall_seconds, res_.steps
+                                why = error_invalid(spec, res_.measured, row.error)
+                                if why:
+                                    row.error = float("nan")
+                                    row.note = f"{NOT_MEASURABLE}: {why}"
+                                elif res_.measured.get("settled") is False:
+                                    row.note = "not settled: " + "; ".join(res_.measured.get("warnings") or [])
                     except Exception as exc:  # a scene that fails must not stop the suite
                         row = Row(name, label, kname, backend, prec, note=f"failed: {type(exc).__name__}: {exc}"[:200])
                     rows.append(row)
@@ -427,7 +451,7 @@ COLUMNS = [("scene", "{}"), ("resolution", "{}"), ("kernel", "{}"), ("backend", 
 
 def format_table(rows: list[Row]) -> str:
     head = ["scene", "resolution", "kernel", "backend", "prec", "n", "ms/step", "min", "us/p-step", "nb/p",
-            "rebuild", "MB", "error", "value", "run s"]
+            "rebuild", "MB", "error", "value", "run s", "note"]
     cells = []
     for r in rows:
         d = asdict(r)
@@ -438,8 +462,10 @@ def format_table(rows: list[Row]) -> str:
                 line.append("-")
             else:
                 line.append(fmt.format(v) if v != "" else "-")
-        if r.note:
-            line[-1] = r.note[:60]
+        if r.note.startswith(NOT_MEASURABLE):
+            line[-2] = NOT_MEASURABLE
+        line.append(r.note[len(NOT_MEASURABLE) + 2:] if r.note.startswith(NOT_MEASURABLE) else r.note)
+        line[-1] = line[-1][:90]
         cells.append(line)
     widths = [max(len(h), *(len(c[i]) for c in cells)) if cells else len(h) for i, h in enumerate(head)]
     fmt = "  ".join(f"{{:<{w}}}" for w in widths)
@@ -468,42 +494,83 @@ def write_csv(path: str, rows) -> None:
 
 
 def pareto_png(path: str, rows: list[Row]) -> bool:
-    """Run time (s) of the error runs against their error, one line per scene/kernel/backend."""
-    pts = [r for r in rows if math.isfinite(r.error) and math.isfinite(r.run_s) and r.error > 0]
-    if not pts:
+    """Run time (s) of the error runs against their error: one panel per scene with error runs.
+
+    One line per kernel/backend through its resolutions (labelled beside each point); a linear axis where the
+    values span less than a decade (a log axis over a narrow range labels every tick alike); a panel whose runs
+    have no defined error says why instead of staying empty; timing-only scenes are named below the panels.
+    """
+    runs = [r for r in rows if r.error_name and math.isfinite(r.run_s)]
+    if not runs:
         return False
     from ._mpl import pyplot
     plt = pyplot()
-    scenes = sorted({r.scene for r in pts})
+    scenes = list(dict.fromkeys(r.scene for r in runs))
+    timing_only = sorted({r.scene for r in rows if r.scene not in scenes and r.scene != "block" and not r.note})
     ncol = min(3, len(scenes))
     nrow = -(-len(scenes) // ncol)
-    fig, axes = plt.subplots(nrow, ncol, figsize=(4.6 * ncol, 3.8 * nrow), squeeze=False)
+    fig, axes = plt.subplots(nrow, ncol, figsize=(5.0 * ncol, 4.0 * nrow + 0.6), squeeze=False)
     for ax in axes.flat[len(scenes):]:
         ax.set_visible(False)
     for ax, sc in zip(axes.flat, scenes):
+        mine = [r for r in runs if r.scene == sc]
+        pts = [r for r in mine if math.isfinite(r.error) and r.error > 0]
+        ax.set_title(sc)
+        ax.set_xlabel("run time (s)")
+        ax.set_ylabel(mine[0].error_name)
+        if not pts:
+            why = sorted({r.note for r in mine if r.note}) or ["no finite error"]
+            ax.text(0.5, 0.5, "\n".join(_wrap(w, 40) for w in why), ha="center", va="center", fontsize=8,
+                    transform=ax.transAxes, wrap=True)
+            ax.set_xticks([])
+            ax.set_yticks([])
+            continue
         groups: dict = {}
         for r in pts:
-            if r.scene == sc:
-                groups.setdefault((r.kernel, r.backend), []).append(r)
-        for (kname, backend), rs in sorted(groups.items()):
+            groups.setdefault((r.kernel, r.backend), []).append(r)
+        for n, ((kname, backend), rs) in enumerate(sorted(groups.items())):
             rs = sorted(rs, key=lambda r: r.run_s)
-            ax.plot([r.run_s for r in rs], [r.error for r in rs], "o-" if backend == "numba" else "s--",
+            ax.plot([r.run_s for r in rs], [r.error for r in rs], marker="o" if backend == "numba" else "s",
+                    color=f"C{n}", ms=6, ls=("-" if backend == "numba" else "--") if len(rs) > 1 else "none",
                     label=f"{kname}, {backend}")
             for r in rs:
-                ax.annotate(r.resolution.split("=")[-1], (r.run_s, r.error), fontsize=7,
-                            textcoords="offset points", xytext=(3, 3))
-        ax.set_xscale("log")
-        ax.set_yscale("log")
-        ax.set_xlabel("run time (s)")
-        ax.set_ylabel(pts[0].error_name if len({r.error_name for r in pts if r.scene == sc}) != 1
-                      else next(r.error_name for r in pts if r.scene == sc))
-        ax.set_title(sc)
+                ax.annotate(r.resolution, (r.run_s, r.error), fontsize=7, textcoords="offset points",
+                            xytext=(4, 4))
+        for set_scale, set_lim, vals in ((ax.set_xscale, ax.set_xlim, [r.run_s for r in pts]),
+                                         (ax.set_yscale, ax.set_ylim, [r.error for r in pts])):
+            scale, lim = axis_scale(vals)
+            set_scale(scale)
+            set_lim(*lim)
+        missing = [r.resolution for r in mine if r not in pts]
+        if missing:
+            ax.text(0.02, 0.02, f"{NOT_MEASURABLE}: {', '.join(missing)}", fontsize=7, transform=ax.transAxes)
         ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize=7)
-    fig.tight_layout()
+        ax.legend(fontsize=7, loc="best")
+    foot = "run time and error of each scene's own error run (lower left is better)"
+    if timing_only:
+        foot += f"; timing only (no error run): {', '.join(timing_only)}"
+    fig.suptitle(foot, fontsize=9, y=0.995)
+    fig.tight_layout(rect=(0, 0, 1, 0.97))
     fig.savefig(path, dpi=130)
     plt.close(fig)
     return True
+
+
+def axis_scale(values) -> tuple[str, tuple[float, float]]:
+    """``("log", limits)`` for positive values spanning more than a decade, else ``("linear", limits)``.
+
+    A log axis over less than a decade has at most one major tick and labels its minor ticks alike.
+    """
+    lo, hi = float(min(values)), float(max(values))
+    if lo > 0 and hi / lo > 10:
+        return "log", (lo / 1.6, hi * 1.6)
+    pad = 0.15 * (hi - lo) if hi > lo else (0.15 * abs(hi) or 1.0)
+    return "linear", (max(0.0, lo - pad) if lo >= 0 else lo - pad, hi + pad)
+
+
+def _wrap(text: str, width: int) -> str:
+    import textwrap
+    return "\n".join(textwrap.wrap(text, width))
 
 
 def machine() -> str:

@@ -22,6 +22,26 @@ def _drop(**kw):
     return Droplet(**{**DROPLET_PRESET, **kw}).run().measured
 
 
+def test_the_default_drop_is_the_calibration_drop():
+    """The scene's defaults are the shipped gamma table's protocol: `sphlab run droplet` prints the calibrated gamma."""
+    p = Droplet().p
+    assert {k: p[k] for k in DROPLET_PRESET} == DROPLET_PRESET
+
+
+def test_sphlab_run_droplet_prints_gamma_within_five_percent_of_the_paper(capsys):
+    import re
+
+    from sphlab.cli import main
+    assert main(["run", "droplet", "--no-progress"]) == 0
+    out = capsys.readouterr().out
+    row = [ln for ln in out.splitlines() if ln.strip().startswith("surface tension")]
+    assert len(row) == 1, out
+    m = re.search(r"\s(\d\.\d+) ± \S+ N/m\s+\[paper 0\.28 N/m \(Table 1", row[0])
+    assert m, row[0]
+    assert 0.266 <= float(m.group(1)) <= 0.294                       # 0.28 N/m ± 5 %
+    assert "NOT SETTLED" not in out and "WARNING" not in out
+
+
 def test_square_relaxes_to_a_circle():
     sc = Droplet(**SQUARE_PRESET)
     x0 = sc.positions()

@@ -176,10 +176,14 @@ class Droplet(Scene):
     R ≈ 29 L0 (2 816 particles), damped over 0.05–0.5 ms and averaged over
     0.55–0.75 ms, the protocol of the shipped γ(α1) table
     (:data:`sphlab.calibrate.DROPLET_PRESET`); it gives γ = 0.289 N/m at
-    α1 = 5.42e-4 J (Table 1: 0.28). A square start (``start=square``, the
-    paper's Fig. 3a) needs a longer, undamped relaxation and, measured so,
-    reads γ ≈ 0.25 N/m: the square's collapse leaves the drop in another
-    state than the circle's damped one (docs/model.md §4).
+    α1 = 5.42e-4 J (Table 1: 0.28). Larger drops breathe longer: a 1.6 mm
+    drop (R = 35 L0) reads 0.2895 N/m under the same protocol, a 1.9 mm one
+    (R = 42 L0) 0.2881 N/m, with a drift the run reports unless its damping
+    and window are stretched with its size
+    (:func:`sphlab.calibrate.droplet_protocol`: then 0.2881 N/m, settled). A square start
+    (``start=square``, the paper's Fig. 3a) needs a longer, undamped collapse
+    before the damping: measured with damping over 0.6–1.2 ms and a window of
+    1.25–1.6 ms, a 1.325 mm square reads γ = 0.251 N/m, a 1.1 mm one 0.255.
     """
 
     name = "droplet"
