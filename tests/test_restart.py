@@ -294,8 +294,12 @@ def test_resumed_scene_keeps_what_its_observers_recorded(tmp_path, name, params,
         assert b == getattr(ref, series).data
     else:
         assert 0 < len(first.recorder.samples) < len(second.recorder.samples) == len(ref.recorder.samples)
+    number = lambda a: isinstance(a, (int, float)) and not isinstance(a, bool)   # noqa: E731
     for k, v in straight.measured.items():
-        assert resumed.measured[k] == pytest.approx(v, rel=1e-12, nan_ok=True), k
+        if number(v) or (isinstance(v, list) and v and all(number(a) for a in v)):
+            assert resumed.measured[k] == pytest.approx(v, rel=1e-12, nan_ok=True), k
+        else:                                  # strings, flags, None, the warnings: the same object
+            assert resumed.measured[k] == v, k
 
 
 def test_resume_refuses_other_observers(tmp_path):

@@ -152,6 +152,9 @@ class Quantity:
     scale, shown_unit : float, str
         The printed value is ``value * scale`` in ``shown_unit`` (e.g. 1e3 and "mm" for a length in m);
         the JSON keeps the SI value.
+    reference : str
+        What ``paper`` is, as printed before it: "paper" (default), "exact" (an analytic solution) or
+        "experiment".
     """
 
     key: str
@@ -163,6 +166,7 @@ class Quantity:
     when: tuple = ()
     scale: float = 1.0
     shown_unit: str | None = None
+    reference: str = "paper"
 
     def paper_value(self, params: dict) -> float | None:
         """The paper's value at these scene parameters, or None (no value, or other parameters)."""
@@ -260,7 +264,7 @@ def format_measured(measured: dict, quantities, params: dict) -> str:
             text += f" {unit}"
         ref = q.paper_value(params)
         if ref is not None:
-            note = f"paper {_fmt_value(ref, q.scale)}{' ' + unit if unit else ''}"
+            note = f"{q.reference} {_fmt_value(ref, q.scale)}{' ' + unit if unit else ''}"
             if q.source:
                 note += f" ({q.source})"
             if isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and ref != 0:
@@ -299,7 +303,12 @@ def _fmt_value(v, scale: float = 1.0, spread: bool = False) -> str:
 
 @dataclass
 class RunResult:
-    """What a scene run measured."""
+    """What a scene run measured.
+
+    ``measured`` holds the scene's quantities (SI units; :attr:`Scene.quantities` labels them) plus
+    ``settled`` (False: the run did not reach or settle in its measurement window; None: the scene has none)
+    and ``warnings`` (sentences a reader must see). :meth:`report` formats them for a person.
+    """
 
     scene: str
     params: dict
@@ -309,6 +318,8 @@ class RunResult:
     wall_seconds: float
     measured: dict = field(default_factory=dict)
     out_dir: str | None = None
+    #: the :class:`Quantity` table of the scene that ran (default: the registered scene's)
+    quantities: tuple | None = None
 
     def to_dict(self) -> dict:
         d = {"scene": self.scene, "n_particles": self.n_particles, "steps": self.steps, "t_end": self.t_end,
@@ -330,8 +341,11 @@ class RunResult:
 
     def report(self) -> str:
         """The measured quantities for a person (:func:`format_measured` with the scene's :attr:`Scene.quantities`)."""
-        cls = REGISTRY.get(self.scene)
-        return format_measured(self.measured, cls.quantities if cls is not None else (), self.params)
+        table = self.quantities
+        if table is None:
+            cls = REGISTRY.get(self.scene)
+            table = cls.quantities if cls is not None else ()
+        return format_measured(self.measured, table, self.params)
 
 
 class Scene(ABC):
@@ -512,7 +526,7 @@ class Scene(ABC):
         measured["settled"] = settled
         measured["warnings"] = list(measured.get("warnings") or []) + list(warns)
         res = RunResult(self.name, dict(self.p), solver.particles.n, solver.step_count, solver.t, wall,
-                        measured, out_dir)
+                        measured, out_dir, quantities=tuple(self.quantities))
         if out_dir:
             save_snapshot(os.path.join(out_dir, "final.npz"), solver, meta={"scene": self.name})
             with open(os.path.join(out_dir, "result.json"), "w") as fh:

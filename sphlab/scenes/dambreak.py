@@ -109,8 +109,7 @@ class DamBreak(Scene):
     )
 
     quantities = (
-        Quantity("front_max_rel_error", "largest relative error of the surge front Z(T), T <= T_compare", "",
-                 paper=0.0, source="Martin & Moyce 1952"),
+        Quantity("front_max_rel_error", "largest rel. error of the front Z(T) vs Martin & Moyce 1952, T <= T_compare"),
         Quantity("front_max_rel_error_koshizuka", "same against Koshizuka & Oka 1996", ""),
         Quantity("n_a", "particles across the column width"),
         Quantity("L0", "particle spacing", "m"),

@@ -46,10 +46,8 @@ class Hydrostatic(Scene):
     )
 
     quantities = (
-        Quantity("pressure_error_max", "largest |p - rho g (H - y)| / (rho g H) in the bulk", "", paper=0.0,
-                 source="hydrostatics"),
-        Quantity("pressure_error_rms", "rms of (p - rho g (H - y)) / (rho g H) in the bulk", "", paper=0.0,
-                 source="hydrostatics"),
+        Quantity("pressure_error_max", "largest |p - rho g (H - y)| / (rho g H) in the bulk", ""),
+        Quantity("pressure_error_rms", "rms of (p - rho g (H - y)) / (rho g H) in the bulk", ""),
         Quantity("surface_height", "free-surface height H at t_end", "m"),
         Quantity("bulk_particles", "bulk particles (a kernel support from walls and surface)"),
         Quantity("max_speed", "largest particle speed at t_end (0 at rest)", "m/s"),

@@ -140,13 +140,12 @@ class Poiseuille(Scene):
         return 10.0 * self.v_max
 
     quantities = (
-        Quantity("l2_error_rel_vmax", "L2 error of v_x(y) against the series / v_max", "", paper=0.0,
-                 source="Morris et al. 1997 series"),
+        Quantity("l2_error_rel_vmax", "L2 error of v_x(y) against the series / v_max", ""),
         Quantity("max_error_rel_vmax", "largest error of v_x / v_max", ""),
         Quantity("v_max_measured", "centre-line velocity", "m/s"),
         Quantity("v_max_expected", "centre-line velocity of the series at t_end", "m/s"),
         Quantity("v_max_ratio", "measured / expected centre-line velocity", "", paper=1.0,
-                 source="Morris et al. 1997 series"),
+                 source="Morris et al. 1997 series", reference="exact"),
         Quantity("max_uy_rel_vmax", "largest |v_y| / v_max (0 in the exact flow)", ""),
         Quantity("density_error_max", "largest |rho / rho0 - 1|", ""),
         Quantity("n_across", "fluid particles across the channel"),
