@@ -62,6 +62,7 @@ SCENE_SPECS: dict[str, dict] = {
     # (error runs of the paper-model scenes on the compiled backend only: same physics, 10x the time)
     "droplet": {"res": "L0", "full": (3e-5, 2.5e-5, 2e-5), "quick": (2.5e-5,),
                 "error": ("gamma_vs_0.28", lambda m: abs(m["gamma"] - 0.28) / 0.28), "fixed": {},
+                "error_label": "|gamma - 0.28 N/m| / 0.28 N/m (Table 1)",
                 "t_end": {"full": None, "quick": None}, "kernels": ("gaussian",), "error_backends": ("numba",),
                 "valid": lambda m: ("no bulk 6.5 h below the surface (R < 22 L0)" if m.get("bulk_shallow")
                                     else None)},
@@ -515,9 +516,11 @@ def pareto_png(path: str, rows: list[Row]) -> bool:
     for ax, sc in zip(axes.flat, scenes):
         mine = [r for r in runs if r.scene == sc]
         pts = [r for r in mine if math.isfinite(r.error) and r.error > 0]
-        ax.set_title(sc)
+        param = mine[0].resolution.split("=")[0]
+        unit, ylabel = _axis_words(sc, param, mine[0].error_name)
+        ax.set_title(f"{sc} (labels: {param}{f' in {unit}' if unit else ''})")
         ax.set_xlabel("run time (s)")
-        ax.set_ylabel(mine[0].error_name)
+        ax.set_ylabel(_wrap(ylabel, 45), fontsize=8)
         if not pts:
             why = sorted({r.note for r in mine if r.note}) or ["no finite error"]
             ax.text(0.5, 0.5, "\n".join(_wrap(w, 40) for w in why), ha="center", va="center", fontsize=8,
@@ -533,9 +536,9 @@ def pareto_png(path: str, rows: list[Row]) -> bool:
             ax.plot([r.run_s for r in rs], [r.error for r in rs], marker="o" if backend == "numba" else "s",
                     color=f"C{n}", ms=6, ls=("-" if backend == "numba" else "--") if len(rs) > 1 else "none",
                     label=f"{kname}, {backend}")
-            for r in rs:
-                ax.annotate(r.resolution, (r.run_s, r.error), fontsize=7, textcoords="offset points",
-                            xytext=(4, 4))
+            for r in rs:                  # one group's labels above its points, the next one's below
+                ax.annotate(r.resolution.split("=")[-1], (r.run_s, r.error), fontsize=7, color=f"C{n}",
+                            textcoords="offset points", xytext=(5, 5 if n % 2 == 0 else -11))
         for set_scale, set_lim, vals in ((ax.set_xscale, ax.set_xlim, [r.run_s for r in pts]),
                                          (ax.set_yscale, ax.set_ylim, [r.error for r in pts])):
             scale, lim = axis_scale(vals)
@@ -554,6 +557,18 @@ def pareto_png(path: str, rows: list[Row]) -> bool:
     fig.savefig(path, dpi=130)
     plt.close(fig)
     return True
+
+
+def _axis_words(scene: str, param: str, error_name: str) -> tuple[str, str]:
+    """The unit of a scene's resolution parameter and the words for its error (its spec's, its quantity's)."""
+    from .scenes import REGISTRY
+    cls = REGISTRY.get(scene)
+    spec = SCENE_SPECS.get(scene, {})
+    if cls is None:
+        return "", error_name
+    prm = cls.param_table().get(param)
+    label = spec.get("error_label") or next((q.label for q in cls.quantities if q.key == error_name), error_name)
+    return (prm.unit if prm is not None else ""), label
 
 
 def axis_scale(values) -> tuple[str, tuple[float, float]]:

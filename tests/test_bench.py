@@ -52,7 +52,7 @@ def test_the_pareto_figure_has_a_panel_per_scene_with_error_runs(tmp_path, monke
     assert pareto_png(str(tmp_path / "p.png"), rows)
     fig = saved[0]
     axes = [ax for ax in fig.axes if ax.get_visible()]
-    assert [ax.get_title() for ax in axes] == ["poiseuille", "droplet"]
+    assert [ax.get_title().split()[0] for ax in axes] == ["poiseuille", "droplet"]
     line = axes[0].get_lines()[0]
     assert len(line.get_xdata()) == 2 and line.get_linestyle() == "-"      # one line through both sizes
     assert axes[0].get_yscale() == "linear"

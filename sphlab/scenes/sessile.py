@@ -348,6 +348,12 @@ class Sessile(Scene):
         return [self.recorder]
 
     def measure(self, solver) -> dict:
+        """Window means of the angle samples (deg) and the drop's shape (m).
+
+        ``angle`` is the paper's one-circle angle; ``left`` and ``right`` are the means of the per-side fits
+        (:class:`AngleRecorder`: a circle fitted to each half of the surface), which differ when the drop is
+        asymmetric.
+        """
         p = self.p
         S = self.recorder.samples
         if not S:
