@@ -338,7 +338,7 @@ class Droplet(Scene):
         within 3 % of γ, with no relaxation damping inside the window; warned: a shallow bulk."""
         p = self.effective
         S = [s for s in self.recorder.samples if s["t"] >= p.measure_start * (1 - 1e-12)]
-        warns = settling_check([s["t"] for s in S], [s["gamma"] for s in S], (p.measure_start, float(solver.t)),
+        warns = settling_check([s["t"] for s in S], [s["gamma"] for s in S], (p.measure_start, p.t_end),
                                "gamma", "N/m", rel=0.03)
         if p.damping > 0 and p.damp_end > p.measure_start and p.damp_start < float(solver.t):
             warns.append(f"the relaxation damping acts until damp_end = {p.damp_end:.4g} s, inside the measurement "

@@ -144,7 +144,7 @@ class Kolmogorov(Scene):
         10 % of U (a liquid still accelerating, or a solid creeping to rest, drifts)."""
         p = self.p
         S = [s for s in self.recorder.samples if s["t"] >= p.measure_start * (1 - 1e-12)]
-        warns = settling_check([s["t"] for s in S], [s["U"] for s in S], (p.measure_start, float(solver.t)),
+        warns = settling_check([s["t"] for s in S], [s["U"] for s in S], (p.measure_start, p.t_end),
                                "the velocity mode U", "m/s", rel=0.1)
         return not warns, warns
 

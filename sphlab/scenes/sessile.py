@@ -124,7 +124,7 @@ def assess_angle(scene, solver, measured: dict, tol: float = 1.0) -> tuple[bool,
     """:meth:`Scene.assess` of a sessile scene: the angle samples of ``[measure_start, t_end]`` within ``tol`` (deg)."""
     p = scene.p
     S = [s for s in scene.recorder.samples if s["t"] >= p.measure_start * (1 - 1e-12)]
-    warns = settling_check([s["t"] for s in S], [s["angle"] for s in S], (p.measure_start, float(solver.t)),
+    warns = settling_check([s["t"] for s in S], [s["angle"] for s in S], (p.measure_start, p.t_end),
                            "the contact angle", "deg", abs_tol=tol)
     if measured.get("error"):
         warns.append(f"no contact angle: {measured['error']}")
