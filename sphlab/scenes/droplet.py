@@ -247,7 +247,7 @@ class Droplet(Scene):
         Quantity("max_speed", "largest particle speed at t_end", "m/s"),
         Quantity("c0_effective", "sound speed under c0_rule", "m/s"),
         Quantity("time_scale", "time scale factor under c0_rule"),
-        Quantity("window", "measurement window", "s"),
+        Quantity("window", "measurement window", "s", scale=1e3, shown_unit="ms"),
         Quantity("n_samples", "samples in the window"),
     )
 

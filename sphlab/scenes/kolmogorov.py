@@ -132,7 +132,7 @@ class Kolmogorov(Scene):
         Quantity("k", "forcing wavenumber", "1/m"),
         Quantity("side", "box side", "m"),
         Quantity("n_particles", "particles"),
-        Quantity("window", "measurement window", "s"),
+        Quantity("window", "measurement window", "s", scale=1e3, shown_unit="ms"),
         Quantity("n_samples", "samples in the window"),
     )
 

@@ -142,7 +142,7 @@ class Sessile3D(Scene):
         Quantity("min_gap_L0", "closest liquid particle to the wall surface", "L0"),
         Quantity("n_liquid", "liquid particles"),
         Quantity("max_speed", "largest particle speed at t_end", "m/s"),
-        Quantity("window", "measurement window", "s"),
+        Quantity("window", "measurement window", "s", scale=1e3, shown_unit="ms"),
         Quantity("n_samples", "angle samples in the window"),
         Quantity("error", "why no angle was measured"),
     )
