@@ -66,8 +66,11 @@ class AngleRecorder(SampleRecorder):
     Each sample's ``angle`` is the paper's measurement: one circle fitted to the free surface above the
     first ``exclude_layers`` layers, intersected with the wall (its two contact angles are equal on a flat
     wall, so ``angle`` is either). ``left`` and ``right`` are measured separately: each is the angle of a
-    circle fitted to that side's half of the same surface points only (the halves split at the centre of the
-    one-circle fit), so they differ when the drop is asymmetric (NaN when a half holds too few points).
+    circle fitted to that side's half of the outermost surface particles (one per angular sector, the
+    ``angle_outer`` points; the halves split at the centre of their circle), so they differ when the drop is
+    asymmetric (NaN when a half holds too few points). The outermost particles, not all flagged ones: the
+    bulk particles the detector also flags in a disordered liquid pull a half-arc fit far more than a whole
+    circle (rms 1.9 L0 against 0.45 L0 on a 0.6 mm² drop).
     """
 
     def __init__(self, spacing: float, wall_y: float, exclude_layers: float, t_start: float, every: int) -> None:
@@ -100,7 +103,7 @@ class AngleRecorder(SampleRecorder):
         for side in ("left", "right"):      # one circle a side: the one circle's two angles are the same number
             try:
                 sides[side] = sessile_contact_angle(x, self.spacing, self.wall_y, exclude_layers=self.exclude_layers,
-                                                    surface_mask=mask, side=side).angle
+                                                    surface_mask=mask, side=side, outer_only=True).angle
             except ParameterError:
                 sides[side] = float("nan")
         return {"t": solver.t, "angle": res.angle, "left": sides["left"], "right": sides["right"],
@@ -223,8 +226,8 @@ class Sessile(Scene):
         Quantity("angle", "static contact angle (one circle fit, paper 3.2; +- std)", "deg", spread="angle_std",
                  paper=65.0, source="Fig. 4b, alpha2 = 5.69e-4 J",
                  when=(("alpha1", 5.42e-4), ("alpha2", 5.69e-4))),
-        Quantity("left", "left contact angle (circle fitted to the left half)", "deg"),
-        Quantity("right", "right contact angle (circle fitted to the right half)", "deg"),
+        Quantity("left", "left contact angle (circle fitted to the left half of the outer surface)", "deg"),
+        Quantity("right", "right contact angle (circle fitted to the right half of the outer surface)", "deg"),
         Quantity("angle_min", "smallest angle sample", "deg"),
         Quantity("angle_max", "largest angle sample", "deg"),
         Quantity("cap_angle", "angle of a circular cap of this area and base", "deg"),
@@ -351,8 +354,8 @@ class Sessile(Scene):
         """Window means of the angle samples (deg) and the drop's shape (m).
 
         ``angle`` is the paper's one-circle angle; ``left`` and ``right`` are the means of the per-side fits
-        (:class:`AngleRecorder`: a circle fitted to each half of the surface), which differ when the drop is
-        asymmetric.
+        (:class:`AngleRecorder`: a circle fitted to each half of the outermost surface particles), which
+        differ when the drop is asymmetric.
         """
         p = self.p
         S = self.recorder.samples
