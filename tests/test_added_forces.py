@@ -86,11 +86,9 @@ def test_what_a_scene_cannot_take_is_refused_in_one_line():
     drop = _scene("droplet")
     with pytest.raises(ParameterTypeError, match="Force instance"):
         drop.add_force("gravity")
-    with pytest.raises(ParameterError, match="second PairwiseForce") as exc:
-        drop.add_force(PairwiseForce(5e-4, 0.0, C=0.025, D=0.009, h1=4e-5, h2=7e-5, h=1.5e-4))
-    assert "\n" not in str(exc.value)
     f = Push([1.0, 0.0])
     drop.add_force(f)
-    with pytest.raises(ParameterError, match="already added"):
+    with pytest.raises(ParameterError, match="already added") as exc:
         drop.add_force(f)
+    assert "\n" not in str(exc.value)
     assert drop.added_forces == (f,)

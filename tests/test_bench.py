@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from sphlab.bench import NOT_MEASURABLE, SCENE_SPECS, Row, axis_scale, error_invalid, format_table, pareto_png, \
+from sphlab.tools.bench import NOT_MEASURABLE, SCENE_SPECS, Row, axis_scale, error_invalid, format_table, pareto_png, \
     scene_rows
 
 

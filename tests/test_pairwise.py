@@ -60,19 +60,22 @@ def test_pair_force_is_minus_gradient_and_obeys_newton3():
         assert np.allclose(acc[:, 1], 0.0)
 
 
-def test_virial_is_stored_per_particle():
+def test_virial_follows_from_the_pair_function_per_particle():
+    """force_virials: half of each pair's r_ij·F_ij on each of its two particles, F_ij = −α1 u'(r) r̂ by hand."""
+    from sphlab.measure.virial import force_virials
     rng = np.random.default_rng(3)
     x = rng.uniform(0, 6 * L0, size=(40, 2))
-    s = _solver(x, 0, [_force()])
+    f = _force()
+    s = _solver(x, 0, [f])
     s.derivatives()
-    c = s.ctx.cache["pairwise"]
-    total = np.einsum("ij,ij->", c["dx"], c["f"])
-    assert c["virial"].sum() == pytest.approx(total, rel=1e-10)
-    # per particle: half of each pair's r_ij . F_ij on each of its two particles
-    rf = np.einsum("ij,ij->i", c["dx"], c["f"])
-    n = s.particles.n
-    expect = 0.5 * (np.bincount(c["i"], rf, n) + np.bincount(c["j"], rf, n))
-    np.testing.assert_allclose(c["virial"], expect, rtol=1e-10, atol=1e-30)
+    vir = force_virials(s)["PairwiseForce"]
+    pg = s.ctx.group("ff")
+    r = np.sqrt(pg.r2)
+    rf = np.where(r < f.potential.range, -f.alpha1 * f.potential.du(r) * r, 0.0)      # r_ij·F_ij
+    n = s.n_fluid
+    expect = 0.5 * (np.bincount(pg.i, rf, n) + np.bincount(pg.j, rf, n))
+    np.testing.assert_allclose(vir, expect, rtol=1e-10, atol=1e-30 + 1e-12 * np.abs(expect).max())
+    assert vir.sum() == pytest.approx(rf.sum(), rel=1e-10)
 
 
 def test_energy_is_conserved_for_an_oscillating_pair():

@@ -135,12 +135,12 @@ class Droplet(Scene):
     drop at paper resolution (L0 = 25 µm, h = 3 L0): a jittered circle of
     R ≈ 29 L0 (2 816 particles), damped over 0.05–0.5 ms and averaged over
     0.55–0.75 ms, the protocol of the shipped γ(α1) table
-    (:data:`sphlab.calibrate.DROPLET_PRESET`); it gives γ = 0.289 N/m at
+    (:data:`sphlab.studies.calibrate.DROPLET_PRESET`); it gives γ = 0.289 N/m at
     α1 = 5.42e-4 J (Table 1: 0.28). Larger drops breathe longer: a 1.6 mm
     drop (R = 35 L0) reads 0.2895 N/m under the same protocol, a 1.9 mm one
     (R = 42 L0) 0.2881 N/m, with a drift the run reports unless its damping
     and window are stretched with its size
-    (:func:`sphlab.calibrate.droplet_protocol`: then 0.2881 N/m, settled). A square start
+    (:func:`sphlab.studies.calibrate.droplet_protocol`: then 0.2881 N/m, settled). A square start
     (``start=square``, the paper's Fig. 3a) needs a longer, undamped collapse
     before the damping: measured with damping over 0.6–1.2 ms and a window of
     1.25–1.6 ms, a 1.325 mm square reads γ = 0.251 N/m, a 1.1 mm one 0.255.
@@ -260,12 +260,6 @@ class Droplet(Scene):
             forces.append(RelaxationDamping(p.damping, p.damp_end, t_start=p.damp_start))
         forces += wm.thermostat_forces(p)
         return forces
-
-    def check_force(self, force) -> None:
-        """A second :class:`PairwiseForce` is refused: γ reads the pair virial the scene's own one caches."""
-        if isinstance(force, PairwiseForce):
-            raise ParameterError("droplet: a second PairwiseForce would overwrite the pair virial gamma is read "
-                                 "from; replace the scene's own one by overriding forces() instead")
 
     def build(self) -> Solver:
         p = self.effective
