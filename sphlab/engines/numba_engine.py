@@ -184,15 +184,30 @@ class LoopPlan:
         return out
 
 
-def loop_source(terms: list[Term], dim: int, periodic: bool, kernel) -> tuple[str, LoopPlan]:
-    """The generated module's text for ``terms`` over one pair group (see the module notes)."""
+def kernel_needs(terms) -> tuple[bool, bool]:
+    """Whether ``terms`` read the kernel value W, and its gradient factor F (or dW/dr)."""
+    need = set()
+    for t in terms:
+        need |= set(t.pair_args)
+    return "W" in need, bool(need & {"dWdr", "F"})
+
+
+def loop_source(terms: list[Term], dim: int, periodic: bool, kernel,
+                fills: tuple[bool, bool] = (True, True)) -> tuple[str, LoopPlan]:
+    """The generated module's text for ``terms`` over one pair group (see the module notes).
+
+    ``fills``: whether a loop that evaluates the kernel (the first at a set of
+    positions) stores W and F for the loops after it — every value some loop
+    of the group reads, so that the kernel is evaluated once per positions.
+    """
     plan = LoopPlan(terms)
     mod = _Module()
     need_pairs = set()
     for t in terms:
         need_pairs |= set(t.pair_args)
-    plan.need_W = "W" in need_pairs
-    plan.need_F = bool(need_pairs & {"dWdr", "F"})
+    plan.need_W, plan.need_F = kernel_needs(terms)
+    plan.fill_W = plan.need_W or fills[0]
+    plan.fill_F = plan.need_F or fills[1]
     kw = mod.add_function(kernel.shape_functions[0], owner=f"{type(kernel).__name__}.shapes")
     kdw = mod.add_function(kernel.shape_functions[1], owner=f"{type(kernel).__name__}.shapes")
     names = []
@@ -220,7 +235,7 @@ def loop_source(terms: list[Term], dim: int, periodic: bool, kernel) -> tuple[st
         for k, n in enumerate(i_sums):
             a(f"{indent}sm[{k}, ip] += si{k}")
 
-    a("def loop(I, J, bounds, x, per_L, per_iL, v, vg, nrm, Q, prm, acc_c, sum_c, min_c, KW, KF, fillW, fillF):")
+    a("def loop(I, J, bounds, x, per_L, per_iL, v, vg, nrm, Q, prm, acc_c, sum_c, min_c, KW, KF, fill):")
     a("    cut2 = prm[0]")
     a("    h = prm[1]")
     a("    sigma = prm[2]")
@@ -267,20 +282,23 @@ def loop_source(terms: list[Term], dim: int, periodic: bool, kernel) -> tuple[st
     if need & {"r", "dWdr"}:
         a("            r = math.sqrt(r2)")
     # the kernel at this pair: computed by the first loop over these positions, read back by the others
-    # the kernel at this pair: evaluated by the first loop over these positions, read back by the others
-    if need_W:
-        a("            if fillW:")
-        a(f"                W = sigma * {kw}(math.sqrt(r2) * ih)")
-        a("                KW[p] = W")
-        a("            else:")
-        a("                W = KW[p]")
-    if need_dW:
-        a("            if fillF:")
+    # the kernel at this pair: evaluated by the first loop over these positions (every value a loop of this
+    # group reads, so W and F come from one evaluation), read back by the others
+    if need_W or need_dW:
+        a("            if fill:")
         a("                rr = math.sqrt(r2)")
-        a(f"                F = sigh * {kdw}(rr * ih) / rr")
-        a("                KF[p] = F")
+        a("                q = rr * ih")
+        if plan.fill_W:
+            a(f"                W = sigma * {kw}(q)")
+            a("                KW[p] = W")
+        if plan.fill_F:
+            a(f"                F = sigh * {kdw}(q) / rr")
+            a("                KF[p] = F")
         a("            else:")
-        a("                F = KF[p]")
+        if need_W:
+            a("                W = KW[p]")
+        if need_dW:
+            a("                F = KF[p]")
         if "dWdr" in need:
             a("            dWdr = F * r")
     if vel_dirs:
@@ -413,11 +431,17 @@ class NumbaEngine:
         key = (group, tuple(id(t) for t in terms), dim, periodic)
         hit = self._loops.get(key)
         if hit is None:
-            src, plan = loop_source(terms, dim, periodic, kernel)
+            src, plan = loop_source(terms, dim, periodic, kernel, self._group_needs(group))
             module = _load(src)
             hit = self._loops[key] = (module.loop, module.loop_serial, plan)
             self.sources[group if group not in self.sources else f"{group}:{len(self.sources)}"] = src
         return hit
+
+    def _group_needs(self, group: str) -> tuple[bool, bool]:
+        """W and F needs of every loop the solver runs over ``group`` (its density and its force terms)."""
+        s = self.solver
+        terms = list(getattr(s, "density_terms", {}).get(group, [])) + list(getattr(s, "force_terms", {}).get(group, []))
+        return kernel_needs(terms)
 
     def _choose_threads(self, loop, top: int) -> int:
         """1 or ``top`` threads for this call of ``loop``: alternate while probing, then the faster."""
@@ -444,21 +468,23 @@ class NumbaEngine:
     def _kernel_cache(self, group, I, x, kernel, plan):
         """Per-pair kernel values of ``group`` at positions ``x``: the arrays and whether this loop fills them.
 
-        The first loop over a set of positions evaluates W and/or F and stores
-        them; the next loops at the same positions (the force loop after the
-        density sum, the density rate of the next kick) read them back.
+        The first loop over a set of positions that reads the kernel evaluates
+        it and stores W and F; the next loops at the same positions (the force
+        loop after the density sum, the density rate of the next kick) read
+        them back.
         """
         state = self._kernel_state.get(group)
         if (state is None or state["I"] is not I or state["h"] != kernel.h or state["x"].shape != x.shape
                 or not np.array_equal(state["x"], x)):
-            state = self._kernel_state[group] = {"I": I, "h": kernel.h, "x": x.copy(), "W": False, "F": False}
+            state = self._kernel_state[group] = {"I": I, "h": kernel.h, "x": x.copy(), "filled": set()}
         n = I.size
-        KW = self._buffer((group, "KW"), (n,)) if plan.need_W else self._buffer((group, "KW0"), (1,))
-        KF = self._buffer((group, "KF"), (n,)) if plan.need_F else self._buffer((group, "KF0"), (1,))
-        fill = (plan.need_W and not state["W"], plan.need_F and not state["F"])
-        state["W"] = state["W"] or plan.need_W
-        state["F"] = state["F"] or plan.need_F
-        return KW, KF, fill[0], fill[1]
+        KW = self._buffer((group, "KW"), (n,)) if plan.fill_W else self._buffer((group, "KW0"), (1,))
+        KF = self._buffer((group, "KF"), (n,)) if plan.fill_F else self._buffer((group, "KF0"), (1,))
+        wanted = {q for q, need in (("W", plan.need_W), ("F", plan.need_F)) if need}
+        fill = bool(wanted - state["filled"])
+        if fill:
+            state["filled"] |= {q for q, f in (("W", plan.fill_W), ("F", plan.fill_F)) if f}
+        return KW, KF, fill
 
     def _buffer(self, key, shape) -> np.ndarray:
         b = self._buffers.get(key)
@@ -504,15 +530,14 @@ class NumbaEngine:
         else:
             loop_run = loop
             numba.set_num_threads(threads)
-        KW, KF, fillW, fillF = self._kernel_cache(group, I, P.x, ctx.kernel, plan)
+        KW, KF, fill = self._kernel_cache(group, I, P.x, ctx.kernel, plan)
         t0 = time.perf_counter()
         try:
-            loop_run(I, J, bounds, P.x, per_L, per_iL, P.v, vg, nrm, Q, prm, acc_c, sum_c, min_c, KW, KF, fillW,
-                     fillF)
+            loop_run(I, J, bounds, P.x, per_L, per_iL, P.v, vg, nrm, Q, prm, acc_c, sum_c, min_c, KW, KF, fill)
         finally:
             numba.set_num_threads(before)
         if not self.threads:
-            self._record(loop, threads, time.perf_counter() - t0, fillW or fillF)
+            self._record(loop, threads, time.perf_counter() - t0, fill)
         if any(t.kind == "acc" for t in terms):
             acc += acc_c.sum(axis=0)
         k_sum = k_min = 0
