@@ -86,3 +86,19 @@ def test_no_module_level_import_cycle():
     for m in sorted(graph):
         if state.get(m) is None:
             visit(m)
+
+
+@pytest.mark.parametrize("path", MODULES, ids=lambda p: module_name(p))
+def test_every_relative_import_names_a_module_of_the_package(path):
+    """``from .x import y`` inside functions too: a module moved to another folder must not leave a stale one."""
+    me = module_name(path)
+    package = me if path.name == "__init__.py" else me.rpartition(".")[0]
+    missing = []
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.ImportFrom) and node.level and node.module:
+            base = package.split(".")
+            base = base[:len(base) - node.level + 1]
+            rel = pathlib.Path(*base[1:], *node.module.split("."))
+            if not ((ROOT / rel).with_suffix(".py").exists() or (ROOT / rel / "__init__.py").exists()):
+                missing.append(f"line {node.lineno}: from {'.' * node.level}{node.module}")
+    assert not missing, f"{me}: {missing}"

@@ -370,7 +370,7 @@ class Sweep:
         return None
 
     def _write_case(self, rec: dict) -> None:
-        from .io import write_text_atomic
+        from ..io import write_text_atomic
         rec = {**rec, "finished_at": time.time()}
         path = self._case_path(rec["id"])
         os.makedirs(os.path.dirname(path), exist_ok=True)
@@ -383,7 +383,7 @@ class Sweep:
 
     def _stale(self, path: str, info: dict | None) -> bool:
         """A claim whose process is gone: same host and pid not alive (or an empty claim older than a minute)."""
-        from .io import _pid_alive
+        from ..io import _pid_alive
         if info is None:
             try:
                 return time.time() - os.path.getmtime(path) > 60.0
@@ -425,7 +425,7 @@ class Sweep:
         return False
 
     def _note_worker(self, cid: str, worker_pid: int) -> None:
-        from .io import write_text_atomic
+        from ..io import write_text_atomic
         info = {"pid": os.getpid(), "host": socket.gethostname(), "since": time.time(), "worker_pid": worker_pid}
         try:
             write_text_atomic(self._lock_path(cid), json.dumps(info))
@@ -456,8 +456,8 @@ class Sweep:
         stops the sweep: workers terminated, claims released, the table
         rebuilt, then :class:`~sphlab.errors.RunInterrupted`.
         """
-        from .errors import RunInterrupted
-        from .io import check_output_dir, clean_orphan_temps
+        from ..errors import RunInterrupted
+        from ..io import check_output_dir, clean_orphan_temps
         check_output_dir(self.out_dir, "--out")
         cases_dir = os.path.join(self.out_dir, "cases")
         os.makedirs(cases_dir, exist_ok=True)
@@ -552,7 +552,7 @@ class Sweep:
 
     def _write_table(self) -> None:
         """Rebuild ``results.json``/``results.csv`` from every record in ``cases/`` (under a lock, atomically)."""
-        from .io import write_text_atomic
+        from ..io import write_text_atomic
         import io as _io
         cases_dir = os.path.join(self.out_dir, "cases")
         lock = open(os.path.join(self.out_dir, "results.lock"), "a")
@@ -685,7 +685,7 @@ def cmd_sweep(args, extra: list[str]) -> int:
     out = args.out or os.path.join("runs", f"sweep_{cls.name}")
     sw = Sweep(cls.name, grid(**axes), out, base=base, scheduler=scheduler, workers=workers,
                keep_runs=args.keep_runs)
-    from .errors import RunInterrupted
+    from ..errors import RunInterrupted
     try:
         recs = sw.run(handle_signals=True)
     except RunInterrupted as exc:

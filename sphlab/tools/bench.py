@@ -560,7 +560,7 @@ def pareto_png(path: str, rows: list[Row]) -> bool:
 
 def _axis_words(scene: str, param: str, error_name: str) -> tuple[str, str]:
     """The unit of a scene's resolution parameter and the words for its error (its spec's, its quantity's)."""
-    from .scenes import REGISTRY
+    from ..scenes import REGISTRY
     cls = REGISTRY.get(scene)
     spec = SCENE_SPECS.get(scene, {})
     if cls is None:

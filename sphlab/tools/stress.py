@@ -684,7 +684,7 @@ def cmd_stress(args) -> int:
         raise ParameterError(f"--n-ref must be >= 1, got {n_ref}")
     if args.long_steps < 1:
         raise ParameterError(f"--long-steps must be >= 1, got {args.long_steps}")
-    from .io import check_output_dir
+    from ..io import check_output_dir
     check_output_dir(args.out)          # before minutes of runs, not after them
     log = (lambda m: print(m, file=sys.stderr, flush=True))
     summary: dict = {"out": args.out}
