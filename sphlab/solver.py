@@ -13,7 +13,6 @@ Nothing scene-specific lives here.
 """
 from __future__ import annotations
 
-import json
 import math
 import os
 import signal
@@ -23,221 +22,22 @@ from typing import Callable, Iterable
 import numpy as np
 
 from .boundaries import Boundary
+from .diagnostics import DivergenceCheck, check_cohesion
 from .context import StepContext
 from .density import DensityModel, make_density
 from .eos import EquationOfState
-from .errors import ParameterError, ParameterTypeError, SimulationDiverged, SphlabError
+from .errors import ParameterError, ParameterTypeError, SimulationDiverged
 from .forces.base import Force, PairForce
 from .integrators import Integrator, make_integrator
 from .kernels import Kernel
 from .neighbours import Domain, NeighbourSearch
 from .particles import Particles
 from .timestep import TimeStep
-from .validation import check_cost, check_int, check_nonnegative, check_positive, check_range, check_real
+from .validation import check_cost, check_int, check_nonnegative, check_real
 
 
 #: the most steps :meth:`Solver.run` accepts to reach ``t_end`` at its initial time step (10⁸: about a day at 1 ms/step)
 MAX_STEPS = 100_000_000
-
-
-class DivergenceCheck:
-    """Cheap invariants checked after every (``every``-th) step.
-
-    In this order (the first that fails is reported):
-
-    1. finite fluid positions (m), velocities (m/s), densities and accelerations,
-    2. fluid density ratio ρ/ρ0 inside ``rho_ratio``,
-    3. fluid speed ``|v|`` below ``max_mach`` · c0,
-    4. with ``penetration``: no liquid inside solids. A fluid particle ``i``
-       fails when, for a solid ``j`` closer than one spacing ``s_j`` (from the
-       solid's mass, ``s_j = (m_j/ρ0)^(1/d)``), it is closer than
-       ``min_wall_distance · s_j`` or lies behind the plane through ``x_j``
-       normal to the solid's ``normal`` field (i.e. more than half a spacing
-       inside the wall face). It reads the ``"fs"`` pair group of the last
-       evaluation, so it costs nothing when the scene has no fluid–solid pairs.
-       A force that stands for a wall without solid particles (e.g.
-       :class:`~sphlab.forces.planar_wall.PlanarWall`) reports its own
-       penetrating particles through :meth:`Force.penetrating
-       <sphlab.forces.base.Force.penetrating>`.
-
-    Every check is a handful of vectorised reductions over the fluid (and the
-    fluid–solid pairs); the full set costs well under 5 % of a step
-    (``docs/stability.md``).
-
-    Parameters
-    ----------
-    rho_ratio : (float, float)
-        Allowed range of ρ/ρ0 for fluid particles, ``0 < lo < 1 < hi``.
-    max_mach : float
-        Largest allowed ``|v|/c0``.
-    every : int
-        Check every ``every`` steps (1 = every step).
-    penetration : bool
-        Also check that no liquid is inside a solid.
-    min_wall_distance : float
-        Fraction of the spacing below which a fluid–solid distance counts as
-        penetration, in [0, 1).
-    penetration_every : int
-        The penetration check runs on every ``penetration_every``-th check
-        only (penetration builds up over several steps; with a compiled
-        backend the fluid–solid pair geometry is computed for this check alone).
-    """
-
-    def __init__(self, rho_ratio=(0.2, 5.0), max_mach: float = 1.0, every: int = 1,
-                 penetration: bool = True, min_wall_distance: float = 0.25, penetration_every: int = 10) -> None:
-        if isinstance(rho_ratio, (str, bytes)) or not hasattr(rho_ratio, "__len__") or len(rho_ratio) != 2:
-            raise ParameterTypeError(f"rho_ratio must be a pair (lo, hi) of numbers, got {rho_ratio!r}")
-        lo = check_real("rho_ratio[0]", rho_ratio[0])
-        hi = check_real("rho_ratio[1]", rho_ratio[1])
-        if not 0 < lo < 1 < hi:
-            raise ParameterError(f"rho_ratio must satisfy 0 < lo < 1 < hi, got {tuple(rho_ratio)}")
-        self.rho_ratio = (lo, hi)
-        self.max_mach = check_positive("max_mach", max_mach)
-        self.every = check_int("every", every, 1)
-        if not isinstance(penetration, (bool, np.bool_)):
-            raise ParameterTypeError(f"penetration must be True or False, got {penetration!r}")
-        self.penetration = bool(penetration)
-        self.min_wall_distance = check_range("min_wall_distance", min_wall_distance, 0.0, 1.0, hi_open=True)
-        self.penetration_every = check_int("penetration_every", penetration_every, 1)
-
-    def __repr__(self) -> str:
-        return (f"DivergenceCheck(rho_ratio={self.rho_ratio}, max_mach={self.max_mach:g}, every={self.every}, "
-                f"penetration={self.penetration})")
-
-    def __call__(self, solver: "Solver") -> tuple[str, np.ndarray, str, str] | None:
-        """The first violated invariant as ``(quantity, particles, detail, hint)``, or ``None``.
-
-        The common case (nothing wrong) costs six NumPy reductions: NaN/inf
-        propagate through sums, minima and maxima, so one comparison per
-        quantity decides; only a failure runs the detailed diagnosis.
-        """
-        P = solver.particles
-        nf = solver.n_fluid
-        rho0 = solver.eos.rho0
-        lo, hi = self.rho_ratio
-        vmax = self.max_mach * solver.eos.c0
-        rho = P.rho[:nf]
-        v = P.v[:nf]
-        ok = (math.isfinite(P.x[:nf].sum()) and (solver.acc is None or math.isfinite(solver.acc[:nf].sum()))
-              and lo * rho0 <= rho.min() and rho.max() <= hi * rho0
-              and np.einsum("ij,ij->i", v, v).max() <= vmax * vmax)
-        if not ok:
-            return self._diagnose(solver)
-        if self.penetration and (solver.step_count // self.every) % self.penetration_every == 0:
-            idx = self.wall_penetration(solver, self.min_wall_distance)
-            if idx is not None and idx.size:
-                return ("liquid inside solids", idx,
-                        f"{idx.size} fluid particle(s) closer than {self.min_wall_distance:g} spacing to, "
-                        "or behind the surface plane of, a solid particle",
-                        "reduce the time step, or strengthen the wall (more layers, DummyWall, "
-                        "a repulsive wall force)")
-        return None
-
-    def _diagnose(self, solver: "Solver") -> tuple[str, np.ndarray, str, str] | None:
-        """The detailed, ordered checks (run only when the fast path found something)."""
-        P = solver.particles
-        nf = solver.n_fluid
-        arrays = [("position", P.x[:nf]), ("velocity", P.v[:nf]), ("density", P.rho[:nf])]
-        if solver.acc is not None:
-            arrays.append(("acceleration", solver.acc[:nf]))
-        for name, arr in arrays:
-            bad = ~np.isfinite(arr)
-            if bad.ndim > 1:
-                bad = bad.any(axis=1)
-            if bad.any():
-                idx = np.flatnonzero(bad)
-                return (f"finite {name}", idx, f"{idx.size} fluid particle(s) have NaN/inf {name}",
-                        "reduce the time step")
-        rho0 = solver.eos.rho0
-        lo, hi = self.rho_ratio
-        ratio = P.rho[:nf] / rho0
-        rmin, rmax = float(ratio.min()), float(ratio.max())
-        if rmin < lo or rmax > hi:
-            idx = np.flatnonzero((ratio < lo) | (ratio > hi))
-            hint = "reduce the time step or increase the sound speed c0"
-            if solver.step_count <= 1:          # wrong from the start: no time step could have caused it
-                hint = ("the densities are out of range from the first step: check the kernel's h against the "
-                        "particle spacing (h = 1.3 L0 or 3 L0 for the Gaussian) and the masses (rho = sum m W)")
-            return ("density ratio", idx, f"rho/rho0 spans [{rmin:.4g}, {rmax:.4g}], allowed [{lo:g}, {hi:g}]",
-                    hint)
-        vmax = self.max_mach * solver.eos.c0
-        speed2 = np.einsum("ij,ij->i", P.v[:nf], P.v[:nf])
-        idx = np.flatnonzero(speed2 > vmax * vmax)
-        if idx.size:
-            return ("speed", idx,
-                    f"max |v| = {math.sqrt(float(speed2.max())):.4g} m/s exceeds {self.max_mach:g} c0 = {vmax:.4g} m/s",
-                    "reduce the time step or increase the sound speed c0")
-        return None   # a sum overflowed to inf on finite values: not a failure
-
-    @staticmethod
-    def wall_penetration(solver: "Solver", min_wall_distance: float = 0.25) -> np.ndarray | None:
-        """Fluid particles inside solids (see :class:`DivergenceCheck`); ``None`` when not checkable.
-
-        Uses the ``"fs"`` pair group of the solver's last evaluation and the solid
-        ``normal`` field (if present; solids without normals get only the distance test).
-        """
-        own = [idx for idx in (f.penetrating(solver) for f in solver.forces) if idx is not None]
-        by_pairs = DivergenceCheck._pair_penetration(solver, min_wall_distance)
-        if not own:
-            return by_pairs
-        found = np.concatenate(own + ([] if by_pairs is None else [by_pairs])).astype(np.int64)
-        return np.unique(found)
-
-    @staticmethod
-    def _pair_penetration(solver: "Solver", min_wall_distance: float) -> np.ndarray | None:
-        ctx = solver.ctx
-        fs = ctx.group("fs") if ctx is not None else None
-        if fs is None or len(fs) == 0:
-            return None
-        P = solver.particles
-        nf = solver.n_fluid
-        cache = getattr(solver, "_wall_spacing", None)
-        if cache is None or cache.shape != (P.n - nf,):
-            cache = (P.m[nf:] / solver.eos.rho0) ** (1.0 / P.dim)
-            solver._wall_spacing = cache
-        smax = float(cache.max())
-        k = np.flatnonzero(fs.r < smax)
-        if k.size == 0:
-            return np.zeros(0, np.int64)
-        i, j, r = fs.i[k], fs.j[k], fs.r[k]
-        s = cache[j - nf]
-        near = r < s
-        bad = near & (r < min_wall_distance * s)
-        nrm = P.fields.get("normal")
-        if nrm is not None and nrm.shape == P.x.shape:
-            behind = np.einsum("ij,ij->i", fs.dx[k], nrm[j]) < 0.0
-            bad |= near & behind
-        return np.unique(i[bad])
-
-
-def _check_cohesion(forces) -> None:
-    """Refuse a liquid pair force that asks for attraction (D > 0) but is no cohesion.
-
-    A cohesion force (paper Eq. 13) repels at short range and attracts beyond.
-    With ``h1 >= h2`` (scene parameters ``pair_k1 >= pair_k2``) the repulsion
-    covers the attraction at every distance, and with a short attractive
-    range the force attracts at short range and repels beyond (particles
-    clump): either way the run would not simulate a liquid with surface
-    tension, so it is refused.
-    """
-    from .forces.pairwise import PairwiseForce
-    for f in forces:
-        if not (isinstance(f, PairwiseForce) and f.alpha1 > 0 and f.D > 0):
-            continue
-        pot = f.potential
-        r = np.linspace(1e-3, 0.999, 999) * pot.range
-        force = -pot.du(r)
-        tol = 1e-9 * float(np.max(np.abs(force)))
-        what = ""
-        if force[0] < -tol:
-            what = "attracts at short range and repels beyond it (particles would clump)"
-        elif not np.any(force < -tol):
-            what = "repels at every distance (no cohesion)"
-        if what:
-            raise ParameterError(
-                f"PairwiseForce: with C = {f.C:.4g}, D = {f.D:.4g}, h1 = {f.h1:.4g} m and h2 = {f.h2:.4g} m the pair "
-                f"force {what}; a cohesion repels at short range and attracts beyond: it needs h2 > h1 (scene "
-                "parameters pair_k2 > pair_k1)")
 
 
 def _as_list(name: str, items, kind: type) -> list:
@@ -361,7 +161,7 @@ class Solver:
             backend = "numpy"
         check_cost(self.particles, max(cutoffs.values(), default=kernel.support) + self.skin,
                    n_groups=max(len(cutoffs), 1))
-        _check_cohesion(self.forces)
+        check_cohesion(self.forces)
         self.neighbours = NeighbourSearch(cutoffs or {"ff": kernel.support}, self.skin, self.domain,
                                           dtype=np.float32 if precision == "float32" else np.float64)
         from .engines import make_engine
@@ -749,38 +549,12 @@ class Solver:
 
     # --- state ---------------------------------------------------------------
     def state(self) -> dict[str, np.ndarray]:
-        """Everything needed to continue this run bit-identically.
-
-        Particle arrays and fields, time, step, last Δt, the cached
-        derivatives, the neighbour-list state (reference positions and
-        candidate pairs), the time-step limits the next step will use, and the
-        state of any component's random generator.
-        """
-        out = {k: a.copy() for k, a in self.particles.arrays().items()}
-        out["t"] = np.array(self.t)
-        out["step"] = np.array(self.step_count)
-        out["dt"] = np.array(self.dt)
-        out["n_fluid"] = np.array(self.n_fluid)
-        if self.acc is not None:
-            out["acc"] = self.acc.copy()
-        if self.drho is not None:
-            out["drho"] = self.drho.copy()
-        if self.acc is not None and self.ctx is not None:
-            lim = self.timestep.limits(self.ctx, self.acc, self.forces)
-            out["ts_limit_names"] = np.array(list(lim), dtype=str)
-            out["ts_limit_values"] = np.array([float(v) for v in lim.values()], dtype=float)
-        out["timestep_warned"] = np.array(self.timestep._warned)
-        out["wall_seconds"] = np.array(self.wall_seconds)
-        # components holding a numpy Generator as ``rng``: their state travels with the checkpoint
-        owners = [c for c in (*self.forces, *self.boundaries, self.integrator, self.density, self.timestep)
-                  if isinstance(getattr(c, "rng", None), np.random.Generator)]
-        for k, c in enumerate(owners):
-            out[f"rng_{k}"] = np.frombuffer(json.dumps(c.rng.bit_generator.state).encode(), dtype=np.uint8)
-        out.update(self.neighbours.state())
-        return out
+        """Everything needed to continue this run bit-identically (:func:`sphlab.checkpoint.solver_state`)."""
+        from .checkpoint import solver_state
+        return solver_state(self)
 
     def load_state(self, arrays) -> None:
-        """Restore :meth:`state` (a checkpoint) into this solver.
+        """Restore :meth:`state` (a checkpoint) into this solver (:func:`sphlab.checkpoint.load_solver_state`).
 
         Raises
         ------
@@ -788,76 +562,14 @@ class Solver:
             The arrays do not belong to this scene (particle count, dimension,
             kinds, missing or mis-shaped arrays).
         """
-        from .errors import SnapshotError
-        missing = [k for k in ("x", "v", "m", "rho", "p", "kind", "t", "step", "dt", "nb_counts") if k not in arrays]
-        if missing:
-            raise SnapshotError(f"checkpoint lacks the array(s) {missing}")
-        # a NaN time would never reach t_end: the run loop would step forever
-        for k, unit, what in (("t", "s", "a finite time >= 0"), ("dt", "s", "a finite time step >= 0"),
-                              ("step", "", "a whole step count >= 0")):
-            a = np.asarray(arrays[k])
-            ok = a.shape == () and a.dtype.kind in "fiu" and np.isfinite(a) and a >= 0
-            if ok and k == "step":
-                ok = float(a) == int(a)
-            if not ok:
-                raise SnapshotError(f"checkpoint array {k!r} must be {what}{' ' + unit if unit else ''}, "
-                                    f"got {a!r}")
-        try:
-            P = Particles.from_arrays(arrays)
-        except SphlabError as exc:
-            raise SnapshotError(f"checkpoint holds invalid particle arrays: {exc}") from None
-        S = self.particles
-        if P.n != S.n or P.dim != S.dim or not np.array_equal(P.kind, S.kind):
-            raise SnapshotError(f"checkpoint holds {P.n} particles ({P.n_fluid} fluid) in {P.dim}D; this scene has "
-                                f"{S.n} ({self.n_fluid} fluid) in {S.dim}D: it was written by another scene or "
-                                "other parameters")
-        if set(P.fields) != set(S.fields) or any(P.fields[k].shape != S.fields[k].shape for k in P.fields):
-            raise SnapshotError(f"checkpoint particle fields {sorted(P.fields)} differ from this scene's "
-                                f"{sorted(S.fields)}")
-        for k in ("acc",):
-            if k in arrays and np.shape(arrays[k]) != S.x.shape:
-                raise SnapshotError(f"checkpoint array {k!r} has shape {np.shape(arrays[k])}, expected {S.x.shape}")
-        if "drho" in arrays and np.shape(arrays["drho"]) != (S.n,):
-            raise SnapshotError(f"checkpoint array 'drho' has shape {np.shape(arrays['drho'])}, expected {(S.n,)}")
-        owners = [c for c in (*self.forces, *self.boundaries, self.integrator, self.density, self.timestep)
-                  if isinstance(getattr(c, "rng", None), np.random.Generator)]
-        if sum(1 for k in arrays if k.startswith("rng_")) != len(owners):
-            raise SnapshotError("checkpoint random-generator states do not match this solver's components")
-
-        def restore_particles():
-            for k in ("x", "v", "m", "rho", "p"):
-                getattr(S, k)[...] = getattr(P, k)
-            for k, a in P.fields.items():
-                S.fields[k][...] = a          # in place: components may hold references
-        restore_particles()
-        self.t = float(arrays["t"])
-        self.step_count = int(arrays["step"])
-        self.dt = float(arrays["dt"])
-        self.acc = np.array(arrays["acc"]) if "acc" in arrays else None
-        self.drho = np.array(arrays["drho"]) if "drho" in arrays else None
-        self.timestep._warned = bool(arrays["timestep_warned"]) if "timestep_warned" in arrays else False
-        self.wall_seconds = float(arrays["wall_seconds"]) if "wall_seconds" in arrays else 0.0
-        for k, c in enumerate(owners):
-            c.rng.bit_generator.state = json.loads(np.asarray(arrays[f"rng_{k}"]).tobytes().decode())
-        self.neighbours.load_state(arrays)
-        self.last_good = None
-        self.diverged = None
-        self._pending_limits = None
-        if self.acc is not None:
-            # Rebuild the evaluation context (pair geometry for the next step) without changing the
-            # state: derivatives() rewrites densities, wall fields and may touch the neighbour lists.
-            self.derivatives()
-            restore_particles()
-            self.neighbours.load_state(arrays)
-            if "ts_limit_names" in arrays:
-                self._pending_limits = dict(zip(np.asarray(arrays["ts_limit_names"]).tolist(),
-                                                np.asarray(arrays["ts_limit_values"]).tolist()))
+        from .checkpoint import load_solver_state
+        load_solver_state(self, arrays)
 
     def describe(self) -> str:
         """A readable summary of the composition."""
         lines = [f"Solver '{self.name}': {self.particles!r}", f"  kernel: {self.kernel!r}", f"  eos: {self.eos!r}",
                  f"  density: {self.density!r}", f"  integrator: {self.integrator!r}", f"  timestep: {self.timestep!r}",
-                 f"  pair groups: " + ", ".join(f"{g} (r < {c:.3g} m)" for g, c in self.neighbours.cutoffs.items())]
+                 "  pair groups: " + ", ".join(f"{g} (r < {c:.3g} m)" for g, c in self.neighbours.cutoffs.items())]
         lines += [f"  force: {f!r}" for f in self.forces]
         lines += [f"  dropped (zero): {f!r}" for f in self.dropped_forces]
         lines += [f"  boundary: {type(b).__name__}" for b in self.boundaries]

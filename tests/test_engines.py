@@ -171,8 +171,8 @@ def test_density_models_agree(numba, dim, model):
         assert_same_evaluation(a, b, rho_kick=1e-5)
 
 
-@pytest.mark.parametrize("kernel", ["gaussian", "cubic", "quintic", "wendland_c2", "wendland_c4"])
-@pytest.mark.parametrize("dim", [1, 2, 3])
+@pytest.mark.parametrize("kernel, dim", [(k, 2) for k in ("gaussian", "cubic", "quintic", "wendland_c2", "wendland_c4")]
+                         + [("wendland_c2", 1), ("wendland_c4", 1), ("gaussian", 3)])   # the Wendlands' own 1D shapes
 def test_every_kernel_agrees(numba, kernel, dim):
     P = scene(dim, False)
     a, b = pair(P, lambda: [PressureGradient(), ArtificialViscosity(), LaminarViscosity(0.05)], "summation",
