@@ -122,14 +122,19 @@ class _Cosine(Force):
     """A student's cosine force (np.add.at), with switches for the typical mistakes."""
     groups = ("ff",)
 
-    def __init__(self, s, h_tm, sign=1.0, newton3=True, cut=True):
-        self.s, self.h_tm, self.sign, self.newton3, self.cut = s, h_tm, sign, newton3, cut
+    def __init__(self, s, h_tm, sign=1.0, newton3=True, cut=True, fancy=False):
+        self.s, self.h_tm, self.sign, self.newton3, self.cut, self.fancy = s, h_tm, sign, newton3, cut, fancy
 
     def accelerate(self, ctx, acc):
         P, ff = ctx.particles, ctx.group("ff")
         keep = ff.r <= self.h_tm if self.cut else np.ones(len(ff), bool)
         i, j, r, dx = ff.i[keep], ff.j[keep], ff.r[keep], ff.dx[keep]
         f = self.sign * self.s * np.cos(1.5 * np.pi * r / self.h_tm)[:, None] * dx / r[:, None]
+        if self.fancy:                           # the repeated-index bug: one pair per particle survives
+            acc[i] += f / P.m[i][:, None]
+            if self.newton3:
+                acc[j] -= f / P.m[j][:, None]
+            return
         np.add.at(acc, i, f / P.m[i][:, None])
         if self.newton3:
             np.add.at(acc, j, -f / P.m[j][:, None])
@@ -146,6 +151,8 @@ def test_cosine_force_check():
     assert_wrong(check_cosine_force(_Cosine(s, h, sign=-1), s, h), "sign")
     assert_wrong(check_cosine_force(_Cosine(2 * s, h), s, h), "twice")
     assert_wrong(check_cosine_force(_Cosine(s, h, newton3=False), s, h), "third law")
+    assert_wrong(check_cosine_force(_Cosine(s, h, fancy=True), s, h), "np.add.at")
+    assert_wrong(check_cosine_force(_Cosine(s, h, fancy=True, newton3=False), s, h), "repeated indices")
     assert_wrong(check_cosine_force(_Cosine(s, h, cut=False), s, h), "beyond h_tm")
     assert_wrong(check_cosine_force(_Cosine(s, 0.5 * h), s, h))
     assert_wrong(check_cosine_force(_Cosine, s, h), "instance")

@@ -105,3 +105,23 @@ def reference_acceleration(s: float, h_tm: float, ctx, r_cut: float | None = Non
     CosineForceReference(s, h_tm, r_cut).accelerate(ctx, acc)
     ctx.cache.clear()
     return acc
+
+
+def buffered_acceleration(s: float, h_tm: float, ctx, newton3_first: bool = False,
+                          newton3: bool = True) -> np.ndarray:
+    """Acceleration (m/s²) that ``acc[i] += F/m_i; acc[j] -= F/m_j`` (NumPy fancy-index ``+=``) leaves.
+
+    With repeated indices, ``acc[i] += v`` adds only one value per distinct index
+    (the last one): the classic scatter bug. ``newton3_first`` puts the ``j``
+    update first; ``newton3=False`` leaves it out.
+    """
+    P = ctx.particles
+    ff = ctx.group("ff")
+    k = ff.within(float(h_tm))
+    i, j, r, dx = ff.i[k], ff.j[k], ff.r[k], ff.dx[k]
+    f = dx * (float(s) * np.cos(1.5 * math.pi * r / float(h_tm)) / np.where(r > 0, r, 1.0))[:, None]
+    acc = np.zeros_like(P.x)
+    updates = [(i, f / P.m[i][:, None]), (j, -f / P.m[j][:, None])][: 2 if newton3 else 1]
+    for idx, val in (updates[::-1] if newton3_first else updates):
+        acc[idx] += val
+    return acc

@@ -43,13 +43,20 @@ def check_cosine_force(force, s: float, h_tm: float) -> CheckResult:
     if np.allclose(acc, ref, rtol=1e-6, atol=1e-9 * scale):
         return right(ex, "the cosine force matches the reference on a 16-particle block.")
     if np.abs(acc).max() == 0.0:
-        return wrong(ex, "accelerate added nothing to acc.", "add into acc in place (acc += ... or scatter), "
+        return wrong(ex, "accelerate added nothing to acc.", "add into acc in place (np.add.at(acc, i, ...)), "
                      "do not rebind it.")
     if np.allclose(acc, -ref, rtol=1e-6, atol=1e-9 * scale):
         return wrong(ex, "the sign is off.", "dx = x_i − x_j points from j to i; s cos(...) > 0 (r < h_tm/3) must "
                      "push i away from j.")
     if np.allclose(acc, 2 * ref, rtol=1e-6, atol=1e-9 * scale):
         return wrong(ex, "twice too strong.", "each 'ff' pair appears once (i < j): add F/m_i to i and −F/m_j to j once.")
+    buffered = [_sol.buffered_acceleration(s, h_tm, ctx, newton3_first=first, newton3=n3)
+                for first, n3 in ((False, True), (True, True), (False, False))]
+    if any(np.allclose(acc, b, rtol=1e-6, atol=1e-9 * scale) for b in buffered):
+        return wrong(ex, "each particle got the force of only one of its pairs.",
+                     "acc[i] += v with repeated indices in i adds once per distinct index (NumPy buffers "
+                     "fancy-index +=, the last pair wins): sum them with np.add.at(acc, i, v) or np.bincount "
+                     "per column.")
     if abs(float(np.sum(acc * ctx.particles.m[:, None]))) > 1e-6 * scale * float(ctx.particles.m.sum()):
         return wrong(ex, "momentum is not conserved.", "Newton's third law: 'ff' pairs are stored once, so also "
                      "subtract F_ij/m_j from particle j.")
