@@ -281,12 +281,40 @@ def restore_observers(observers: list, meta: dict) -> int:
 
 
 class ProgressBar(Observer):
-    """tqdm progress over simulated time (or steps), with ETA."""
+    """tqdm progress over simulated time (s) or steps, with ETA.
+
+    The bar comes from ``tqdm.auto``: a widget inside a Jupyter kernel, text on
+    stderr elsewhere. :meth:`enabled_by_default` is what ``Solver.run(progress=None)``
+    asks: a bar inside a Jupyter kernel or when stderr is a terminal.
+    """
 
     def __init__(self, t_end: float | None = None, n_steps: int | None = None) -> None:
         super().__init__(every=20)
         self.t_end, self.n_steps = t_end, n_steps
         self.bar = None
+
+    @staticmethod
+    def in_jupyter_kernel() -> bool:
+        """True when running inside an IPython kernel (Jupyter, nbclient), where stderr is no terminal."""
+        import sys
+        if "ipykernel" not in sys.modules:
+            return False
+        ipython = sys.modules.get("IPython")
+        shell = ipython.get_ipython() if ipython is not None and hasattr(ipython, "get_ipython") else None
+        return getattr(shell, "kernel", None) is not None
+
+    @classmethod
+    def enabled_by_default(cls, stream=None) -> bool:
+        """Show a bar when no one asked: inside a Jupyter kernel, or when ``stream`` (stderr) is a terminal."""
+        import sys
+        if cls.in_jupyter_kernel():
+            return True
+        stream = sys.stderr if stream is None else stream
+        isatty = getattr(stream, "isatty", None)
+        try:
+            return bool(isatty and isatty())
+        except ValueError:            # a closed stream
+            return False
 
     def start(self, solver):
         from tqdm.auto import tqdm

@@ -569,7 +569,7 @@ class Solver:
             :class:`~sphlab.observers.Observer` objects or plain callables
             ``f(solver)`` (called every step).
         progress : bool or None
-            Show a progress bar (``None``: only when stderr is a terminal).
+            Show a progress bar (``None``: inside a Jupyter kernel or when stderr is a terminal).
         handle_signals : bool
             On SIGINT/SIGTERM finish the current step, let observers write
             their final output (a :class:`~sphlab.observers.Checkpointer`
@@ -593,8 +593,7 @@ class Solver:
         from .observers import as_observer, ProgressBar
         obs = [as_observer(c) for c in callbacks]
         if progress is None:
-            import sys
-            progress = sys.stderr.isatty()
+            progress = ProgressBar.enabled_by_default()
         if progress:
             obs.append(ProgressBar(t_end=t_end, n_steps=n_steps))
         old = {}
