@@ -391,7 +391,7 @@ class Solver:
             :class:`~sphlab.observers.Observer` objects or plain callables
             ``f(solver)`` (called every step).
         progress : bool or None
-            Show a progress bar (``None``: only when stderr is a terminal).
+            Show a progress bar (``None``: inside a Jupyter kernel or when stderr is a terminal).
         handle_signals : bool
             On SIGINT/SIGTERM finish the current step, let observers write
             their final output (a :class:`~sphlab.observers.Checkpointer`
@@ -441,8 +441,7 @@ class Solver:
             self.acc, self.drho = self.derivatives()
         self._check_start_step(t_end, max_steps)
         if progress is None:
-            import sys
-            progress = sys.stderr.isatty()
+            progress = ProgressBar.enabled_by_default()
         if progress:
             obs.append(ProgressBar(t_end=t_end, n_steps=n_steps))
         old = {}
