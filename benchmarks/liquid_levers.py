@@ -2,7 +2,7 @@
 
 For each configuration (``kolmogorov`` scene parameters, e.g. ``c0=25`` or
 ``h_factor=4,pair_C_over_D=2.9``; ``""`` is the standard model) the script runs
-Kolmogorov flow in a 24 L0 box (window 2–4 ms) at each stress amplitude of
+Kolmogorov flow in a 24 L0 box (window 2–4 ms; a configuration may set its own n, t_end, measure_start) at each stress amplitude of
 ``--stresses`` (Pa) and prints, per stress, whether it flows
 (:func:`sphlab.rheology.is_flowing`), the forced mode over the Newtonian mode
 of the viscous terms ``U/U_N``, the apparent viscosity ``τ0/(k U)`` (Pa·s) and
@@ -15,6 +15,8 @@ sides (m) under the same protocol. The dimensionless pair strength
 Λ = α1·D/(m0·c0²) (m0 = ρ0 L0², per unit depth) is printed for each::
 
     python benchmarks/liquid_levers.py "" "c0=25" "h_factor=4" --stresses 5,20 --gamma --out runs/levers
+
+``--gamma`` with ``--stresses ""`` measures γ only.
 """
 from __future__ import annotations
 
@@ -47,14 +49,17 @@ def strength(p: dict) -> float:
 
 def rheometer(p: dict, stress: float) -> dict:
     """One Kolmogorov run of configuration ``p`` at amplitude ``stress`` (Pa), with its ``flows`` verdict."""
-    m = run_scene("kolmogorov", {**p, **BOX, "stress": stress})
+    m = run_scene("kolmogorov", {**BOX, **p, "stress": stress})
     m["flows"] = is_flowing(m)
     return m
 
 
-def droplet_gamma(p: dict, side: float | None = None) -> float:
-    """γ (N/m) of configuration ``p`` by the shipped droplet protocol, optionally a circle of another side (m)."""
-    drop = {**DROPLET_PRESET, **{k: v for k, v in p.items() if k in DROPLET_KEYS}}
+def droplet_gamma(p: dict, side: float | None = None, extra: dict | None = None) -> float:
+    """γ (N/m) of configuration ``p`` by the shipped droplet protocol, optionally a circle of another side (m).
+
+    ``extra``: droplet-only parameters (e.g. ``bulk_depth``, in h) that win over the protocol's.
+    """
+    drop = {**DROPLET_PRESET, **{k: v for k, v in p.items() if k in DROPLET_KEYS}, **(extra or {})}
     if side is not None:
         drop["side"] = side
     return float(run_scene("droplet", drop)["gamma"])
@@ -66,10 +71,13 @@ def main(argv=None) -> int:
     ap.add_argument("--stresses", default="5,20", help="shear-stress amplitudes (Pa), comma-separated")
     ap.add_argument("--gamma", action="store_true", help="also measure γ(5.42e-4 J) on the shipped droplet protocol")
     ap.add_argument("--sides", default="", help="extra droplet sides (m) for γ, comma-separated (implies --gamma)")
+    ap.add_argument("--drop", default="", help="droplet-only NAME=VALUE assignments for every γ run, comma-separated "
+                    "(e.g. bulk_depth=4.9: the bulk read 19.5 L0 deep at h_factor = 4)")
     ap.add_argument("--out", help="directory for one JSON per configuration")
     args = ap.parse_args(argv)
-    stresses = [float(s) for s in split_list(args.stresses)]
+    stresses = [float(s) for s in split_list(args.stresses)] if args.stresses else []
     sides = [float(s) for s in split_list(args.sides)] if args.sides else []
+    extra = get_scene("droplet").parse_assignments(split_list(args.drop)) if args.drop else {}
     print(f"{'configuration':36s} {'Lambda':>8s} {'tau0 (Pa)':>9s} {'flows':>5s} {'U/U_N':>7s} "
           f"{'eta_app (Pa s)':>14s} {'G_app (Pa)':>10s} {'s':>5s}")
     for cfg in args.configs:
@@ -88,10 +96,11 @@ def main(argv=None) -> int:
                   f"{time.perf_counter() - t0:5.0f}", flush=True)
         if args.gamma or sides:
             t0 = time.perf_counter()
-            row["gamma"] = droplet_gamma(p)
-            row["gamma_sides"] = {str(sd): droplet_gamma(p, sd) for sd in sides}
-            extra = "".join(f", side {sd:g} m: {g:.4f}" for sd, g in zip(sides, row["gamma_sides"].values()))
-            print(f"{cfg or '(standard)':36s} gamma(5.42e-4 J) = {row['gamma']:.4f} N/m (side 1.325e-3 m){extra} "
+            row["gamma"] = droplet_gamma(p, None, extra)
+            row["gamma_sides"] = {str(sd): droplet_gamma(p, sd, extra) for sd in sides}
+            row["drop"] = args.drop
+            more = "".join(f", side {sd:g} m: {g:.4f}" for sd, g in zip(sides, row["gamma_sides"].values()))
+            print(f"{cfg or '(standard)':36s} gamma(5.42e-4 J) = {row['gamma']:.4f} N/m (side 1.325e-3 m){more} "
                   f"[{time.perf_counter() - t0:.0f} s]", flush=True)
         if args.out:
             os.makedirs(args.out, exist_ok=True)
