@@ -8,6 +8,9 @@ Kolmogorov flow in a 24 L0 box (window 2–4 ms; a configuration may set its own
 of the viscous terms ``U/U_N``, the apparent viscosity ``τ0/(k U)`` (Pa·s) and
 the apparent shear modulus ``τ0/(k X)`` (Pa) of a box that does not flow.
 A configuration flowing at 5 Pa has τ_y ≤ 5 Pa (the issue's resolution).
+``density_ratio=R`` fills the box at R·ρ0 (:class:`DenseKolmogorov`): a pair
+force with an attractive lattice virial compresses a drop's bulk above ρ0, and
+the box should hold the liquid at that density, not under tension at ρ0.
 With ``--gamma`` it also runs the shipped droplet protocol
 (:data:`sphlab.calibrate.DROPLET_PRESET`, 1.325 mm square → circle) at
 α1 = 5.42e-4 J and prints γ (N/m); ``--sides`` adds circle drops of other
@@ -25,10 +28,67 @@ import json
 import os
 import time
 
+import math
+
+from sphlab.boundaries import Periodic
 from sphlab.calibrate import DROPLET_PRESET, run_scene
+from sphlab.eos import TaitEOS
+from sphlab.forces import ArtificialViscosity, LaminarViscosity, PressureGradient
+from sphlab.forces.kolmogorov import KolmogorovForcing
+from sphlab.forces.pairwise import PairwiseForce
+from sphlab.kernels import make_kernel
+from sphlab.particles import Particles, jitter, lattice
 from sphlab.rheology import is_flowing
-from sphlab.scenes import get_scene
+from sphlab.scenes import get_scene, wetting_model as wm
+from sphlab.scenes.base import Param
+from sphlab.scenes.kolmogorov import Kolmogorov
+from sphlab.solver import DivergenceCheck, Solver
 from sphlab.validation import split_list
+
+
+class DenseKolmogorov(Kolmogorov):
+    """The ``kolmogorov`` box filled at a density ``density_ratio``·ρ0 (particle mass ρ0 L0² kept).
+
+    A pair force whose lattice virial is attractive holds a drop's bulk above ρ0 (the EOS balances it); the
+    plain box, filled at ρ0, holds that liquid under the pair force's tension instead. This box starts at the
+    drop's bulk density: ``round(n·√density_ratio)`` particles per side of the same n L0 box (the density it
+    runs at is ``dense_ratio``).
+    """
+
+    name = "kolmogorov_dense"
+    params = (*Kolmogorov.params,
+              Param("density_ratio", 1.0, "", "fill density / rho0 (the drop's bulk density)", lo=0.5, hi=2.0))
+
+    @property
+    def per_side(self) -> int:
+        """Particles per side of the box."""
+        return int(round(self.p.n * math.sqrt(self.p.density_ratio)))
+
+    @property
+    def dense_ratio(self) -> float:
+        """The fill density / ρ0 the box runs at (the lattice rounds ``density_ratio``)."""
+        return (self.per_side / self.p.n) ** 2
+
+    def build(self) -> Solver:
+        p = self.p
+        L = self.side
+        dx = L / self.per_side
+        kernel = make_kernel(p.kernel, self.h, 2)
+        x = lattice([0.0, 0.0], [L, L], dx)
+        if p.jitter > 0:
+            x = jitter(x, p.jitter * dx, self.rng(), min_gap=p.jitter_gap * dx, boxsize=L)
+        fluid = Particles.create(x, mass=p.rho0 * p.L0 ** 2, rho0=p.rho0)
+        forces = [PressureGradient(), ArtificialViscosity(p.av_alpha),
+                  PairwiseForce(p.alpha1, 0.0, **wm.pair_arguments(p, self.h), h=self.h),
+                  KolmogorovForcing(p.stress * self.k / p.rho0, L)]
+        if p.eta > 0:
+            forces.append(LaminarViscosity(p.eta))
+        forces += wm.thermostat_forces(p)
+        return Solver(fluid, kernel, forces, TaitEOS(p.rho0, p.c0, p.chi),
+                      boundaries=[Periodic(0, 0.0, L), Periodic(1, 0.0, L)], density="summation",
+                      timestep=self.timestep(), checks=DivergenceCheck(rho_ratio=(0.5, 2.0), max_mach=1.0),
+                      name=self.name)
+
 
 BOX = dict(n=24, t_end=4e-3, measure_start=2e-3)
 #: the droplet scene's share of a configuration (the kolmogorov box's physical viscosity has no droplet twin)
@@ -37,32 +97,40 @@ DROPLET_KEYS = ("c0", "pair_D", "pair_C_over_D", "pair_k1", "pair_k2", "jitter",
 
 
 def parse(cfg: str) -> dict:
-    """``"c0=20,pair_D=0.0025"`` as typed kolmogorov parameters."""
-    return get_scene("kolmogorov").parse_assignments(split_list(cfg))
+    """``"c0=20,pair_D=0.0025"`` as typed kolmogorov parameters (plus the dense box's ``density_ratio``)."""
+    return DenseKolmogorov.parse_assignments(split_list(cfg))
 
 
 def strength(p: dict) -> float:
     """Λ = α1·D/(m0·c0²) of the resolved kolmogorov parameters (dimensionless)."""
-    q = get_scene("kolmogorov")(**p).p
+    q = DenseKolmogorov(**p).p
     return q.alpha1 * q.pair_D / (q.rho0 * q.L0 ** 2 * q.c0 ** 2)
 
 
 def rheometer(p: dict, stress: float) -> dict:
     """One Kolmogorov run of configuration ``p`` at amplitude ``stress`` (Pa), with its ``flows`` verdict."""
-    m = run_scene("kolmogorov", {**BOX, **p, "stress": stress})
+    scene = DenseKolmogorov(**{**BOX, **p, "stress": stress})
+    res = scene.run()
+    m = dict(res.measured)
     m["flows"] = is_flowing(m)
+    m["density_ratio"] = scene.dense_ratio
     return m
 
 
-def droplet_gamma(p: dict, side: float | None = None, extra: dict | None = None) -> float:
-    """γ (N/m) of configuration ``p`` by the shipped droplet protocol, optionally a circle of another side (m).
+def droplet_gamma(p: dict, side: float | None = None, extra: dict | None = None) -> dict:
+    """The droplet protocol's γ (N/m), bulk density / ρ0 and pressures (Pa) of configuration ``p``.
+
+    Optionally a circle of another ``side`` (m).
 
     ``extra``: droplet-only parameters (e.g. ``bulk_depth``, in h) that win over the protocol's.
     """
     drop = {**DROPLET_PRESET, **{k: v for k, v in p.items() if k in DROPLET_KEYS}, **(extra or {})}
     if side is not None:
         drop["side"] = side
-    return float(run_scene("droplet", drop)["gamma"])
+    m = run_scene("droplet", {k: v for k, v in drop.items() if k != "density_ratio"})
+    rho0 = get_scene("droplet")(**{k: v for k, v in drop.items() if k != "density_ratio"}).p.rho0
+    return {"gamma": float(m["gamma"]), "bulk_density_ratio": float(m["bulk_density"]) / rho0,
+            "pressure": float(m["pressure"]), "radius": float(m["radius"])}
 
 
 def main(argv=None) -> int:
@@ -78,7 +146,7 @@ def main(argv=None) -> int:
     stresses = [float(s) for s in split_list(args.stresses)] if args.stresses else []
     sides = [float(s) for s in split_list(args.sides)] if args.sides else []
     extra = get_scene("droplet").parse_assignments(split_list(args.drop)) if args.drop else {}
-    print(f"{'configuration':36s} {'Lambda':>8s} {'tau0 (Pa)':>9s} {'flows':>5s} {'U/U_N':>7s} "
+    print(f"{'configuration':36s} {'Lambda':>8s} {'rho/rho0':>8s} {'tau0 (Pa)':>9s} {'flows':>5s} {'U/U_N':>7s} "
           f"{'eta_app (Pa s)':>14s} {'G_app (Pa)':>10s} {'s':>5s}")
     for cfg in args.configs:
         p = parse(cfg)
@@ -88,19 +156,22 @@ def main(argv=None) -> int:
             t0 = time.perf_counter()
             m = rheometer(p, s)
             row["runs"].append({k: m[k] for k in ("stress", "flows", "U", "U_early", "U_late", "U_over_newtonian",
-                                                   "eta_apparent", "G_apparent", "eta_expected", "shear_rate")})
+                                                   "eta_apparent", "G_apparent", "eta_expected", "shear_rate",
+                                                   "density_ratio", "p_eos_mean")})
             eta = m["eta_apparent"]
-            print(f"{cfg or '(standard)':36s} {lam:8.4f} {s:9.3g} {'yes' if m['flows'] else 'no':>5s} "
+            print(f"{cfg or '(standard)':36s} {lam:8.4f} {m['density_ratio']:8.4f} {s:9.3g} {'yes' if m['flows'] else 'no':>5s} "
                   f"{m['U_over_newtonian']:7.3f} {eta if eta and eta > 0 else float('nan'):14.4g} "
                   f"{m['G_apparent'] if m['G_apparent'] and m['G_apparent'] > 0 else float('nan'):10.4g} "
                   f"{time.perf_counter() - t0:5.0f}", flush=True)
         if args.gamma or sides:
             t0 = time.perf_counter()
-            row["gamma"] = droplet_gamma(p, None, extra)
+            d = droplet_gamma(p, None, extra)
+            row.update(gamma=d["gamma"], drop_bulk_density_ratio=d["bulk_density_ratio"], drop=args.drop)
             row["gamma_sides"] = {str(sd): droplet_gamma(p, sd, extra) for sd in sides}
-            row["drop"] = args.drop
-            more = "".join(f", side {sd:g} m: {g:.4f}" for sd, g in zip(sides, row["gamma_sides"].values()))
-            print(f"{cfg or '(standard)':36s} gamma(5.42e-4 J) = {row['gamma']:.4f} N/m (side 1.325e-3 m){more} "
+            more = "".join(f", side {sd:g} m: {g['gamma']:.4f} (R {g['radius'] * 1e3:.3f} mm)"
+                           for sd, g in zip(sides, row["gamma_sides"].values()))
+            print(f"{cfg or '(standard)':36s} gamma(5.42e-4 J) = {d['gamma']:.4f} N/m (side 1.325e-3 m, R "
+                  f"{d['radius'] * 1e3:.3f} mm, bulk {d['bulk_density_ratio']:.4f} rho0){more} "
                   f"[{time.perf_counter() - t0:.0f} s]", flush=True)
         if args.out:
             os.makedirs(args.out, exist_ok=True)
