@@ -30,6 +30,8 @@ import time
 
 import math
 
+import numpy as np
+
 from sphlab.boundaries import Periodic
 from sphlab.calibrate import DROPLET_PRESET, run_scene
 from sphlab.eos import TaitEOS
@@ -37,7 +39,7 @@ from sphlab.forces import ArtificialViscosity, LaminarViscosity, PressureGradien
 from sphlab.forces.kolmogorov import KolmogorovForcing
 from sphlab.forces.pairwise import PairwiseForce
 from sphlab.kernels import make_kernel
-from sphlab.particles import Particles, jitter, lattice
+from sphlab.particles import Particles, jitter
 from sphlab.rheology import is_flowing
 from sphlab.scenes import get_scene, wetting_model as wm
 from sphlab.scenes.base import Param
@@ -51,8 +53,8 @@ class DenseKolmogorov(Kolmogorov):
 
     A pair force whose lattice virial is attractive holds a drop's bulk above ρ0 (the EOS balances it); the
     plain box, filled at ρ0, holds that liquid under the pair force's tension instead. This box starts at the
-    drop's bulk density: ``round(n·√density_ratio)`` particles per side of the same n L0 box (the density it
-    runs at is ``dense_ratio``).
+    drop's bulk density: nx·ny ≈ density_ratio·n² particles in the same n L0 box (the density it runs at is
+    ``dense_ratio``).
     """
 
     name = "kolmogorov_dense"
@@ -60,21 +62,28 @@ class DenseKolmogorov(Kolmogorov):
               Param("density_ratio", 1.0, "", "fill density / rho0 (the drop's bulk density)", lo=0.5, hi=2.0))
 
     @property
-    def per_side(self) -> int:
-        """Particles per side of the box."""
-        return int(round(self.p.n * math.sqrt(self.p.density_ratio)))
+    def grid(self) -> tuple[int, int]:
+        """Particles along x and y: a near-square pair whose count is close to density_ratio·n² (the count's
+        relative error and a tenth of the aspect's are traded; the ±jitter start hides what anisotropy is left)."""
+        n, target = self.p.n, self.p.density_ratio * self.p.n ** 2
+        side = n * math.sqrt(self.p.density_ratio)
+        pairs = [(nx, max(1, round(target / nx))) for nx in range(max(1, int(side) - 1), int(math.ceil(side)) + 2)]
+        return min(pairs, key=lambda g: abs(g[0] * g[1] - target) / target + 0.1 * abs(g[0] / g[1] - 1.0))
 
     @property
     def dense_ratio(self) -> float:
         """The fill density / ρ0 the box runs at (the lattice rounds ``density_ratio``)."""
-        return (self.per_side / self.p.n) ** 2
+        nx, ny = self.grid
+        return nx * ny / self.p.n ** 2
 
     def build(self) -> Solver:
         p = self.p
         L = self.side
-        dx = L / self.per_side
+        nx, ny = self.grid
+        gx, gy = np.meshgrid((np.arange(nx) + 0.5) * L / nx, (np.arange(ny) + 0.5) * L / ny, indexing="ij")
+        x = np.column_stack([gx.ravel(), gy.ravel()])
+        dx = L / math.sqrt(nx * ny)
         kernel = make_kernel(p.kernel, self.h, 2)
-        x = lattice([0.0, 0.0], [L, L], dx)
         if p.jitter > 0:
             x = jitter(x, p.jitter * dx, self.rng(), min_gap=p.jitter_gap * dx, boxsize=L)
         fluid = Particles.create(x, mass=p.rho0 * p.L0 ** 2, rho0=p.rho0)
