@@ -2,7 +2,8 @@
 
 For each configuration (``kolmogorov`` scene parameters, e.g. ``c0=25`` or
 ``h_factor=4,pair_C_over_D=2.9``; ``""`` is the standard model) the script runs
-Kolmogorov flow in a 24 L0 box (window 2–4 ms; a configuration may set its own n, t_end, measure_start) at each stress amplitude of
+Kolmogorov flow in a 24 L0 box (window 2–4 ms; a configuration may set its own
+``n``, ``t_end``, ``measure_start``) at each stress amplitude of
 ``--stresses`` (Pa) and prints, per stress, whether it flows
 (:func:`sphlab.rheology.is_flowing`), the forced mode over the Newtonian mode
 of the viscous terms ``U/U_N``, the apparent viscosity ``τ0/(k U)`` (Pa·s) and
@@ -12,8 +13,10 @@ A configuration flowing at 5 Pa has τ_y ≤ 5 Pa (the issue's resolution).
 force with an attractive lattice virial compresses a drop's bulk above ρ0, and
 the box should hold the liquid at that density, not under tension at ρ0.
 With ``--gamma`` it also runs the shipped droplet protocol
-(:data:`sphlab.calibrate.DROPLET_PRESET`, 1.325 mm square → circle) at
-α1 = 5.42e-4 J and prints γ (N/m); ``--sides`` adds circle drops of other
+(:data:`sphlab.calibrate.DROPLET_PRESET`: a circle of the area of a 1.325 mm square) at
+α1 = 5.42e-4 J and prints γ (N/m), the drop's bulk density and the nearest-neighbour
+distances in its inner half (a median well below L0: the particles paired up,
+and γ is no liquid's); ``--sides`` adds circle drops of other
 sides (m) under the same protocol. The dimensionless pair strength
 Λ = α1·D/(m0·c0²) (m0 = ρ0 L0², per unit depth) is printed for each::
 
@@ -32,8 +35,10 @@ import math
 
 import numpy as np
 
+from scipy.spatial import cKDTree
+
 from sphlab.boundaries import Periodic
-from sphlab.calibrate import DROPLET_PRESET, run_scene
+from sphlab.calibrate import DROPLET_PRESET
 from sphlab.eos import TaitEOS
 from sphlab.forces import ArtificialViscosity, LaminarViscosity, PressureGradient
 from sphlab.forces.kolmogorov import KolmogorovForcing
@@ -136,9 +141,16 @@ def droplet_gamma(p: dict, side: float | None = None, extra: dict | None = None)
     drop = {**DROPLET_PRESET, **{k: v for k, v in p.items() if k in DROPLET_KEYS}, **(extra or {})}
     if side is not None:
         drop["side"] = side
-    m = run_scene("droplet", {k: v for k, v in drop.items() if k != "density_ratio"})
-    rho0 = get_scene("droplet")(**{k: v for k, v in drop.items() if k != "density_ratio"}).p.rho0
-    return {"gamma": float(m["gamma"]), "bulk_density_ratio": float(m["bulk_density"]) / rho0,
+    scene = get_scene("droplet")(**{k: v for k, v in drop.items() if k != "density_ratio"})
+    m = scene.run().measured
+    solver = scene.solver
+    x = solver.particles.x[:solver.n_fluid]
+    # pairing check: particles of a pair force without enough short-range repulsion collapse onto each other
+    r = np.hypot(*(x - x.mean(axis=0)).T)
+    inner = x[r < 0.5 * r.max()]
+    nn = cKDTree(inner).query(inner, k=2)[0][:, 1] / scene.p.L0
+    return {"gamma": float(m["gamma"]), "bulk_density_ratio": float(m["bulk_density"]) / scene.p.rho0,
+            "nn_median_L0": float(np.median(nn)), "nn_min_L0": float(nn.min()),
             "pressure": float(m["pressure"]), "radius": float(m["radius"])}
 
 
@@ -175,12 +187,14 @@ def main(argv=None) -> int:
         if args.gamma or sides:
             t0 = time.perf_counter()
             d = droplet_gamma(p, None, extra)
-            row.update(gamma=d["gamma"], drop_bulk_density_ratio=d["bulk_density_ratio"], drop=args.drop)
+            row.update(gamma=d["gamma"], drop_bulk_density_ratio=d["bulk_density_ratio"], drop=args.drop,
+                       nn_median_L0=d["nn_median_L0"], nn_min_L0=d["nn_min_L0"])
             row["gamma_sides"] = {str(sd): droplet_gamma(p, sd, extra) for sd in sides}
             more = "".join(f", side {sd:g} m: {g['gamma']:.4f} (R {g['radius'] * 1e3:.3f} mm)"
                            for sd, g in zip(sides, row["gamma_sides"].values()))
             print(f"{cfg or '(standard)':36s} gamma(5.42e-4 J) = {d['gamma']:.4f} N/m (side 1.325e-3 m, R "
-                  f"{d['radius'] * 1e3:.3f} mm, bulk {d['bulk_density_ratio']:.4f} rho0){more} "
+                  f"{d['radius'] * 1e3:.3f} mm, bulk {d['bulk_density_ratio']:.4f} rho0; nearest neighbour in the "
+                  f"inner half: median {d['nn_median_L0']:.3f} L0, min {d['nn_min_L0']:.3f} L0){more} "
                   f"[{time.perf_counter() - t0:.0f} s]", flush=True)
         if args.out:
             os.makedirs(args.out, exist_ok=True)
