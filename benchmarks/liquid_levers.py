@@ -16,8 +16,8 @@ With ``--gamma`` it also runs the shipped droplet protocol
 (:data:`sphlab.calibrate.DROPLET_PRESET`: a circle of the area of a 1.325 mm square) at
 α1 = 5.42e-4 J and prints γ (N/m), the drop's bulk density and the nearest-neighbour
 distances in its inner half (a median well below L0: the particles paired up,
-and γ is no liquid's); ``--sides`` adds circle drops of other
-sides (m) under the same protocol. The dimensionless pair strength
+and γ is no liquid's); ``--sides`` runs circle drops of other sides (m)
+under the same protocol (without ``--gamma``: only those). The dimensionless pair strength
 Λ = α1·D/(m0·c0²) (m0 = ρ0 L0², per unit depth) is printed for each::
 
     python benchmarks/liquid_levers.py "" "c0=25" "h_factor=4" --stresses 5,20 --gamma --out runs/levers
@@ -159,7 +159,8 @@ def main(argv=None) -> int:
     ap.add_argument("configs", nargs="+", help='comma-separated NAME=VALUE lists; "" is the standard model')
     ap.add_argument("--stresses", default="5,20", help="shear-stress amplitudes (Pa), comma-separated")
     ap.add_argument("--gamma", action="store_true", help="also measure γ(5.42e-4 J) on the shipped droplet protocol")
-    ap.add_argument("--sides", default="", help="extra droplet sides (m) for γ, comma-separated (implies --gamma)")
+    ap.add_argument("--sides", default="", help="droplet sides (m) for γ, comma-separated (with --gamma: besides "
+                    "the protocol's 1.325e-3 m)")
     ap.add_argument("--drop", default="", help="droplet-only NAME=VALUE assignments for every γ run, comma-separated "
                     "(e.g. bulk_depth=4.9: the bulk read 19.5 L0 deep at h_factor = 4)")
     ap.add_argument("--out", help="directory for one JSON per configuration")
@@ -180,22 +181,27 @@ def main(argv=None) -> int:
                                                    "eta_apparent", "G_apparent", "eta_expected", "shear_rate",
                                                    "density_ratio", "p_eos_mean")})
             eta = m["eta_apparent"]
-            print(f"{cfg or '(standard)':36s} {lam:8.4f} {m['density_ratio']:8.4f} {s:9.3g} {'yes' if m['flows'] else 'no':>5s} "
+            print(f"{cfg or '(standard)':36s} {lam:8.4f} {m['density_ratio']:8.4f} {s:9.3g} "
+                  f"{'yes' if m['flows'] else 'no':>5s} "
                   f"{m['U_over_newtonian']:7.3f} {eta if eta and eta > 0 else float('nan'):14.4g} "
                   f"{m['G_apparent'] if m['G_apparent'] and m['G_apparent'] > 0 else float('nan'):10.4g} "
                   f"{time.perf_counter() - t0:5.0f}", flush=True)
         if args.gamma or sides:
             t0 = time.perf_counter()
-            d = droplet_gamma(p, None, extra)
-            row.update(gamma=d["gamma"], drop_bulk_density_ratio=d["bulk_density_ratio"], drop=args.drop,
-                       nn_median_L0=d["nn_median_L0"], nn_min_L0=d["nn_min_L0"])
+            row.update(drop=args.drop)
+            if args.gamma:
+                d = droplet_gamma(p, None, extra)
+                row.update(gamma=d["gamma"], drop_bulk_density_ratio=d["bulk_density_ratio"], radius=d["radius"],
+                           nn_median_L0=d["nn_median_L0"], nn_min_L0=d["nn_min_L0"])
+                print(f"{cfg or '(standard)':36s} gamma(5.42e-4 J) = {d['gamma']:.4f} N/m (side 1.325e-3 m, R "
+                      f"{d['radius'] * 1e3:.4f} mm, bulk {d['bulk_density_ratio']:.4f} rho0; nearest neighbour in "
+                      f"the inner half: median {d['nn_median_L0']:.3f} L0, min {d['nn_min_L0']:.3f} L0)", flush=True)
             row["gamma_sides"] = {str(sd): droplet_gamma(p, sd, extra) for sd in sides}
-            more = "".join(f", side {sd:g} m: {g['gamma']:.4f} (R {g['radius'] * 1e3:.3f} mm)"
-                           for sd, g in zip(sides, row["gamma_sides"].values()))
-            print(f"{cfg or '(standard)':36s} gamma(5.42e-4 J) = {d['gamma']:.4f} N/m (side 1.325e-3 m, R "
-                  f"{d['radius'] * 1e3:.3f} mm, bulk {d['bulk_density_ratio']:.4f} rho0; nearest neighbour in the "
-                  f"inner half: median {d['nn_median_L0']:.3f} L0, min {d['nn_min_L0']:.3f} L0){more} "
-                  f"[{time.perf_counter() - t0:.0f} s]", flush=True)
+            for sd, g in row["gamma_sides"].items():
+                print(f"{cfg or '(standard)':36s} gamma(5.42e-4 J) = {g['gamma']:.4f} N/m (side {float(sd):g} m, R "
+                      f"{g['radius'] * 1e3:.4f} mm, bulk {g['bulk_density_ratio']:.4f} rho0, dP = gamma/R = "
+                      f"{g['gamma'] / g['radius']:.1f} Pa)", flush=True)
+            print(f"{'':36s} [{time.perf_counter() - t0:.0f} s]", flush=True)
         if args.out:
             os.makedirs(args.out, exist_ok=True)
             name = (cfg or "standard").replace(",", "_").replace("=", "-")
