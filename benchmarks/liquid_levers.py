@@ -158,7 +158,8 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("configs", nargs="+", help='comma-separated NAME=VALUE lists; "" is the standard model')
     ap.add_argument("--stresses", default="5,20", help="shear-stress amplitudes (Pa), comma-separated")
-    ap.add_argument("--gamma", action="store_true", help="also measure γ(5.42e-4 J) on the shipped droplet protocol")
+    ap.add_argument("--gamma", action="store_true", help="also measure γ (at the configuration's alpha1, default "
+                    "5.42e-4 J) on the shipped droplet protocol")
     ap.add_argument("--sides", default="", help="droplet sides (m) for γ, comma-separated (with --gamma: besides "
                     "the protocol's 1.325e-3 m)")
     ap.add_argument("--drop", default="", help="droplet-only NAME=VALUE assignments for every γ run, comma-separated "
@@ -173,6 +174,7 @@ def main(argv=None) -> int:
     for cfg in args.configs:
         p = parse(cfg)
         lam = strength(p)
+        alpha1 = DenseKolmogorov(**p).p.alpha1
         row = {"config": cfg, "Lambda": lam, "runs": []}
         for s in stresses:
             t0 = time.perf_counter()
@@ -193,12 +195,14 @@ def main(argv=None) -> int:
                 d = droplet_gamma(p, None, extra)
                 row.update(gamma=d["gamma"], drop_bulk_density_ratio=d["bulk_density_ratio"], radius=d["radius"],
                            nn_median_L0=d["nn_median_L0"], nn_min_L0=d["nn_min_L0"])
-                print(f"{cfg or '(standard)':36s} gamma(5.42e-4 J) = {d['gamma']:.4f} N/m (side 1.325e-3 m, R "
+                print(f"{cfg or '(standard)':36s} gamma(alpha1 = {alpha1:g} J) = {d['gamma']:.4f} N/m "
+                      f"(side 1.325e-3 m, R "
                       f"{d['radius'] * 1e3:.4f} mm, bulk {d['bulk_density_ratio']:.4f} rho0; nearest neighbour in "
                       f"the inner half: median {d['nn_median_L0']:.3f} L0, min {d['nn_min_L0']:.3f} L0)", flush=True)
             row["gamma_sides"] = {str(sd): droplet_gamma(p, sd, extra) for sd in sides}
             for sd, g in row["gamma_sides"].items():
-                print(f"{cfg or '(standard)':36s} gamma(5.42e-4 J) = {g['gamma']:.4f} N/m (side {float(sd):g} m, R "
+                print(f"{cfg or '(standard)':36s} gamma(alpha1 = {alpha1:g} J) = {g['gamma']:.4f} N/m "
+                      f"(side {float(sd):g} m, R "
                       f"{g['radius'] * 1e3:.4f} mm, bulk {g['bulk_density_ratio']:.4f} rho0, dP = gamma/R = "
                       f"{g['gamma'] / g['radius']:.1f} Pa)", flush=True)
             print(f"{'':36s} [{time.perf_counter() - t0:.0f} s]", flush=True)
