@@ -1,0 +1,218 @@
+"""Screen levers that could make the pair-force liquid Newtonian: rheometer first, γ on request.
+
+For each configuration (``kolmogorov`` scene parameters, e.g. ``c0=25`` or
+``h_factor=4,pair_C_over_D=2.9``; ``""`` is the standard model) the script runs
+Kolmogorov flow in a 24 L0 box (window 2–4 ms; a configuration may set its own
+``n``, ``t_end``, ``measure_start``) at each stress amplitude of
+``--stresses`` (Pa) and prints, per stress, whether it flows
+(:func:`sphlab.rheology.is_flowing`), the forced mode over the Newtonian mode
+of the viscous terms ``U/U_N``, the apparent viscosity ``τ0/(k U)`` (Pa·s) and
+the apparent shear modulus ``τ0/(k X)`` (Pa) of a box that does not flow.
+A configuration flowing at 5 Pa has τ_y ≤ 5 Pa (the issue's resolution).
+``density_ratio=R`` fills the box at R·ρ0 (:class:`DenseKolmogorov`): a pair
+force with an attractive lattice virial compresses a drop's bulk above ρ0, and
+the box should hold the liquid at that density, not under tension at ρ0.
+With ``--gamma`` it also runs the shipped droplet protocol
+(:data:`sphlab.calibrate.DROPLET_PRESET`: a circle of the area of a 1.325 mm square) at
+α1 = 5.42e-4 J and prints γ (N/m), the drop's bulk density and the nearest-neighbour
+distances in its inner half (a median well below L0: the particles paired up,
+and γ is no liquid's); ``--sides`` runs circle drops of other sides (m)
+under the same protocol (without ``--gamma``: only those). The dimensionless pair strength
+Λ = α1·D/(m0·c0²) (m0 = ρ0 L0², per unit depth) is printed for each::
+
+    python benchmarks/liquid_levers.py "" "c0=25" "h_factor=4" --stresses 5,20 --gamma --out runs/levers
+
+``--gamma`` with ``--stresses ""`` measures γ only.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import time
+
+import math
+
+import numpy as np
+
+from scipy.spatial import cKDTree
+
+from sphlab.boundaries import Periodic
+from sphlab.calibrate import DROPLET_PRESET
+from sphlab.eos import TaitEOS
+from sphlab.forces import ArtificialViscosity, LaminarViscosity, PressureGradient
+from sphlab.forces.kolmogorov import KolmogorovForcing
+from sphlab.forces.pairwise import PairwiseForce
+from sphlab.kernels import make_kernel
+from sphlab.particles import Particles, jitter
+from sphlab.rheology import is_flowing
+from sphlab.scenes import get_scene, wetting_model as wm
+from sphlab.scenes.base import Param
+from sphlab.scenes.kolmogorov import Kolmogorov
+from sphlab.solver import DivergenceCheck, Solver
+from sphlab.validation import split_list
+
+
+class DenseKolmogorov(Kolmogorov):
+    """The ``kolmogorov`` box filled at a density ``density_ratio``·ρ0 (particle mass ρ0 L0² kept).
+
+    A pair force whose lattice virial is attractive holds a drop's bulk above ρ0 (the EOS balances it); the
+    plain box, filled at ρ0, holds that liquid under the pair force's tension instead. This box starts at the
+    drop's bulk density: nx·ny ≈ density_ratio·n² particles in the same n L0 box (the density it runs at is
+    ``dense_ratio``).
+    """
+
+    name = "kolmogorov_dense"
+    params = (*Kolmogorov.params,
+              Param("density_ratio", 1.0, "", "fill density / rho0 (the drop's bulk density)", lo=0.5, hi=2.0))
+
+    @property
+    def grid(self) -> tuple[int, int]:
+        """Particles along x and y: a near-square pair whose count is close to density_ratio·n² (the count's
+        relative error and a tenth of the aspect's are traded; the ±jitter start hides what anisotropy is left)."""
+        n, target = self.p.n, self.p.density_ratio * self.p.n ** 2
+        side = n * math.sqrt(self.p.density_ratio)
+        pairs = [(nx, max(1, round(target / nx))) for nx in range(max(1, int(side) - 1), int(math.ceil(side)) + 2)]
+        return min(pairs, key=lambda g: abs(g[0] * g[1] - target) / target + 0.1 * abs(g[0] / g[1] - 1.0))
+
+    @property
+    def dense_ratio(self) -> float:
+        """The fill density / ρ0 the box runs at (the lattice rounds ``density_ratio``)."""
+        nx, ny = self.grid
+        return nx * ny / self.p.n ** 2
+
+    def build(self) -> Solver:
+        p = self.p
+        L = self.side
+        nx, ny = self.grid
+        gx, gy = np.meshgrid((np.arange(nx) + 0.5) * L / nx, (np.arange(ny) + 0.5) * L / ny, indexing="ij")
+        x = np.column_stack([gx.ravel(), gy.ravel()])
+        dx = L / math.sqrt(nx * ny)
+        kernel = make_kernel(p.kernel, self.h, 2)
+        if p.jitter > 0:
+            x = jitter(x, p.jitter * dx, self.rng(), min_gap=p.jitter_gap * dx, boxsize=L)
+        fluid = Particles.create(x, mass=p.rho0 * p.L0 ** 2, rho0=p.rho0)
+        forces = [PressureGradient(), ArtificialViscosity(p.av_alpha),
+                  PairwiseForce(p.alpha1, 0.0, **wm.pair_arguments(p, self.h), h=self.h),
+                  KolmogorovForcing(p.stress * self.k / p.rho0, L)]
+        if p.eta > 0:
+            forces.append(LaminarViscosity(p.eta))
+        forces += wm.thermostat_forces(p)
+        return Solver(fluid, kernel, forces, TaitEOS(p.rho0, p.c0, p.chi),
+                      boundaries=[Periodic(0, 0.0, L), Periodic(1, 0.0, L)], density="summation",
+                      timestep=self.timestep(), checks=DivergenceCheck(rho_ratio=(0.5, 2.0), max_mach=1.0),
+                      name=self.name)
+
+
+BOX = dict(n=24, t_end=4e-3, measure_start=2e-3)
+#: the droplet scene's share of a configuration (the kolmogorov box's physical viscosity has no droplet twin)
+DROPLET_KEYS = ("c0", "pair_D", "pair_C_over_D", "pair_k1", "pair_k2", "jitter", "jitter_gap", "wetting_model",
+                "chi", "av_alpha", "alpha1", "seed", "h_factor", "kernel", "L0", "thermal_speed")
+
+
+def parse(cfg: str) -> dict:
+    """``"c0=20,pair_D=0.0025"`` as typed kolmogorov parameters (plus the dense box's ``density_ratio``)."""
+    return DenseKolmogorov.parse_assignments(split_list(cfg))
+
+
+def strength(p: dict) -> float:
+    """Λ = α1·D/(m0·c0²) of the resolved kolmogorov parameters (dimensionless)."""
+    q = DenseKolmogorov(**p).p
+    return q.alpha1 * q.pair_D / (q.rho0 * q.L0 ** 2 * q.c0 ** 2)
+
+
+def rheometer(p: dict, stress: float) -> dict:
+    """One Kolmogorov run of configuration ``p`` at amplitude ``stress`` (Pa), with its ``flows`` verdict."""
+    scene = DenseKolmogorov(**{**BOX, **p, "stress": stress})
+    res = scene.run()
+    m = dict(res.measured)
+    m["flows"] = is_flowing(m)
+    m["density_ratio"] = scene.dense_ratio
+    return m
+
+
+def droplet_gamma(p: dict, side: float | None = None, extra: dict | None = None) -> dict:
+    """The droplet protocol's γ (N/m), bulk density / ρ0 and pressures (Pa) of configuration ``p``.
+
+    Optionally a circle of another ``side`` (m).
+
+    ``extra``: droplet-only parameters (e.g. ``bulk_depth``, in h) that win over the protocol's.
+    """
+    drop = {**DROPLET_PRESET, **{k: v for k, v in p.items() if k in DROPLET_KEYS}, **(extra or {})}
+    if side is not None:
+        drop["side"] = side
+    scene = get_scene("droplet")(**{k: v for k, v in drop.items() if k != "density_ratio"})
+    m = scene.run().measured
+    solver = scene.solver
+    x = solver.particles.x[:solver.n_fluid]
+    # pairing check: particles of a pair force without enough short-range repulsion collapse onto each other
+    r = np.hypot(*(x - x.mean(axis=0)).T)
+    inner = x[r < 0.5 * r.max()]
+    nn = cKDTree(inner).query(inner, k=2)[0][:, 1] / scene.p.L0
+    return {"gamma": float(m["gamma"]), "bulk_density_ratio": float(m["bulk_density"]) / scene.p.rho0,
+            "nn_median_L0": float(np.median(nn)), "nn_min_L0": float(nn.min()),
+            "pressure": float(m["pressure"]), "radius": float(m["radius"])}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("configs", nargs="+", help='comma-separated NAME=VALUE lists; "" is the standard model')
+    ap.add_argument("--stresses", default="5,20", help="shear-stress amplitudes (Pa), comma-separated")
+    ap.add_argument("--gamma", action="store_true", help="also measure γ (at the configuration's alpha1, default "
+                    "5.42e-4 J) on the shipped droplet protocol")
+    ap.add_argument("--sides", default="", help="droplet sides (m) for γ, comma-separated (with --gamma: besides "
+                    "the protocol's 1.325e-3 m)")
+    ap.add_argument("--drop", default="", help="droplet-only NAME=VALUE assignments for every γ run, comma-separated "
+                    "(e.g. bulk_depth=4.9: the bulk read 19.5 L0 deep at h_factor = 4)")
+    ap.add_argument("--out", help="directory for one JSON per configuration")
+    args = ap.parse_args(argv)
+    stresses = [float(s) for s in split_list(args.stresses)] if args.stresses else []
+    sides = [float(s) for s in split_list(args.sides)] if args.sides else []
+    extra = get_scene("droplet").parse_assignments(split_list(args.drop)) if args.drop else {}
+    print(f"{'configuration':36s} {'Lambda':>8s} {'rho/rho0':>8s} {'tau0 (Pa)':>9s} {'flows':>5s} {'U/U_N':>7s} "
+          f"{'eta_app (Pa s)':>14s} {'G_app (Pa)':>10s} {'s':>5s}")
+    for cfg in args.configs:
+        p = parse(cfg)
+        lam = strength(p)
+        alpha1 = DenseKolmogorov(**p).p.alpha1
+        row = {"config": cfg, "Lambda": lam, "runs": []}
+        for s in stresses:
+            t0 = time.perf_counter()
+            m = rheometer(p, s)
+            row["runs"].append({k: m[k] for k in ("stress", "flows", "U", "U_early", "U_late", "U_over_newtonian",
+                                                   "eta_apparent", "G_apparent", "eta_expected", "shear_rate",
+                                                   "density_ratio", "p_eos_mean")})
+            eta = m["eta_apparent"]
+            print(f"{cfg or '(standard)':36s} {lam:8.4f} {m['density_ratio']:8.4f} {s:9.3g} "
+                  f"{'yes' if m['flows'] else 'no':>5s} "
+                  f"{m['U_over_newtonian']:7.3f} {eta if eta and eta > 0 else float('nan'):14.4g} "
+                  f"{m['G_apparent'] if m['G_apparent'] and m['G_apparent'] > 0 else float('nan'):10.4g} "
+                  f"{time.perf_counter() - t0:5.0f}", flush=True)
+        if args.gamma or sides:
+            t0 = time.perf_counter()
+            row.update(drop=args.drop)
+            if args.gamma:
+                d = droplet_gamma(p, None, extra)
+                row.update(gamma=d["gamma"], drop_bulk_density_ratio=d["bulk_density_ratio"], radius=d["radius"],
+                           nn_median_L0=d["nn_median_L0"], nn_min_L0=d["nn_min_L0"])
+                print(f"{cfg or '(standard)':36s} gamma(alpha1 = {alpha1:g} J) = {d['gamma']:.4f} N/m "
+                      f"(side 1.325e-3 m, R "
+                      f"{d['radius'] * 1e3:.4f} mm, bulk {d['bulk_density_ratio']:.4f} rho0; nearest neighbour in "
+                      f"the inner half: median {d['nn_median_L0']:.3f} L0, min {d['nn_min_L0']:.3f} L0)", flush=True)
+            row["gamma_sides"] = {str(sd): droplet_gamma(p, sd, extra) for sd in sides}
+            for sd, g in row["gamma_sides"].items():
+                print(f"{cfg or '(standard)':36s} gamma(alpha1 = {alpha1:g} J) = {g['gamma']:.4f} N/m "
+                      f"(side {float(sd):g} m, R "
+                      f"{g['radius'] * 1e3:.4f} mm, bulk {g['bulk_density_ratio']:.4f} rho0, dP = gamma/R = "
+                      f"{g['gamma'] / g['radius']:.1f} Pa)", flush=True)
+            print(f"{'':36s} [{time.perf_counter() - t0:.0f} s]", flush=True)
+        if args.out:
+            os.makedirs(args.out, exist_ok=True)
+            name = (cfg or "standard").replace(",", "_").replace("=", "-")
+            with open(os.path.join(args.out, f"{name}.json"), "w") as fh:
+                json.dump(row, fh, indent=1, default=float)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
