@@ -8,7 +8,7 @@ Kolmogorov flow in a 24 L0 box (window 2–4 ms; a configuration may set its own
 (:func:`sphlab.rheology.is_flowing`), the forced mode over the Newtonian mode
 of the viscous terms ``U/U_N``, the apparent viscosity ``τ0/(k U)`` (Pa·s) and
 the apparent shear modulus ``τ0/(k X)`` (Pa) of a box that does not flow.
-A configuration flowing at 5 Pa has τ_y ≤ 5 Pa (the issue's resolution).
+A configuration flowing at 5 Pa has τ_y ≤ 5 Pa (the order of the stress F_vis exerts at Table 1's η*).
 ``density_ratio=R`` fills the box at R·ρ0 (:class:`DenseKolmogorov`): a pair
 force with an attractive lattice virial compresses a drop's bulk above ρ0, and
 the box should hold the liquid at that density, not under tension at ρ0.
