@@ -5,7 +5,7 @@ For each configuration (``kolmogorov`` scene parameters, e.g. ``c0=25`` or
 Kolmogorov flow in a 24 L0 box (window 2–4 ms; a configuration may set its own
 ``n``, ``t_end``, ``measure_start``) at each stress amplitude of
 ``--stresses`` (Pa) and prints, per stress, whether it flows
-(:func:`sphlab.rheology.is_flowing`), the forced mode over the Newtonian mode
+(:func:`sphlab.studies.rheology.is_flowing`), the forced mode over the Newtonian mode
 of the viscous terms ``U/U_N``, the apparent viscosity ``τ0/(k U)`` (Pa·s) and
 the apparent shear modulus ``τ0/(k X)`` (Pa) of a box that does not flow.
 A configuration flowing at 5 Pa has τ_y ≤ 5 Pa (the order of the stress F_vis exerts at Table 1's η*).
@@ -13,7 +13,7 @@ A configuration flowing at 5 Pa has τ_y ≤ 5 Pa (the order of the stress F_vis
 force with an attractive lattice virial compresses a drop's bulk above ρ0, and
 the box should hold the liquid at that density, not under tension at ρ0.
 With ``--gamma`` it also runs the shipped droplet protocol
-(:data:`sphlab.calibrate.DROPLET_PRESET`: a circle of the area of a 1.325 mm square) at
+(:data:`sphlab.studies.calibrate.DROPLET_PRESET`: a circle of the area of a 1.325 mm square) at
 α1 = 5.42e-4 J and prints γ (N/m), the drop's bulk density and the nearest-neighbour
 distances in its inner half (a median well below L0: the particles paired up,
 and γ is no liquid's); ``--sides`` runs circle drops of other sides (m)
@@ -38,14 +38,14 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from sphlab.boundaries import Periodic
-from sphlab.calibrate import DROPLET_PRESET
+from sphlab.studies.calibrate import DROPLET_PRESET
 from sphlab.eos import TaitEOS
 from sphlab.forces import ArtificialViscosity, LaminarViscosity, PressureGradient
 from sphlab.forces.kolmogorov import KolmogorovForcing
 from sphlab.forces.pairwise import PairwiseForce
 from sphlab.kernels import make_kernel
 from sphlab.particles import Particles, jitter
-from sphlab.rheology import is_flowing
+from sphlab.studies.rheology import is_flowing
 from sphlab.scenes import get_scene, wetting_model as wm
 from sphlab.scenes.base import Param
 from sphlab.scenes.kolmogorov import Kolmogorov

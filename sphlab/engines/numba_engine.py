@@ -66,14 +66,12 @@ def cache_dir() -> str:
 
 # --- copying the pair functions' source ---------------------------------------------------------
 
-def _function_source(fn, alias: str) -> str:
-    """``fn``'s source, dedented, decorators dropped, renamed ``alias``."""
+def _function_source(fn, alias: str) -> str | None:
+    """``fn``'s source, dedented, decorators dropped, renamed ``alias``; None when Python kept no source."""
     try:
         src = textwrap.dedent(inspect.getsource(fn))
-    except (OSError, TypeError) as exc:
-        raise ParameterError(f"the numba engine compiles pair functions from their source, and the source of "
-                             f"{fn.__qualname__} cannot be read ({exc}); define it in a file or a notebook cell, "
-                             "or use backend='numpy'") from None
+    except (OSError, TypeError):
+        return None                    # e.g. defined in ``python -c`` or exec'd text: compiled from its bytecode
     lines = src.splitlines()
     while lines and lines[0].lstrip().startswith("@"):
         lines.pop(0)
@@ -83,6 +81,18 @@ def _function_source(fn, alias: str) -> str:
         raise ParameterError(f"{fn.__qualname__}: a pair function must be a plain 'def' (not a lambda) for the "
                              "numba engine; or use backend='numpy'")
     return src
+
+
+def _bytecode_function(fn):
+    """``fn`` compiled by numba from its bytecode, with ``np`` read as :mod:`sphlab.engines.scalar_numpy`."""
+    from numba import njit
+    from . import scalar_numpy
+    glb = dict(fn.__globals__)
+    for name, g in list(glb.items()):
+        if g is np:
+            glb[name] = scalar_numpy
+    clone = types.FunctionType(fn.__code__, glb, fn.__name__, fn.__defaults__, fn.__closure__)
+    return njit(clone)
 
 
 def _global_names(code) -> set[str]:
@@ -100,6 +110,8 @@ class _Module:
         self.imports: dict[str, str] = {"np": "numpy", "math": "math"}
         self.constants: dict[str, float] = {}
         self.functions: dict[str, tuple[object, str]] = {}
+        #: functions without source, compiled from their bytecode and set on the module after import
+        self.injected: dict[str, object] = {}
 
     def add_function(self, fn, alias: str | None = None, owner: str = "") -> str:
         """Copy ``fn`` (and, recursively, the plain functions it calls) into the module; return its name there."""
@@ -129,7 +141,11 @@ class _Module:
                                      f"({type(g).__name__}); the numba engine compiles only modules (np, math), "
                                      "plain functions and numbers from a pair function's globals; "
                                      "pass it as a parameter (an attribute of the force) or use backend='numpy'")
-        self.functions[alias] = (fn, _function_source(fn, alias))
+        src = _function_source(fn, alias)
+        if src is None:
+            self.injected[alias] = fn
+            src = f"{alias} = None  # {fn.__qualname__}: no source kept, compiled from its bytecode ({id(fn):x})"
+        self.functions[alias] = (fn, src)
         return alias
 
     def text(self, loop: str) -> str:
@@ -140,7 +156,12 @@ class _Module:
                 for name, mod in sorted(self.imports.items())]
         out += [f"{name} = {value!r}" for name, value in sorted(self.constants.items())]
         for alias, (fn, src) in self.functions.items():
-            out += ["", "", f"# from {fn.__module__}.{fn.__qualname__}", "@njit(cache=True)", src]
+            if alias in self.injected:
+                out += ["", "", src]
+            else:
+                out += ["", "", f"# from {fn.__module__}.{fn.__qualname__}", "@njit(cache=True)", src]
+        if self.injected:            # a function numba cannot find in a file: the loops cannot be cached on disk
+            loop = loop.replace("cache=True", "cache=False")
         out += ["", "", loop, ""]
         return "\n".join(out)
 
@@ -370,6 +391,7 @@ def loop_source(terms: list[Term], dim: int, periodic: bool, kernel,
     loops = (body.replace("def loop(", "def loop_serial(").replace("prange(", "range(")
              + "\n\n\nloop_serial = njit(cache=True)(loop_serial)\n\n\n"
              + body + "\n\n\nloop = njit(parallel=True, cache=True)(loop)")
+    plan.injected = dict(mod.injected)
     return mod.text(loops), plan
 
 
@@ -433,6 +455,8 @@ class NumbaEngine:
         if hit is None:
             src, plan = loop_source(terms, dim, periodic, kernel, self._group_needs(group))
             module = _load(src)
+            for alias, fn in plan.injected.items():
+                setattr(module, alias, _bytecode_function(fn))
             hit = self._loops[key] = (module.loop, module.loop_serial, plan)
             self.sources[group if group not in self.sources else f"{group}:{len(self.sources)}"] = src
         return hit
