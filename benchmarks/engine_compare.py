@@ -6,7 +6,7 @@ continuity density, pressure gradient + artificial viscosity) and times
 ``steps`` steps after a warm-up; the trees are measured in interleaved rounds
 (A B A B …) so that a loaded machine slows both alike. Prints the median
 ms/step per (tree, backend, threads) and the ratio to the first tree, plus
-the peak resident memory of each subprocess (MB).
+the CPU time per step and the peak resident memory of each subprocess (MB).
 
     git worktree add /tmp/before HEAD~1
     python benchmarks/engine_compare.py --trees .,/tmp/before --n-side 60 --rounds 5
@@ -37,10 +37,11 @@ if backend == "numba":
         except ImportError:
             eng.threads = threads
 s.run(n_steps=5)
-t0 = time.perf_counter()
+c0, t0 = time.process_time(), time.perf_counter()
 s.run(n_steps=steps)
 ms = 1e3 * (time.perf_counter() - t0) / steps
-print(json.dumps({"ms": ms, "rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+cpu = 1e3 * (time.process_time() - c0) / steps
+print(json.dumps({"ms": ms, "cpu_ms": cpu, "rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
                   "n": s.particles.n}))
 '''
 
@@ -75,16 +76,18 @@ def main(argv=None) -> int:
     for (tree, be, th), rs in res.items():
         ms = statistics.median(r["ms"] for r in rs)
         base = statistics.median(r["ms"] for r in res[(trees[0], be, th)])
+        cpu = statistics.median(r["cpu_ms"] for r in rs)
         rows.append({"tree": tree, "backend": be, "threads": th, "ms_per_step": ms, "ratio_to_first": ms / base,
+                     "cpu_ms_per_step": cpu,
                      "peak_rss_mb": max(r["rss_mb"] for r in rs), "particles": rs[0]["n"]})
     if args.json:
         print(json.dumps(rows))
         return 0
     print(f"block of {rows[0]['particles']} particles, median of {args.rounds} interleaved rounds, {args.steps} steps")
-    print(f"{'tree':<28}{'backend':<8}{'threads':>8}{'ms/step':>10}{'x first':>9}{'peak MB':>9}")
+    print(f"{'tree':<28}{'backend':<8}{'threads':>8}{'ms/step':>10}{'CPU ms':>9}{'x first':>9}{'peak MB':>9}")
     for r in rows:
-        print(f"{r['tree']:<28}{r['backend']:<8}{r['threads']:>8}{r['ms_per_step']:>10.2f}{r['ratio_to_first']:>9.2f}"
-              f"{r['peak_rss_mb']:>9.0f}")
+        print(f"{r['tree']:<28}{r['backend']:<8}{r['threads']:>8}{r['ms_per_step']:>10.2f}"
+              f"{r['cpu_ms_per_step']:>9.2f}{r['ratio_to_first']:>9.2f}{r['peak_rss_mb']:>9.0f}")
     return 0
 
 
