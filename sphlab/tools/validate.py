@@ -94,9 +94,18 @@ class Row:
 
 
 def _arg(v) -> str:
+    """A parameter value as the command line reads it back exactly (7.5e-4, not 0.00075; 30, not 30.0)."""
     if isinstance(v, bool):
         return "true" if v else "false"
     if isinstance(v, float):
+        if v == int(v) and abs(v) < 1e6:
+            return str(int(v))
+        if abs(v) < 1e-2 or abs(v) >= 1e6:
+            for digits in range(1, 17):
+                mant, exp = f"{v:.{digits}e}".split("e")
+                text = f"{mant.rstrip('0').rstrip('.')}e{int(exp)}"
+                if float(text) == v:
+                    return text
         return repr(v)
     return str(v)
 
