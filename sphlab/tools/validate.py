@@ -357,8 +357,10 @@ def _one_line(exc: BaseException, width: int = 160) -> str:
     return text if len(text) <= width else text[:width - 1] + "…"
 
 
-def run_cases(cases: list[Case], stream=sys.stdout) -> list[Row]:
-    """Run ``cases`` in order, printing one line per case as it ends."""
+def run_cases(cases: list[Case], stream=None) -> list[Row]:
+    """Run ``cases`` in order, printing the command of each as it starts and its result as it ends
+    (to ``stream``, default standard output)."""
+    stream = sys.stdout if stream is None else stream
     rows = []
     for n, case in enumerate(cases, 1):
         print(f"[{n}/{len(cases)}] {case.key}: {case.command}", file=stream, flush=True)
@@ -588,11 +590,13 @@ def write_outputs(target: Target, rows: list[Row], cases: list[Case]) -> dict:
 
 
 def validate(level: str = "default", out: str | None = None, cases: list[Case] | None = None,
-             stream=sys.stdout) -> tuple[list[Row], dict]:
+             stream=None) -> tuple[list[Row], dict]:
     """Run the cases of ``level`` and write the table and figures (see the module docstring).
 
+    ``cases`` defaults to :func:`default_cases`; progress goes to ``stream`` (default standard output).
     Returns this run's rows and the paths written.
     """
+    stream = sys.stdout if stream is None else stream
     chosen = select(default_cases() if cases is None else cases, level)
     target = prepare_target(out)
     total = sum(c.estimate_s for c in chosen)
