@@ -46,6 +46,9 @@ def test_every_case_quotes_a_command_the_cli_accepts_with_the_parameters_it_runs
     assert len({c.key for c in cases}) == len(cases)
     assert {c.level for c in cases} == set(v.LEVELS)
     for c in cases:
+        if not c.command.startswith("sphlab "):
+            assert c.command.startswith("python benchmarks/") and c.level == "paper", c.command
+            continue                                # checked by tests/test_docs.py once the page quotes it
         args, extra = build_parser().parse_known_args(c.command.split()[1:])
         assert not extra, c.command
         if c.scene is not None:                     # a scene run: the command's --set gives the same scene
@@ -218,3 +221,40 @@ def test_parser_takes_one_level_and_an_out_directory(capsys):
         p.parse_args(["validate", "--quick", "--paper"])
     assert exc.value.code == 2
     assert "not allowed with" in capsys.readouterr().err
+
+
+def test_the_fig6_case_runs_the_benchmark_sweep_and_judges_the_runs_without_f_vis(monkeypatch):
+    """The paper-size Fig. 6 case with the sweep and its analysis replaced: the cases are the benchmark's 84, and
+    the judge passes within 4 degrees and fails beyond, or when a run failed."""
+    import sphlab.studies.dca as dca
+    import sphlab.studies.sweep as sweep
+    cases = v.fig6_cases()
+    assert len(cases) == 7 * 2 * 2 * 3 and {c["eta_star"] for c in cases} == {0.0, 0.003}
+    assert all(c["t_end"] > 0 for c in cases)
+    table = [{"direction": c["direction"], "eta_star": c["eta_star"], "speed": c["speed"], "Ca": 0.1 * c["speed"],
+              "theta": 70.0 + (3.0 if c["eta_star"] else 1.5) * (1 if c["direction"] == "advance" else -1),
+              "theta_start": 70.0} for c in cases]
+    seen = {}
+
+    class FakeSweep:
+        def __init__(self, scene, cases, out, base, scheduler, workers):
+            seen.update(scene=scene, n=len(cases), base=base)
+
+        def run(self):
+            return [{"status": "ok"}] * seen["n"]
+    monkeypatch.setattr(sweep, "Sweep", FakeSweep)
+    monkeypatch.setattr(dca, "analyse", lambda d, reference: {"cases": table})
+    case = next(c for c in v.default_cases() if c.key == "fig6")
+    assert case.level == "paper" and "--set wall_spacing=0.74 --set alpha2=5.3e-4" in case.command
+    row = v.run_case(case)
+    assert seen["scene"] == "capillary" and seen["n"] == 84 and seen["base"]["wall_spacing"] == 0.74
+    assert row.status == "pass", row.value
+    assert "within 1.5° of its start (42 of 42 runs" in row.value and "+3.0° / -3.0°" in row.value
+    free = next(r for r in table if r["eta_star"] == 0)
+    free["theta"] = 75.0                               # an eta* = 0 run 5 degrees off its start
+    assert v.run_case(case).status == "fail"
+    free["theta"] = 71.0
+    assert v.run_case(case).status == "pass"
+    monkeypatch.setattr(FakeSweep, "run", lambda self: [{"status": "ok"}] * 83 + [{"status": "diverged"}])
+    row = v.run_case(case)
+    assert row.status == "fail" and "1 of 84 runs failed" in row.value

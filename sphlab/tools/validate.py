@@ -248,6 +248,64 @@ def _judge_theta_curve(d):
         ("" if d["monotonic"] else " (not monotonic)"), ok
 
 
+#: the Fig. 6 sweep: substrate speeds (m/s), interfacial viscosities (Pa s), starts, and the tube's settings
+FIG6_SPEEDS = (2e-4, 1e-3, 5e-3, 2e-2, 1e-1, 3e-1, 7e-1)
+FIG6_ETA_STAR = (0.003, 0.0)
+FIG6_SEEDS = (1, 2, 3)
+FIG6_BASE = {"preset": "coarse", "wall_spacing": 0.74, "alpha2": 5.3e-4, "ramp": 5e-4}
+#: the largest |θ − θs| (deg) a run without F_vis may show (docs/dynamic_contact_angle.md: ±4°)
+FIG6_TOL = 4.0
+
+
+def fig6_cases(max_time: float = 0.06, min_samples: int = 40) -> list[dict]:
+    """The cases of ``benchmarks/fig6_capillary.py`` with the options :data:`FIG6_BASE` quotes: every speed × η* ×
+    direction × seed, moving for its whole travel or ``max_time`` (s), sampled at least ``min_samples`` times."""
+    from ..scenes import get_scene
+    from ..studies.sweep import grid
+    cls = get_scene("capillary")
+    cases = []
+    for c in grid(speed=FIG6_SPEEDS, eta_star=FIG6_ETA_STAR, direction=("advance", "recede"), seed=FIG6_SEEDS):
+        sc = cls(**FIG6_BASE, **c)
+        t = min(sc.t_stop, max_time)
+        case = {**c, "t_end": t}
+        if t / min_samples < sc.p.sample_dt:
+            case["sample_dt"] = t / min_samples
+        cases.append(case)
+    return cases
+
+
+def _fig6() -> dict:
+    """Run the Fig. 6 sweep in a directory that is kept (a rerun there skips the finished cases) and analyse it."""
+    import tempfile
+    from ..studies.dca import analyse
+    from ..studies.sweep import Sweep
+    work = tempfile.mkdtemp(prefix="sphlab-validate-fig6-")
+    recs = Sweep("capillary", fig6_cases(), work, base=dict(FIG6_BASE), scheduler="processes", workers=2).run()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        res = analyse(work, reference="start")
+    return {"sweep_dir": work, "failed": sum(r.get("status") != "ok" for r in recs), "n": len(recs),
+            "cases": res["cases"]}
+
+
+def _finite(x) -> bool:
+    return isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)
+
+
+def _judge_fig6(d):
+    rows = [r for r in d["cases"] if _finite(r.get("theta")) and _finite(r.get("theta_start"))]
+    free = [r for r in rows if r["eta_star"] == 0]
+    dev = max((abs(r["theta"] - r["theta_start"]) for r in free), default=float("nan"))
+    visc = [r for r in rows if r["eta_star"] > 0]
+    adv = max((r["theta"] - r["theta_start"] for r in visc if r["direction"] == "advance"), default=float("nan"))
+    rec = min((r["theta"] - r["theta_start"] for r in visc if r["direction"] == "recede"), default=float("nan"))
+    ca = max((r["Ca"] for r in rows if _finite(r.get("Ca"))), default=float("nan"))
+    ok = d["failed"] == 0 and _finite(dev) and dev <= FIG6_TOL and len(free) == d["n"] // 2
+    return (f"without F_vis every run within {dev:.1f}° of its start ({len(free)} of {d['n'] // 2} runs measured, "
+            f"Ca up to {ca:.2g}); with η* = 0.003 Pa·s {adv:+.1f}° / {rec:+.1f}°"
+            + (f"; {d['failed']} of {d['n']} runs failed" if d["failed"] else "")), ok
+
+
 def default_cases() -> list[Case]:
     """The reproduction cases of ``docs/validation.md``, cheapest first within each level."""
     from ..studies.calibrate import SESSILE_PRESET, SQUARE_PRESET
@@ -300,6 +358,13 @@ def default_cases() -> list[Case]:
         _scene_case("sessile_paper", "paper", "Fig. 4: 2.5 mm² drop, α2 = 5.69e-4 J, `thermal` model, receding "
                     "start", "60–72°", f"{THETA_RANGE[0]:.0f}–{THETA_RANGE[1]:.0f}°, settled", "sessile",
                     sessile_p, _judge_sessile("2.5 mm² drop, thermal"), 1500),
+        Case("fig6", "paper", "Fig. 6: without F_vis the angles do not depend on Ca (L0 = 50 µm tube, three "
+             "starts)", "unchanged; with η* = 0.003 Pa·s +20° / −20° at Ca → 0.02",
+             f"every η* = 0 run within {FIG6_TOL:.0f}° of its static start, no run failed",
+             "python benchmarks/fig6_capillary.py --out runs/fig6w74 --speeds " + ",".join(map(_arg, FIG6_SPEEDS))
+             + f" --ramp {_arg(FIG6_BASE['ramp'])} --min-samples 40 --seeds " + ",".join(map(str, FIG6_SEEDS))
+             + f" --workers 2 --set wall_spacing={_arg(FIG6_BASE['wall_spacing'])} "
+               f"--set alpha2={_arg(FIG6_BASE['alpha2'])}", _fig6, _judge_fig6, 2900),
     ]
 
 
