@@ -23,7 +23,6 @@ import datetime as _dt
 import json
 import math
 import os
-import shlex
 import sys
 import time
 import traceback
@@ -102,6 +101,8 @@ def _arg(v) -> str:
     if isinstance(v, bool):
         return "true" if v else "false"
     if isinstance(v, float):
+        if not math.isfinite(v):
+            return repr(v)
         if v == int(v) and abs(v) < 1e6:
             return str(int(v))
         if abs(v) < 1e-2 or abs(v) >= 1e6:
