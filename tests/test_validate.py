@@ -258,3 +258,26 @@ def test_the_fig6_case_runs_the_benchmark_sweep_and_judges_the_runs_without_f_vi
     monkeypatch.setattr(FakeSweep, "run", lambda self: [{"status": "ok"}] * 83 + [{"status": "diverged"}])
     row = v.run_case(case)
     assert row.status == "fail" and "1 of 84 runs failed" in row.value
+
+
+def test_the_page_and_a_marked_readme_are_regenerated_and_the_prose_kept(tmp_path, monkeypatch):
+    docs = tmp_path / "docs"
+    (docs / "figures").mkdir(parents=True)
+    page = docs / "validation.md"
+    page.write_text(f"# Validation\n\nprose\n\n{v.BEGIN}\nhand-copied\n{v.END}\n\nmore prose\n")
+    readme = tmp_path / "README.md"
+    readme.write_text(f"# sphlab\n\n{v.BEGIN}\nold\n{v.END}\n\nnext\n")
+    monkeypatch.setattr(v, "docs_dir", lambda: str(docs))
+    rows, paths = v.validate("quick", None, [_case("a"), _case("b", value=0.2, ok=False), _case("slow", "paper")],
+                             stream=open(os.devnull, "w"))
+    text = page.read_text()
+    assert text.startswith("# Validation\n\nprose\n\n") and text.endswith(f"{v.END}\n\nmore prose\n")
+    assert "hand-copied" not in text and "(figures/validation_gamma.png)" in text and "not run yet" in text
+    assert (docs / "figures" / v.GAMMA_PNG).is_file() and (docs / "figures" / v.RESULTS_FILE).is_file()
+    short = readme.read_text()
+    assert short.startswith("# sphlab\n\n") and short.endswith(f"{v.END}\n\nnext\n") and "old" not in short
+    assert "| experiment a | 0.28 N/m | 0.285 N/m | `sphlab run droplet --set seed=1` |" in short
+    assert "0.200 N/m (**FAIL**)" in short and "experiment slow" not in short      # measured rows only
+    readme.write_text("# sphlab without markers\n")
+    v.validate("quick", None, [_case("a")], stream=open(os.devnull, "w"))
+    assert readme.read_text() == "# sphlab without markers\n"

@@ -7,8 +7,9 @@ is generated from the same parameters, so the table never shows a command other 
 Levels: ``--quick`` the CI-size cases (about a minute each on two cores), the default adds the cases of a few
 minutes, ``--paper`` adds the paper-size ones (it says up front how long they take).
 
-Output: without ``--out`` the table between the marker comments of ``docs/validation.md`` is regenerated and
-the figures go to ``docs/figures/validation_*.png``; with ``--out DIR`` they go to ``DIR/validation_table.md``
+Output: without ``--out`` the table between the marker comments of ``docs/validation.md`` is regenerated (and
+the short table of ``README.md``, where it has the same markers) and the figures go to
+``docs/figures/validation_*.png``; with ``--out DIR`` they go to ``DIR/validation_table.md``
 and ``DIR/validation_*.png``. Each case's result is recorded in ``validation_results.json`` beside the
 figures; a case not run this time keeps its recorded row (with the date it was measured), so a ``--quick``
 run does not erase the rows of the longer cases.
@@ -483,6 +484,17 @@ def _wall(s: float) -> str:
     return f"{s:.0f} s" if s < 120 else f"{s / 60:.1f} min"
 
 
+def short_table(rows: list[Row]) -> str:
+    """The README's table (Markdown): experiment, paper value, sphlab value, command; measured rows only."""
+    lines = ["| paper experiment | paper value | sphlab value | command |", "| --- | --- | --- | --- |"]
+    for r in rows:
+        if r.status in ("pass", "fail", "error"):
+            value = r.value + ("" if r.passed else f" (**{r.status.upper()}**)")
+            lines.append("| " + " | ".join(_cell(x) for x in (r.experiment, r.paper, value, f"`{r.command}`")) + " |")
+    return "\n".join(lines + ["", "Criteria, results and wall times of every case: `docs/validation.md` (regenerated "
+                                   "with its figures by `sphlab validate`)."])
+
+
 def format_table(rows: list[Row]) -> str:
     """The reproduction table (Markdown): experiment, paper value, sphlab value, pass/fail, command, wall time."""
     head = "| paper experiment | paper value | sphlab value | criterion | result | command | wall time |"
@@ -612,6 +624,8 @@ class Target:
     files_dir: str
     page: str | None
     figure_link: str
+    #: a README whose marked block gets :func:`short_table` (None: none, or one without the markers)
+    readme: str | None = None
 
 
 def prepare_target(out: str | None) -> Target:
@@ -625,7 +639,18 @@ def prepare_target(out: str | None) -> Target:
             replace_block(fh.read(), "", page)
         if not os.access(page, os.W_OK):
             raise ParameterError(f"{page}: cannot write there; give --out DIR")
-        target = Target(check_output_dir(os.path.join(docs_dir(), "figures"), "docs/figures"), page, "figures")
+        readme = os.path.join(os.path.dirname(docs_dir()), "README.md")
+        if os.path.isfile(readme):
+            with open(readme, encoding="utf-8") as fh:
+                text = fh.read()
+            if BEGIN in text or END in text:
+                replace_block(text, "", readme)
+            else:
+                readme = None
+        else:
+            readme = None
+        target = Target(check_output_dir(os.path.join(docs_dir(), "figures"), "docs/figures"), page, "figures",
+                        readme)
     else:
         target = Target(check_output_dir(out, "--out"), None, ".")
     load_records(os.path.join(target.files_dir, RESULTS_FILE))     # refuses a foreign file now, not at the end
@@ -648,6 +673,11 @@ def write_outputs(target: Target, rows: list[Row], cases: list[Case]) -> dict:
             text = fh.read()
         write_text_atomic(target.page, replace_block(text, block, target.page))
         out["page"] = target.page
+    if target.readme:
+        with open(target.readme, encoding="utf-8") as fh:
+            text = fh.read()
+        write_text_atomic(target.readme, replace_block(text, short_table(merged), target.readme))
+        out["readme"] = target.readme
     else:
         table = os.path.join(target.files_dir, TABLE_FILE)
         write_text_atomic(table, "# sphlab validation\n\n" + block + "\n")
