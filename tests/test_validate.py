@@ -149,8 +149,11 @@ def test_a_page_without_markers_is_refused_before_the_first_case(tmp_path, monke
 
 def test_a_later_run_keeps_the_recorded_rows_of_cases_it_did_not_run(tmp_path):
     slow = _case("slow", level="paper", value=0.281)
-    quiet = open(os.devnull, "w")
-    v.validate("paper", str(tmp_path), [_case("q"), slow], stream=quiet)
+    import io
+    quiet, said = open(os.devnull, "w"), io.StringIO()
+    v.validate("paper", str(tmp_path), [_case("q"), dataclasses.replace(slow, estimate_s=3000.0)], stream=said)
+    assert said.getvalue().splitlines()[0] == ("sphlab validate (paper): 2 cases, about 50.0 min on two cores; the "
+                                               "paper-size ones alone about 50.0 min")
     rows, _ = v.validate("quick", str(tmp_path), [_case("q", value=0.29), slow], stream=quiet)
     assert [r.key for r in rows] == ["q"]
     table = (tmp_path / v.TABLE_FILE).read_text()
