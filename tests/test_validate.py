@@ -29,8 +29,8 @@ def _case(key, level="quick", value=0.285, ok=True, measure=None, calls=None):
     def judge(d):
         d["gamma_points"] = [[f"drop {key}", d["gamma"], 0.001]]
         return f"{d['gamma']:.3f} N/m", ok
-    return v.Case(key, level, f"experiment {key}", "0.28 N/m", "within 5 %", f"sphlab run droplet --set seed={len(key)}",
-                  run, judge, 1.0)
+    return v.Case(key, level, f"experiment {key}", "0.28 N/m", "within 5 %",
+                  f"sphlab run droplet --set seed={len(key)}", run, judge, 1.0)
 
 
 def _raise(exc):

@@ -246,7 +246,8 @@ def _judge_theta_curve(d):
                                                                               d["theta_std"])]
     th = d["theta"]
     ok = bool(d["monotonic"]) and max(th) > 90.0 > min(th)
-    return f"{max(th):.1f}° → {min(th):.1f}° over α2 = {min(d['alpha2']):.3g} … {max(d['alpha2']):.3g} J" + \
+    lo, hi = _arg(float(min(d["alpha2"]))), _arg(float(max(d["alpha2"])))
+    return f"{max(th):.1f}° → {min(th):.1f}° over α2 = {lo} … {hi} J" + \
         ("" if d["monotonic"] else " (not monotonic)"), ok
 
 
@@ -339,9 +340,9 @@ def default_cases() -> list[Case]:
                     "poiseuille", {}, _judge_poiseuille, 60),
         _scene_case("kolmogorov", "quick", "Kolmogorov flow, Morris viscosity η = 0.05 Pa·s", "U = τ0/(η k)",
                     "within 5 % of the analytic mode, settled", "kolmogorov", kolm, _judge_kolmogorov, 30),
-        _scene_case("dambreak", "default", "dam break, 15 particles across the column",
+        _scene_case("dambreak", "quick", "dam break, 15 particles across the column",
                     "surge front of Martin & Moyce (1952)", "within 10 % for T ≤ 2.5", "dambreak",
-                    {"n_a": 15}, _judge_dambreak, 120),
+                    {"n_a": 15}, _judge_dambreak, 15),
         Case("laplace", "default", "Table 1: γ at α1 = 5.42e-4 J, three drops (R = 29–42 L0), Young–Laplace",
              "0.28 N/m", f"slope and each drop within {100 * GAMMA_TOL:.0f} % of {GAMMA_PAPER} N/m",
              "sphlab calibrate laplace --alpha1 5.42e-4 --sides " + " ".join(map(_arg, lap_sides)),
@@ -547,7 +548,7 @@ def gamma_png(path: str, rows: list[Row]) -> str | None:
         return None
     from .._mpl import pyplot
     plt = pyplot()
-    fig, ax = plt.subplots(figsize=(7.0, 0.45 * len(pts) + 1.6))
+    fig, ax = plt.subplots(figsize=(7.0, 0.45 * len(pts) + 2.2))
     lo, hi = GAMMA_PAPER * (1 - GAMMA_TOL), GAMMA_PAPER * (1 + GAMMA_TOL)
     ax.axvspan(lo, hi, color="C2", alpha=0.15, label=f"paper ± {100 * GAMMA_TOL:.0f} %")
     ax.axvline(GAMMA_PAPER, color="C2", lw=1.5, label=f"paper (Table 1) {GAMMA_PAPER} N/m")
@@ -566,7 +567,7 @@ def gamma_png(path: str, rows: list[Row]) -> str | None:
     ax.set_ylim(-0.7, len(pts) - 0.3)
     ax.set_xlabel("surface tension γ (N/m) at α1 = 5.42e-4 J")
     ax.set_title("γ per drop against the paper (red: outside ± 5 %)", fontsize=10)
-    ax.legend(fontsize=8, loc="lower right")
+    ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.17), ncol=2)   # below: never on a drop
     ax.grid(True, axis="x", alpha=0.3)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
