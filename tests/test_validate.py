@@ -277,10 +277,13 @@ def test_the_page_and_a_marked_readme_are_regenerated_and_the_prose_kept(tmp_pat
     assert text.startswith("# Validation\n\nprose\n\n") and text.endswith(f"{v.END}\n\nmore prose\n")
     assert "hand-copied" not in text and "(figures/validation_gamma.png)" in text and "not run yet" in text
     assert (docs / "figures" / v.GAMMA_PNG).is_file() and (docs / "figures" / v.RESULTS_FILE).is_file()
+    assert set(paths) == {"record", "figures", "page", "readme"}
+    assert not (docs / "figures" / v.TABLE_FILE).exists()      # a .md there would be a page outside the toctree
     short = readme.read_text()
     assert short.startswith("# sphlab\n\n") and short.endswith(f"{v.END}\n\nnext\n") and "old" not in short
     assert "| experiment a | 0.28 N/m | 0.285 N/m | `sphlab run droplet --set seed=1` |" in short
     assert "0.200 N/m (**FAIL**)" in short and "experiment slow" not in short      # measured rows only
     readme.write_text("# sphlab without markers\n")
-    v.validate("quick", None, [_case("a")], stream=open(os.devnull, "w"))
+    _, paths = v.validate("quick", None, [_case("a")], stream=open(os.devnull, "w"))
     assert readme.read_text() == "# sphlab without markers\n"
+    assert set(paths) == {"record", "figures", "page"} and not (docs / "figures" / v.TABLE_FILE).exists()

@@ -679,7 +679,7 @@ def write_outputs(target: Target, rows: list[Row], cases: list[Case]) -> dict:
             text = fh.read()
         write_text_atomic(target.readme, replace_block(text, short_table(merged), target.readme))
         out["readme"] = target.readme
-    else:
+    if not target.page:
         table = os.path.join(target.files_dir, TABLE_FILE)
         write_text_atomic(table, "# sphlab validation\n\n" + block + "\n")
         out["table"] = table
