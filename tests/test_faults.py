@@ -267,7 +267,7 @@ def test_a_particle_count_beyond_the_memory_estimate_is_refused_before_the_run(m
     monkeypatch.setattr(val, "available_memory", lambda: 2 * 10 ** 9)   # a 2 GB machine
     sc = get_scene("droplet")(side=0.05)                                  # 4e6 particles
     t0 = time.perf_counter()
-    with pytest.raises(ParameterError, match=r"4000000 particles need about .* GB for their neighbour lists"):
+    with pytest.raises(ParameterError, match=r"400000\d particles need about .* GB for their neighbour lists"):
         sc.build()
     assert time.perf_counter() - t0 < 20
 

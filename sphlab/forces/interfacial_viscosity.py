@@ -170,6 +170,14 @@ class InterfacialViscosity(PairForce):
         dv = P.v[i] - P.v[j]
         return i, j, dv - np.einsum("ij,ij->i", dv, n)[:, None] * n
 
+    def pair_forces(self, ctx):
+        """Liquid indices, solid indices and forces on the liquid (N/m in 2D) of Eq. 19's pairs, or None."""
+        pairs = self.slip_pairs(ctx)
+        if pairs is None:
+            return None
+        i, j, dvt = pairs
+        return i, j, -self.drag_coefficients(j, ctx.particles)[:, None] * dvt
+
     def contact_weights(self, j: np.ndarray, particles) -> np.ndarray:
         """Each pair's contact area ``S_j`` in units of ``L0^(d−1)`` (1 without ``area_weighting``)."""
         d = particles.dim

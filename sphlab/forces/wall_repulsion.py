@@ -84,6 +84,10 @@ class WallRepulsion(PairForce):
         with np.errstate(invalid="ignore", divide="ignore"):
             return np.where(r > 0, (self.K / self.beta) * mk_wendland(r / self.h_mk) / np.where(r > 0, r, 1.0), 0.0)
 
+    def accelerations(self, dx: np.ndarray, r: np.ndarray, mi, mj) -> np.ndarray:
+        """Per-pair accelerations (m/s²) of liquid particles at ``dx = x_i − x_j``, ``r = |dx|`` (the pair function)."""
+        return self.pair(mi, mj, r * r, r, self.K, self.beta, self.h_mk)[:, None] * dx
+
     def timestep_limit(self, ctx):
         """``0.25·sqrt(r_min/|a|(r_min))`` at the closest liquid–solid distance of the evaluation."""
         r = ctx.reduced(self)
