@@ -6,18 +6,36 @@ pressure gradient, Monaghan artificial viscosity, Gaussian kernel, pairwise
 surface-tension/wetting forces, a repulsive wall force and the interfacial
 viscous force. All quantities are SI.
 """
+import importlib
+
 from .errors import ParameterError, SimulationDiverged, SnapshotError, SphlabError
-from .particles import FLUID, SOLID, Particles, box, circle, lattice, wall_layers, jitter
-from .kernels import KERNELS, Kernel, make_kernel, Gaussian, CubicSpline, QuinticSpline, WendlandC2, WendlandC4
-from .eos import TaitEOS, LinearEOS
-from .density import SummationDensity, ContinuityDensity
-from .neighbours import Domain, NeighbourSearch
-from .integrators import SymplecticEuler, LeapfrogKDK, PredictorCorrector, make_integrator
-from .timestep import TimeStep
-from .boundaries import Boundary, MovingWall, DummyWall, Periodic
-from .solver import Solver, DivergenceCheck
-from .observers import Observer, TimeSeries, SnapshotWriter, Checkpointer
-from . import forces
+
+#: public name -> the module that defines it; imported on first use, so that ``import sphlab`` (and the CLI's
+#: ``--help``) does not load SciPy and every scene before they are needed
+_LAZY = {
+    **dict.fromkeys(("FLUID", "SOLID", "Particles", "box", "circle", "lattice", "wall_layers", "jitter"), "particles"),
+    **dict.fromkeys(("KERNELS", "Kernel", "make_kernel", "Gaussian", "CubicSpline", "QuinticSpline", "WendlandC2",
+                     "WendlandC4"), "kernels"),
+    **dict.fromkeys(("TaitEOS", "LinearEOS"), "eos"),
+    **dict.fromkeys(("SummationDensity", "ContinuityDensity"), "density"),
+    **dict.fromkeys(("Domain", "NeighbourSearch"), "neighbours"),
+    **dict.fromkeys(("SymplecticEuler", "LeapfrogKDK", "PredictorCorrector", "make_integrator"), "integrators"),
+    "TimeStep": "timestep",
+    **dict.fromkeys(("Boundary", "MovingWall", "DummyWall", "Periodic"), "boundaries"),
+    **dict.fromkeys(("Solver", "DivergenceCheck"), "solver"),
+    **dict.fromkeys(("Observer", "TimeSeries", "SnapshotWriter", "Checkpointer"), "observers"),
+}
+
+
+def __getattr__(name):
+    if name in _LAZY:
+        value = getattr(importlib.import_module(f"{__name__}.{_LAZY[name]}"), name)
+        globals()[name] = value
+        return value
+    if name in ("forces", "engines", "measure", "scenes", "studies", "tools", "exercises"):
+        return importlib.import_module(f"{__name__}.{name}")
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
 
 __version__ = "0.1.0"
 

@@ -26,19 +26,63 @@ Triple line (:mod:`.triple_line`)
     :func:`meniscus_curvature_drift`,
     :func:`dynamic_angle_samples`, :class:`DynamicAngleSamples`
 """
-from .circle import CircleFit, SphereFit, circle_distances, fit_circle, fit_sphere
-from .contact_angle import (CapillaryResult, SessileResult, SessileResult3D, capillary_contact_angles,
-                            contact_angle_from_circle, meniscus_profile, sessile_contact_angle,
-                            sessile_contact_angle_3d)
-from .laplace import (LaplaceFit, bulk_mask, laplace_slope, virial_pressure,
-                      young_laplace_surface_tension)
-from .powerlaw import (PowerLawFit, bracke_1989, cos_difference, cox_1986, fit_power_law,
-                       jiang_1979, power_law_angle, seebergh_berg_1992)
-from .stats import Measured, block_sem, bootstrap, windowed
-from .surface import boundary_ring, drop_shape, free_surface, surface_indicators
-from .virial import evaluation_velocity, force_virials, mechanical_pressure
-from .triple_line import (DynamicAngleSamples, capillary_number, dynamic_angle_samples,
-                          meniscus_curvature_drift, smoothed_derivative, steady_window)
+import importlib
+
+#: public name -> its module; imported on first use (SciPy's optimize and signal are slow to import)
+_LAZY = {
+    'CircleFit': 'circle',
+    'SphereFit': 'circle',
+    'circle_distances': 'circle',
+    'fit_circle': 'circle',
+    'fit_sphere': 'circle',
+    'CapillaryResult': 'contact_angle',
+    'SessileResult': 'contact_angle',
+    'SessileResult3D': 'contact_angle',
+    'capillary_contact_angles': 'contact_angle',
+    'contact_angle_from_circle': 'contact_angle',
+    'meniscus_profile': 'contact_angle',
+    'sessile_contact_angle': 'contact_angle',
+    'sessile_contact_angle_3d': 'contact_angle',
+    'LaplaceFit': 'laplace',
+    'bulk_mask': 'laplace',
+    'laplace_slope': 'laplace',
+    'virial_pressure': 'laplace',
+    'young_laplace_surface_tension': 'laplace',
+    'PowerLawFit': 'powerlaw',
+    'bracke_1989': 'powerlaw',
+    'cos_difference': 'powerlaw',
+    'cox_1986': 'powerlaw',
+    'fit_power_law': 'powerlaw',
+    'jiang_1979': 'powerlaw',
+    'power_law_angle': 'powerlaw',
+    'seebergh_berg_1992': 'powerlaw',
+    'Measured': 'stats',
+    'block_sem': 'stats',
+    'bootstrap': 'stats',
+    'windowed': 'stats',
+    'boundary_ring': 'surface',
+    'drop_shape': 'surface',
+    'free_surface': 'surface',
+    'surface_indicators': 'surface',
+    'evaluation_velocity': 'virial',
+    'force_virials': 'virial',
+    'mechanical_pressure': 'virial',
+    'DynamicAngleSamples': 'triple_line',
+    'capillary_number': 'triple_line',
+    'dynamic_angle_samples': 'triple_line',
+    'meniscus_curvature_drift': 'triple_line',
+    'smoothed_derivative': 'triple_line',
+    'steady_window': 'triple_line',
+}
+
+
+def __getattr__(name):
+    if name in _LAZY:
+        value = getattr(importlib.import_module(f"{__name__}.{_LAZY[name]}"), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
 
 __all__ = [
     "CircleFit", "SphereFit", "fit_circle", "fit_sphere", "circle_distances",

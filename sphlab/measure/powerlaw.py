@@ -19,7 +19,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import curve_fit
 
 from ..errors import ParameterError
 from ..validation import check_array, check_choice, check_nonnegative, check_range, check_real
@@ -107,6 +106,7 @@ def fit_power_law(ca, dcos, method: str = "loglog") -> PowerLawFit:
         return PowerLawFit(A=a, B=float(b), A_err=a * la_err, B_err=b_err, r2=r2, n=n,
                            n_ignored=int(x.size - n), method=method)
     xs, ys = x[keep], y[keep]
+    from scipy.optimize import curve_fit      # imported here: SciPy's optimize is slow to import
     popt, pcov = curve_fit(lambda c, A, B: A * c**B, xs, ys, p0=(a, float(b)), maxfev=10000)
     res = ys - popt[0] * xs ** popt[1]
     ss_tot = float(np.sum((ys - ys.mean()) ** 2))
