@@ -68,7 +68,8 @@ def cmd_list(args) -> int:
         print(json.dumps({n: c.description for n, c in sorted(REGISTRY.items())}))
         return 0
     for n, c in sorted(REGISTRY.items()):
-        print(f"{n:<14} {c.description}")
+        import textwrap
+        print(textwrap.fill(c.description, width=100, initial_indent=f"{n:<14} ", subsequent_indent=" " * 15))
     print("\n`sphlab list SCENE` shows its parameters with units, defaults and valid ranges.")
     return 0
 
