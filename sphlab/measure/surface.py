@@ -26,7 +26,8 @@ from scipy.spatial import cKDTree
 from ..errors import ParameterError
 from ..validation import check_array, check_int, check_positive, check_range
 
-__all__ = ["free_surface", "surface_indicators", "boundary_ring", "drop_shape"]
+__all__ = ["free_surface", "surface_indicators", "boundary_ring", "drop_shape", "radial_density_profile",
+           "liquid_check", "LIQUID_RING_TOL"]
 
 # Radii are enlarged by this relative amount so that lattice neighbours lying
 # exactly at radius_factor*spacing are counted deterministically.
@@ -208,3 +209,112 @@ def drop_shape(x: np.ndarray, spacing: float) -> dict:
     return {"center": fit.center, "radius": float(fit.radius + 0.5 * spacing), "radius_area": r_a,
             "circularity": float(circ), "spread": float((rad.max() - rad.min()) / spacing),
             "ring_rms": float(np.std(rad) / spacing)}
+
+
+def radial_density_profile(x, mass, center, spacing: float, r_max: float, width: float | None = None,
+                           r_core: float | None = None) -> dict:
+    """Density in rings around ``center`` by counting mass: ``Σ m_i`` of the particles in a ring / its area (2D).
+
+    A liquid fills its rings evenly; a drop that has condensed into concentric
+    shells leaves rings empty and overfills others, while its outline can stay
+    perfectly round. The SPH density (a kernel average over ~3 L0) smooths
+    such shells away; counting the particles does not.
+
+    Parameters
+    ----------
+    x : array_like, shape (n, 2)
+        Particle positions (m).
+    mass : float or array_like, shape (n,)
+        Particle masses (kg/m per unit depth in 2D).
+    center : array_like, shape (2,)
+        Centre of the rings (m), e.g. the fitted centre of :func:`drop_shape`.
+    spacing : float
+        Particle spacing L0 (m), > 0.
+    r_max : float
+        Outer radius of the last ring (m), > ``r_core``; rings that would cross it are dropped.
+    width : float, optional
+        Ring width (m), > 0; default ``spacing``.
+    r_core : float, optional
+        The innermost bin is the disc ``r < r_core`` (m), so that it holds enough
+        particles (~30) to mean something; default ``3 spacing``.
+
+    Returns
+    -------
+    dict
+        ``edges`` (m, shape (k+1,)), ``rho`` (kg/m³ per unit depth, shape (k,)), ``count``
+        (particles per bin, shape (k,)).
+    """
+    x = check_array("x", x, shape=(-1, 2))
+    c = check_array("center", center, shape=(2,))
+    L0 = check_positive("spacing", spacing, "m")
+    w = L0 if width is None else check_positive("width", width, "m")
+    rc = 3.0 * L0 if r_core is None else check_positive("r_core", r_core, "m")
+    rmax = check_range("r_max", r_max, rc, None, "m", lo_open=True)
+    m = np.broadcast_to(np.asarray(mass, dtype=float), (x.shape[0],))
+    n_rings = int(math.floor((rmax - rc) / w + 1e-9))
+    edges = np.r_[0.0, rc + w * np.arange(n_rings + 1)]
+    r = np.hypot(x[:, 0] - c[0], x[:, 1] - c[1])
+    k = np.searchsorted(edges, r, side="right") - 1
+    inside = (k >= 0) & (k < edges.size - 1)
+    nb = edges.size - 1
+    mass_in = np.bincount(k[inside], m[inside], minlength=nb)
+    count = np.bincount(k[inside], minlength=nb)
+    area = math.pi * (edges[1:] ** 2 - edges[:-1] ** 2)
+    return {"edges": edges, "rho": mass_in / area, "count": count}
+
+
+#: largest relative deviation of a ring's counted density from the drop's mean that still reads as a liquid
+#: (docs: a liquid drop of the default droplet model deviates by <= 0.2 at L0 = 25 µm; a shelled drop
+#: has empty rings and rings at 2-4 times the mean)
+LIQUID_RING_TOL = 0.3
+
+
+def liquid_check(x, mass, center, radius: float, spacing: float, rho0: float, depth: float = 2.0,
+                 tol: float = LIQUID_RING_TOL) -> dict:
+    """Is a 2D drop a liquid inside? Its counted density in rings of one spacing, from the centre to ``depth`` spacings below the surface.
+
+    Parameters
+    ----------
+    x, mass, center, spacing
+        As in :func:`radial_density_profile` (m, kg/m, m, m).
+    radius : float
+        Drop radius (m), e.g. :func:`drop_shape`'s.
+    rho0 : float
+        Reference density (kg/m³), > 0: the densities are reported relative to it.
+    depth : float
+        Rings stop this many spacings below the surface, >= 0 (the surface's own
+        density fall-off is not a defect).
+    tol : float
+        Largest relative deviation of a ring from the rings' mean density, in (0, 1).
+
+    Returns
+    -------
+    dict
+        ``liquid`` (bool: no ring empty and every ring within ``tol`` of the mean), ``density_ring_min`` and
+        ``density_ring_max`` (the extreme rings' density / ``rho0``), ``density_ring_dev`` (largest
+        ``|ρ_ring/ρ_mean − 1|``), ``rings``, ``empty_rings`` (counts), ``tol``, ``profile``
+        (:func:`radial_density_profile`'s dict) and ``message`` (one line, empty for a liquid).
+        A drop too small for one ring gives ``liquid`` None.
+    """
+    rho0 = check_positive("rho0", rho0, "kg/m^3")
+    depth = check_range("depth", depth, 0.0, None)
+    tol = check_range("tol", tol, 0.0, 1.0, lo_open=True, hi_open=True)
+    L0 = check_positive("spacing", spacing, "m")
+    r_max = float(radius) - depth * L0
+    if r_max <= 4.0 * L0:
+        return {"liquid": None, "density_ring_min": float("nan"), "density_ring_max": float("nan"),
+                "density_ring_dev": float("nan"), "rings": 0, "empty_rings": 0, "tol": tol, "profile": None,
+                "message": f"drop of radius {radius / L0:.1f} L0 too small for a radial density profile"}
+    prof = radial_density_profile(x, mass, center, L0, r_max)
+    rho = prof["rho"]
+    mean = float(np.sum(rho * np.diff(prof["edges"] ** 2)) / prof["edges"][-1] ** 2)
+    dev = float(np.max(np.abs(rho / mean - 1.0))) if mean > 0 else float("inf")
+    empty = int(np.sum(prof["count"] == 0))
+    liquid = empty == 0 and dev <= tol
+    msg = "" if liquid else (
+        f"not a liquid inside: {empty} of {rho.size} rings of 1 L0 empty, ring densities "
+        f"{rho.min() / rho0:.2f}-{rho.max() / rho0:.2f} rho0 (largest deviation {dev:.0%} of the mean, tolerance "
+        f"{tol:.0%}); the particles have condensed into shells or clusters: weaken the cohesion or check the model")
+    return {"liquid": bool(liquid), "density_ring_min": float(rho.min() / rho0),
+            "density_ring_max": float(rho.max() / rho0), "density_ring_dev": dev, "rings": int(rho.size),
+            "empty_rings": empty, "tol": tol, "profile": prof, "message": msg}

@@ -27,7 +27,7 @@ from ..forces.damping import RelaxationDamping
 from ..forces.pairwise import PairwiseForce
 from ..kernels import make_kernel
 from ..measure.stats import block_sem
-from ..measure.surface import boundary_ring, drop_shape  # noqa: F401 - drop_shape is read from here too
+from ..measure.surface import boundary_ring, drop_shape, liquid_check  # noqa: F401 - drop_shape is read from here too
 from ..measure.virial import evaluation_velocity, kinetic_pressure, mechanical_pressure
 from ..observers import SampleRecorder
 from ..particles import Particles, jitter, lattice
@@ -278,4 +278,9 @@ class Droplet(Scene):
                     "circularity": shape["circularity"], "spread_L0": shape["spread"],
                     "ring_rms_L0": shape["ring_rms"],
                     "max_speed": float(np.sqrt(np.max(np.sum(solver.particles.v[:solver.n_fluid] ** 2, axis=1))))})
+        # a round outline does not make a liquid: a drop condensed into shells has empty rings inside
+        liq = liquid_check(x, solver.particles.m[:solver.n_fluid], shape["center"], shape["radius"], p.L0, p.rho0)
+        out.update({k: liq[k] for k in ("liquid", "density_ring_min", "density_ring_max", "density_ring_dev")})
+        if liq["liquid"] is False:
+            warnings.warn(f"droplet: {liq['message']}", stacklevel=2)
         return out

@@ -1,0 +1,130 @@
+"""The droplet's liquid check: a radial density profile by counting particles in rings of one spacing."""
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pytest
+
+from sphlab.errors import ParameterError
+from sphlab.measure.surface import LIQUID_RING_TOL, drop_shape, liquid_check, radial_density_profile
+from sphlab.particles import jitter, lattice
+
+L0 = 2.5e-5
+RHO0 = 1000.0
+MASS = RHO0 * L0 ** 2
+
+
+def lattice_drop(radius_L0: float = 25.0, jitter_L0: float = 0.2, seed: int = 3) -> np.ndarray:
+    R = radius_L0 * L0
+    x = lattice([-R - L0, -R - L0], [R + L0, R + L0], L0)
+    x = x[np.sum(x * x, axis=1) <= R * R]
+    return jitter(x, jitter_L0 * L0, np.random.default_rng(seed)) if jitter_L0 else x
+
+
+def shelled_drop(radius_L0: float = 25.0, shell_gap_L0: float = 2.5, seed: int = 3) -> np.ndarray:
+    """Concentric shells ``shell_gap_L0`` apart holding the particles of a full disc (same mean density)."""
+    rng = np.random.default_rng(seed)
+    radii = np.arange(shell_gap_L0, radius_L0, shell_gap_L0) * L0
+    pts = [np.zeros((1, 2))]
+    for r in radii:
+        # the area between this shell and the next lumped onto it: the particles of a uniform disc, condensed
+        n = int(round(2 * np.pi * r * shell_gap_L0 * L0 / L0 ** 2))
+        a = rng.uniform(0, 2 * np.pi) + np.linspace(0, 2 * np.pi, n, endpoint=False)
+        pts.append(np.c_[r * np.cos(a), r * np.sin(a)] + rng.normal(0, 0.05 * L0, (n, 2)))
+    return np.vstack(pts)
+
+
+def check(x):
+    shape = drop_shape(x, L0)
+    return shape, liquid_check(x, MASS, shape["center"], shape["radius"], L0, RHO0)
+
+
+@pytest.mark.parametrize("jit", [0.0, 0.2, 0.4])
+def test_lattice_drop_is_liquid(jit):
+    _, c = check(lattice_drop(jitter_L0=jit))
+    assert c["liquid"] is True
+    assert c["empty_rings"] == 0
+    assert c["message"] == ""
+    assert 0.8 < c["density_ring_min"] <= 1.0 <= c["density_ring_max"] < 1.2
+    assert c["density_ring_dev"] <= LIQUID_RING_TOL
+
+
+def test_shelled_drop_fails_though_it_is_round():
+    x = shelled_drop()
+    shape, c = check(x)
+    assert shape["circularity"] > 0.99          # the outline cannot tell
+    assert c["liquid"] is False
+    assert c["empty_rings"] > 0
+    assert c["density_ring_min"] == 0.0
+    assert c["density_ring_max"] > 1.5
+    assert "empty" in c["message"] and "\n" not in c["message"]
+
+
+def test_profile_counts_mass_per_ring_area():
+    x = lattice_drop(jitter_L0=0.0)
+    prof = radial_density_profile(x, MASS, [0.0, 0.0], L0, r_max=20 * L0)
+    edges = prof["edges"]
+    assert edges[0] == 0.0 and edges[1] == pytest.approx(3 * L0) and edges[-1] <= 20 * L0 + 1e-15
+    assert np.allclose(np.diff(edges[1:]), L0)
+    r = np.hypot(x[:, 0], x[:, 1])
+    k = 5
+    n = np.sum((r >= edges[k]) & (r < edges[k + 1]))
+    assert prof["count"][k] == n
+    assert prof["rho"][k] == pytest.approx(n * MASS / (np.pi * (edges[k + 1] ** 2 - edges[k] ** 2)))
+    # per-particle masses: doubling one ring's masses doubles its density only
+    m = np.full(len(x), MASS)
+    m[(r >= edges[k]) & (r < edges[k + 1])] *= 2
+    prof2 = radial_density_profile(x, m, [0.0, 0.0], L0, r_max=20 * L0)
+    assert prof2["rho"][k] == pytest.approx(2 * prof["rho"][k])
+    assert np.allclose(np.delete(prof2["rho"], k), np.delete(prof["rho"], k))
+
+
+def test_a_denser_drop_is_still_a_liquid_and_reports_its_density():
+    x = lattice_drop(jitter_L0=0.2) * 0.9          # uniformly compressed: ρ = ρ0/0.81
+    _, c = check(x)
+    assert c["liquid"] is True
+    assert c["density_ring_min"] > 1.0
+
+
+def test_bad_input_is_refused_in_one_line():
+    x = lattice_drop()
+    with pytest.raises(ParameterError, match="spacing"):
+        radial_density_profile(x, MASS, [0, 0], -L0, r_max=10 * L0)
+    with pytest.raises(ParameterError, match="r_max"):
+        radial_density_profile(x, MASS, [0, 0], L0, r_max=2 * L0)
+    with pytest.raises(ParameterError, match="tol"):
+        liquid_check(x, MASS, [0, 0], 20 * L0, L0, RHO0, tol=1.5)
+
+
+def test_tiny_drop_gives_no_verdict():
+    x = lattice_drop(radius_L0=5.0)
+    _, c = check(x)
+    assert c["liquid"] is None and "too small" in c["message"]
+
+
+def test_droplet_scene_reports_and_warns():
+    """The droplet's measure runs the check: a drop started as shells (a few steps) is flagged, with one warning."""
+    from sphlab.scenes.droplet import Droplet
+
+    class ShelledStart(Droplet):
+        def positions(self):
+            return shelled_drop(radius_L0=22.0)
+
+    class LatticeStart(Droplet):
+        def positions(self):
+            return lattice_drop(radius_L0=22.0)
+
+    short = {"measure_start": 0.0, "t_end": 3e-6, "sample_every": 1}
+    with warnings.catch_warnings(record=True) as w:
+        warnings.simplefilter("always")
+        out = ShelledStart(**short).run().measured
+    assert out["liquid"] is False
+    assert out["density_ring_min"] == 0.0
+    msgs = [str(m.message) for m in w if "not a liquid" in str(m.message)]
+    assert len(msgs) == 1 and "\n" not in msgs[0]
+    with warnings.catch_warnings(record=True) as w:
+        warnings.simplefilter("always")
+        out = LatticeStart(**short).run().measured
+    assert out["liquid"] is True
+    assert not [m for m in w if "not a liquid" in str(m.message)]
