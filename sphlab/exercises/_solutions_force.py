@@ -62,9 +62,11 @@ def zero_crossing(h_tm: float) -> float:
 
 
 def test_context(h_tm: float, n_side: int = 4, seed: int = 7):
-    """A small jittered 2D liquid block whose pairs reach ``h_tm``: ``StepContext`` for a force check.
+    """A small jittered 2D liquid block whose pairs reach beyond ``h_tm``: ``StepContext`` for a force check.
 
-    Spacing ``h_tm/3``; particles of mass ``ρ0 L0²`` with ρ0 = 1000 kg/m³.
+    Spacing ``h_tm/3``; masses ``ρ0 L0²`` (ρ0 = 1000 kg/m³) varied by ±25 % so that a force divided by the
+    wrong particle's mass shows; a Gaussian kernel of support ``1.5 h_tm`` so that a force left at the
+    kernel's default cutoff reaches farther than ``h_tm``.
     """
     from ..context import StepContext
     from ..eos import TaitEOS
@@ -72,19 +74,49 @@ def test_context(h_tm: float, n_side: int = 4, seed: int = 7):
     from ..neighbours import NeighbourSearch
     from ..particles import Particles, jitter, lattice
 
+    rng = np.random.default_rng(seed)
     L0 = float(h_tm) / 3.0
-    x = jitter(lattice([0.0, 0.0], [n_side * L0, n_side * L0], L0), 0.3 * L0, np.random.default_rng(seed))
-    P = Particles.create(x, mass=1000.0 * L0 ** 2, rho0=1000.0)
-    kernel = make_kernel("gaussian", L0, 2)
-    radius = max(kernel.support, 1.2 * float(h_tm))
-    search = NeighbourSearch({"ff": radius}, skin=0.0)
+    x = jitter(lattice([0.0, 0.0], [n_side * L0, n_side * L0], L0), 0.3 * L0, rng)
+    mass = 1000.0 * L0 ** 2 * (1.0 + 0.25 * rng.uniform(-1.0, 1.0, len(x)))
+    P = Particles.create(x, mass=mass, rho0=1000.0)
+    kernel = make_kernel("gaussian", 0.5 * float(h_tm), 2)          # support 3 h = 1.5 h_tm
+    search = NeighbourSearch({"ff": kernel.support}, skin=0.0)
     search.refresh(P.x, P.n)
     return StepContext(particles=P, kernel=kernel, eos=TaitEOS(1000.0, 12.5), t=0.0, n_fluid=P.n,
                        neighbours=search)
 
 
-def reference_acceleration(s: float, h_tm: float, ctx, r_cut: float | None = None) -> np.ndarray:
-    """Acceleration (m/s²) of :class:`CosineForceReference` on the particles of ``ctx``."""
+class _NoInverseR(CosineForceReference):
+    """The mistake ``s cos(...)/m_i``: the coefficient of x_ij, whose length is r, not divided by r."""
+
+    @staticmethod
+    def pair(m_i, r, s, h_tm):
+        return s * np.cos(1.5 * np.pi * r / h_tm) / m_i
+
+
+class _NoMass(CosineForceReference):
+    """The mistake ``s cos(...)/r``: a force returned where an acceleration is due."""
+
+    @staticmethod
+    def pair(r, s, h_tm):
+        return s * np.cos(1.5 * np.pi * r / h_tm) / r
+
+
+class _MassJ(CosineForceReference):
+    """The mistake ``s cos(...)/(r m_j)``: divided by the neighbour's mass."""
+
+    @staticmethod
+    def pair(m_j, r, s, h_tm):
+        return s * np.cos(1.5 * np.pi * r / h_tm) / (r * m_j)
+
+
+#: typical mistakes a check recognises (:func:`reference_acceleration`'s ``variant``)
+VARIANTS = {None: CosineForceReference, "no_inverse_r": _NoInverseR, "no_mass": _NoMass, "mass_j": _MassJ}
+
+
+def reference_acceleration(s: float, h_tm: float, ctx, r_cut: float | None = None,
+                           variant: str | None = None) -> np.ndarray:
+    """Acceleration (m/s²) of :class:`CosineForceReference` (or of one of the mistakes in :data:`VARIANTS`) on ``ctx``."""
     acc = np.zeros_like(ctx.particles.x)
-    CosineForceReference(s, h_tm, r_cut).accelerate(ctx, acc)
+    VARIANTS[variant](s, h_tm, r_cut).accelerate(ctx, acc)
     return acc
