@@ -116,7 +116,7 @@ VARIANTS = {None: CosineForceReference, "no_inverse_r": _NoInverseR, "no_mass": 
 
 def reference_acceleration(s: float, h_tm: float, ctx, r_cut: float | None = None,
                            variant: str | None = None) -> np.ndarray:
-    """Acceleration (m/s²) of :class:`CosineForceReference` (or of one of the mistakes in :data:`VARIANTS`) on ``ctx``."""
+    """Acceleration (m/s²) of :class:`CosineForceReference` on ``ctx``, or of a mistake of :data:`VARIANTS`."""
     acc = np.zeros_like(ctx.particles.x)
     VARIANTS[variant](s, h_tm, r_cut).accelerate(ctx, acc)
     return acc

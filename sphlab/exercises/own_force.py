@@ -19,7 +19,8 @@ def _pair_returns_nothing(force) -> bool:
     """True when the pair function of a PairForce returns None (its body still empty)."""
     from ..forces.base import pair_arguments
     try:
-        args = {a: getattr(force, a, 1.0) if not a.endswith(("_i", "_j")) else 1.0 for a in pair_arguments(force.pair)}
+        names = pair_arguments(force.pair)
+        args = {a: 1.0 if a.endswith(("_i", "_j")) else getattr(force, a, 1.0) for a in names}
         return force.pair(**args) is None
     except Exception:  # noqa: BLE001 - an error is reported by the engine's run below
         return False

@@ -263,15 +263,16 @@ def radial_density_profile(x, mass, center, spacing: float, r_max: float, width:
     return {"edges": edges, "rho": mass_in / area, "count": count}
 
 
-#: largest relative deviation of a ring's counted density from the drop's mean that still reads as a liquid
-#: (docs: a liquid drop of the default droplet model deviates by <= 0.2 at L0 = 25 µm; a shelled drop
-#: has empty rings and rings at 2-4 times the mean)
+#: largest relative deviation of a ring's counted density from the rings' mean that still reads as a liquid.
+#: Measured: the default droplet (paper force, calibrate.DROPLET_PRESET, L0 = 25 µm) deviates by 0.15 and a
+#: jittered square lattice by 0.10-0.17 (rings of one spacing hold few lattice points); a drop condensed into
+#: shells has empty rings and rings at 2-4 times the mean.
 LIQUID_RING_TOL = 0.3
 
 
-def liquid_check(x, mass, center, radius: float, spacing: float, rho0: float, depth: float = 2.0,
+def liquid_check(x, mass, center, radius: float, spacing: float, rho0: float, depth: float = 3.0,
                  tol: float = LIQUID_RING_TOL) -> dict:
-    """Is a 2D drop a liquid inside? Its counted density in rings of one spacing, from the centre to ``depth`` spacings below the surface.
+    """Is a 2D drop a liquid inside? Its counted density in rings of one spacing, to ``depth`` below the surface.
 
     Parameters
     ----------
@@ -282,8 +283,9 @@ def liquid_check(x, mass, center, radius: float, spacing: float, rho0: float, de
     rho0 : float
         Reference density (kg/m³), > 0: the densities are reported relative to it.
     depth : float
-        Rings stop this many spacings below the surface, >= 0 (the surface's own
-        density fall-off is not a defect).
+        Rings stop this many spacings below the surface, >= 0. The surface of a
+        pair-force drop is layered: the ring 2-3 spacings below it holds 1.4 times the
+        mean in the default droplet, which is no defect of the liquid inside.
     tol : float
         Largest relative deviation of a ring from the rings' mean density, in (0, 1).
 
