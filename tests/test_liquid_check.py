@@ -128,3 +128,10 @@ def test_droplet_scene_reports_and_warns():
         out = LatticeStart(**short).run().measured
     assert out["liquid"] is True
     assert not [m for m in w if "not a liquid" in str(m.message)]
+
+
+def test_droplet_too_small_for_rings_reports_no_verdict():
+    from sphlab.scenes.droplet import Droplet
+    out = Droplet(side=3e-4, damping=0.0, measure_start=0.0, t_end=3e-6, sample_every=1).run().measured
+    assert "liquid" not in out and "density_ring_min" not in out
+    assert np.isfinite(out["circularity"])
