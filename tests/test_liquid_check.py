@@ -40,7 +40,7 @@ def check(x):
     return shape, liquid_check(x, MASS, shape["center"], shape["radius"], L0, RHO0)
 
 
-@pytest.mark.parametrize("jit", [0.0, 0.2, 0.4])
+@pytest.mark.parametrize("jit", [0.0, 0.2, 0.3])
 def test_lattice_drop_is_liquid(jit):
     _, c = check(lattice_drop(jitter_L0=jit))
     assert c["liquid"] is True
@@ -48,6 +48,7 @@ def test_lattice_drop_is_liquid(jit):
     assert c["message"] == ""
     assert 0.8 < c["density_ring_min"] <= 1.0 <= c["density_ring_max"] < 1.2
     assert c["density_ring_dev"] <= LIQUID_RING_TOL
+    assert c["paired_share"] == 0.0
 
 
 def test_shelled_drop_fails_though_it_is_round():
@@ -135,3 +136,15 @@ def test_droplet_too_small_for_rings_reports_no_verdict():
     out = Droplet(side=3e-4, damping=0.0, measure_start=0.0, t_end=3e-6, sample_every=1).run().measured
     assert "liquid" not in out and "density_ring_min" not in out
     assert np.isfinite(out["circularity"])
+
+
+def test_paired_particles_fail_though_the_rings_are_even():
+    """A lattice drop whose particles sit in pairs 0.2 L0 apart: every ring even, and still no liquid."""
+    R, a = 25 * L0, np.sqrt(2.0) * L0                      # a lattice of half the density, each site doubled
+    x = jitter(lattice([-R - a, -R - a], [R + a, R + a], a), 0.2 * a, np.random.default_rng(5))
+    x = x[np.sum(x * x, axis=1) <= R * R]
+    xx = np.vstack([x, x + np.array([0.2 * L0, 0.0])])     # the mean density of the L0 lattice, in pairs
+    shape, c = check(xx)
+    assert c["density_ring_dev"] <= LIQUID_RING_TOL and c["empty_rings"] == 0
+    assert c["paired_share"] == pytest.approx(1.0)
+    assert c["liquid"] is False and "paired" in c["message"]

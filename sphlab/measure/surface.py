@@ -268,10 +268,16 @@ def radial_density_profile(x, mass, center, spacing: float, r_max: float, width:
 #: jittered square lattice by 0.10-0.17 (rings of one spacing hold few lattice points); a drop condensed into
 #: shells has empty rings and rings at 2-4 times the mean.
 LIQUID_RING_TOL = 0.3
+#: a particle whose nearest neighbour is closer than this many spacings has paired up
+LIQUID_PAIR_GAP = 0.35
+#: largest share of paired particles that still reads as a liquid. Measured: 0 in the default droplet at its end
+#: and in a lattice jittered by ±0.3 spacing (the scenes' start: no two closer than 0.4); about a quarter in a drop
+#: of the soft cosine pair force at h_tm = 3h (tutorial 06); most of a drop condensed into shells
+LIQUID_PAIR_TOL = 0.01
 
 
 def liquid_check(x, mass, center, radius: float, spacing: float, rho0: float, depth: float = 3.0,
-                 tol: float = LIQUID_RING_TOL) -> dict:
+                 tol: float = LIQUID_RING_TOL, pair_tol: float = LIQUID_PAIR_TOL) -> dict:
     """Is a 2D drop a liquid inside? Its counted density in rings of one spacing, to ``depth`` below the surface.
 
     Parameters
@@ -288,11 +294,15 @@ def liquid_check(x, mass, center, radius: float, spacing: float, rho0: float, de
         mean in the default droplet, which is no defect of the liquid inside.
     tol : float
         Largest relative deviation of a ring from the rings' mean density, in (0, 1).
+    pair_tol : float
+        Largest share of particles with a neighbour closer than ``LIQUID_PAIR_GAP`` spacings, in [0, 1):
+        rings do not see particles that have paired up (the clusters of a soft pair force).
 
     Returns
     -------
     dict
-        ``liquid`` (bool: no ring empty and every ring within ``tol`` of the mean), ``density_ring_min`` and
+        ``liquid`` (bool: no ring empty, every ring within ``tol`` of the mean and at most ``pair_tol`` of
+        the particles paired), ``paired_share``, ``density_ring_min`` and
         ``density_ring_max`` (the extreme rings' density / ``rho0``), ``density_ring_dev`` (largest
         ``|ρ_ring/ρ_mean − 1|``), ``rings``, ``empty_rings`` (counts), ``tol``, ``profile``
         (:func:`radial_density_profile`'s dict) and ``message`` (one line, empty for a liquid).
@@ -301,10 +311,11 @@ def liquid_check(x, mass, center, radius: float, spacing: float, rho0: float, de
     rho0 = check_positive("rho0", rho0, "kg/m^3")
     depth = check_range("depth", depth, 0.0, None)
     tol = check_range("tol", tol, 0.0, 1.0, lo_open=True, hi_open=True)
+    pair_tol = check_range("pair_tol", pair_tol, 0.0, 1.0, hi_open=True)
     L0 = check_positive("spacing", spacing, "m")
     r_max = float(radius) - depth * L0
     if r_max <= 4.0 * L0:
-        return {"liquid": None, "density_ring_min": float("nan"), "density_ring_max": float("nan"),
+        return {"liquid": None, "paired_share": float("nan"), "density_ring_min": float("nan"), "density_ring_max": float("nan"),
                 "density_ring_dev": float("nan"), "rings": 0, "empty_rings": 0, "tol": tol, "profile": None,
                 "message": f"drop of radius {radius / L0:.1f} L0 too small for a radial density profile"}
     prof = radial_density_profile(x, mass, center, L0, r_max)
@@ -312,11 +323,20 @@ def liquid_check(x, mass, center, radius: float, spacing: float, rho0: float, de
     mean = float(np.sum(rho * np.diff(prof["edges"] ** 2)) / prof["edges"][-1] ** 2)
     dev = float(np.max(np.abs(rho / mean - 1.0))) if mean > 0 else float("inf")
     empty = int(np.sum(prof["count"] == 0))
-    liquid = empty == 0 and dev <= tol
-    msg = "" if liquid else (
-        f"not a liquid inside: {empty} of {rho.size} rings of 1 L0 empty, ring densities "
-        f"{rho.min() / rho0:.2f}-{rho.max() / rho0:.2f} rho0 (largest deviation {dev:.0%} of the mean, tolerance "
-        f"{tol:.0%}); the particles have condensed into shells or clusters: weaken the cohesion or check the model")
-    return {"liquid": bool(liquid), "density_ring_min": float(rho.min() / rho0),
+    xa = np.asarray(x, dtype=float)
+    nearest = cKDTree(xa).query(xa, 2)[0][:, 1] / L0
+    paired = float(np.mean(nearest < LIQUID_PAIR_GAP))
+    rings_ok = empty == 0 and dev <= tol
+    liquid = rings_ok and paired <= pair_tol
+    why = []
+    if not rings_ok:
+        why.append(f"{empty} of {rho.size} rings of 1 L0 empty, ring densities {rho.min() / rho0:.2f}-"
+                   f"{rho.max() / rho0:.2f} rho0 (largest deviation {dev:.0%} of the mean, tolerance {tol:.0%})")
+    if paired > pair_tol:
+        why.append(f"{paired:.0%} of the particles paired up (a neighbour closer than {LIQUID_PAIR_GAP:g} L0; "
+                   f"tolerance {pair_tol:.0%})")
+    msg = "" if liquid else (f"not a liquid inside: {'; '.join(why)}; the particles have condensed into shells, "
+                             "pairs or clusters: weaken the cohesion or check the model")
+    return {"liquid": bool(liquid), "paired_share": paired, "density_ring_min": float(rho.min() / rho0),
             "density_ring_max": float(rho.max() / rho0), "density_ring_dev": dev, "rings": int(rho.size),
             "empty_rings": empty, "tol": tol, "profile": prof, "message": msg}

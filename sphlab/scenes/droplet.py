@@ -281,7 +281,8 @@ class Droplet(Scene):
         # a round outline does not make a liquid: a drop condensed into shells has empty rings inside
         liq = liquid_check(x, solver.particles.m[:solver.n_fluid], shape["center"], shape["radius"], p.L0, p.rho0)
         if liq["liquid"] is not None:      # a drop too small for one ring gets no verdict, and no such keys
-            out.update({k: liq[k] for k in ("liquid", "density_ring_min", "density_ring_max", "density_ring_dev")})
+            out.update({k: liq[k] for k in ("liquid", "paired_share", "density_ring_min",
+                                                  "density_ring_max", "density_ring_dev")})
         if liq["liquid"] is False:
             warnings.warn(f"droplet: {liq['message']}", stacklevel=2)
         return out
