@@ -278,7 +278,10 @@ LIQUID_PAIR_TOL = 0.01
 
 def liquid_check(x, mass, center, radius: float, spacing: float, rho0: float, depth: float = 3.0,
                  tol: float = LIQUID_RING_TOL, pair_tol: float = LIQUID_PAIR_TOL) -> dict:
-    """Is a 2D drop a liquid inside? Its counted density in rings of one spacing, to ``depth`` below the surface.
+    """Is a 2D drop a liquid inside? Even density in rings of one spacing, and its particles not paired up.
+
+    The rings (:func:`radial_density_profile`) reach from the centre to ``depth``
+    below the surface; the pairs are counted over the whole drop.
 
     Parameters
     ----------
@@ -315,8 +318,9 @@ def liquid_check(x, mass, center, radius: float, spacing: float, rho0: float, de
     L0 = check_positive("spacing", spacing, "m")
     r_max = float(radius) - depth * L0
     if r_max <= 4.0 * L0:
-        return {"liquid": None, "paired_share": float("nan"), "density_ring_min": float("nan"), "density_ring_max": float("nan"),
-                "density_ring_dev": float("nan"), "rings": 0, "empty_rings": 0, "tol": tol, "profile": None,
+        nan = float("nan")
+        return {"liquid": None, "paired_share": nan, "density_ring_min": nan, "density_ring_max": nan,
+                "density_ring_dev": nan, "rings": 0, "empty_rings": 0, "tol": tol, "profile": None,
                 "message": f"drop of radius {radius / L0:.1f} L0 too small for a radial density profile"}
     prof = radial_density_profile(x, mass, center, L0, r_max)
     rho = prof["rho"]
@@ -336,7 +340,7 @@ def liquid_check(x, mass, center, radius: float, spacing: float, rho0: float, de
         why.append(f"{paired:.0%} of the particles paired up (a neighbour closer than {LIQUID_PAIR_GAP:g} L0; "
                    f"tolerance {pair_tol:.0%})")
     msg = "" if liquid else (f"not a liquid inside: {'; '.join(why)}; the particles have condensed into shells, "
-                             "pairs or clusters: weaken the cohesion or check the model")
+                             "pairs or clusters: check the pair force's range (against the kernel's) and its repulsive core")
     return {"liquid": bool(liquid), "paired_share": paired, "density_ring_min": float(rho.min() / rho0),
             "density_ring_max": float(rho.max() / rho0), "density_ring_dev": dev, "rings": int(rho.size),
             "empty_rings": empty, "tol": tol, "profile": prof, "message": msg}
