@@ -340,7 +340,8 @@ def liquid_check(x, mass, center, radius: float, spacing: float, rho0: float, de
         why.append(f"{paired:.0%} of the particles paired up (a neighbour closer than {LIQUID_PAIR_GAP:g} L0; "
                    f"tolerance {pair_tol:.0%})")
     msg = "" if liquid else (f"not a liquid inside: {'; '.join(why)}; the particles have condensed into shells, "
-                             "pairs or clusters: check the pair force's range (against the kernel's) and its repulsive core")
+                             "pairs or clusters: check the pair force's range (against the kernel's) and its "
+                             "repulsive core")
     return {"liquid": bool(liquid), "paired_share": paired, "density_ring_min": float(rho.min() / rho0),
             "density_ring_max": float(rho.max() / rho0), "density_ring_dev": dev, "rings": int(rho.size),
             "empty_rings": empty, "tol": tol, "profile": prof, "message": msg}
