@@ -84,6 +84,10 @@ def __getattr__(name):
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
+def __dir__():
+    return sorted(set(globals()) | set(_LAZY))
+
+
 __all__ = [
     "CircleFit", "SphereFit", "fit_circle", "fit_sphere", "circle_distances",
     "free_surface", "surface_indicators", "boundary_ring", "drop_shape",
