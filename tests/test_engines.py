@@ -139,7 +139,8 @@ class NeighbourDrag(PairForce):
 
 
 def test_every_pair_force_class_of_the_package_has_a_case():
-    package = {c for c in all_subclasses(PairForce) if c.__module__.startswith("sphlab.")}
+    # public classes only: the exercise checks' private variants of a student's mistakes are not the package's forces
+    package = {c for c in all_subclasses(PairForce) if c.__module__.startswith("sphlab.") and not c.__name__.startswith("_")}
     assert package == set(CASES), f"add a case for {sorted(c.__name__ for c in package ^ set(CASES))}"
 
 

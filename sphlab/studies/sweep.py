@@ -488,6 +488,7 @@ class Sweep:
                     pass
         waiting: set[str] = set()
         n_run = 0
+        n_total = len(pending)
         try:
             while pending or pool.busy():
                 if stop:
@@ -527,7 +528,7 @@ class Sweep:
                     self._write_table()
                     if log is not None:
                         status = rec["status"] if rec["status"] == "ok" else f"FAILED ({rec.get('error', '')[:120]})"
-                        print(f"  [{n_run}] {cid}: {status} in {rec.get('wall_seconds', 0):.1f} s", file=log)
+                        print(f"  [{n_run}/{n_total}] {cid}: {status} in {rec.get('wall_seconds', 0):.1f} s", file=log)
                 if not finished and not pool.busy() and pending:
                     time.sleep(POLL_S)           # every pending case is another sweep's: look again later
         except KeyboardInterrupt:
