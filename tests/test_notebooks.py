@@ -22,6 +22,9 @@ CELL_TIMEOUT = 300          # s; the small size runs each notebook in well under
 #: a code cell that runs simulations: a scene's or solver's run, notebook 07's run_case, a rheometer flow curve
 RUNS = re.compile(r"\.run\(|\brun_case\(|\bflow_curve\(")
 WIDGET = "application/vnd.jupyter.widget-view+json"
+#: lines a notebook's outputs must contain: the result its text relies on (run at the small size, a drop size
+#: other than the default the notebook's parameters were chosen at)
+REQUIRED_OUTPUT = {"06_write_your_own_force": "cosine + core drop: liquid check passed"}
 
 
 def _ids(paths):
@@ -57,6 +60,10 @@ def test_notebook_executes(path, monkeypatch):
     silent = [k for k, cell in enumerate(nb.cells) if cell.cell_type == "code" and RUNS.search(cell.source)
               and not _skipped(cell) and not _shows_progress(cell)]
     assert not silent, f"{path.name}: cells {silent} run simulations without showing progress"
+    needed = REQUIRED_OUTPUT.get(path.stem)
+    if needed:
+        texts = [t for cell in nb.cells if cell.cell_type == "code" for t in _texts(cell)]
+        assert any(needed in t for t in texts), f"{path.name}: no output says {needed!r}"
 
 
 def _texts(cell):

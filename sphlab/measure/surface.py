@@ -272,7 +272,7 @@ LIQUID_RING_TOL = 0.3
 LIQUID_PAIR_GAP = 0.35
 #: largest share of paired particles that still reads as a liquid. Measured: 0 in the default droplet at its end
 #: and in a lattice jittered by ±0.3 spacing (the scenes' start: no two closer than 0.4); about a quarter in a drop
-#: of the soft cosine pair force at h_tm = 3h (tutorial 06); most of a drop condensed into shells
+#: of the soft cosine pair force at h_tm = 3h without a repulsive core (tutorial 06); most of a drop condensed into shells
 LIQUID_PAIR_TOL = 0.01
 
 

@@ -27,7 +27,8 @@ from ..forces.damping import RelaxationDamping
 from ..forces.pairwise import PairwiseForce
 from ..kernels import make_kernel
 from ..measure.stats import block_sem
-from ..measure.surface import boundary_ring, drop_shape, liquid_check  # noqa: F401 - drop_shape is read from here too
+from ..measure.surface import (LIQUID_PAIR_GAP, LIQUID_PAIR_TOL, LIQUID_RING_TOL, boundary_ring,  # noqa: F401
+                               drop_shape, liquid_check)  # drop_shape is read from here too
 from ..measure.virial import evaluation_velocity, kinetic_pressure, mechanical_pressure
 from ..observers import SampleRecorder
 from ..particles import Particles, jitter, lattice
@@ -205,6 +206,11 @@ class Droplet(Scene):
         Quantity("spread_L0", "boundary radius max - min", "L0"),
         Quantity("ring_rms_L0", "boundary radius rms", "L0"),
         Quantity("max_speed", "largest particle speed at t_end", "m/s"),
+        Quantity("liquid", "liquid check: even rings, no paired particles"),
+        Quantity("density_ring_dev", f"  largest ring density deviation from the mean (limit {LIQUID_RING_TOL:g})"),
+        Quantity("density_ring_min", "  lowest ring density / rho0"),
+        Quantity("density_ring_max", "  highest ring density / rho0"),
+        Quantity("paired_share", f"  share of particles closer than {LIQUID_PAIR_GAP:g} L0 to another (limit {LIQUID_PAIR_TOL:g})"),
         Quantity("c0_effective", "sound speed under c0_rule", "m/s"),
         Quantity("time_scale", "time scale factor under c0_rule"),
         Quantity("window", "measurement window", "s", scale=1e3, shown_unit="ms"),
