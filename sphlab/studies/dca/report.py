@@ -1,0 +1,129 @@
+"""``sphlab dca``: every table and figure of a capillary sweep written to one folder, and printed."""
+from __future__ import annotations
+
+import os
+import warnings
+
+import numpy as np
+
+from ..._json import dumps
+from ...errors import ParameterError
+from ...validation import check_choice
+from .analysis import collapse_groups, ensemble_table, eta_star_trend, fit_table, force_balance, load_records, \
+    samples, summary_table
+from .figures import _close, fig_ab_vs_eta_star, fig_collapse, fig_correlations, fig_force_balance, \
+    fig_power_law_density, fig_theta_vs_ca
+
+
+def analyse(sweep_dir: str, out_dir: str | None = None, reference: str = "pooled") -> dict:
+    """Tables and figures of a capillary sweep; returns the tables.
+
+    ``reference`` chooses the θs of the fit table (:func:`fit_table`), of the θ–Ca figure, of the power-law
+    density figures and of the collapse figures; the correlation figure uses the pooled θs.
+    """
+    check_choice("reference", reference, ("pooled", "start"))
+    cases = samples(load_records(sweep_dir))
+    if not cases:
+        raise ParameterError(f"no capillary cases with steady samples in {sweep_dir}")
+    if reference == "pooled":               # one θs per direction and bulk viscosity (_theta_s_of)
+        for direction, eta in sorted({(c.direction, c.eta) for c in cases}):
+            starts = {c.start_key for c in cases if c.direction == direction and c.eta == eta
+                      and c.start == "quasi_static" and np.isfinite(c.theta_start)}
+            angles = [k[1] for k in starts]
+            if len(starts) > 1:
+                warnings.warn(f"{sweep_dir}: the {direction} runs at eta = {eta:g} Pa s come from {len(starts)} "
+                              f"different static starts "
+                              f"({min(angles):.1f}-{max(angles):.1f} deg); with one pooled theta_s their spread is "
+                              f"fitted as rate dependence: use reference='start' (sphlab dca --reference start)",
+                              stacklevel=2)
+    out_dir = out_dir or sweep_dir
+    os.makedirs(out_dir, exist_ok=True)
+    rows = fit_table(cases, reference=reference)
+    table = summary_table(cases)
+    _close(fig_theta_vs_ca(cases, os.path.join(out_dir, "theta_vs_ca.png"), reference=reference))
+    for r in rows:
+        if r["eta_star"] > 0:
+            _close(fig_power_law_density(cases, r["direction"], r["eta_star"],
+                                         os.path.join(out_dir, f"powerlaw_{r['direction']}_{r['eta_star']:g}.png"),
+                                         reference=reference))
+    _close(fig_ab_vs_eta_star(rows, os.path.join(out_dir, "A_B_vs_eta_star.png")))
+    _close(fig_correlations(cases, sorted({c.eta_star for c in cases if c.eta_star > 0}),
+                            os.path.join(out_dir, "correlations.png")))
+    groups = collapse_groups(cases)
+    for ratio in groups:
+        _close(fig_collapse(cases, ratio, path=os.path.join(out_dir, f"collapse_ratio_{ratio:g}.png"),
+                            reference=reference))
+    balance = force_balance(cases)
+    if balance:
+        _close(fig_force_balance(balance, os.path.join(out_dir, "force_balance.png")))
+    trend = {d: t for d in ("advance", "recede") if (t := eta_star_trend(rows, d))}
+    result = {"cases": table, "fits": rows, "reference": reference,
+              **({"ensemble": ensemble_table(cases)} if reference == "start" else {}),
+              **({"eta_star_trend": trend} if trend else {}),
+              "collapse_groups": {f"{r:g}": e for r, e in groups.items()}, "force_balance": balance}
+    with open(os.path.join(out_dir, "dca_analysis.json"), "w") as fh:
+        fh.write(dumps(result, indent=1))
+    return result
+
+
+def register_cli(sub) -> None:
+    p = sub.add_parser("dca", help="analyse a capillary sweep: quasi-static angles, power-law fits, figures")
+    p.add_argument("sweep_dir", help="directory of a `sphlab sweep capillary` run")
+    p.add_argument("--out", metavar="DIR", help="where tables and PNGs go (default: the sweep directory)")
+    p.add_argument("--json", action="store_true", help="print the tables as JSON")
+    p.add_argument("--reference", choices=("pooled", "start"), default="pooled",
+                   help="theta_s of the fits: one per direction (pooled, default) or each run's own static start "
+                        "(start: for runs from several realizations of the start, e.g. --set seed=N sweeps)")
+
+    def run(args):
+        res = analyse(args.sweep_dir, args.out, reference=args.reference)
+        if args.json:
+                    print(dumps(res))
+        else:
+            print(f"{'direction':<9} {'eta*':>8} {'speed':>9} {'Ca':>10} {'theta':>7}  {'window':<8}"
+                  f" {'Fvis/wall':>10} {'contact':>8} {'Young':>8} (mN/m) {'slip':>8} (m/s)")
+            win = {True: "steady", False: "2nd half", None: "-"}
+            mn = lambda r, k: f"{1e3 * r[k]:>8.2f}" if r.get(k) is not None else f"{'-':>8}"  # noqa: E731
+            for r in res["cases"]:
+                sl = r.get("wall_slip")
+                if sl is None and r["eta_star"] > 0:               # older records: the F_vis-weighted slip only
+                    sl = r.get("fvis_slip")
+                slip = f"{sl:>8.4f}" if sl is not None else f"{'-':>8}"
+                print(f"{r['direction']:<9} {r['eta_star']:>8.4g} {r['speed']:>9.3g} {r['Ca']:>10.3g} {r['theta']:>7.2f}"
+                      f"  {win[r['steady']]:<8} {mn(r, 'fvis_wall'):>10} {mn(r, 'fvis_contact')} "
+                      f"{mn(r, 'young_imbalance')}        {slip}")
+            if res.get("ensemble"):
+                print(f"{'direction':<9} {'eta*':>8} {'speed':>9} {'Ca':>10} {'theta-theta_s':>14} {'runs':>5}"
+                      f" {'paired vs eta*=0':>17} {'slip/speed':>15} {'Young':>15} {'contact':>15} (mN/m)")
+                pm = lambda r, k, f=1.0: (f"{f * r[k]:7.3f} ± {f * r[k + '_se']:.3f}"  # noqa: E731
+                                          if r.get(k) is not None else f"{'-':>15}")
+                for r in res["ensemble"]:
+                    pr = (f"{r['paired']:+7.2f} ± {r['paired_se']:.2f}" if r["paired"] is not None else "-")
+                    print(f"{r['direction']:<9} {r['eta_star']:>8.4g} {r['speed']:>9.3g} {r['Ca']:>10.3g} "
+                          f"{r['dtheta']:+7.2f} ± {r['dtheta_se']:.2f} {r['runs']:>5} {pr:>17} "
+                          f"{pm(r, 'slip_ratio'):>15} {pm(r, 'young_imbalance', 1e3):>15} "
+                          f"{pm(r, 'fvis_contact', 1e3):>15}")
+            for r in res["fits"]:
+                fit = (f"A={r['A']:.3g}±{r['A_err']:.2g} B={r['B']:.3f}±{r['B_err']:.3f} (n={r['n']})"
+                       if r["A"] is not None else "no power-law fit")
+                if r.get("A_case") is not None:
+                    fit += (f"; per run: A={r['A_case']:.3g}±{r['A_case_err']:.2g} "
+                            f"B={r['B_case']:.3f}±{r['B_case_err']:.3f} (n={r['n_case']})")
+                if r.get("B_case_start_err") is not None or r.get("B_start_err") is not None:
+                    pm = lambda v: "-" if v is None else f"±{v:.3f}"  # noqa: E731
+                    fit += (f"; resampling the {r['starts']} starts: B {pm(r['B_start_err'])} per sample, "
+                            f"{pm(r['B_case_start_err'])} per run")
+                print(f"{r['direction']} eta*={r['eta_star']:g}: theta_s={r['theta_s']:.2f} ({r['theta_s_method']}); "
+                      f"span {r['span']:+.1f} deg, max |theta - theta_s| {r['max_dev']:.1f} deg; {fit}")
+                if r.get("span_starts") is not None:
+                    spans = ", ".join(f"{v:+.1f}" for v in r["span_starts"])
+                    print(f"    per start: span {spans} deg; mean over starts: max |theta - theta_s| "
+                          f"{r['max_dev_mean']:.1f} deg; {r['runs_beyond_4']} of {r['runs']} runs > 4 deg from "
+                          f"their start")
+            for direction, t in res.get("eta_star_trend", {}).items():
+                for key, v in t.items():
+                    print(f"{direction}: {key} against eta* over {v['eta_stars']} values: slope {v['slope']:.3g} ± "
+                          f"{v['slope_err']:.2g} per Pa s ({v['sigma']:+.1f} sigma), Spearman {v['spearman']:+.2f} "
+                          f"(p = {v['spearman_p']:.3f})")
+        return 0
+    p.set_defaults(func=run)
