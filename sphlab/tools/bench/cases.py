@@ -1,48 +1,15 @@
-"""Benchmark suite: run time against error (``sphlab bench`` / ``python -m sphlab.tools.bench``).
-
-For every scene in the registry that has a benchmark spec (scenes not
-written yet are skipped), each resolution × kernel × backend × precision
-gets
-
-* **timing** — median wall time per step over repeats (after a warm-up that
-  includes numba's compilation and the first neighbour build), µs per fluid
-  particle-step, neighbours per fluid particle, the pair-list rebuild
-  fraction, and the peak memory of building the solver and stepping it
-  (``tracemalloc``: Python and NumPy allocations, in MB);
-* **error** — where the spec names one, a full scene run (``Scene.run``) to
-  the spec's end time and the scene's own error against its reference
-  (Poiseuille L2 vs the analytic start-up profile, hydrostatic pressure vs
-  ρ g (H − y), dam-break front vs Martin & Moyce …), with that run's wall
-  time: the points of the run-time-vs-error (Pareto) plot.
-
-Also the reference block (3 600 fluid particles, Gaussian kernel,
-h = 3 L0 cut at 3h, continuity density, Tait, pressure gradient + artificial
-viscosity), and "only the work the scene needs": the same block with forces
-it does not need (a wall force with no walls, zero coefficients, a wall no
-force reads) must cost the same; fixed walls are not searched again when the
-lists are rebuilt.
-
-Outputs (``--out DIR``): ``bench.csv`` (one row per case), ``work.csv`` (the
-needs table), ``pareto.png``, and ``bench.txt`` with the printed tables. ``--quick`` runs a
-subset in well under five minutes. Timing is wall-clock on a possibly shared
-machine: compare ratios measured in one run.
-"""
+"""The benchmark cases: the reference block, the registered scenes' specs, and the work a scene does not need."""
 from __future__ import annotations
 
-import argparse
 import contextlib
-import csv
+import copy
 import math
 import os
-import platform
-import sys
 import time
 import tracemalloc
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
-
-from ..engines import available_backends
 
 #: Benchmark specs of the registered scenes: the resolution parameter and its values, the error the
 #: scene's ``measure`` reports, fixed parameter overrides, the end time of the error run.
@@ -105,8 +72,6 @@ class Row:
     run_steps: int = 0
     note: str = ""
 
-
-# --- helpers ---------------------------------------------------------------------------------------
 
 @contextlib.contextmanager
 def backend_env(backend: str):
@@ -199,9 +164,9 @@ def block_solver(n_side: int = 60, kernel: str = "gaussian", h_factor: float = 3
     precision : {"float64", "float32"}
         :class:`~sphlab.solver.Solver`'s pair precision (float32: NumPy path).
     """
-    from .. import Particles, Solver, TaitEOS, TimeStep, box, jitter, make_kernel, wall_layers
-    from ..boundaries import DummyWall, MovingWall
-    from ..forces import ArtificialViscosity, PressureGradient
+    from ... import Particles, Solver, TaitEOS, TimeStep, box, jitter, make_kernel, wall_layers
+    from ...boundaries import DummyWall, MovingWall
+    from ...forces import ArtificialViscosity, PressureGradient
     rho0 = 1000.0
     fluid = box([0.0] * dim, [n_side * L0] * dim, L0, rho0)
     rng = np.random.default_rng(seed)
@@ -292,7 +257,7 @@ def error_invalid(spec, measured: dict, value: float) -> str | None:
 
 def scene_rows(name: str, quick: bool, backends, precisions, budget_s: float, log, with_error: bool = True):
     """Timing (and error) rows of one registered scene; [] when it has no usable spec."""
-    from ..scenes import REGISTRY
+    from ...scenes import REGISTRY
     spec = SCENE_SPECS.get(name)
     cls = REGISTRY.get(name)
     if spec is None or cls is None:
@@ -356,17 +321,17 @@ def work_rows(backends, budget_s: float, n_side: int, log) -> list[dict]:
     run on one thread (the thread policy's choice would add scheduling noise
     to a comparison of work).
     """
-    from ..forces import Gravity, LaminarViscosity
+    from ...forces import Gravity, LaminarViscosity
     extra_unused = []
     try:
-        from ..forces.interfacial_viscosity import InterfacialViscosity
-        from ..forces.wall_repulsion import WallRepulsion
+        from ...forces.interfacial_viscosity import InterfacialViscosity
+        from ...forces.wall_repulsion import WallRepulsion
         extra_unused = [WallRepulsion(K=0.09, h_mk=2.5e-5), InterfacialViscosity(0.003, 2.5e-5)]
     except ImportError:  # pragma: no cover
         pass
     zero = [LaminarViscosity(0.0), Gravity([0.0, 0.0])]
     try:
-        from ..forces.interfacial_viscosity import InterfacialViscosity
+        from ...forces.interfacial_viscosity import InterfacialViscosity
         zero.append(InterfacialViscosity(0.0, 2.5e-5))
     except ImportError:  # pragma: no cover
         pass
@@ -436,277 +401,4 @@ def work_rows(backends, budget_s: float, n_side: int, log) -> list[dict]:
 
 
 def _clone(forces):
-    import copy
     return [copy.deepcopy(f) for f in forces]
-
-
-# --- reporting -------------------------------------------------------------------------------------
-
-COLUMNS = [("scene", "{}"), ("resolution", "{}"), ("kernel", "{}"), ("backend", "{}"), ("precision", "{}"),
-           ("n_particles", "{:d}"), ("ms_per_step", "{:.2f}"), ("ms_per_step_min", "{:.2f}"),
-           ("us_per_fluid_particle_step", "{:.2f}"),
-           ("neighbours_per_particle", "{:.0f}"), ("rebuild_fraction", "{:.3f}"), ("peak_mem_mb", "{:.1f}"),
-           ("error_name", "{}"), ("error", "{:.3g}"), ("run_s", "{:.1f}")]
-
-
-def format_table(rows: list[Row]) -> str:
-    head = ["scene", "resolution", "kernel", "backend", "prec", "n", "ms/step", "min", "us/p-step", "nb/p",
-            "rebuild", "MB", "error", "value", "run s", "note"]
-    cells = []
-    for r in rows:
-        d = asdict(r)
-        line = []
-        for (k, fmt) in COLUMNS:
-            v = d[k]
-            if isinstance(v, float) and not math.isfinite(v):
-                line.append("-")
-            else:
-                line.append(fmt.format(v) if v != "" else "-")
-        if r.note.startswith(NOT_MEASURABLE):
-            line[-2] = NOT_MEASURABLE
-        line.append(r.note[len(NOT_MEASURABLE) + 2:] if r.note.startswith(NOT_MEASURABLE) else r.note)
-        line[-1] = line[-1][:90]
-        cells.append(line)
-    widths = [max(len(h), *(len(c[i]) for c in cells)) if cells else len(h) for i, h in enumerate(head)]
-    fmt = "  ".join(f"{{:<{w}}}" for w in widths)
-    out = [fmt.format(*head), fmt.format(*["-" * w for w in widths])]
-    out += [fmt.format(*c) for c in cells]
-    return "\n".join(out)
-
-
-def format_work(rows: list[dict]) -> str:
-    out = [f"{'case':<28}{'backend':<9}{'ms/step':>9}{'median':>9}{'ratio':>8}  {'groups':<7}{'forces':>7}"
-           f"{'dropped':>8}  why"]
-    for r in rows:
-        out.append(f"{r['case']:<28}{r['backend']:<9}{r['ms_per_step']:>9.2f}{r['ms_per_step_median']:>9.2f}"
-                   f"{r['ratio_to_reference']:>8.2f}  {r['groups']:<7}{r['forces']:>7}{r['dropped']:>8}  {r['why']}")
-    return "\n".join(out)
-
-
-def write_csv(path: str, rows) -> None:
-    rows = [asdict(r) if isinstance(r, Row) else r for r in rows]
-    if not rows:
-        return
-    with open(path, "w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
-        w.writeheader()
-        w.writerows(rows)
-
-
-def pareto_png(path: str, rows: list[Row]) -> bool:
-    """Run time (s) of the error runs against their error: one panel per scene with error runs.
-
-    One line per kernel/backend through its resolutions (labelled beside each point); a linear axis where the
-    values span less than a decade (a log axis over a narrow range labels every tick alike); a panel whose runs
-    have no defined error says why instead of staying empty; timing-only scenes are named below the panels.
-    """
-    runs = [r for r in rows if r.error_name and math.isfinite(r.run_s)]
-    if not runs:
-        return False
-    from .._mpl import pyplot
-    plt = pyplot()
-    scenes = list(dict.fromkeys(r.scene for r in runs))
-    timing_only = sorted({r.scene for r in rows if r.scene not in scenes and r.scene != "block" and not r.note})
-    ncol = min(3, len(scenes))
-    nrow = -(-len(scenes) // ncol)
-    fig, axes = plt.subplots(nrow, ncol, figsize=(5.0 * ncol, 4.0 * nrow + 0.6), squeeze=False)
-    for ax in axes.flat[len(scenes):]:
-        ax.set_visible(False)
-    for ax, sc in zip(axes.flat, scenes):
-        mine = [r for r in runs if r.scene == sc]
-        pts = [r for r in mine if math.isfinite(r.error) and r.error > 0]
-        param = mine[0].resolution.split("=")[0]
-        unit, ylabel = _axis_words(sc, param, mine[0].error_name)
-        ax.set_title(f"{sc} (labels: {param}{f' in {unit}' if unit else ''})")
-        ax.set_xlabel("run time (s)")
-        ax.set_ylabel(_wrap(ylabel, 45), fontsize=8)
-        if not pts:
-            why = sorted({r.note for r in mine if r.note}) or ["no finite error"]
-            ax.text(0.5, 0.5, "\n".join(_wrap(w, 40) for w in why), ha="center", va="center", fontsize=8,
-                    transform=ax.transAxes, wrap=True)
-            ax.set_xticks([])
-            ax.set_yticks([])
-            continue
-        groups: dict = {}
-        for r in pts:
-            groups.setdefault((r.kernel, r.backend), []).append(r)
-        for n, ((kname, backend), rs) in enumerate(sorted(groups.items())):
-            rs = sorted(rs, key=lambda r: r.run_s)
-            ax.plot([r.run_s for r in rs], [r.error for r in rs], marker="o" if backend == "numba" else "s",
-                    color=f"C{n}", ms=6, ls=("-" if backend == "numba" else "--") if len(rs) > 1 else "none",
-                    label=f"{kname}, {backend}")
-            for r in rs:                  # one group's labels above its points, the next one's below
-                ax.annotate(r.resolution.split("=")[-1], (r.run_s, r.error), fontsize=7, color=f"C{n}",
-                            textcoords="offset points", xytext=(5, 5 if n % 2 == 0 else -11))
-        for set_scale, set_lim, vals in ((ax.set_xscale, ax.set_xlim, [r.run_s for r in pts]),
-                                         (ax.set_yscale, ax.set_ylim, [r.error for r in pts])):
-            scale, lim = axis_scale(vals)
-            set_scale(scale)
-            set_lim(*lim)
-        missing = [r.resolution for r in mine if r not in pts]
-        if missing:
-            ax.text(0.02, 0.02, f"{NOT_MEASURABLE}: {', '.join(missing)}", fontsize=7, transform=ax.transAxes)
-        ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize=7, loc="best")
-    foot = "run time and error of each scene's own error run (lower left is better)"
-    if timing_only:
-        foot += f"; timing only (no error run): {', '.join(timing_only)}"
-    fig.suptitle(foot, fontsize=9, y=0.995)
-    fig.tight_layout(rect=(0, 0, 1, 0.97))
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
-    return True
-
-
-def _axis_words(scene: str, param: str, error_name: str) -> tuple[str, str]:
-    """The unit of a scene's resolution parameter and the words for its error (its spec's, its quantity's)."""
-    from ..scenes import REGISTRY
-    cls = REGISTRY.get(scene)
-    spec = SCENE_SPECS.get(scene, {})
-    if cls is None:
-        return "", error_name
-    prm = cls.param_table().get(param)
-    label = spec.get("error_label") or next((q.label for q in cls.quantities if q.key == error_name), error_name)
-    return (prm.unit if prm is not None else ""), label
-
-
-def axis_scale(values) -> tuple[str, tuple[float, float]]:
-    """``("log", limits)`` for positive values spanning more than a decade, else ``("linear", limits)``.
-
-    A log axis over less than a decade has at most one major tick and labels its minor ticks alike.
-    """
-    lo, hi = float(min(values)), float(max(values))
-    if lo > 0 and hi / lo > 10:
-        return "log", (lo / 1.6, hi * 1.6)
-    pad = 0.15 * (hi - lo) if hi > lo else (0.15 * abs(hi) or 1.0)
-    return "linear", (max(0.0, lo - pad) if lo >= 0 else lo - pad, hi + pad)
-
-
-def _wrap(text: str, width: int) -> str:
-    import textwrap
-    return "\n".join(textwrap.wrap(text, width))
-
-
-def machine() -> str:
-    try:
-        import numba
-        nb = f"numba {numba.__version__} ({numba.config.NUMBA_NUM_THREADS} threads)"
-    except ImportError:
-        nb = "numba not installed"
-    return (f"{platform.processor() or platform.machine()}, {os.cpu_count()} CPUs, Python {platform.python_version()}, "
-            f"numpy {np.__version__}, {nb}")
-
-
-# --- driver ----------------------------------------------------------------------------------------
-
-def run_suite(quick: bool = False, out_dir: str = "bench_out", scenes=None, backends=None,
-              budget_s: float | None = None, with_error: bool = True, stream=sys.stdout) -> dict:
-    """Run the suite; write ``bench.csv``, ``work.csv`` and ``pareto.png`` into ``out_dir``."""
-    from ..scenes import REGISTRY, get_scene
-    get_scene("hydrostatic")               # loads every scene module
-    os.makedirs(out_dir, exist_ok=True)
-    backends = tuple(backends or available_backends())
-    budget = budget_s if budget_s is not None else (0.6 if quick else 2.0)
-    t_start = time.perf_counter()
-
-    def log(r):
-        if isinstance(r, Row):
-            msg = (f"  {r.scene:<12}{r.resolution:<18}{r.kernel:<18}{r.backend:<7}{r.precision:<8}"
-                   f"{r.ms_per_step:9.2f} ms/step" + (f"  {r.error_name}={r.error:.3g} ({r.run_s:.1f} s)"
-                                                      if r.error_name else "") + (f"  {r.note}" if r.note else ""))
-        else:
-            msg = f"  {r['case']:<28}{r['backend']:<7}{r['ms_per_step']:9.2f} ms/step  x{r['ratio_to_reference']:.2f}"
-        print(msg, file=stream, flush=True)
-
-    print(f"sphlab bench ({'quick' if quick else 'full'}) on {machine()}", file=stream)
-    rows: list[Row] = []
-    print("reference block:", file=stream)
-    sides = (60,) if quick else (30, 60, 90)
-    kernels = (("gaussian", 3.0),) if quick else (("gaussian", 3.0), ("cubic", 1.3))
-    precisions = ("float64",) if quick else ("float64", "float32")
-    rows += block_rows(sides, kernels, backends, precisions, budget, log)
-    names = [n for n in SCENE_SPECS if n in REGISTRY] if scenes is None else list(scenes)
-    skipped = [n for n in SCENE_SPECS if n not in REGISTRY]
-    for name in names:
-        print(f"scene {name}:", file=stream)
-        rows += scene_rows(name, quick, backends, ("float64",), budget, log, with_error)
-    print("only the work the scene needs:", file=stream)
-    work = work_rows(backends, budget, 40 if quick else 60, log)
-    csv_path = os.path.join(out_dir, "bench.csv")
-    write_csv(csv_path, rows)
-    write_csv(os.path.join(out_dir, "work.csv"), work)
-    png = os.path.join(out_dir, "pareto.png")
-    have_png = pareto_png(png, rows)
-    load = os.getloadavg()
-    text = "\n".join([
-        f"sphlab bench{' --quick' if quick else ''}: {machine()}",
-        f"load average at the end {load[0]:.2f} {load[1]:.2f} {load[2]:.2f} (other processes share the CPUs)",
-        "ms/step: median over timed blocks, min: fastest block; us/p-step per fluid particle; nb/p: neighbours",
-        "per fluid particle; MB: peak traced memory of building + 2 steps; error: the scene's own, run s: the",
-        "wall time of that error run.", "", format_table(rows), "",
-        "Only the work the scene needs (fastest of 9 round-robin blocks; ratio to the plain block):", "",
-        format_work(work), ""]
-        + ([f"scenes not in the registry (skipped): {', '.join(skipped)}"] if skipped else []))
-    with open(os.path.join(out_dir, "bench.txt"), "w") as fh:
-        fh.write(text + "\n")
-    print("", file=stream)
-    print(text, file=stream)
-    import resource
-    maxrss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-    print(f"wrote {csv_path}, {os.path.join(out_dir, 'work.csv')}, {os.path.join(out_dir, 'bench.txt')}"
-          + (f", {png}" if have_png else "")
-          + f"; total {time.perf_counter() - t_start:.0f} s, process max RSS {maxrss:.0f} MB", file=stream)
-    return {"rows": rows, "work": work, "csv": csv_path, "png": png if have_png else None}
-
-
-def _add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--quick", action="store_true", help="a subset that runs in under five minutes")
-    p.add_argument("--out", default="bench_out", metavar="DIR", help="output directory (CSV, PNG)")
-    p.add_argument("--scene", action="append", metavar="NAME", help="only these scenes (repeatable)")
-    p.add_argument("--backend", action="append", choices=("numpy", "numba"), help="only these backends")
-    p.add_argument("--no-error", action="store_true", help="timing only (skip the error runs)")
-    p.add_argument("--budget", type=float, default=None, metavar="S", help="seconds of timed steps per case")
-    p.add_argument("--json", action="store_true", help="print one JSON object (the table rows) as the last line")
-
-
-def cmd_bench(args) -> int:
-    from ..errors import ParameterError
-    if args.backend:
-        bad = [b for b in args.backend if b not in available_backends()]
-        if bad:
-            raise ParameterError(f"backend {bad[0]!r} is not available here; available: "
-                                 f"{', '.join(available_backends())}")
-    if args.scene:
-        from ..scenes import get_scene
-        for s in args.scene:
-            get_scene(s)
-            if s not in SCENE_SPECS:
-                raise ParameterError(f"scene {s!r} has no benchmark spec; with specs: {', '.join(SCENE_SPECS)}")
-    if args.budget is not None and not args.budget > 0:
-        raise ParameterError(f"--budget must be > 0 s, got {args.budget}")
-    res = run_suite(quick=args.quick, out_dir=args.out, scenes=args.scene, backends=args.backend,
-                    budget_s=args.budget, with_error=not args.no_error,
-                    stream=sys.stderr if getattr(args, "json", False) else sys.stdout)
-    if getattr(args, "json", False):
-        import dataclasses
-        from .._json import dumps
-        rows = [dataclasses.asdict(r) if dataclasses.is_dataclass(r) else r for r in res["rows"]]
-        print(dumps({"rows": rows, "csv": res["csv"], "png": res["png"]}))
-    return 0
-
-
-def register_cli(subparsers) -> None:
-    """Add ``sphlab bench`` to the CLI."""
-    p = subparsers.add_parser("bench", help="benchmark run time and error (table, CSV, Pareto PNG)",
-                              description=__doc__.split("\n\n")[0])
-    _add_arguments(p)
-    p.set_defaults(func=cmd_bench)
-
-
-def main(argv=None) -> int:
-    from ..cli import main as cli_main
-    return cli_main(["bench", *(sys.argv[1:] if argv is None else argv)])
-
-
-if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())
