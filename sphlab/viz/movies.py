@@ -39,32 +39,30 @@ def _frames(frames) -> list:
 
 def animate(frames, path, field: str = "kind", fps: int = 10, dpi: int = 100, walls: bool = True,
             cmap: str = "viridis", size: float | None = None, figsize=(6.4, 4.8), vmin=None, vmax=None):
-    """Save an animation of particle frames as GIF (Pillow) or MP4 (ffmpeg).
+    """Save an animation of particle frames as GIF (Pillow) or MP4 (needs ffmpeg).
 
     Parameters
     ----------
     frames : list
-        Snapshot files (``.npz``), :class:`~sphlab.particles.Particles`, or
-        ``(t, Particles)`` tuples, in time order.
+        Snapshot files (``.npz``), Particles or ``(t, Particles)`` tuples, in time order.
     path : str
-        Output file; ``.gif`` uses Pillow, ``.mp4`` needs ``ffmpeg`` on the PATH.
+        ``.gif`` or ``.mp4``.
     field : str
-        As in :func:`plot_particles`; the colour scale and the axis limits are
-        fixed over all frames.
+        As in :func:`~sphlab.viz.plot_particles`; colour scale and axis limits fixed over the frames.
     fps, dpi : int
         Frames per second and resolution.
 
     Returns
     -------
     matplotlib.figure.Figure
-        The figure of the last frame (``fig.sphlab_path`` is the file written).
+        The last frame's figure; ``fig.sphlab_path`` is the file written.
 
     Raises
     ------
     ParameterError
-        Empty frame list or an extension other than .gif/.mp4.
+        No frames, or an extension other than .gif/.mp4.
     RuntimeError
-        ``.mp4`` asked for but ffmpeg is not installed (write a ``.gif`` instead).
+        ``.mp4`` without ffmpeg (write a ``.gif`` instead).
     """
     import matplotlib.pyplot as plt
     from matplotlib.animation import FFMpegWriter, FuncAnimation, PillowWriter
@@ -109,16 +107,8 @@ def animate(frames, path, field: str = "kind", fps: int = 10, dpi: int = 100, wa
 
 @dataclass
 class PyVistaRender:
-    """What :func:`render_pyvista` drew.
-
-    Attributes
-    ----------
-    path : str
-        The PNG file written.
-    image : numpy.ndarray
-        The rendered RGB image, shape (height, width, 3).
-    plotter : pyvista.Plotter
-        The (closed) plotter.
+    """What :func:`render_pyvista` drew: the PNG ``path``, the RGB ``image`` (height, width, 3) and
+    the closed ``plotter``.
     """
 
     path: str
@@ -137,8 +127,7 @@ def _import_pyvista():
 def pyvista_can_render() -> tuple[bool, str]:
     """Try a tiny off-screen PyVista render; return ``(ok, reason)``.
 
-    A headless machine without an OpenGL/OSMesa/EGL-capable VTK cannot render;
-    the reason names the error. Rendering runs in this process: call it in a
+    Without an OpenGL/OSMesa/EGL-capable VTK it cannot; the render runs in this process, so call it in a
     subprocess where a crashing VTK must not take the caller down.
     """
     try:
@@ -160,19 +149,18 @@ def pyvista_can_render() -> tuple[bool, str]:
 def render_pyvista(particles, path, field: str = "kind", off_screen: bool = True, walls: bool = True,
                    cmap: str = "viridis", point_size: float | None = None, window_size=(800, 600),
                    clim=None, background: str = "white"):
-    """Render particles (2D or 3D) with PyVista and save a PNG.
+    """Render particles (2D at z = 0, viewed from +z, or 3D) with PyVista to a PNG.
 
     Parameters
     ----------
     particles : Particles, Solver, scene or str
-        See :func:`as_particles`; 2D particles are placed at z = 0 and viewed
-        from +z.
+        :func:`~sphlab.viz.as_particles`.
     path : str
         PNG file to write.
     field : str
-        As in :func:`plot_particles`; walls are grey.
+        As in :func:`~sphlab.viz.plot_particles`; walls grey.
     off_screen : bool
-        Render without a window (needed on servers and in CI).
+        Render without a window (servers, CI).
     point_size : float, optional
         Sphere size in pixels; default from the particle count and window.
     window_size : (int, int)
@@ -183,16 +171,13 @@ def render_pyvista(particles, path, field: str = "kind", off_screen: bool = True
     Returns
     -------
     PyVistaRender
-        The file written (``path``), the RGB ``image`` (height, width, 3)
-        and the closed ``plotter``.
 
     Raises
     ------
     ImportError
         pyvista is not installed.
     RuntimeError
-        VTK cannot render here (e.g. no OpenGL/OSMesa/EGL on a headless
-        machine): the message names the cause; use :func:`plot_particles`.
+        VTK cannot render here (no OpenGL/OSMesa/EGL); the message names the cause.
     """
     pv = _import_pyvista()
     P = as_particles(particles)
@@ -235,20 +220,8 @@ def render_pyvista(particles, path, field: str = "kind", off_screen: bool = True
 
 
 def export_pvd(frames, path) -> str:
-    """Write frames as VTK ``.vtp`` files plus a ParaView ``.pvd`` index.
-
-    Parameters
-    ----------
-    frames : list
-        Snapshot files, Particles or ``(t, Particles)`` tuples; frames
-        without a time get their index as time.
-    path : str
-        The ``.pvd`` file; the ``.vtp`` frames go beside it in ``<stem>_frames/``.
-
-    Returns
-    -------
-    str
-        The ``.pvd`` path (open it in ParaView: File → Open).
+    """Write frames (snapshot files, Particles or ``(t, Particles)``; a frame without a time gets its
+    index) as ``.vtp`` files in ``<stem>_frames/`` and the ParaView index ``path`` (``.pvd``); returns ``path``.
     """
     from ..io import write_pvd, write_vtp
     path = os.fspath(path)

@@ -31,11 +31,9 @@ class _Section:
 
 
 def sphere_section(sphere, axis: int = 1, at: float = 0.0):
-    """The circle (for :func:`draw_circle_fit`) where a fitted sphere meets the plane ``x[axis] = at`` (m).
-
-    ``sphere`` is a :class:`~sphlab.measure.SphereFit` or a result holding one
-    as ``.sphere``; the circle's centre is given in the two remaining axes, in
-    order (for ``axis = 1``: x and z).
+    """The circle (for :func:`draw_circle_fit`) where a fitted sphere (a
+    :class:`~sphlab.measure.SphereFit` or a result's ``.sphere``) meets the plane ``x[axis] = at`` (m); its centre in
+    the two other axes, in order.
     """
     sp = getattr(sphere, "sphere", sphere)
     c = np.asarray(sp.center, dtype=float)
@@ -48,24 +46,11 @@ def sphere_section(sphere, axis: int = 1, at: float = 0.0):
 
 def draw_circle_fit(ax, fit, color: str = "crimson", lw: float = 1.5, ls: str = "--",
                     label: str | None = "fitted circle", center: bool = True):
-    """Overlay a fitted circle (or straight line) on ``ax``.
+    """Overlay a fitted circle, or the straight line of an infinite radius, on ``ax``.
 
-    Parameters
-    ----------
-    ax : matplotlib.axes.Axes
-    fit : CircleFit, SessileResult, CapillaryResult or any object with ``center``/``radius``
-        A :class:`sphlab.measure.CircleFit`, a result holding one as
-        ``.circle``, or any object with ``center`` (m) and ``radius`` (m). An
-        infinite radius with ``anchor``/``normal`` draws the straight line.
-    color, lw, ls : matplotlib style of the curve.
-    label : str or None
-        Legend label (the radius in mm is appended).
-    center : bool
-        Mark the centre with a cross.
-
-    Returns
-    -------
-    matplotlib.axes.Axes
+    ``fit`` is a :class:`sphlab.measure.CircleFit`, a result holding one as ``.circle``, or any object with
+    ``center`` and ``radius`` (m) (``anchor``/``normal`` for a line). ``label`` (None: no legend entry) gets the
+    radius in mm; ``center`` marks the centre. Returns ``ax``.
     """
     from matplotlib.patches import Circle
     c, r, anchor, normal = _circle_of(fit)
@@ -129,29 +114,13 @@ def _rays(point, circle, nw, theta):
 
 def draw_contact_angle(ax, result, length: float | None = None, color: str = "black",
                        circle: bool = True, fontsize: str = "small"):
-    """Mark the contact points and angles of a contact-angle measurement.
+    """Mark the contact points and angles (deg) of a contact-angle result on ``ax``.
 
-    Draws, at each contact point, the wall ray under the liquid and the
-    interface tangent, an arc between them and the angle in degrees.
-
-    Parameters
-    ----------
-    ax : matplotlib.axes.Axes
-    result : SessileResult or CapillaryResult
-        From :func:`sphlab.measure.sessile_contact_angle` (angles ``left``,
-        ``right`` in degrees, ``contact_left``/``contact_right`` in m) or
-        :func:`sphlab.measure.capillary_contact_angles` (contact heights
-        ``contact_y_left``/``contact_y_right``); each needs ``.circle``.
-    length : float, optional
-        Length of the drawn rays (m); default 0.35 × the radius, at most a
-        quarter of the axes' width.
-    color : str
-    circle : bool
-        Also draw the fitted circle (:func:`draw_circle_fit`).
-
-    Returns
-    -------
-    matplotlib.axes.Axes
+    At each contact point: the wall ray under the liquid, the interface tangent, an arc and the angle.
+    ``result`` is a :class:`~sphlab.measure.SessileResult` (``contact_left``/``contact_right``, m) or a
+    :class:`~sphlab.measure.CapillaryResult` (``contact_y_left``/``contact_y_right``), each with ``.circle``;
+    ``length`` (m) of the rays defaults to 0.35 × the radius, at most a quarter of the axes' width; ``circle``
+    draws the fit too (:func:`draw_circle_fit`). Returns ``ax``.
     """
     from matplotlib.patches import Arc
     circ = _circle_of(result)

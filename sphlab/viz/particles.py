@@ -32,12 +32,8 @@ FIELD_UNITS: dict[str, tuple[str, str]] = {
 
 
 def as_particles(obj) -> Particles:
-    """The :class:`~sphlab.particles.Particles` behind ``obj``.
-
-    Accepts a ``Particles``, anything with a ``.particles`` attribute (a
-    :class:`~sphlab.solver.Solver`), an object with a ``.solver`` (a scene
-    after :meth:`~sphlab.scenes.base.Scene.run`), or the path of a snapshot
-    or checkpoint ``.npz`` (read with :func:`sphlab.io.load_snapshot`).
+    """The :class:`~sphlab.particles.Particles` behind ``obj``: Particles, a Solver (``.particles``), a
+    scene that has run (``.solver``) or the path of a snapshot/checkpoint ``.npz``.
     """
     if isinstance(obj, Particles):
         return obj
@@ -65,12 +61,8 @@ def _time_of(obj) -> float | None:
 
 
 def field_values(particles: Particles, field: str) -> np.ndarray:
-    """Per-particle scalar values of ``field`` (see the module docstring).
-
-    Raises
-    ------
-    ParameterError
-        Unknown field name; the message lists the valid ones.
+    """Per-particle scalar values of ``field`` (the fields of :mod:`sphlab.viz`); ParameterError
+    naming the valid ones for an unknown name.
     """
     P = particles
     if not isinstance(field, str):
@@ -142,34 +134,29 @@ def plot_particles(particles_or_solver, field: str = "kind", ax=None, walls: boo
     Parameters
     ----------
     particles_or_solver : Particles, Solver, scene or str
-        What to draw (see :func:`as_particles`).
+        What to draw (:func:`as_particles`).
     field : str
-        ``"kind"`` (fluid blue, walls grey), ``"p"`` (Pa), ``"rho"`` (kg/m³),
-        ``"speed"`` (m/s), ``"vx"``/``"vy"``, or any ``particles.fields`` key.
+        ``"kind"`` (fluid blue, walls grey), ``"p"`` (Pa), ``"rho"`` (kg/m³), ``"speed"`` (m/s), ``"vx"``, ...,
+        or any ``particles.fields`` key.
     ax : matplotlib.axes.Axes, optional
-        Axes to draw on; a new figure is made otherwise.
-    walls : bool
-        Draw the solid particles (always grey).
-    cmap : str
-        Matplotlib colour map for the fluid values.
+        Axes to draw on; a new figure otherwise.
+    walls, colorbar : bool
+        Draw the solid particles; add a colour bar labelled with the field and its unit.
     size : float, optional
-        Disc diameter (m); default the particle spacing :func:`spacing_of`.
+        Disc diameter (m); default :func:`spacing_of`.
     vmin, vmax : float, optional
         Colour-scale limits (units of ``field``); default the fluid's range.
-    colorbar : bool
-        Add a colour bar labelled with the field and its unit.
     plane : (int, int)
         Axes shown for 3D particles (default x–y).
     title : str, optional
-        Axes title; by default the simulated time when it is known.
+        Default: the simulated time when it is known.
     limits : ((x0, x1), (y0, y1)), optional
         Axis limits (m); default the particles' extent.
 
     Returns
     -------
     matplotlib.axes.Axes
-        The axes (``ax.figure`` is the figure). The fluid collection is
-        ``ax.sphlab_fluid`` and the colour bar (if any) ``ax.sphlab_colorbar``.
+        With ``ax.sphlab_fluid`` (the fluid collection), ``ax.sphlab_walls`` and ``ax.sphlab_colorbar``.
     """
     if isinstance(particles_or_solver, (str, os.PathLike)):
         from ..io import load_snapshot
@@ -231,10 +218,8 @@ def plot_particles(particles_or_solver, field: str = "kind", ax=None, walls: boo
 
 
 def slice_particles(particles_or_solver, axis: int = 1, at: float = 0.0, half_width: float | None = None) -> Particles:
-    """The particles of a 3D scene within ``half_width`` (m) of the plane ``x[axis] = at`` (m).
-
-    A slab to draw with :func:`plot_particles` (``plane`` = the two other
-    axes); ``half_width`` defaults to one particle spacing.
+    """The particles of a 3D scene within ``half_width`` (m, default one spacing) of the plane
+    ``x[axis] = at`` (m): a slab to draw with :func:`plot_particles` (``plane`` = the two other axes).
     """
     P = as_particles(particles_or_solver)
     if not 0 <= int(axis) < P.dim:
@@ -252,18 +237,13 @@ def plot_timeseries(series, names: str | Sequence[str] | None = None, ax=None, u
     Parameters
     ----------
     series : TimeSeries or dict
-        A :class:`sphlab.observers.TimeSeries` (``series.data["t"]`` in s) or a
-        mapping with a ``"t"`` entry and one entry per quantity.
+        A :class:`sphlab.observers.TimeSeries` or a mapping with a ``"t"`` entry (s) and one per quantity.
     names : str or list of str, optional
-        Quantities to plot (default: all but ``t`` and ``step``). Vector
-        quantities get one line per component.
-    ax : matplotlib.axes.Axes, optional
+        Quantities to plot (default: all but ``t`` and ``step``); a vector gets one line per component.
     units : dict, optional
-        ``{name: unit}`` for the legend labels.
-    time_scale : float
-        Multiply the time by this (e.g. ``1e3`` with ``time_label="t (ms)"``,
-        or √(2g/a) for a dimensionless time).
-    time_label : str
+        ``{name: unit}`` for the labels.
+    time_scale, time_label
+        The time axis is ``t * time_scale`` (e.g. ``1e3`` with ``"t (ms)"``).
     **style
         Passed to ``ax.plot``.
 
@@ -305,20 +285,8 @@ def plot_timeseries(series, names: str | Sequence[str] | None = None, ax=None, u
 
 
 def save_figure(fig, path, dpi: int = 150, **kw):
-    """Save a Matplotlib figure (or the figure of an Axes) as PNG, creating folders.
-
-    Parameters
-    ----------
-    fig : matplotlib.figure.Figure or matplotlib.axes.Axes
-    path : str
-        Output file; ``.png`` is appended when it has no extension.
-    dpi : int
-    **kw
-        Passed to ``Figure.savefig`` (``bbox_inches="tight"`` by default).
-
-    Returns
-    -------
-    matplotlib.figure.Figure
+    """Save a Figure (or an Axes' figure) at ``path`` (``.png`` appended without an extension), making
+    folders; ``**kw`` go to ``savefig`` (``bbox_inches="tight"`` by default). Returns the figure.
     """
     fig = getattr(fig, "figure", fig) if not hasattr(fig, "savefig") else fig
     if not hasattr(fig, "savefig"):
