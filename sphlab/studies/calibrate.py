@@ -75,35 +75,27 @@ def run_scene(name: str, params: dict, progress: bool = False) -> dict:
 
 def calibrate_surface_tension(alphas, out_dir: str | None = None, plot: bool = True, progress: bool = False,
                               seeds=None, **scene_params) -> dict:
-    """γ(α1) from droplets (Young–Laplace), and the fit ``γ = k·α1 + b`` (paper Fig. 3b).
+    """γ(α1) from droplets (Young–Laplace) and the fit ``γ = k·α1 + b`` (paper Fig. 3b).
 
     Parameters
     ----------
     alphas : sequence of float
-        α1 values (J, >= 0); the paper used 7 values in 2.0e-5 … 5.5e-4 J.
+        ≥ 2 distinct α1 values (J, ≥ 0); the paper's seven span 2.0e-5 … 5.5e-4 J.
     out_dir : str, optional
-        Where to write ``surface_tension.json`` and ``surface_tension.png``.
-    plot : bool
-        Write the PNG (needs ``out_dir``).
+        Where ``surface_tension.json`` (and with ``plot`` the PNG) go.
     seeds : sequence of int, optional
-        Run every α1 once per seed of the initial disorder and report the ensemble: a drop's γ
-        depends on its start where the liquid is stiff (c0 = 7 m/s: 3 % between seeds against a
-        window error of 0.1–1 %, docs/model.md §4), and only the spread between starts says so.
-        ``None`` (the default): one drop per α1, with the scene's ``seed``.
+        ≥ 2 seeds of the initial disorder: every α1 runs once per seed and the ensemble is reported (a stiff
+        liquid's γ depends on its start by more than the window error, docs/model.md §4).
     **scene_params
-        Parameters of the ``droplet`` scene (``sphlab list droplet``), e.g. ``side``, ``L0``;
-        they override :data:`DROPLET_PRESET`.
+        ``droplet`` parameters; they override :data:`DROPLET_PRESET`.
 
     Returns
     -------
     dict
-        ``alpha1`` (J), ``gamma``, ``gamma_std`` (spread of the samples) and ``gamma_sem`` (error of the
-        mean, block averages) (N/m), ``radius`` (m), ``fit``
-        (``k`` in N/(m·J), ``b`` in N/m, ``r2``), ``L0``, ``h`` (m), ``params``, ``wall_seconds``.
-        With ``seeds``: ``gamma`` and ``radius`` are the means over the seeds and ``fit`` fits those
-        means; ``gamma_sem`` is the error of that mean from the seed-to-seed spread
-        (``gamma_seed_std``/√n); ``gamma_std`` and ``circularity`` are the worst seed's; plus ``seeds``,
-        ``gamma_seeds`` (one row per seed) and ``fit_seeds`` (each seed's own line).
+        ``alpha1`` (J), ``gamma``, ``gamma_std`` (sample spread), ``gamma_sem`` (error of the mean) (N/m),
+        ``radius`` (m), ``fit`` (``k`` N/(m·J), ``b`` N/m, ``r2``), ``L0``, ``h`` (m), ``params``, ``wall_seconds``.
+        With ``seeds``: means over the seeds, ``gamma_sem`` from their spread, the worst seed's ``gamma_std`` and
+        ``circularity``, and ``seeds``, ``gamma_seeds``, ``gamma_seed_std``, ``fit_seeds``.
     """
     alphas = [check_nonnegative("alpha1", a, "J") for a in alphas]
     if len(set(alphas)) < 2:
@@ -145,11 +137,8 @@ def calibrate_surface_tension(alphas, out_dir: str | None = None, plot: bool = T
 
 
 def droplet_protocol(side: float) -> dict:
-    """:data:`DROPLET_PRESET` for a drop of initial side ``side`` (m): damping and window stretched ∝ side.
-
-    A drop breathes with a period ∝ R after its damped relaxation, so a larger
-    drop needs proportionally longer damping to be static in its window
-    (docs/model.md §4: with the unstretched protocol a 45 L0 drop still breathed ±2 %).
+    """:data:`DROPLET_PRESET` for a drop of initial side ``side`` (m), damping and window stretched
+    ∝ side: a drop breathes with a period ∝ R, so a larger one needs longer damping (docs/model.md §4).
     """
     side = check_positive("side", side, "m")
     f = side / DROPLET_PRESET["side"]
@@ -161,25 +150,12 @@ def laplace_consistency(alpha1: float, sides=(1.325e-3, 1.6e-3, 1.9e-3), progres
                         out_dir: str | None = None, plot: bool = True, **scene_params) -> dict:
     """Young–Laplace over several drop sizes: ΔP against 1/R, its slope against the single-drop γ.
 
-    Parameters
-    ----------
-    alpha1 : float
-        Liquid–liquid pair strength (J), >= 0.
-    sides : sequence of float
-        Initial sides (m) of >= 3 drops (circle starts of the same area), each run with
-        :func:`droplet_protocol`. The bulk must lie > 6.5 h below the surface: R ≳ 30 L0.
-    out_dir : str, optional
-        Where to write ``laplace.json`` (with every drop's measurements) and ``laplace.png`` (ΔP against 1/R).
-    **scene_params
-        ``droplet`` parameters (e.g. ``c0``, ``pair_D``, ``eos``); they override the protocol.
-
-    Returns
-    -------
-    dict
-        ``sides``, ``pressure`` (Pa), ``pressure_std`` (Pa, spread over the window), ``pressure_sem`` (Pa, its
-        error of the mean, the drop's ``gamma_sem``/R; the figure's error bars), ``radius`` (m),
-        ``gamma`` (single drops, N/m), the :class:`~sphlab.measure.LaplaceFit` fields ``slope_gamma`` (N/m),
-        ``intercept`` (Pa), ``r2``, ``runs`` and ``wall_seconds``; ``png`` when a figure was written.
+    ``sides`` (m) are the initial sides of ≥ 3 circle-start drops, each run with :func:`droplet_protocol` (the bulk
+    must lie > 6.5 h below the surface: R ≳ 30 L0); ``alpha1`` in J; ``scene_params`` override the protocol;
+    ``out_dir`` gets ``laplace.json`` and ``laplace.png``. Returns ``sides``, ``pressure``, ``pressure_std``,
+    ``pressure_sem`` (Pa), ``radius`` (m), ``gamma`` (single drops, N/m), the
+    :class:`~sphlab.measure.LaplaceFit` fields ``slope_gamma`` (N/m), ``intercept`` (Pa), ``r2``, ``runs``,
+    ``wall_seconds`` (s) and ``png`` when a figure was written.
     """
     from ..measure import laplace_slope
     a = check_nonnegative("alpha1", alpha1, "J")
@@ -211,21 +187,10 @@ def calibrate_contact_angle(alphas2, out_dir: str | None = None, plot: bool = Tr
                             **scene_params) -> dict:
     """θs(α2) from sessile drops (paper Fig. 4b).
 
-    Parameters
-    ----------
-    alphas2 : sequence of float
-        α2 values (J, >= 0), from hydrophobic (small) to hydrophilic (large).
-    out_dir : str, optional
-        Where to write ``contact_angle.json`` and ``contact_angle.png``.
-    **scene_params
-        Parameters of the ``sessile`` scene (``sphlab list sessile``); they override
-        :data:`SESSILE_PRESET`.
-
-    Returns
-    -------
-    dict
-        ``alpha2`` (J), ``theta`` and ``theta_std`` (degrees), ``L0``, ``h`` (m), ``params``,
-        ``monotonic`` (θ decreasing with α2), ``span`` (degrees), ``wall_seconds``.
+    ``alphas2``: ≥ 2 distinct α2 values (J, ≥ 0), hydrophobic (small) to hydrophilic (large); ``scene_params``
+    override :data:`SESSILE_PRESET`; ``out_dir`` gets ``contact_angle.json`` and ``.png``. Returns ``alpha2`` (J),
+    ``theta``, ``theta_std`` (deg), ``base_width`` (m), ``L0``, ``h`` (m), ``params``, ``monotonic`` (θ falling
+    with α2), ``span`` (deg) and ``wall_seconds``.
     """
     alphas2 = [check_nonnegative("alpha2", a, "J") for a in alphas2]
     if len(set(alphas2)) < 2:
@@ -290,11 +255,9 @@ def surface_tension_label(result: dict) -> str:
 
 
 def plot_surface_tension(results, path: str, labels=None) -> str:
-    """γ(α1) of several :func:`calibrate_surface_tension` results on one figure, each with its line (PNG).
-
-    ``results`` are result dicts (or shipped-table entries): ``alpha1`` (J), ``gamma`` (N/m) and
-    ``fit``; ``gamma_sem`` draws error bars where present. ``labels`` default to
-    :func:`surface_tension_label`. Returns ``path``.
+    """γ(α1) of several :func:`calibrate_surface_tension` results (or shipped entries: ``alpha1``
+    J, ``gamma`` N/m, ``fit``, optional ``gamma_sem``) with their lines, as a PNG at ``path``; ``labels`` default to
+    :func:`surface_tension_label`.
     """
     from .._mpl import pyplot
     results = list(results)
@@ -327,10 +290,8 @@ def plot_surface_tension(results, path: str, labels=None) -> str:
 
 
 def read_results(paths, what: str, check, out_dir: str | None) -> list:
-    """Earlier results (JSON files named ``what``) for a ``--compare`` option, read and checked before any run.
-
-    ``check(path, result)`` raises :class:`~sphlab.errors.ParameterError` for a file that is not one; a
-    comparison without ``out_dir`` (``--out``, where its figure goes) is refused too.
+    """Earlier results (JSON files of ``what``) for ``--compare``, read and checked (``check(path,
+    result)`` raises ParameterError) before any run; refused without ``out_dir``, where the figure goes.
     """
     paths = list(paths or ())
     if paths and not out_dir:

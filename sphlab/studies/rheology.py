@@ -28,11 +28,8 @@ CREEP_RATIO = 0.7
 
 
 def is_flowing(measured: dict, flowing_fraction: float = FLOWING_FRACTION) -> bool:
-    """Whether one ``kolmogorov`` run flowed: fast enough, and not creeping to rest over its window.
-
-    ``k U > flowing_fraction · τ0/η`` (η: the run's Newtonian viscosity,
-    artificial + physical) and ``U_late >= CREEP_RATIO · U_early`` (a soft
-    solid's rate decays over the window; a flowing liquid's stays).
+    """Whether one ``kolmogorov`` run flowed: ``k U > flowing_fraction · τ0/η`` (η the run's Newtonian
+    viscosity, artificial + physical) and ``U_late >= CREEP_RATIO · U_early`` (a soft solid's rate decays).
     """
     eta = measured["eta_expected"]
     newt = measured["stress"] / eta if eta > 0 else float("inf")
@@ -41,11 +38,8 @@ def is_flowing(measured: dict, flowing_fraction: float = FLOWING_FRACTION) -> bo
 
 
 def yield_bracket(stresses, flowing) -> tuple[float, float]:
-    """``(τ_lo, τ_hi)`` (Pa): the largest stress that did not flow below the smallest that did.
-
-    ``(0, τ_min)`` when every stress flowed, ``(τ_max, inf)`` when none did.
-    A non-flowing stress above a flowing one (noise) is reported by
-    :func:`flow_curve` as ``monotone = False``.
+    """``(τ_lo, τ_hi)`` (Pa): the largest stress that did not flow below the smallest that did;
+    ``(0, τ_min)`` when all flowed, ``(τ_max, inf)`` when none did.
     """
     s = np.asarray(stresses, dtype=float)
     f = np.asarray(flowing, dtype=bool)
@@ -70,28 +64,20 @@ def flow_curve(stresses, flowing_fraction: float = FLOWING_FRACTION, out_dir: st
     Parameters
     ----------
     stresses : sequence of float
-        Shear-stress amplitudes τ0 (Pa, >= 0), at least 2.
+        ≥ 2 shear-stress amplitudes τ0 (Pa, ≥ 0).
     flowing_fraction : float
-        A case flows when ``k U > flowing_fraction · τ0/η`` with η the
-        scene's Newtonian viscosity (artificial + physical), in (0, 1], and
-        ``U_late >= CREEP_RATIO · U_early`` (a soft solid creeping to rest
-        under the stress fails this; the window must be long against its creep
-        time η/G).
+        In (0, 1]: the threshold of :func:`is_flowing` (the window must be long against a solid's creep time η/G).
     out_dir : str, optional
-        Where to write ``flow_curve.json`` and ``flow_curve.png``.
-    plot : bool
-        Write the PNG (needs ``out_dir``).
+        Where ``flow_curve.json`` (and with ``plot`` the PNG) go.
     **scene_params
-        Parameters of the ``kolmogorov`` scene (``sphlab list kolmogorov``), e.g.
-        ``wetting_model``, ``alpha1``, ``c0``.
+        ``kolmogorov`` parameters, e.g. ``wetting_model``, ``alpha1``, ``c0``.
 
     Returns
     -------
     dict
-        ``stress`` (Pa), ``shear_rate`` (1/s), ``U`` and ``U_std`` (m/s),
-        ``eta_apparent`` (Pa·s), ``newtonian_rate`` (1/s), ``flowing``,
-        ``yield_stress`` (the bracket ``[τ_lo, τ_hi]``, Pa), ``monotone``,
-        ``eta_expected`` (Pa·s), ``params``, ``wall_seconds``.
+        ``stress`` (Pa), ``shear_rate`` (1/s), ``U``, ``U_std`` (m/s), ``eta_apparent`` (Pa·s), ``newtonian_rate``
+        (1/s), ``flowing``, ``yield_stress`` (``[τ_lo, τ_hi]``, Pa), ``monotone``, ``eta_expected`` (Pa·s),
+        ``params``, ``wall_seconds``.
     """
     stresses = [check_nonnegative("stress", s, "Pa") for s in stresses]
     if len(stresses) < 2:
@@ -120,11 +106,8 @@ def flow_curve(stresses, flowing_fraction: float = FLOWING_FRACTION, out_dir: st
 
 
 def plot_flow_curve(curves, path: str, labels=None) -> str:
-    """Shear rate against stress amplitude (log–log) for one or more :func:`flow_curve` results; PNG at ``path``.
-
-    Non-flowing cases (an elastic solid: the window-mean rate is ≈ 0 or
-    negative) are drawn as open markers at the plot's floor; the dashed line
-    of each curve is its Newtonian rate τ0/η.
+    """Shear rate against stress amplitude (log–log) of :func:`flow_curve` results, as a PNG at
+    ``path``: non-flowing cases open at the floor, each curve's Newtonian rate τ0/η dashed.
     """
     from .._mpl import pyplot
     plt = pyplot()
