@@ -38,22 +38,18 @@ class CaseSamples:
 
     @property
     def start_key(self) -> tuple:
-        """Which start the run left: its seed and the start's exact static angle.
-
-        Runs from one start share ``theta_start`` to the last digit (it is the start's own measurement, written
-        once to the start cache); the seed keeps two starts apart should their angles ever coincide.
+        """Which start the run left: its seed and the start's exact static angle (runs from one
+        start share ``theta_start`` to the last digit; the seed keeps two starts apart should their angles coincide).
         """
         return (self.seed, self.theta_start)
 
 
 def load_records(path: str) -> list[dict]:
-    """Case records from a sweep directory (or a ``results.json``).
+    """Case records of a sweep directory (or a ``results.json``).
 
-    For a directory, every finished case file under ``cases/`` is read as
-    well, so that sweeps run one after another into the same directory
-    (e.g. more η* values added later) are analysed together; a case is
-    taken once, by its id, from its case file where there is one (the table
-    of an interrupted or earlier sweep may hold an older record of it).
+    A directory's finished case files under ``cases/`` are read too, so that sweeps run one after another into
+    it are analysed together; a case is taken once, by its id, from its case file where there is one (newer than
+    the table).
     """
     records: dict = {}
     if os.path.isdir(path):
@@ -96,10 +92,8 @@ SHEAR_KEYS = ("fvis_wall", "fvis_contact", "fvis_drag", "fvis_slip", "wall_slip"
 
 
 def samples(records: list[dict]) -> list[CaseSamples]:
-    """The finished capillary cases that produced steady-window samples.
-
-    A record that is not well formed (a missing or non-numeric field, unequal or non-finite sample series,
-    an unknown direction) is skipped with a warning naming its id and the field.
+    """The finished capillary cases with steady-window samples; a malformed record (a missing or
+    non-numeric field, unequal or non-finite series, an unknown direction) is skipped with a warning naming it.
     """
     out = []
     for r in records:
@@ -154,19 +148,13 @@ class _Point:
 
 def quasi_static(cases: list[CaseSamples], direction: str, eta_star: float | None = None,
                  eta: float | None = None) -> tuple[float, str]:
-    """θs for ``direction`` and the method used.
+    """θs (deg) for ``direction`` and the method used (a string).
 
-    When every selected case started from the static meniscus of a
-    quasi-static step (the capillary scene's ``start="quasi_static"``), θs
-    is that static angle — measured directly, the advancing or receding
-    limit of the model's hysteresis (the mean over the cases; they share
-    one start per direction). Otherwise: the mean angle at the slowest substrate speed (runs at one speed — e.g.
-    several η* — are averaged into one point) of that direction (and η*,
-    when given); where the slowest Ca is above 1e-4 and the two slowest
-    speeds, at least 0.3 decades of Ca apart, show the expected trend (θ
-    rising with Ca when advancing, falling when receding) the angle is
-    extrapolated to Ca = 1e-6 by a straight line in log10 Ca through them.
-    The method string says which.
+    Where every selected case started from a quasi-static step (``start="quasi_static"``), θs is that measured
+    static angle (their mean). Otherwise the mean angle at the slowest substrate speed (runs at one speed
+    averaged into one point) of that direction (and η*, η where given); where its Ca is above 1e-4 and the two
+    slowest speeds, ≥ 0.3 decades of Ca apart, show the expected trend (θ rising with Ca when advancing, falling
+    when receding), extrapolated to Ca = 1e-6 along a straight line in log10 Ca.
     """
     sel = [c for c in cases if c.direction == direction and (eta_star is None or np.isclose(c.eta_star, eta_star))
            and (eta is None or np.isclose(c.eta, eta))]
@@ -217,21 +205,11 @@ def power_law(cases: list[CaseSamples], direction: str, eta_star: float, theta_s
               per: str = "sample", reference: str = "pooled"):
     """Fit Eq. 2 to the steady samples of ``direction`` at ``eta_star``; return (fit, θs, method).
 
-    ``per="sample"`` fits every steady sample (the paper's Fig. 7 histogram); ``per="case"`` fits one point a
-    run, its mean Ca and mean θ, so that the many slow-run samples whose |θ − θs| is the angle's noise
-    (1–3°, a Δcos that does not fall with Ca) do not flatten B.
-
-    ``reference="start"`` measures every run against the static angle of its own start (``theta_start`` of a
-    ``start="quasi_static"`` run) instead of one θs for all: runs from several realizations of the static
-    meniscus (e.g. seeds of the initial disorder) sit at static angles that differ by more than the rate
-    dependence (docs/dynamic_contact_angle.md, *Method*), and against a pooled θs that difference would be
-    fitted as Δcos. The returned θs is then the mean of the starts' angles.
-
-    θs defaults to :func:`quasi_static` over the cases of that direction and
-    bulk viscosity η at *every* η*: the quasi-static angle is a static
-    property (F_vis vanishes with the velocity), so one slow run serves all
-    η* of a sweep — but not other η, whose artificial viscosity (with
-    ``av_from_eta``) relaxes the meniscus differently.
+    ``per="sample"`` fits every steady sample (Fig. 7); ``per="case"`` one point a run (mean Ca, mean θ), so the
+    many slow-run samples whose |θ − θs| is noise do not flatten B. ``reference="start"`` measures every run
+    against its own quasi-static start's angle (starts differ by more than the rate dependence,
+    docs/dynamic_contact_angle.md); θs is then their mean. θs defaults to :func:`quasi_static` over that direction
+    and bulk viscosity η at every η* (a static property: one slow run serves all η*, not other η).
     """
     check_choice("per", per, ("sample", "case"))
     check_choice("reference", reference, ("pooled", "start"))
@@ -272,8 +250,9 @@ def _own_starts(sel: list[CaseSamples]) -> tuple[np.ndarray, float, str]:
 
 
 def summary_table(cases: list[CaseSamples]) -> list[dict]:
-    """One row per case: direction, η*, speed, Ca, θ, its start's static angle, samples, whether a steady window
-    was found, and the F_vis force balance where the record has it (:data:`SHEAR_KEYS`, N/m and m/s)."""
+    """One row per case: direction, η* (Pa·s), speed (m/s), Ca, θ and its start's angle (deg), samples,
+    whether a steady window was found, and the force balance where recorded (:data:`SHEAR_KEYS`, N/m and m/s).
+    """
     return [{"direction": c.direction, "eta_star": c.eta_star, "speed": c.speed, "Ca": c.ca_mean,
              "theta": c.theta_mean, "theta_start": c.theta_start, "n": int(c.ca.size), "steady": c.steady,
              **(c.shear or {})}
@@ -281,16 +260,13 @@ def summary_table(cases: list[CaseSamples]) -> list[dict]:
 
 
 def ensemble_table(cases: list[CaseSamples]) -> list[dict]:
-    """Runs from several starts, per direction, η* and speed: θ − θs of each run's own start averaged over them.
+    """Runs from several starts, per direction, η* and speed: θ − θs of each run's own start, averaged.
 
-    Each row: ``direction``, ``eta_star``, ``speed`` (m/s), ``Ca`` (the runs' mean), ``dtheta`` (deg, mean of
-    θ − θ_start), ``dtheta_se`` (its standard error over the runs; 0 for one run), ``runs``, and where the
-    same start and speed have an η* = 0 run, the paired F_vis effect ``paired`` (deg, mean of θ minus that
-    run's θ), ``paired_se`` and ``pairs``. The same start is the same :attr:`CaseSamples.start_key`. These are the
-    points of :func:`fig_theta_vs_ca` with ``reference="start"``. Where the records have the force balance
-    (:data:`SHEAR_KEYS`), its means over the runs with their standard errors: ``slip_ratio`` (the wall layer's
-    slip speed over the substrate speed, ``wall_slip``/speed), ``young_imbalance`` and ``fvis_contact`` (N/m),
-    each with ``_se``; None where no run of the row has it.
+    Each row: ``direction``, ``eta_star``, ``speed`` (m/s), ``Ca``, ``dtheta`` (deg, mean θ − θ_start),
+    ``dtheta_se`` (its standard error; 0 for one run), ``runs``; where the same start and speed
+    (:attr:`CaseSamples.start_key`) have an η* = 0 run, the paired F_vis effect ``paired`` (deg), ``paired_se``,
+    ``pairs``; and the force balance's means with ``_se``: ``slip_ratio`` (``wall_slip``/speed),
+    ``young_imbalance``, ``fvis_contact`` (N/m), None where no run has it.
     """
     def se(v: np.ndarray) -> float:
         return float(v.std(ddof=1) / np.sqrt(v.size)) if v.size > 1 else 0.0
@@ -329,10 +305,9 @@ def ensemble_table(cases: list[CaseSamples]) -> list[dict]:
 def force_balance(cases: list[CaseSamples]) -> list[dict]:
     """F_vis against the change of the unbalanced Young force it causes, per case with F_vis.
 
-    For each case with η* > 0 and a force-balance record, and its η* = 0 partner
-    (same direction, speed and start, :attr:`CaseSamples.start_key`): ``fvis_wall`` (N/m, the F_vis of one whole wetted
-    wall, negative: resisting), ``d_young`` (N/m), the increase of
-    γ (cos θs − cos θd) over the partner's, and ``ratio`` = d_young / −fvis_wall.
+    Each case with η* > 0 and its η* = 0 partner (same direction, speed and start): ``fvis_wall`` (N/m, one wetted
+    wall, negative: resisting), ``d_young`` (N/m, the rise of γ (cos θs − cos θd) over the partner's) and
+    ``ratio`` = d_young / −fvis_wall.
     """
     zero = {(c.direction, c.speed, c.start_key): c.shear for c in cases if c.eta_star == 0 and c.shear}
     rows = []
@@ -359,13 +334,11 @@ def _start_groups(sel: list[CaseSamples]) -> list[np.ndarray]:
 
 
 def _start_bootstrap(sel: list[CaseSamples], ts: np.ndarray, n_boot: int = 200, seed: int = 0) -> dict:
-    """Spread of A and B when the starts themselves are resampled (with replacement).
+    """Spread of A and B when the starts (:attr:`CaseSamples.start_key`) are resampled.
 
-    The starts are the runs' :attr:`CaseSamples.start_key`; ``ts`` is each run's θs (deg), the reference of its points.
-    Returns ``starts`` and, with at least 3 of them, ``A_start_err``, ``B_start_err`` (every sample) and
-    ``A_case_start_err``, ``B_case_start_err`` (one point a run): the standard deviation of the refitted A, B
-    over ``n_boot`` resamples (``numpy.random.default_rng(seed)``). Where one realization of the start moves
-    a run by more than the samples' noise, this, not the fit covariance, is the error of A and B.
+    ``ts``: each run's θs (deg). Returns ``starts`` and, with ≥ 3 of them, ``A_start_err``, ``B_start_err``
+    (every sample) and ``A_case_start_err``, ``B_case_start_err`` (one point a run): the standard deviation over
+    ``n_boot`` resamples (``default_rng(seed)``), the error of A, B where a start moves a run by more than noise.
     """
     groups = _start_groups(sel)
     out: dict = {"starts": len(groups)}
@@ -396,21 +369,13 @@ def _start_bootstrap(sel: list[CaseSamples], ts: np.ndarray, n_boot: int = 200, 
 
 
 def fit_table(cases: list[CaseSamples], reference: str = "pooled") -> list[dict]:
-    """A, B (± standard errors) per direction and η* (paper Fig. 12), with the rate dependence of the runs.
+    """A, B (± standard errors) per direction and η* (paper Fig. 12), with the runs' rate dependence.
 
-    Each row also gives ``span`` = mean θ − θs at the fastest minus at the
-    slowest speed and ``max_dev`` = the largest |θ − θs| over the runs (deg): the
-    acceptance figures of the Fig. 6 experiment (≥ 10° with F_vis, ±4°
-    without). Where the power law cannot be fitted (e.g. no rate
-    dependence at η* = 0) A and B are ``None``. ``A``, ``B``, ``r2``, ``n``
-    fit every steady sample; ``A_case``, ``B_case``, ``r2_case``, ``n_case``
-    (with ``*_err``) fit one point a run (:func:`power_law`, ``per="case"``).
-    ``reference`` is :func:`power_law`'s: ``"pooled"`` (one θs per direction)
-    or ``"start"`` (each run against its own start's static angle; θs, span and
-    ``max_dev`` then too), for runs from several realizations of the start;
-    the rows then also carry ``starts`` and the errors of A and B from
-    resampling the starts (``A_start_err``, ``B_start_err``, ``A_case_start_err``,
-    ``B_case_start_err``; :func:`_start_bootstrap`, at least 3 starts).
+    Each row: ``theta_s`` and its method; ``span`` = mean θ − θs at the fastest minus the slowest speed and
+    ``max_dev`` = the largest |θ − θs| (deg), the Fig. 6 acceptance figures (≥ 10° with F_vis, ±4° without);
+    ``A``, ``B``, ``r2``, ``n`` (with ``*_err``) fit every sample, ``A_case`` ... one point a run (None where no
+    law fits, e.g. a single speed). ``reference="start"`` (:func:`power_law`) adds ``starts``, the errors from
+    resampling the starts (:func:`_start_bootstrap`) and :func:`_start_rate_dependence`.
     """
     check_choice("reference", reference, ("pooled", "start"))
     rows = []
@@ -451,11 +416,8 @@ def fit_table(cases: list[CaseSamples], reference: str = "pooled") -> list[dict]
 
 
 def _start_rate_dependence(sel: list[CaseSamples], dev: np.ndarray, speed: np.ndarray) -> dict:
-    """The Fig. 6 acceptance figures start by start and on the mean over starts (deg).
-
-    ``span_starts``: θ − θs at the fastest minus at the slowest speed for each start that ran both (in order
-    of the starts' static angles); ``max_dev_mean``: the largest |mean over starts of θ − θs| over the speeds;
-    ``runs_beyond_4``: the runs more than 4° from their own start.
+    """The Fig. 6 figures start by start (deg): ``span_starts`` (fastest minus slowest
+    speed, per start that ran both), ``max_dev_mean`` (largest |mean over starts of θ − θs|), ``runs_beyond_4``.
     """
     lo, hi = speed.min(), speed.max()
     spans = []
@@ -471,12 +433,9 @@ def _start_rate_dependence(sel: list[CaseSamples], dev: np.ndarray, speed: np.nd
 def eta_star_trend(rows: list[dict], direction: str = "advance") -> dict:
     """Do A and B grow with η* (paper Fig. 12)? Per fitted quantity of :func:`fit_table`'s rows.
 
-    For ``A``, ``B`` (every sample) and ``A_case``, ``B_case`` (one point a run) over the rows of one
-    ``direction`` that have the fit (η* = 0 included: its A, B are those of the runs' noise): the slope of a
-    straight line in η* weighted by 1/err² (err: the fit's standard error, or the larger spread from resampling
-    the starts where the rows have it), its standard error and ``sigma`` = slope / error, and Spearman's rank
-    correlation ``spearman`` with its p-value ``spearman_p``. Needs at least three η* values; quantities with
-    fewer fits are left out.
+    For ``A``, ``B``, ``A_case``, ``B_case`` over ≥ 3 η* of ``direction``: the slope of a straight line in η*
+    weighted by 1/err² (err: the fit's error, or the larger start-resampling spread), its error, ``sigma`` =
+    slope/error, Spearman's ``spearman`` and ``spearman_p``.
     """
     from scipy.stats import spearmanr
     out: dict = {}

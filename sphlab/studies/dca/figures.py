@@ -29,11 +29,9 @@ def _finish(fig, ax, path, xlabel: str, ylabel: str, which: str = "both"):
 
 
 def fig_theta_vs_ca(cases: list[CaseSamples], path: str | None = None, ax=None, reference: str = "pooled"):
-    """θd against Ca (log axis) for every direction and η* (paper Figs. 6 and 8).
-
-    ``reference="start"`` draws θd − θs of each run's own start instead (deg), and per speed the mean
-    over the runs (over starts) with its standard error: the readable form of a sweep over several
-    realizations of the start, whose static angles differ by more than the rate dependence.
+    """θd (deg) against Ca (log axis) for every direction and η* (paper Figs. 6 and 8);
+    ``reference="start"`` draws θd − θs of each run's own start with, per speed, the mean over the starts and its
+    standard error (the form for runs from several starts).
     """
     check_choice("reference", reference, ("pooled", "start"))
     plt = pyplot()
@@ -152,9 +150,9 @@ def fig_correlations(cases: list[CaseSamples], eta_stars, path: str | None = Non
 
 
 def fig_ab_vs_eta_star(rows: list[dict], path: str | None = None):
-    """Fitted A and B against η* (paper Fig. 12): every steady sample (filled), one point a run (open, where
-    :func:`fit_table` has the per-run fit). Error bars: the fit's standard error, or where the rows have
-    it (``reference="start"``, ≥ 3 starts) the larger of that and the spread from resampling the starts."""
+    """Fitted A and B against η* (paper Fig. 12): every sample (filled), one point a run (open);
+    error bars the fit's error or, where larger, the spread from resampling ≥ 3 starts.
+    """
     plt = pyplot()
 
     def err(r, key):
@@ -191,13 +189,9 @@ def fig_collapse(cases: list[CaseSamples], ratio: float, reference_eta: float | 
                  theta_s: dict | None = None, path: str | None = None, reference: str = "pooled"):
     """θd vs Ca at one η*/η for several bulk viscosities η, with the reference fit (paper Fig. 13).
 
-    The reference curve is Eq. 2 fitted to the cases of ``reference_eta``
-    (default: the middle η of the group) — the same power law should describe
-    every η if η*/η controls the dynamic angle (paper §3.3). ``theta_s``
-    (``{"advance": deg, "recede": deg}``) gives the quasi-static angles;
-    by default :func:`quasi_static` of the reference cases. ``reference="start"`` draws θd − θs of each run's
-    own start, with the mean over starts per speed and η (:func:`ensemble_table`), and the reference fit
-    against the runs' own starts (:func:`power_law`): the form for runs from several starts.
+    The reference curve is Eq. 2 fitted to the cases of ``reference_eta`` (default: the middle η): one law for
+    every η if η*/η controls the angle (§3.3). ``theta_s`` (``{"advance": deg, "recede": deg}``) defaults to
+    :func:`quasi_static`; ``reference="start"`` draws θd − θs of each run's own start (:func:`ensemble_table`).
     """
     check_choice("reference", reference, ("pooled", "start"))
     own = reference == "start"
