@@ -322,19 +322,10 @@ def work_rows(backends, budget_s: float, n_side: int, log) -> list[dict]:
     to a comparison of work).
     """
     from ...forces import Gravity, LaminarViscosity
-    extra_unused = []
-    try:
-        from ...forces.interfacial_viscosity import InterfacialViscosity
-        from ...forces.wall_repulsion import WallRepulsion
-        extra_unused = [WallRepulsion(K=0.09, h_mk=2.5e-5), InterfacialViscosity(0.003, 2.5e-5)]
-    except ImportError:  # pragma: no cover
-        pass
-    zero = [LaminarViscosity(0.0), Gravity([0.0, 0.0])]
-    try:
-        from ...forces.interfacial_viscosity import InterfacialViscosity
-        zero.append(InterfacialViscosity(0.0, 2.5e-5))
-    except ImportError:  # pragma: no cover
-        pass
+    from ...forces.interfacial_viscosity import InterfacialViscosity
+    from ...forces.wall_repulsion import WallRepulsion
+    extra_unused = [WallRepulsion(K=0.09, h_mk=2.5e-5), InterfacialViscosity(0.003, 2.5e-5)]
+    zero = [LaminarViscosity(0.0), Gravity([0.0, 0.0]), InterfacialViscosity(0.0, 2.5e-5)]
     variants = [
         ("block (pressure + AV)", {}, "reference"),
         ("+ wall forces, no walls", {"extra_forces": extra_unused}, "no fluid-solid group is built"),
@@ -347,7 +338,7 @@ def work_rows(backends, budget_s: float, n_side: int, log) -> list[dict]:
         for label, kw, why in variants:
             kw = dict(kw)
             if "extra_forces" in kw:   # fresh instances per solver (set-up stores state on them)
-                kw["extra_forces"] = _clone(kw["extra_forces"])
+                kw["extra_forces"] = [copy.deepcopy(f) for f in kw["extra_forces"]]
             s = block_solver(n_side, backend=backend, **kw)
             if s.backend == "numba":       # one thread: the comparison is of work, not of scheduling
                 s.engine.threads = 1
@@ -398,7 +389,3 @@ def work_rows(backends, budget_s: float, n_side: int, log) -> list[dict]:
     rows.append(row)
     log(row)
     return rows
-
-
-def _clone(forces):
-    return [copy.deepcopy(f) for f in forces]
