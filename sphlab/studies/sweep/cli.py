@@ -35,24 +35,22 @@ def cmd_sweep(args, extra: list[str]) -> int:
                 return cand
         raise ParameterError(f"scene {cls.name!r} has no parameter {name!r} to sweep; valid: {', '.join(sorted(table))}")
 
+    given = []                                    # (name as given, its values): --grid NAME=V1,V2 and --NAME V1,V2
     for g in args.grid or []:
         if "=" not in g:
             raise ParameterError(f"--grid expects name=v1,v2,..., got {g!r}")
-        k, v = g.split("=", 1)
-        k = resolve(k.strip())
-        if k in axes:
-            raise ParameterError(f"parameter '{k}' is swept twice (--grid / --{k}); give its values once")
-        axes[k] = _split_values(table[k], v)
+        given.append(tuple(s.strip() for s in g.split("=", 1)))
     it = iter(extra)
     for tok in it:
         if not tok.startswith("--"):
             raise ParameterError(f"unexpected argument {tok!r}")
         name, _, val = tok[2:].partition("=")
         if not val:
-            try:
-                val = next(it)
-            except StopIteration:
-                raise ParameterError(f"option --{name} needs a comma-separated list of values") from None
+            val = next(it, None)
+            if val is None:
+                raise ParameterError(f"option --{name} needs a comma-separated list of values")
+        given.append((name, val))
+    for name, val in given:
         k = resolve(name)
         if k in axes:
             raise ParameterError(f"parameter '{k}' is swept twice (--grid / --{name}); give its values once")

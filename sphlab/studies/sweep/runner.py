@@ -37,14 +37,11 @@ class Sweep:
     scene : str
         Scene name.
     cases : list of dict
-        Parameters of each case (merged over ``base``).
+        Parameters of each case, merged over ``base`` (the parameters common to all).
     out_dir : str
         Output directory (may be shared with other sweeps).
-    base : dict
-        Parameters common to all cases.
     scheduler : str
-        ``"processes"`` (default), ``"serial"``, ``"dask-local"`` or a Dask
-        scheduler address (``tcp://host:8786``).
+        ``"processes"`` (default), ``"serial"``, ``"dask-local"`` or a Dask scheduler address (``tcp://host:8786``).
     workers : int
         Local processes / LocalCluster workers.
     keep_runs : bool
@@ -188,10 +185,8 @@ class Sweep:
     def run(self, progress: bool | None = None, log=sys.stderr, handle_signals: bool = False) -> list[dict]:
         """Run the unfinished cases; return the records of this sweep's cases in case order.
 
-        Cases another live sweep has claimed are waited for (their records
-        are taken from ``cases/``). With ``handle_signals`` a SIGINT/SIGTERM
-        stops the sweep: workers terminated, claims released, the table
-        rebuilt, then :class:`~sphlab.errors.RunInterrupted`.
+        Cases another live sweep has claimed are waited for (their records read from ``cases/``); with
+        ``handle_signals`` a SIGINT/SIGTERM stops the sweep (see the package notes).
         """
         from ...errors import RunInterrupted
         from ...io import check_output_dir, clean_orphan_temps

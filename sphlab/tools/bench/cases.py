@@ -147,22 +147,12 @@ def block_solver(n_side: int = 60, kernel: str = "gaussian", h_factor: float = 3
                  seed: int = 1, precision: str = "float64"):
     """The reference case: a block of ``n_side^dim`` fluid particles, one WCSPH step.
 
-    Continuity density, Tait EOS (ρ0 = 1000, c0 = 3 m/s, χ = 7), pressure
-    gradient + artificial viscosity (α = 1), fixed Δt = 4.15e-7 s (Table 1),
-    L0 = 25 µm, particles jittered by ±0.05 L0, random velocities of
-    0.01 c0 and densities within ~0.1 % of ρ0 (so that every term works).
-
-    Parameters
-    ----------
-    extra_forces : iterable of Force
-        Added to the two forces (for the "only what is needed" checks).
-    wall : {None, "far", "touching", "touching_moving"}
-        ``"far"``: three layers of fixed solids 10 L0 below the block (no force
-        reads them); ``"touching"``: the same layers right below the block
-        with a :class:`~sphlab.boundaries.DummyWall` and solid-aware forces;
-        ``"touching_moving"``: as ``"touching"`` but the wall moves.
-    precision : {"float64", "float32"}
-        :class:`~sphlab.solver.Solver`'s pair precision (float32: NumPy path).
+    Continuity density, Tait EOS (ρ0 = 1000 kg/m³, c0 = 3 m/s, χ = 7), pressure gradient + artificial viscosity
+    (α = 1), fixed Δt = 4.15e-7 s (Table 1), L0 = 25 µm, particles jittered by ±0.05 L0 with velocities of
+    0.01 c0 and densities within ~0.1 % of ρ0 (so that every term works). ``extra_forces`` are added (the "only
+    what is needed" checks); ``wall``: ``"far"`` three layers of fixed solids 10 L0 below the block (no force
+    reads them), ``"touching"`` the same right below with a :class:`~sphlab.boundaries.DummyWall` and
+    solid-aware forces, ``"touching_moving"`` that wall moving; ``precision``: the Solver's pair precision.
     """
     from ... import Particles, Solver, TaitEOS, TimeStep, box, jitter, make_kernel, wall_layers
     from ...boundaries import DummyWall, MovingWall
@@ -314,12 +304,10 @@ def scene_rows(name: str, quick: bool, backends, precisions, budget_s: float, lo
 # --- only the work the scene needs ---------------------------------------------------------------
 
 def work_rows(backends, budget_s: float, n_side: int, log) -> list[dict]:
-    """Same-time checks: forces/groups/walls the scene does not need must cost nothing.
+    """Same-time checks: forces, groups and walls the scene does not need must cost nothing.
 
-    The variants are timed round-robin, 9 blocks each, and compared by their
-    fastest block (load from other processes only adds time); the numba ones
-    run on one thread (the thread policy's choice would add scheduling noise
-    to a comparison of work).
+    The variants are timed round-robin, 9 blocks each, and compared by their fastest block (other processes
+    only add time); numba runs on one thread (the thread policy would add scheduling noise).
     """
     from ...forces import Gravity, LaminarViscosity
     from ...forces.interfacial_viscosity import InterfacialViscosity
