@@ -25,6 +25,7 @@ import traceback
 import warnings
 from dataclasses import asdict, dataclass, field
 
+from .._json import clean
 from ..errors import ParameterError, SimulationDiverged
 from .reproduction import (GAMMA_PAPER, GAMMA_TOL, LEVELS, THETA_RANGE, Case,  # noqa: F401
                            _arg, _scene, calibrate_command, default_cases, fig6_cases, run_command, select)
@@ -63,24 +64,6 @@ class Row:
 
 # --- running ----------------------------------------------------------------------------------------
 
-def _clean(v):
-    """JSON-ready copy of ``v`` (NaN and inf as None)."""
-    if isinstance(v, dict):
-        return {str(k): _clean(x) for k, x in v.items()}
-    if isinstance(v, (list, tuple)):
-        return [_clean(x) for x in v]
-    if hasattr(v, "item") and not isinstance(v, (str, bytes)):
-        try:
-            v = v.item()
-        except (TypeError, ValueError):
-            return str(v)
-    if isinstance(v, float) and not math.isfinite(v):
-        return None
-    if isinstance(v, (str, int, float, bool)) or v is None:
-        return v
-    return str(v)
-
-
 def run_case(case: Case) -> Row:
     """Run one case; an exception or a divergence becomes its row (status ``error``), never a stop."""
     today = _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d")
@@ -99,7 +82,7 @@ def run_case(case: Case) -> Row:
     wall = time.perf_counter() - t0
     from .bench import machine
     return Row(case.key, case.level, case.experiment, case.paper, value, case.criterion, status, case.command,
-               wall, today, machine(), _clean({k: v for k, v in data.items() if k != "warnings"}))
+               wall, today, machine(), clean({k: v for k, v in data.items() if k != "warnings"}))
 
 
 def _one_line(exc: BaseException, width: int = 160) -> str:
@@ -345,7 +328,7 @@ def write_outputs(target: Target, rows: list[Row], cases: list[Case]) -> dict:
     from ..io import write_text_atomic
     rec_path = os.path.join(target.files_dir, RESULTS_FILE)
     merged = merge(load_records(rec_path), rows, cases)
-    write_text_atomic(rec_path, json.dumps({"rows": [_clean(asdict(r)) for r in merged
+    write_text_atomic(rec_path, json.dumps({"rows": [clean(asdict(r)) for r in merged
                                                      if r.status != "not run"]}, indent=1) + "\n")
     figures = [f for f in (gamma_png(os.path.join(target.files_dir, GAMMA_PNG), merged),
                            theta_png(os.path.join(target.files_dir, THETA_PNG), merged)) if f]
