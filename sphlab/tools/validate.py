@@ -278,6 +278,11 @@ def theta_png(path: str, rows: list[Row]) -> str | None:
 
 # --- driver -----------------------------------------------------------------------------------------
 
+def _text(path: str) -> str:
+    with open(path, encoding="utf-8") as fh:
+        return fh.read()
+
+
 def docs_dir() -> str:
     """The ``docs/`` directory of the source tree this package lies in."""
     return os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))), "docs")
@@ -301,18 +306,13 @@ def prepare_target(out: str | None) -> Target:
         page = os.path.join(docs_dir(), "validation.md")
         if not os.path.isfile(page):
             raise ParameterError(f"no {page} to regenerate (sphlab is not run from its source tree): give --out DIR")
-        with open(page, encoding="utf-8") as fh:
-            replace_block(fh.read(), "", page)
+        replace_block(_text(page), "", page)
         if not os.access(page, os.W_OK):
             raise ParameterError(f"{page}: cannot write there; give --out DIR")
         readme = os.path.join(os.path.dirname(docs_dir()), "README.md")
-        if os.path.isfile(readme):
-            with open(readme, encoding="utf-8") as fh:
-                text = fh.read()
-            if BEGIN in text or END in text:
-                replace_block(text, "", readme)
-            else:
-                readme = None
+        text = _text(readme) if os.path.isfile(readme) else ""
+        if BEGIN in text or END in text:
+            replace_block(text, "", readme)
         else:
             readme = None
         target = Target(check_output_dir(os.path.join(docs_dir(), "figures"), "docs/figures"), page, "figures",
@@ -335,14 +335,10 @@ def write_outputs(target: Target, rows: list[Row], cases: list[Case]) -> dict:
     block = table_block(merged, figures, target.figure_link)
     out = {"record": rec_path, "figures": figures}
     if target.page:
-        with open(target.page, encoding="utf-8") as fh:
-            text = fh.read()
-        write_text_atomic(target.page, replace_block(text, block, target.page))
+        write_text_atomic(target.page, replace_block(_text(target.page), block, target.page))
         out["page"] = target.page
     if target.readme:
-        with open(target.readme, encoding="utf-8") as fh:
-            text = fh.read()
-        write_text_atomic(target.readme, replace_block(text, short_table(merged), target.readme))
+        write_text_atomic(target.readme, replace_block(_text(target.readme), short_table(merged), target.readme))
         out["readme"] = target.readme
     if not target.page:
         table = os.path.join(target.files_dir, TABLE_FILE)
