@@ -18,11 +18,11 @@ Long run, parameter extremes, check overhead (:mod:`.extremes`)
 from .cli import add_arguments, cmd_stress, main, register_cli
 from .extremes import EXTREMES, ExtremeRun, check_overhead, internal_energy, long_run, parameter_extremes
 from .sweep import CRITERIA, FACTORS, INTEGRATOR_ORDER, MAX_PARTICLES, N_REF, PRESETS, QUICK_FACTORS, QUICK_N_REF, \
-    StabilityRun, available_scenes, computed_limit, kinetic_energy, largest_stable, markdown_table, min_pair_distance, \
+    StabilityRun, available_scenes, computed_limit, largest_stable, markdown_table, min_pair_distance, \
     penetrating, plot_stability_map, run_factor, small_params, spacing, sweep_scene, write_csv
 
 __all__ = ["add_arguments", "cmd_stress", "main", "register_cli", "EXTREMES", "ExtremeRun", "check_overhead",
            "internal_energy", "long_run", "parameter_extremes", "CRITERIA", "FACTORS", "INTEGRATOR_ORDER",
            "MAX_PARTICLES", "N_REF", "PRESETS", "QUICK_FACTORS", "QUICK_N_REF", "StabilityRun", "available_scenes",
-           "computed_limit", "kinetic_energy", "largest_stable", "markdown_table", "min_pair_distance", "penetrating",
+           "computed_limit", "largest_stable", "markdown_table", "min_pair_distance", "penetrating",
            "plot_stability_map", "run_factor", "small_params", "spacing", "sweep_scene", "write_csv"]

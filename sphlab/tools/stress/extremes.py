@@ -11,7 +11,7 @@ import numpy as np
 from ...errors import ParameterError, SimulationDiverged
 from ...solver import DivergenceCheck
 from .sweep import MAX_PARTICLES, _density_bounds, _Monitor, _scene, available_scenes, computed_limit, \
-    kinetic_energy, min_pair_distance, penetrating, small_params
+    min_pair_distance, penetrating, small_params
 
 #: parameter extremes: name -> values tried (SI units), applied to every scene that has the parameter
 EXTREMES: dict[str, tuple] = {
@@ -85,14 +85,13 @@ def long_run(scene: str | None = None, steps: int = 100_000, relax_steps: int = 
     M = float(P.m[:nf].sum())
 
     def sample():
-        x, v, rho, m = P.x[:nf], P.v[:nf], P.rho[:nf], P.m[:nf]
-        ke = kinetic_energy(s)
+        x, rho, m = P.x[:nf], P.rho[:nf], P.m[:nf]
+        ke = P.kinetic_energy()
         pe = float(-np.dot(m, (x - y0) @ g)) if g is not None else 0.0
         u = internal_energy(s.eos, rho, m)
         ok = np.isfinite(x).all(axis=1) & np.all((x >= lo) & (x <= hi), axis=1)
-        mom = (m[:, None] * v).sum(axis=0)
         return {"step": s.step_count, "t": s.t, "KE": ke, "PE": pe, "U": u, "E": ke + pe + u,
-                "momentum": float(np.linalg.norm(mom)), "mass": float(m.sum()), "volume": float(np.sum(m / rho)),
+                "momentum": float(np.linalg.norm(P.momentum())), "mass": float(m.sum()), "volume": float(np.sum(m / rho)),
                 "escaped": int(nf - ok.sum()), "min_r_L0": min_pair_distance(s), "inside_solids": penetrating(s)}
 
     series = [sample()]

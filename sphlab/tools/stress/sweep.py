@@ -100,12 +100,6 @@ def penetrating(solver) -> int:
     return 0 if idx is None else int(idx.size)
 
 
-def kinetic_energy(solver) -> float:
-    """Fluid kinetic energy (J; J/m in 2D)."""
-    P, nf = solver.particles, solver.n_fluid
-    return float(0.5 * np.dot(P.m[:nf], np.einsum("ij,ij->i", P.v[:nf], P.v[:nf])))
-
-
 class _Monitor(Observer):
     """Per-step kinetic energy and density-ratio range; stops a run past its wall-time budget."""
 
@@ -121,7 +115,7 @@ class _Monitor(Observer):
 
     def __call__(self, solver):
         nf = solver.n_fluid
-        self.ke_max = max(self.ke_max, kinetic_energy(solver))
+        self.ke_max = max(self.ke_max, solver.particles.kinetic_energy())
         r = solver.particles.rho[:nf]
         self.r_min = min(self.r_min, float(r.min()) / solver.eos.rho0)
         self.r_max = max(self.r_max, float(r.max()) / solver.eos.rho0)
