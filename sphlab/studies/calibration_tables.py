@@ -36,6 +36,7 @@ SESSILE_PRESET = {"area": 0.6e-6, "start": "semicircle", "measure_start": 2.5e-3
 SURFACE_TENSION_TABLE = "calibration_surface_tension.json"
 CONTACT_ANGLE_TABLE = "calibration_contact_angle.json"
 
+
 def load_table(name: str) -> dict:
     """A shipped calibration file (``calibration_surface_tension.json`` / ``calibration_contact_angle.json``)."""
     try:

@@ -12,6 +12,7 @@ from ..particles import Particles
 from .particles import FLUID_COLOUR, WALL_COLOUR, _field_label, _time_of, as_particles, field_values, \
     plot_particles, spacing_of
 
+
 def ffmpeg_available() -> bool:
     """True when Matplotlib can write MP4 (an ``ffmpeg`` executable is found)."""
     from matplotlib.animation import writers
@@ -102,7 +103,6 @@ def animate(frames, path, field: str = "kind", fps: int = 10, dpi: int = 100, wa
     fig.sphlab_path = path
     fig.sphlab_animation = anim
     return fig
-
 
 
 @dataclass

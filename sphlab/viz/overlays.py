@@ -7,6 +7,7 @@ import numpy as np
 
 from ..errors import ParameterError, ParameterTypeError
 
+
 def _circle_of(obj):
     """(center, radius, anchor, normal) of a CircleFit-like object or a result holding one."""
     c = obj
@@ -21,7 +22,6 @@ def _circle_of(obj):
     anchor = None if anchor is None else np.asarray(anchor, dtype=float)[:2]
     normal = None if normal is None else np.asarray(normal, dtype=float)[:2]
     return center, r, anchor, normal
-
 
 
 @dataclass

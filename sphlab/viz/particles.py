@@ -30,7 +30,6 @@ FIELD_UNITS: dict[str, tuple[str, str]] = {
 }
 
 
-
 def as_particles(obj) -> Particles:
     """The :class:`~sphlab.particles.Particles` behind ``obj``: Particles, a Solver (``.particles``), a
     scene that has run (``.solver``) or the path of a snapshot/checkpoint ``.npz``.
@@ -113,7 +112,6 @@ def _new_axes(ax, figsize=(6.4, 4.8)):
     if ax is None:
         fig, ax = plt.subplots(figsize=figsize)
     return ax
-
 
 
 def _disc_collection(ax, xy: np.ndarray, diameter: float, **kw):
@@ -216,7 +214,6 @@ def plot_particles(particles_or_solver, field: str = "kind", ax=None, walls: boo
     return ax
 
 
-
 def slice_particles(particles_or_solver, axis: int = 1, at: float = 0.0, half_width: float | None = None) -> Particles:
     """The particles of a 3D scene within ``half_width`` (m, default one spacing) of the plane
     ``x[axis] = at`` (m): a slab to draw with :func:`plot_particles` (``plane`` = the two other axes).
@@ -281,7 +278,6 @@ def plot_timeseries(series, names: str | Sequence[str] | None = None, ax=None, u
         ax.set_ylabel(f"{names[0]} ({unit})" if unit else names[0])
     ax.legend(fontsize="small")
     return ax
-
 
 
 def save_figure(fig, path, dpi: int = 150, **kw):

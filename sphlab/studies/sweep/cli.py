@@ -9,6 +9,7 @@ from ...validation import split_list
 from .pools import grid
 from .runner import Sweep, flatten
 
+
 def _split_values(param, text: str) -> list:
     """The values of a swept parameter: at least one, each once (a repeated value would run its case twice)."""
     values = [param.parse(v) for v in split_list(text)]

@@ -12,6 +12,7 @@ from typing import Any, Iterable
 
 from ...errors import ParameterError
 
+
 def case_id(scene: str, params: dict) -> str:
     """A stable, readable identifier of a case (scene + sorted parameters)."""
     items = sorted(params.items())

@@ -19,6 +19,7 @@ from .pools import _DaskPool, _ProcessPool, _SerialPool, case_id
 #: seconds between looks at cases that another sweep is running
 POLL_S = 0.5
 
+
 def _sort_key(rec: dict):
     """Table order: scene, then the parameters by name with numbers in numeric order."""
     items = []

@@ -10,6 +10,7 @@ from ...engines import available_backends
 from .cases import SCENE_SPECS, Row, block_rows, scene_rows, work_rows
 from .report import format_table, format_work, machine, pareto_png, write_csv
 
+
 def run_suite(quick: bool = False, out_dir: str = "bench_out", scenes=None, backends=None,
               budget_s: float | None = None, with_error: bool = True, stream=sys.stdout) -> dict:
     """Run the suite; write ``bench.csv``, ``work.csv`` and ``pareto.png`` into ``out_dir``."""

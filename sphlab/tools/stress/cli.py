@@ -16,6 +16,7 @@ from .extremes import check_overhead, long_run, parameter_extremes
 from .sweep import CRITERIA, FACTORS, INTEGRATOR_ORDER, MAX_PARTICLES, N_REF, PRESETS, QUICK_FACTORS, QUICK_N_REF, \
     StabilityRun, _scene, available_scenes, largest_stable, markdown_table, plot_stability_map, sweep_scene, write_csv
 
+
 def _csv_list(text: str, conv=str) -> list:
     try:
         return [conv(t) for t in split_list(text)]

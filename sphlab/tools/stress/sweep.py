@@ -44,7 +44,6 @@ CRITERIA = ("finite x, v, rho, a every step; fluid rho/rho0 within [0.8 r_min, 1
             "max KE <= 10 max KE(smallest factor) + 1/2 M (0.01 c0)^2")
 
 
-
 def available_scenes() -> list[str]:
     """Registered scene names (every scene module imported)."""
     from ...scenes import REGISTRY, get_scene
