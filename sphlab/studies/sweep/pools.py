@@ -79,55 +79,57 @@ def _died_record(scene: str, params: dict, exitcode, wall: float) -> dict:
             "wall_seconds": wall}
 
 
-class _SerialPool:
-    """Runs each case here, at once."""
+class _Pool:
+    """What every pool shares: ``jobs`` (case id -> what the pool keeps of it), at most ``workers`` at a time.
+
+    ``active`` is True while a case runs in this very process (the serial pool), where a signal must stop it.
+    """
 
     def __init__(self, scene: str, workers: int) -> None:
-        self.scene = scene
-        self.done: list[tuple[str, dict]] = []
+        self.scene, self.workers = scene, workers
+        self.jobs: dict[str, tuple] = {}
         self.active = False
 
     def free(self) -> int:
-        return 0 if self.done else 1
+        return self.workers - len(self.jobs)
 
     def busy(self) -> bool:
-        return bool(self.done)
-
-    def submit(self, cid, params, rdir, keep) -> int:
-        self.active = True
-        try:
-            self.done.append((cid, run_case(self.scene, params, rdir, keep)))
-        finally:
-            self.active = False
-        return os.getpid()
-
-    def wait(self, timeout) -> list[tuple[str, dict]]:
-        out, self.done = self.done, []
-        return out
+        return bool(self.jobs)
 
     def running(self) -> list[str]:
-        return []
+        return list(self.jobs)
 
     def stop(self) -> None:
         pass
 
 
-class _ProcessPool:
+class _SerialPool(_Pool):
+    """Runs each case here, at once (its record waits in ``jobs`` for :meth:`wait`)."""
+
+    def submit(self, cid, params, rdir, keep) -> int:
+        self.active = True
+        try:
+            self.jobs[cid] = (run_case(self.scene, params, rdir, keep),)
+        finally:
+            self.active = False
+        return os.getpid()
+
+    def wait(self, timeout) -> list[tuple[str, dict]]:
+        out = [(cid, job[0]) for cid, job in self.jobs.items()]
+        self.jobs = {}
+        return out
+
+    def running(self) -> list[str]:
+        return []
+
+
+class _ProcessPool(_Pool):
     """One spawned process per case, at most ``workers`` at a time; a process that dies is a failed case."""
 
     def __init__(self, scene: str, workers: int) -> None:
         import multiprocessing as mp
-        self.scene = scene
-        self.workers = workers
+        super().__init__(scene, workers)
         self.ctx = mp.get_context("spawn")
-        self.procs: dict[str, tuple] = {}
-        self.active = False
-
-    def free(self) -> int:
-        return self.workers - len(self.procs)
-
-    def busy(self) -> bool:
-        return bool(self.procs)
 
     def submit(self, cid, params, rdir, keep) -> int:
         recv, send = self.ctx.Pipe(duplex=False)
@@ -135,17 +137,17 @@ class _ProcessPool:
                              daemon=True, name=f"sphlab-sweep-{cid[:40]}")
         p.start()
         send.close()
-        self.procs[cid] = (p, recv, params, time.perf_counter())
+        self.jobs[cid] = (p, recv, params, time.perf_counter())
         return p.pid
 
     def wait(self, timeout) -> list[tuple[str, dict]]:
         from multiprocessing.connection import wait
-        if not self.procs:
+        if not self.jobs:
             return []
-        objs = [o for p, r, *_ in self.procs.values() for o in (r, p.sentinel)]
+        objs = [o for p, r, *_ in self.jobs.values() for o in (r, p.sentinel)]
         wait(objs, timeout)
         out = []
-        for cid, (p, r, params, t0) in list(self.procs.items()):
+        for cid, (p, r, params, t0) in list(self.jobs.items()):
             rec = None
             try:
                 if r.poll():
@@ -158,29 +160,26 @@ class _ProcessPool:
             if rec is None:
                 rec = _died_record(self.scene, params, p.exitcode, time.perf_counter() - t0)
             r.close()
-            del self.procs[cid]
+            del self.jobs[cid]
             out.append((cid, rec))
         return out
 
-    def running(self) -> list[str]:
-        return list(self.procs)
-
     def stop(self) -> None:
         """Terminate every worker (SIGTERM, then SIGKILL after 5 s) and reap it."""
-        for p, *_ in self.procs.values():
+        for p, *_ in self.jobs.values():
             if p.is_alive():
                 p.terminate()
         deadline = time.monotonic() + 5.0
-        for p, *_ in self.procs.values():
+        for p, *_ in self.jobs.values():
             p.join(timeout=max(0.0, deadline - time.monotonic()))
             if p.is_alive():
                 p.kill()
                 p.join(timeout=5)
-        for _, r, *_ in self.procs.values():
+        for _, r, *_ in self.jobs.values():
             r.close()
 
 
-class _DaskPool:
+class _DaskPool(_Pool):
     """Cases on a dask.distributed cluster (a worker that dies is a failed case, KilledWorker)."""
 
     def __init__(self, scene: str, workers: int, scheduler: str) -> None:
@@ -188,8 +187,7 @@ class _DaskPool:
             from dask.distributed import Client, LocalCluster
         except ImportError as exc:
             raise ParameterError("a Dask scheduler needs dask.distributed: pip install 'sphlab[dask]'") from exc
-        self.scene = scene
-        self.workers = workers
+        super().__init__(scene, workers)
         self.cluster = None
         if scheduler == "dask-local":
             self.cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
@@ -202,30 +200,22 @@ class _DaskPool:
                 raise ParameterError(f"--scheduler: cannot connect to {scheduler!r} (a Dask scheduler "
                                      f"address such as tcp://host:8786): {exc}") from None
             self.workers = max(workers, len(self.client.scheduler_info().get("workers", {})) or workers)
-        self.futs: dict[str, tuple] = {}
-        self.active = False
-
-    def free(self) -> int:
-        return self.workers - len(self.futs)
-
-    def busy(self) -> bool:
-        return bool(self.futs)
 
     def submit(self, cid, params, rdir, keep) -> int:
-        self.futs[cid] = (self.client.submit(run_case, self.scene, params, rdir, keep, pure=False), params,
+        self.jobs[cid] = (self.client.submit(run_case, self.scene, params, rdir, keep, pure=False), params,
                           time.perf_counter())
         return 0
 
     def wait(self, timeout) -> list[tuple[str, dict]]:
         from dask.distributed import wait
-        if not self.futs:
+        if not self.jobs:
             return []
         try:
-            wait([f for f, *_ in self.futs.values()], timeout=timeout, return_when="FIRST_COMPLETED")
+            wait([f for f, *_ in self.jobs.values()], timeout=timeout, return_when="FIRST_COMPLETED")
         except TimeoutError:
             pass
         out = []
-        for cid, (f, params, t0) in list(self.futs.items()):
+        for cid, (f, params, t0) in list(self.jobs.items()):
             if not f.done():
                 continue
             try:
@@ -233,15 +223,12 @@ class _DaskPool:
             except Exception as exc:      # KilledWorker and the like: the case's worker died
                 rec = {"scene": self.scene, "params": dict(params), "id": cid, "status": "failed",
                        "error": f"WorkerDied: {type(exc).__name__}: {exc}", "wall_seconds": time.perf_counter() - t0}
-            del self.futs[cid]
+            del self.jobs[cid]
             out.append((cid, rec))
         return out
 
-    def running(self) -> list[str]:
-        return list(self.futs)
-
     def stop(self) -> None:
-        for f, *_ in self.futs.values():
+        for f, *_ in self.jobs.values():
             f.cancel()
         self.close()
 
