@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import contextlib
 import copy
+import itertools
 import math
 import os
 import time
@@ -191,24 +192,25 @@ def block_solver(n_side: int = 60, kernel: str = "gaussian", h_factor: float = 3
                   backend=backend, precision=precision, name="block")
 
 
+def _timed_row(scene: str, label: str, kernel: str, build, precision: str, budget_s: float) -> Row | None:
+    """The timing row of the solver ``build()`` makes; None where the backend has no such ``precision``."""
+    s = build()
+    if not set_precision(s, precision):
+        return None
+    t = time_steps(s, budget_s)
+    return Row(scene, label, kernel, s.backend, precision, s.particles.n, s.n_fluid, t["ms_per_step"],
+               t["ms_per_step_min"], 1e3 * t["ms_per_step"] / s.n_fluid, neighbours_per_particle(s),
+               t["rebuild_fraction"], peak_memory(build))
+
+
 def block_rows(sides, kernels, backends, precisions, budget_s: float, log) -> list[Row]:
     rows = []
-    for n_side in sides:
-        for kname, hf in kernels:
-            for backend in backends:
-                for prec in precisions:
-                    build = lambda: block_solver(n_side, kname, hf, backend)  # noqa: E731
-                    s = build()
-                    if not set_precision(s, prec):
-                        continue
-                    t = time_steps(s, budget_s)
-                    mem = peak_memory(build)
-                    row = Row("block", f"n_side={n_side}", f"{kname} h={hf:g}L0", s.backend, prec, s.particles.n,
-                              s.n_fluid, t["ms_per_step"], t["ms_per_step_min"],
-                              1e3 * t["ms_per_step"] / s.n_fluid, neighbours_per_particle(s), t["rebuild_fraction"],
-                              mem)
-                    rows.append(row)
-                    log(row)
+    for n_side, (kname, hf), backend, prec in itertools.product(sides, kernels, backends, precisions):
+        row = _timed_row("block", f"n_side={n_side}", f"{kname} h={hf:g}L0",
+                         lambda: block_solver(n_side, kname, hf, backend), prec, budget_s)
+        if row is not None:
+            rows.append(row)
+            log(row)
     return rows
 
 
@@ -260,44 +262,33 @@ def scene_rows(name: str, quick: bool, backends, precisions, budget_s: float, lo
     fixed = {k: v for k, v in spec["fixed"].items() if k in table}
     kernels = spec["kernels"][:1] if quick else spec["kernels"]
     rows = []
-    for value in values:
-        for kname in kernels:
-            for backend in backends:
-                for prec in precisions:
-                    params = {**fixed, res: value, "kernel": kname}
-                    label = f"{res}={value:g}" if isinstance(value, float) else f"{res}={value}"
-                    try:
-                        with backend_env(backend):
-                            build = lambda: cls(**params).build()  # noqa: E731
-                            solver = build()
-                            if not set_precision(solver, prec):
-                                continue
-                            t = time_steps(solver, budget_s)
-                            nbp = neighbours_per_particle(solver)
-                            mem = peak_memory(build)
-                            row = Row(name, label, kname, solver.backend, prec, solver.particles.n, solver.n_fluid,
-                                      t["ms_per_step"], t["ms_per_step_min"], 1e3 * t["ms_per_step"] / solver.n_fluid,
-                                      nbp, t["rebuild_fraction"], mem)
-                            err_key = spec["error"]
-                            want_err = (with_error and err_key and prec == "float64"
-                                        and solver.backend in spec.get("error_backends", ("numpy", "numba"))
-                                        and (not quick or spec.get("quick_error", True)))
-                            if want_err:
-                                scene = cls(**params)
-                                t_end = (spec.get("t_end") or {}).get("quick" if quick else "full")
-                                res_ = scene.run(t_end=t_end) if t_end else scene.run()
-                                row.error_name, row.error = scene_error(err_key, res_.measured)
-                                row.run_s, row.run_steps = res_.wall_seconds, res_.steps
-                                why = error_invalid(spec, res_.measured, row.error)
-                                if why:
-                                    row.error = float("nan")
-                                    row.note = f"{NOT_MEASURABLE}: {why}"
-                                elif res_.measured.get("settled") is False:
-                                    row.note = "not settled: " + "; ".join(res_.measured.get("warnings") or [])
-                    except Exception as exc:  # a scene that fails must not stop the suite
-                        row = Row(name, label, kname, backend, prec, note=f"failed: {type(exc).__name__}: {exc}"[:200])
-                    rows.append(row)
-                    log(row)
+    for value, kname, backend, prec in itertools.product(values, kernels, backends, precisions):
+        params = {**fixed, res: value, "kernel": kname}
+        label = f"{res}={value:g}" if isinstance(value, float) else f"{res}={value}"
+        try:
+            with backend_env(backend):
+                row = _timed_row(name, label, kname, lambda: cls(**params).build(), prec, budget_s)
+                if row is None:
+                    continue
+                err_key = spec["error"]
+                if (with_error and err_key and prec == "float64"
+                        and row.backend in spec.get("error_backends", ("numpy", "numba"))
+                        and (not quick or spec.get("quick_error", True))):
+                    scene = cls(**params)
+                    t_end = (spec.get("t_end") or {}).get("quick" if quick else "full")
+                    res_ = scene.run(t_end=t_end) if t_end else scene.run()
+                    row.error_name, row.error = scene_error(err_key, res_.measured)
+                    row.run_s, row.run_steps = res_.wall_seconds, res_.steps
+                    why = error_invalid(spec, res_.measured, row.error)
+                    if why:
+                        row.error = float("nan")
+                        row.note = f"{NOT_MEASURABLE}: {why}"
+                    elif res_.measured.get("settled") is False:
+                        row.note = "not settled: " + "; ".join(res_.measured.get("warnings") or [])
+        except Exception as exc:  # a scene that fails must not stop the suite
+            row = Row(name, label, kname, backend, prec, note=f"failed: {type(exc).__name__}: {exc}"[:200])
+        rows.append(row)
+        log(row)
     return rows
 
 
