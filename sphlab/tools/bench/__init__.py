@@ -11,10 +11,11 @@ scene needs": forces, groups and walls a scene does not need must cost nothing.
 Outputs (``--out DIR``): ``bench.csv``, ``work.csv``, ``pareto.png`` and ``bench.txt``; ``--quick`` runs a
 subset in under five minutes. Wall-clock timing on a possibly shared machine: compare ratios of one run.
 """
+from .. import write_csv
 from .cases import (NOT_MEASURABLE, SCENE_SPECS, Row, backend_env, block_rows, block_solver, error_invalid,
                     neighbours_per_particle, peak_memory, scene_error, scene_rows, set_precision, time_steps,
                     work_rows)
-from .report import COLUMNS, axis_scale, format_table, format_work, machine, pareto_png, write_csv
+from .report import COLUMNS, axis_scale, format_table, format_work, machine, pareto_png
 from .suite import cmd_bench, main, register_cli, run_suite
 
 __all__ = ["NOT_MEASURABLE", "SCENE_SPECS", "Row", "backend_env", "block_rows", "block_solver", "error_invalid",

@@ -1,7 +1,6 @@
 """The benchmark's tables, CSV files and run-time-vs-error (Pareto) figure."""
 from __future__ import annotations
 
-import csv
 import math
 import os
 import platform
@@ -51,16 +50,6 @@ def format_work(rows: list[dict]) -> str:
         out.append(f"{r['case']:<28}{r['backend']:<9}{r['ms_per_step']:>9.2f}{r['ms_per_step_median']:>9.2f}"
                    f"{r['ratio_to_reference']:>8.2f}  {r['groups']:<7}{r['forces']:>7}{r['dropped']:>8}  {r['why']}")
     return "\n".join(out)
-
-
-def write_csv(path: str, rows) -> None:
-    rows = [asdict(r) if isinstance(r, Row) else r for r in rows]
-    if not rows:
-        return
-    with open(path, "w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
-        w.writeheader()
-        w.writerows(rows)
 
 
 def pareto_png(path: str, rows: list[Row]) -> bool:

@@ -7,8 +7,9 @@ import sys
 import time
 
 from ...engines import available_backends
+from .. import write_csv
 from .cases import SCENE_SPECS, Row, block_rows, scene_rows, work_rows
-from .report import format_table, format_work, machine, pareto_png, write_csv
+from .report import format_table, format_work, machine, pareto_png
 
 
 def run_suite(quick: bool = False, out_dir: str = "bench_out", scenes=None, backends=None,

@@ -2,12 +2,11 @@
 from __future__ import annotations
 
 import copy
-import csv
 import math
 import os
 import time as _time
 import warnings
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from typing import Iterable
 
 import numpy as np
@@ -16,6 +15,7 @@ from ...errors import SimulationDiverged, SphlabError
 from ...integrators import make_integrator
 from ...observers import Observer
 from ...solver import DivergenceCheck
+from .. import write_csv as _write_csv
 
 #: Δt factors of the sweep (× the computed limit)
 FACTORS = (0.1, 0.25, 0.5, 1.0, 1.5, 2.0, 3.0)
@@ -247,16 +247,8 @@ def _row_text(r: StabilityRun) -> str:
 
 
 def write_csv(path: str, rows: list) -> str:
-    """Dataclass rows (or dicts) to a CSV file."""
-    rows = [asdict(r) if not isinstance(r, dict) else r for r in rows]
-    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
-    with open(path, "w", newline="") as fh:
-        if rows:
-            w = csv.DictWriter(fh, fieldnames=list(rows[0]))
-            w.writeheader()
-            for row in rows:
-                w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in row.items()})
-    return path
+    """Dataclass rows (or dicts) to a CSV file, floats to 6 digits."""
+    return _write_csv(path, rows, "{:.6g}")
 
 
 _ABBREV = {"density ratio": "ρ", "speed": "v", "liquid inside solids": "wall", "kinetic energy unbounded": "KE",
