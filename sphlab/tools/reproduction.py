@@ -81,11 +81,8 @@ def calibrate_command(what: str, alphas, params: dict | None = None, **options) 
 
 
 def _scene(name: str, params: dict) -> dict:
-    from ..scenes import get_scene
-    res = get_scene(name)(**params).run()
-    out = dict(res.measured)
-    out["n_particles"] = res.n_particles
-    return out
+    from ..studies.calibrate import run_scene
+    return run_scene(name, params)
 
 
 def _num(d: dict, key: str) -> float:
