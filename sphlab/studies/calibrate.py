@@ -3,14 +3,8 @@
 ``calibrate_surface_tension`` runs :class:`~sphlab.scenes.droplet.Droplet`
 over a list of α1 values and fits ``γ = k·α1 + b``; ``calibrate_contact_angle``
 runs :class:`~sphlab.scenes.sessile.Sessile` over α2 values. Both return a
-plain dict (JSON-ready) and can save a table and a PNG.
-
-``alpha1_for_gamma`` and ``alpha2_for_theta`` invert the tables shipped in
-``sphlab/data/calibration_*.json`` (measured with this code at the listed
-resolution; see ``docs/model.md``) by monotone piecewise-linear
-interpolation, so that a user can ask for γ (N/m) and θ (degrees) in
-physical units. Outside the calibrated range they raise
-:class:`~sphlab.errors.ParameterError`.
+plain dict (JSON-ready) and can save a table and a PNG. The protocols and the shipped tables they made
+(with their inverses ``alpha1_for_gamma``, ``alpha2_for_theta``) are in :mod:`sphlab.studies.calibration_tables`.
 
 CLI::
 
@@ -23,34 +17,21 @@ import json
 import math
 import os
 import time
-from importlib import resources
 
 import numpy as np
 
 from ..errors import ParameterError
-from ..validation import (check_array, check_choice, check_int, check_nonnegative, check_positive, check_real,
-                         split_list)
+from ..validation import check_array, check_int, check_nonnegative, check_positive, split_list
+from .calibration_tables import (CONTACT_ANGLE_TABLE, DROPLET_PRESET, LINEARITY_PRESET, PAPER_ALPHA1,  # noqa: F401
+                                 SESSILE_PRESET, SQUARE_PRESET, SURFACE_TENSION_TABLE, _SHIPPED, _key_of, _model_of,
+                                 _rule_of, _table_for, alpha1_for_gamma, alpha2_for_theta, load_table, ship_table,
+                                 shipped_entry)
 
-#: droplet settings of the calibration runs (a circle start of radius ≈ 29 L0 at the default L0 =
-#: 25 µm, damped relaxation, short averaging window); user parameters override them
-DROPLET_PRESET = {"start": "circle", "side": 1.325e-3, "damp_start": 5e-5, "damp_end": 5e-4,
-                  "measure_start": 5.5e-4, "t_end": 7.5e-4}
-#: the paper's seven α1 values of Fig. 3b (J)
-PAPER_ALPHA1 = (2e-5, 1e-4, 2e-4, 3e-4, 4e-4, 5.42e-4, 5.5e-4)
-#: the liquidity check: a 30 × 30 square at L0 = 25 µm relaxing undamped for 0.8 ms (circularity, spread)
-SQUARE_PRESET = {"side": 30 * 2.5e-5, "start": "square", "damping": 0.0, "measure_start": 7e-4, "t_end": 8e-4,
-                 "sample_every": 20}
-#: the linearity protocol of γ(α1) (docs/model.md §4): 1.6 mm circle drops (R ≈ 35 L0) damped from t = 0 — at
-#: c0 ≤ 5 m/s a jittered circle otherwise throws a particle past c0 — averaged over 0.65–0.9 ms
-LINEARITY_PRESET = {"start": "circle", "side": 1.6e-3, "damp_start": 0.0, "damp_end": 6.0377e-4,
-                    "measure_start": 6.5377e-4, "t_end": 9e-4}
-#: sessile settings of the calibration runs (a 0.6 mm² semicircle at L0 = 25 µm)
-SESSILE_PRESET = {"area": 0.6e-6, "start": "semicircle", "measure_start": 2.5e-3, "t_end": 3.0e-3,
-                  "sample_every": 50}
-
-#: shipped table files (in sphlab/data)
-SURFACE_TENSION_TABLE = "calibration_surface_tension.json"
-CONTACT_ANGLE_TABLE = "calibration_contact_angle.json"
+__all__ = ["calibrate_surface_tension", "calibrate_contact_angle", "laplace_consistency", "droplet_protocol",
+           "linear_fit", "run_scene", "write_json", "fit_line", "surface_tension_label", "plot_surface_tension",
+           "read_results", "register_cli", "DROPLET_PRESET", "LINEARITY_PRESET", "PAPER_ALPHA1", "SESSILE_PRESET",
+           "SQUARE_PRESET", "SURFACE_TENSION_TABLE", "CONTACT_ANGLE_TABLE", "alpha1_for_gamma", "alpha2_for_theta",
+           "load_table", "ship_table", "shipped_entry"]
 
 
 # --- fits ----------------------------------------------------------------------------------------
@@ -94,35 +75,27 @@ def run_scene(name: str, params: dict, progress: bool = False) -> dict:
 
 def calibrate_surface_tension(alphas, out_dir: str | None = None, plot: bool = True, progress: bool = False,
                               seeds=None, **scene_params) -> dict:
-    """γ(α1) from droplets (Young–Laplace), and the fit ``γ = k·α1 + b`` (paper Fig. 3b).
+    """γ(α1) from droplets (Young–Laplace) and the fit ``γ = k·α1 + b`` (paper Fig. 3b).
 
     Parameters
     ----------
     alphas : sequence of float
-        α1 values (J, >= 0); the paper used 7 values in 2.0e-5 … 5.5e-4 J.
+        ≥ 2 distinct α1 values (J, ≥ 0); the paper's seven span 2.0e-5 … 5.5e-4 J.
     out_dir : str, optional
-        Where to write ``surface_tension.json`` and ``surface_tension.png``.
-    plot : bool
-        Write the PNG (needs ``out_dir``).
+        Where ``surface_tension.json`` (and with ``plot`` the PNG) go.
     seeds : sequence of int, optional
-        Run every α1 once per seed of the initial disorder and report the ensemble: a drop's γ
-        depends on its start where the liquid is stiff (c0 = 7 m/s: 3 % between seeds against a
-        window error of 0.1–1 %, docs/model.md §4), and only the spread between starts says so.
-        ``None`` (the default): one drop per α1, with the scene's ``seed``.
+        ≥ 2 seeds of the initial disorder: every α1 runs once per seed and the ensemble is reported (a stiff
+        liquid's γ depends on its start by more than the window error, docs/model.md §4).
     **scene_params
-        Parameters of the ``droplet`` scene (``sphlab list droplet``), e.g. ``side``, ``L0``;
-        they override :data:`DROPLET_PRESET`.
+        ``droplet`` parameters; they override :data:`DROPLET_PRESET`.
 
     Returns
     -------
     dict
-        ``alpha1`` (J), ``gamma``, ``gamma_std`` (spread of the samples) and ``gamma_sem`` (error of the
-        mean, block averages) (N/m), ``radius`` (m), ``fit``
-        (``k`` in N/(m·J), ``b`` in N/m, ``r2``), ``L0``, ``h`` (m), ``params``, ``wall_seconds``.
-        With ``seeds``: ``gamma`` and ``radius`` are the means over the seeds and ``fit`` fits those
-        means; ``gamma_sem`` is the error of that mean from the seed-to-seed spread
-        (``gamma_seed_std``/√n); ``gamma_std`` and ``circularity`` are the worst seed's; plus ``seeds``,
-        ``gamma_seeds`` (one row per seed) and ``fit_seeds`` (each seed's own line).
+        ``alpha1`` (J), ``gamma``, ``gamma_std`` (sample spread), ``gamma_sem`` (error of the mean) (N/m),
+        ``radius`` (m), ``fit`` (``k`` N/(m·J), ``b`` N/m, ``r2``), ``L0``, ``h`` (m), ``params``, ``wall_seconds``.
+        With ``seeds``: means over the seeds, ``gamma_sem`` from their spread, the worst seed's ``gamma_std`` and
+        ``circularity``, and ``seeds``, ``gamma_seeds``, ``gamma_seed_std``, ``fit_seeds``.
     """
     alphas = [check_nonnegative("alpha1", a, "J") for a in alphas]
     if len(set(alphas)) < 2:
@@ -164,11 +137,8 @@ def calibrate_surface_tension(alphas, out_dir: str | None = None, plot: bool = T
 
 
 def droplet_protocol(side: float) -> dict:
-    """:data:`DROPLET_PRESET` for a drop of initial side ``side`` (m): damping and window stretched ∝ side.
-
-    A drop breathes with a period ∝ R after its damped relaxation, so a larger
-    drop needs proportionally longer damping to be static in its window
-    (docs/model.md §4: with the unstretched protocol a 45 L0 drop still breathed ±2 %).
+    """:data:`DROPLET_PRESET` for a drop of initial side ``side`` (m), damping and window stretched
+    ∝ side: a drop breathes with a period ∝ R, so a larger one needs longer damping (docs/model.md §4).
     """
     side = check_positive("side", side, "m")
     f = side / DROPLET_PRESET["side"]
@@ -180,25 +150,12 @@ def laplace_consistency(alpha1: float, sides=(1.325e-3, 1.6e-3, 1.9e-3), progres
                         out_dir: str | None = None, plot: bool = True, **scene_params) -> dict:
     """Young–Laplace over several drop sizes: ΔP against 1/R, its slope against the single-drop γ.
 
-    Parameters
-    ----------
-    alpha1 : float
-        Liquid–liquid pair strength (J), >= 0.
-    sides : sequence of float
-        Initial sides (m) of >= 3 drops (circle starts of the same area), each run with
-        :func:`droplet_protocol`. The bulk must lie > 6.5 h below the surface: R ≳ 30 L0.
-    out_dir : str, optional
-        Where to write ``laplace.json`` (with every drop's measurements) and ``laplace.png`` (ΔP against 1/R).
-    **scene_params
-        ``droplet`` parameters (e.g. ``c0``, ``pair_D``, ``eos``); they override the protocol.
-
-    Returns
-    -------
-    dict
-        ``sides``, ``pressure`` (Pa), ``pressure_std`` (Pa, spread over the window), ``pressure_sem`` (Pa, its
-        error of the mean, the drop's ``gamma_sem``/R; the figure's error bars), ``radius`` (m),
-        ``gamma`` (single drops, N/m), the :class:`~sphlab.measure.LaplaceFit` fields ``slope_gamma`` (N/m),
-        ``intercept`` (Pa), ``r2``, ``runs`` and ``wall_seconds``; ``png`` when a figure was written.
+    ``sides`` (m) are the initial sides of ≥ 3 circle-start drops, each run with :func:`droplet_protocol` (the bulk
+    must lie > 6.5 h below the surface: R ≳ 30 L0); ``alpha1`` in J; ``scene_params`` override the protocol;
+    ``out_dir`` gets ``laplace.json`` and ``laplace.png``. Returns ``sides``, ``pressure``, ``pressure_std``,
+    ``pressure_sem`` (Pa), ``radius`` (m), ``gamma`` (single drops, N/m), the
+    :class:`~sphlab.measure.LaplaceFit` fields ``slope_gamma`` (N/m), ``intercept`` (Pa), ``r2``, ``runs``,
+    ``wall_seconds`` (s) and ``png`` when a figure was written.
     """
     from ..measure import laplace_slope
     a = check_nonnegative("alpha1", alpha1, "J")
@@ -230,21 +187,10 @@ def calibrate_contact_angle(alphas2, out_dir: str | None = None, plot: bool = Tr
                             **scene_params) -> dict:
     """θs(α2) from sessile drops (paper Fig. 4b).
 
-    Parameters
-    ----------
-    alphas2 : sequence of float
-        α2 values (J, >= 0), from hydrophobic (small) to hydrophilic (large).
-    out_dir : str, optional
-        Where to write ``contact_angle.json`` and ``contact_angle.png``.
-    **scene_params
-        Parameters of the ``sessile`` scene (``sphlab list sessile``); they override
-        :data:`SESSILE_PRESET`.
-
-    Returns
-    -------
-    dict
-        ``alpha2`` (J), ``theta`` and ``theta_std`` (degrees), ``L0``, ``h`` (m), ``params``,
-        ``monotonic`` (θ decreasing with α2), ``span`` (degrees), ``wall_seconds``.
+    ``alphas2``: ≥ 2 distinct α2 values (J, ≥ 0), hydrophobic (small) to hydrophilic (large); ``scene_params``
+    override :data:`SESSILE_PRESET`; ``out_dir`` gets ``contact_angle.json`` and ``.png``. Returns ``alpha2`` (J),
+    ``theta``, ``theta_std`` (deg), ``base_width`` (m), ``L0``, ``h`` (m), ``params``, ``monotonic`` (θ falling
+    with α2), ``span`` (deg) and ``wall_seconds``.
     """
     alphas2 = [check_nonnegative("alpha2", a, "J") for a in alphas2]
     if len(set(alphas2)) < 2:
@@ -309,11 +255,9 @@ def surface_tension_label(result: dict) -> str:
 
 
 def plot_surface_tension(results, path: str, labels=None) -> str:
-    """γ(α1) of several :func:`calibrate_surface_tension` results on one figure, each with its line (PNG).
-
-    ``results`` are result dicts (or shipped-table entries): ``alpha1`` (J), ``gamma`` (N/m) and
-    ``fit``; ``gamma_sem`` draws error bars where present. ``labels`` default to
-    :func:`surface_tension_label`. Returns ``path``.
+    """γ(α1) of several :func:`calibrate_surface_tension` results (or shipped entries: ``alpha1``
+    J, ``gamma`` N/m, ``fit``, optional ``gamma_sem``) with their lines, as a PNG at ``path``; ``labels`` default to
+    :func:`surface_tension_label`.
     """
     from .._mpl import pyplot
     results = list(results)
@@ -346,10 +290,8 @@ def plot_surface_tension(results, path: str, labels=None) -> str:
 
 
 def read_results(paths, what: str, check, out_dir: str | None) -> list:
-    """Earlier results (JSON files named ``what``) for a ``--compare`` option, read and checked before any run.
-
-    ``check(path, result)`` raises :class:`~sphlab.errors.ParameterError` for a file that is not one; a
-    comparison without ``out_dir`` (``--out``, where its figure goes) is refused too.
+    """Earlier results (JSON files of ``what``) for ``--compare``, read and checked (``check(path,
+    result)`` raises ParameterError) before any run; refused without ``out_dir``, where the figure goes.
     """
     paths = list(paths or ())
     if paths and not out_dir:
@@ -381,145 +323,6 @@ def _check_surface_tension(path: str, r) -> None:
         raise ParameterError(f"--compare: {path!r} is not a surface_tension.json (needs equal-length numeric "
                              "'alpha1' and 'gamma' lists of >= 2 values, a 'fit' with numeric k, b, r2, and "
                              "'params', if any, a mapping)")
-
-
-# --- shipped tables and their inverses --------------------------------------------------------------
-
-def load_table(name: str) -> dict:
-    """A shipped calibration file (``calibration_surface_tension.json`` / ``calibration_contact_angle.json``)."""
-    try:
-        text = resources.files("sphlab").joinpath("data", name).read_text()
-    except FileNotFoundError:
-        raise ParameterError(f"calibration table {name!r} is not shipped with this installation") from None
-    return json.loads(text)
-
-
-#: per quantity: shipped file, scene, calibration preset, swept parameter, measured columns (rounding digits)
-_SHIPPED = {"surface_tension": (SURFACE_TENSION_TABLE, "droplet", DROPLET_PRESET, "alpha1",
-                                {"gamma": 5, "gamma_std": 5, "radius": 10}),
-            "contact_angle": (CONTACT_ANGLE_TABLE, "sessile", SESSILE_PRESET, "alpha2",
-                              {"theta": 3, "theta_std": 3, "base_width": 10})}
-
-
-def shipped_entry(result: dict, command: str) -> dict:
-    """The shipped-table entry (one resolution) of a calibration ``result`` and the ``command`` that made it.
-
-    Measured columns are rounded (γ to 1e-5 N/m, θ to 1e-3 deg); the entry
-    records the scene parameters the runs used, so that
-    ``tests/test_calibrate.py`` can check that ``command`` still reproduces
-    them under the current scene defaults.
-    """
-    try:
-        _, _, _, x, cols = _SHIPPED[result["quantity"]]
-    except KeyError:
-        raise ParameterError(f"result quantity {result.get('quantity')!r} is not a shipped calibration; valid: "
-                             f"{{{', '.join(_SHIPPED)}}}") from None
-    out = {"L0": result["L0"], "h": result["h"], x: [float(a) for a in result[x]]}
-    for c, nd in cols.items():
-        out[c] = [round(float(v), nd) for v in result[c]]
-    if "fit" in result:
-        out["fit"] = {k: round(float(v), 6) for k, v in result["fit"].items()}
-    out.update({"scene": _SHIPPED[result["quantity"]][1], "params": dict(result["params"]), "command": command,
-                "wall_seconds": round(float(result["wall_seconds"]), 1)})
-    return out
-
-
-def ship_table(result: dict, command: str, path: str | None = None) -> str:
-    """Write ``result`` into its shipped calibration file, replacing the entry of the same (L0, h, wetting model,
-    c0 rule): a table of another model or sound-speed rule at that resolution is kept beside it.
-
-    ``path`` defaults to the installed package's ``sphlab/data`` file (an
-    editable install writes into the source tree). Returns the path written.
-    """
-    entry = shipped_entry(result, command)
-    name = _SHIPPED[result["quantity"]][0]
-    if path is None:
-        path = str(resources.files("sphlab").joinpath("data", name))
-    with open(path) as fh:
-        data = json.load(fh)
-    keep = [t for t in data["tables"] if not (math.isclose(t["L0"], entry["L0"], rel_tol=1e-6)
-                                               and math.isclose(t["h"], entry["h"], rel_tol=1e-6)
-                                               and _key_of(t) == _key_of(entry))]
-    data["tables"] = sorted([*keep, entry], key=lambda t: (t["L0"], t["h"], _key_of(t) != ("standard", "fixed"),
-                                                           _key_of(t)))
-    try:
-        with open(path, "w") as fh:
-            json.dump(data, fh, indent=1)
-            fh.write("\n")
-    except OSError as exc:
-        raise ParameterError(f"cannot write the shipped table {path}: {exc}") from None
-    return path
-
-
-def _model_of(table: dict) -> str:
-    """The wetting model a shipped entry was measured with (its recorded ``wetting_model``; ``standard`` if none)."""
-    return table.get("params", {}).get("wetting_model", "standard")
-
-
-def _rule_of(table: dict) -> str:
-    """The droplet's sound-speed rule of a shipped entry (``fixed`` if none is recorded: the sessile tables)."""
-    return table.get("params", {}).get("c0_rule", "fixed")
-
-
-def _key_of(table: dict) -> tuple:
-    """What tells two shipped entries apart besides (L0, h): wetting model and sound-speed rule."""
-    return _model_of(table), _rule_of(table)
-
-
-def _table_for(name: str, L0: float, h: float, model: str = "standard", c0_rule: str = "fixed") -> dict:
-    from ..scenes.wetting_model import C0_RULES, MODELS
-    L0 = check_positive("L0", L0, "m")
-    h = check_positive("h", h, "m")
-    check_choice("model", model, MODELS)
-    check_choice("c0_rule", c0_rule, C0_RULES)
-    data = load_table(name)
-    for t in data["tables"]:
-        if (math.isclose(t["L0"], L0, rel_tol=1e-6) and math.isclose(t["h"], h, rel_tol=1e-6)
-                and _key_of(t) == (model, c0_rule)):
-            return t
-    have = ", ".join(f"(L0={t['L0']:g} m, h={t['h']:g} m, {_model_of(t)}, c0_rule={_rule_of(t)})"
-                     for t in data["tables"])
-    raise ParameterError(f"no calibration for L0 = {L0:g} m, h = {h:g} m, wetting model {model!r}, c0_rule "
-                         f"{c0_rule!r} in {name}; calibrated: {have}. Run `sphlab calibrate` at this resolution.")
-
-
-def _invert(xs, ys, target: float, what: str, unit: str, xname: str) -> float:
-    xs = np.asarray(xs, dtype=float)
-    ys = np.asarray(ys, dtype=float)
-    order = np.argsort(xs)
-    xs, ys = xs[order], ys[order]
-    d = np.diff(ys)
-    if not (np.all(d > 0) or np.all(d < 0)):
-        raise ParameterError(f"the shipped {what} table is not monotonic; cannot invert it")
-    lo, hi = float(ys.min()), float(ys.max())
-    if not lo <= target <= hi:
-        raise ParameterError(f"{what} = {target:g} {unit} is outside the calibrated range [{lo:g}, {hi:g}] {unit} "
-                             f"({xname} in [{xs.min():g}, {xs.max():g}] J); calibrate a wider range first")
-    if d[0] < 0:
-        xs, ys = xs[::-1], ys[::-1]
-    return float(np.interp(target, ys, xs))
-
-
-def alpha1_for_gamma(gamma: float, L0: float = 2.5e-5, h: float = 7.5e-5, model: str = "standard",
-                     c0_rule: str = "fixed") -> float:
-    """The α1 (J) that gives surface tension ``gamma`` (N/m) at resolution (L0, h), from the shipped table.
-
-    ``model`` names the wetting model and ``c0_rule`` the droplet's sound-speed rule the table was
-    measured under (``docs/model.md`` §4, §4g): ``fixed`` (one c0 for every α1; the standard table,
-    which the sessile and capillary scenes' fixed c0 match) or ``cohesion`` (c0 ∝ √α1; the thermal
-    table, linear through the origin). A pair with no shipped table raises, listing those there are.
-    """
-    g = check_real("gamma", gamma, "N/m")
-    t = _table_for(SURFACE_TENSION_TABLE, L0, h, model, c0_rule)
-    return _invert(t["alpha1"], t["gamma"], g, "gamma", "N/m", "alpha1")
-
-
-def alpha2_for_theta(theta: float, L0: float = 2.5e-5, h: float = 7.5e-5, model: str = "standard") -> float:
-    """The α2 (J) that gives the static contact angle ``theta`` (degrees) at (L0, h) under the wetting model
-    ``model``, from the shipped table (0.6 mm² semicircle drops, α1 = 5.42e-4 J)."""
-    th = check_real("theta", theta, "deg")
-    t = _table_for(CONTACT_ANGLE_TABLE, L0, h, model)
-    return _invert(t["alpha2"], t["theta"], th, "theta", "deg", "alpha2")
 
 
 # --- CLI ---------------------------------------------------------------------------------------------
