@@ -22,7 +22,11 @@ under the same protocol (without ``--gamma``: only those). The dimensionless pai
 
     python benchmarks/liquid_levers.py "" "c0=25" "h_factor=4" --stresses 5,20 --gamma --out runs/levers
 
-``--gamma`` with ``--stresses ""`` measures γ only.
+``--gamma`` with ``--stresses ""`` measures γ only. ``--cosine s,h_tm/L0,s_core,r_core/L0`` replaces Eq. 13's
+pair force in the box and the drops by :class:`CoreCosineForce` (tutorial 06's Tartakovsky–Meakin force with a
+repulsive core; the drops then read the mechanical bulk pressure)::
+
+    python benchmarks/liquid_levers.py "" --cosine 5e-4,9,0.05,1.3 --stresses 5 --gamma --sides 1.7e-3
 """
 from __future__ import annotations
 
@@ -40,20 +44,71 @@ from scipy.spatial import cKDTree
 from sphlab.boundaries import Periodic
 from sphlab.studies.calibrate import DROPLET_PRESET
 from sphlab.eos import TaitEOS
-from sphlab.forces import ArtificialViscosity, LaminarViscosity, PressureGradient
-from sphlab.forces.kolmogorov import KolmogorovForcing
+from sphlab.errors import ParameterError
+from sphlab.forces.base import PairForce
 from sphlab.forces.pairwise import PairwiseForce
 from sphlab.kernels import make_kernel
 from sphlab.particles import Particles, jitter
 from sphlab.studies.rheology import is_flowing
-from sphlab.scenes import get_scene, wetting_model as wm
+from sphlab.scenes import get_scene
 from sphlab.scenes.base import Param
 from sphlab.scenes.kolmogorov import Kolmogorov
 from sphlab.solver import DivergenceCheck, Solver
 from sphlab.validation import split_list
 
 
-class DenseKolmogorov(Kolmogorov):
+class CoreCosineForce(PairForce):
+    """Tartakovsky–Meakin cosine pair force with a repulsive core (tutorial 06), between liquid particles.
+
+    ``F_ij = [s cos(1.5π r/h_tm) + s_core max(0, 1 − r/r_core)²] x_ij/r`` for r ≤ h_tm; s, s_core in N/m
+    (2D: per unit depth), h_tm, r_core in m.
+    """
+
+    groups = ("ff",)
+    along = ("x",)
+
+    def __init__(self, s: float, h_tm: float, s_core: float, r_core: float) -> None:
+        self.s, self.h_tm, self.s_core, self.r_core = s, h_tm, s_core, r_core
+
+    def cutoff(self, kernel) -> float:
+        return self.h_tm * (1 + 1e-12)     # pairs at exactly r = h_tm count too
+
+    @staticmethod
+    def pair(m_i, r, s, h_tm, s_core, r_core):
+        core = s_core * np.maximum(0.0, 1.0 - r / r_core) ** 2
+        return (s * np.cos(1.5 * np.pi * r / h_tm) + core) / (r * m_i)
+
+
+def parse_cosine(spec: str) -> tuple[float, float, float, float]:
+    """``"s,h_tm/L0,s_core,r_core/L0"`` (N/m, L0, N/m, L0) as four floats; a ParameterError otherwise."""
+    try:
+        vals = tuple(float(v) for v in split_list(spec))
+    except ValueError:
+        vals = ()
+    if len(vals) != 4 or not all(math.isfinite(v) for v in vals) or vals[0] < 0 or vals[2] < 0 \
+            or vals[1] <= 0 or vals[3] <= 0:
+        raise ParameterError(f"--cosine must be four numbers s,h_tm_over_L0,s_core,r_core_over_L0 (s, s_core >= 0 "
+                             f"N/m; h_tm/L0, r_core/L0 > 0), got {spec!r}")
+    return vals
+
+
+class CosinePair:
+    """Scene mixin: the scene's :class:`PairwiseForce` replaced by a :class:`CoreCosineForce` where
+    ``cosine`` (``(s, h_tm/L0, s_core, r_core/L0)``, set on the instance) is not None."""
+
+    cosine: tuple[float, float, float, float] | None = None
+
+    def forces(self) -> list:
+        out = super().forces()
+        if self.cosine is None:
+            return out
+        s, h_tm, s_core, r_core = self.cosine
+        L0 = self.p.L0
+        return [CoreCosineForce(s, h_tm * L0, s_core, r_core * L0) if isinstance(f, PairwiseForce) else f
+                for f in out]
+
+
+class DenseKolmogorov(CosinePair, Kolmogorov):
     """The ``kolmogorov`` box filled at a density ``density_ratio``·ρ0 (particle mass ρ0 L0² kept).
 
     A pair force whose lattice virial is attractive holds a drop's bulk above ρ0 (the EOS balances it); the
@@ -92,16 +147,14 @@ class DenseKolmogorov(Kolmogorov):
         if p.jitter > 0:
             x = jitter(x, p.jitter * dx, self.rng(), min_gap=p.jitter_gap * dx, boxsize=L)
         fluid = Particles.create(x, mass=p.rho0 * p.L0 ** 2, rho0=p.rho0)
-        forces = [PressureGradient(), ArtificialViscosity(p.av_alpha),
-                  PairwiseForce(p.alpha1, 0.0, **wm.pair_arguments(p, self.h), h=self.h),
-                  KolmogorovForcing(p.stress * self.k / p.rho0, L)]
-        if p.eta > 0:
-            forces.append(LaminarViscosity(p.eta))
-        forces += wm.thermostat_forces(p)
-        return Solver(fluid, kernel, forces, TaitEOS(p.rho0, p.c0, p.chi),
+        return Solver(fluid, kernel, self.with_added_forces(self.forces()), TaitEOS(p.rho0, p.c0, p.chi),
                       boundaries=[Periodic(0, 0.0, L), Periodic(1, 0.0, L)], density="summation",
                       timestep=self.timestep(), checks=DivergenceCheck(rho_ratio=(0.5, 2.0), max_mach=1.0),
                       name=self.name)
+
+
+class CosineDroplet(CosinePair, get_scene("droplet")):
+    """The ``droplet`` scene, its pair force replaceable by :class:`CosinePair`."""
 
 
 BOX = dict(n=24, t_end=4e-3, measure_start=2e-3)
@@ -121,9 +174,13 @@ def strength(p: dict) -> float:
     return q.alpha1 * q.pair_D / (q.rho0 * q.L0 ** 2 * q.c0 ** 2)
 
 
-def rheometer(p: dict, stress: float) -> dict:
-    """One Kolmogorov run of configuration ``p`` at amplitude ``stress`` (Pa), with its ``flows`` verdict."""
+def rheometer(p: dict, stress: float, cosine: tuple | None = None) -> dict:
+    """One Kolmogorov run of configuration ``p`` at amplitude ``stress`` (Pa), with its ``flows`` verdict.
+
+    ``cosine``: :func:`parse_cosine`'s four numbers, to run a :class:`CoreCosineForce` in place of Eq. 13.
+    """
     scene = DenseKolmogorov(**{**BOX, **p, "stress": stress})
+    scene.cosine = cosine
     res = scene.run()
     m = dict(res.measured)
     m["flows"] = is_flowing(m)
@@ -131,17 +188,22 @@ def rheometer(p: dict, stress: float) -> dict:
     return m
 
 
-def droplet_gamma(p: dict, side: float | None = None, extra: dict | None = None) -> dict:
-    """The droplet protocol's γ (N/m), bulk density / ρ0 and pressures (Pa) of configuration ``p``.
+def droplet_gamma(p: dict, side: float | None = None, extra: dict | None = None,
+                  cosine: tuple | None = None) -> dict:
+    """The droplet protocol's γ (N/m), bulk density / ρ0, pressures (Pa) and liquid check of configuration ``p``.
 
     Optionally a circle of another ``side`` (m).
 
     ``extra``: droplet-only parameters (e.g. ``bulk_depth``, in h) that win over the protocol's.
+    ``cosine``: as in :func:`rheometer`; the bulk pressure is then the mechanical one (every pair force's
+    virial: the ``eos`` method reads only Eq. 13's), unless ``extra`` sets ``pressure``.
     """
-    drop = {**DROPLET_PRESET, **{k: v for k, v in p.items() if k in DROPLET_KEYS}, **(extra or {})}
+    drop = {**DROPLET_PRESET, **({"pressure": "mechanical"} if cosine else {}),
+            **{k: v for k, v in p.items() if k in DROPLET_KEYS}, **(extra or {})}
     if side is not None:
         drop["side"] = side
-    scene = get_scene("droplet")(**{k: v for k, v in drop.items() if k != "density_ratio"})
+    scene = CosineDroplet(**{k: v for k, v in drop.items() if k != "density_ratio"})
+    scene.cosine = cosine
     m = scene.run().measured
     solver = scene.solver
     x = solver.particles.x[:solver.n_fluid]
@@ -151,7 +213,13 @@ def droplet_gamma(p: dict, side: float | None = None, extra: dict | None = None)
     nn = cKDTree(inner).query(inner, k=2)[0][:, 1] / scene.p.L0
     return {"gamma": float(m["gamma"]), "bulk_density_ratio": float(m["bulk_density"]) / scene.p.rho0,
             "nn_median_L0": float(np.median(nn)), "nn_min_L0": float(nn.min()),
-            "pressure": float(m["pressure"]), "radius": float(m["radius"])}
+            "pressure": float(m["pressure"]), "radius": float(m["radius"]),
+            "liquid": m.get("liquid"), "paired_share": m.get("paired_share")}
+
+
+def _positive(x) -> float:
+    """``x`` where it is a positive number, NaN otherwise (a box that rings has no shear modulus)."""
+    return x if x is not None and x > 0 else float("nan")
 
 
 def main(argv=None) -> int:
@@ -164,51 +232,69 @@ def main(argv=None) -> int:
                     "the protocol's 1.325e-3 m)")
     ap.add_argument("--drop", default="", help="droplet-only NAME=VALUE assignments for every γ run, comma-separated "
                     "(e.g. bulk_depth=4.9: the bulk read 19.5 L0 deep at h_factor = 4)")
+    ap.add_argument("--cosine", default="", metavar="S,HTM,SCORE,RCORE",
+                    help="replace Eq. 13's pair force in the box and the drops by the cosine force with a repulsive "
+                    "core (CoreCosineForce): strength s (N/m), range h_tm / L0, core strength s_core (N/m), core "
+                    "radius r_core / L0, e.g. 5e-4,9,0.05,1.3; alpha1 and the pair_* parameters then do nothing, "
+                    "and the drops' bulk pressure is the mechanical one")
     ap.add_argument("--out", help="directory for one JSON per configuration")
     args = ap.parse_args(argv)
+    try:
+        cosine = parse_cosine(args.cosine) if args.cosine else None
+    except ParameterError as exc:
+        ap.error(str(exc))
     stresses = [float(s) for s in split_list(args.stresses)] if args.stresses else []
     sides = [float(s) for s in split_list(args.sides)] if args.sides else []
     extra = get_scene("droplet").parse_assignments(split_list(args.drop)) if args.drop else {}
+    force = (f"cosine s = {cosine[0]:g} N/m, h_tm = {cosine[1]:g} L0, s_core = {cosine[2]:g} N/m, "
+             f"r_core = {cosine[3]:g} L0" if cosine else None)
+    if force:
+        print(f"pair force: {force} (Lambda: Eq. 13's, not defined)")
     print(f"{'configuration':36s} {'Lambda':>8s} {'rho/rho0':>8s} {'tau0 (Pa)':>9s} {'flows':>5s} {'U/U_N':>7s} "
-          f"{'eta_app (Pa s)':>14s} {'G_app (Pa)':>10s} {'s':>5s}")
+          f"{'late/early':>10s} {'eta_app (Pa s)':>14s} {'G_app (Pa)':>10s} {'s':>5s}")
     for cfg in args.configs:
         p = parse(cfg)
-        lam = strength(p)
+        lam = float("nan") if cosine else strength(p)
         alpha1 = DenseKolmogorov(**p).p.alpha1
-        row = {"config": cfg, "Lambda": lam, "runs": []}
+        label = cfg or "(standard)"
+        cause = force or f"alpha1 = {alpha1:g} J"
+        row = {"config": cfg, "cosine": args.cosine, "Lambda": lam, "runs": []}
         for s in stresses:
             t0 = time.perf_counter()
-            m = rheometer(p, s)
+            m = rheometer(p, s, cosine)
             row["runs"].append({k: m[k] for k in ("stress", "flows", "U", "U_early", "U_late", "U_over_newtonian",
                                                    "eta_apparent", "G_apparent", "eta_expected", "shear_rate",
                                                    "density_ratio", "p_eos_mean")})
-            eta = m["eta_apparent"]
-            print(f"{cfg or '(standard)':36s} {lam:8.4f} {m['density_ratio']:8.4f} {s:9.3g} "
-                  f"{'yes' if m['flows'] else 'no':>5s} "
-                  f"{m['U_over_newtonian']:7.3f} {eta if eta and eta > 0 else float('nan'):14.4g} "
-                  f"{m['G_apparent'] if m['G_apparent'] and m['G_apparent'] > 0 else float('nan'):10.4g} "
+            late = m["U_late"] / m["U_early"] if m.get("U_early") else float("nan")
+            print(f"{label:36s} {lam:8.4f} {m['density_ratio']:8.4f} {s:9.3g} "
+                  f"{'yes' if m['flows'] else 'no':>5s} {m['U_over_newtonian']:7.3f} {late:10.3f} "
+                  f"{_positive(m['eta_apparent']):14.4g} {_positive(m['G_apparent']):10.4g} "
                   f"{time.perf_counter() - t0:5.0f}", flush=True)
         if args.gamma or sides:
             t0 = time.perf_counter()
             row.update(drop=args.drop)
-            if args.gamma:
-                d = droplet_gamma(p, None, extra)
-                row.update(gamma=d["gamma"], drop_bulk_density_ratio=d["bulk_density_ratio"], radius=d["radius"],
-                           nn_median_L0=d["nn_median_L0"], nn_min_L0=d["nn_min_L0"])
-                print(f"{cfg or '(standard)':36s} gamma(alpha1 = {alpha1:g} J) = {d['gamma']:.4f} N/m "
-                      f"(side 1.325e-3 m, R "
-                      f"{d['radius'] * 1e3:.4f} mm, bulk {d['bulk_density_ratio']:.4f} rho0; nearest neighbour in "
-                      f"the inner half: median {d['nn_median_L0']:.3f} L0, min {d['nn_min_L0']:.3f} L0)", flush=True)
-            row["gamma_sides"] = {str(sd): droplet_gamma(p, sd, extra) for sd in sides}
-            for sd, g in row["gamma_sides"].items():
-                print(f"{cfg or '(standard)':36s} gamma(alpha1 = {alpha1:g} J) = {g['gamma']:.4f} N/m "
-                      f"(side {float(sd):g} m, R "
-                      f"{g['radius'] * 1e3:.4f} mm, bulk {g['bulk_density_ratio']:.4f} rho0, dP = gamma/R = "
-                      f"{g['gamma'] / g['radius']:.1f} Pa)", flush=True)
+            drops = ([None] if args.gamma else []) + sides
+            row["gamma_sides"] = {}
+            for sd in drops:
+                g = droplet_gamma(p, sd, extra, cosine)
+                if sd is None:
+                    row.update(gamma=g["gamma"], drop_bulk_density_ratio=g["bulk_density_ratio"], radius=g["radius"],
+                               nn_median_L0=g["nn_median_L0"], nn_min_L0=g["nn_min_L0"], liquid=g["liquid"],
+                               paired_share=g["paired_share"])
+                else:
+                    row["gamma_sides"][str(sd)] = g
+                paired = "n/a" if g["paired_share"] is None else f"{g['paired_share']:.4f}"
+                print(f"{label:36s} gamma({cause}) = {g['gamma']:.4f} N/m (side "
+                      f"{DROPLET_PRESET['side'] if sd is None else sd:g} m, R {g['radius'] * 1e3:.4f} mm, bulk "
+                      f"{g['bulk_density_ratio']:.4f} rho0, dP = gamma/R = {g['gamma'] / g['radius']:.1f} Pa; liquid "
+                      f"{g['liquid']}, paired share {paired}; nearest neighbour in the inner half: median "
+                      f"{g['nn_median_L0']:.3f} L0, min {g['nn_min_L0']:.3f} L0)", flush=True)
             print(f"{'':36s} [{time.perf_counter() - t0:.0f} s]", flush=True)
         if args.out:
             os.makedirs(args.out, exist_ok=True)
             name = (cfg or "standard").replace(",", "_").replace("=", "-")
+            if cosine:
+                name += "_cosine-" + args.cosine.replace(",", "_")
             with open(os.path.join(args.out, f"{name}.json"), "w") as fh:
                 json.dump(row, fh, indent=1, default=float)
     return 0
