@@ -23,7 +23,8 @@ on two cores):
     python benchmarks/fig6_capillary.py --out runs/fig6r --speeds 2e-4,1e-3,5e-3,2e-2,1e-1,3e-1,7e-1 \
         --ramp 5e-4 --min-samples 40 --seeds 1,2,3 --workers 2
 
-The same with ``--preset coarse_w74`` (the wall lattice at 0.74 L0, α2 = 5.3e-4 J) is the configuration that
+The same with ``--preset coarse_w74`` (the parameter set of the wall lattice at 0.74 L0, α2 = 5.3e-4 J,
+``sphlab.studies.capillary_protocol.PARAMETER_SETS``) is the configuration that
 meets the Fig. 6 criteria (84 cases, 46 min on two cores; docs/dynamic_contact_angle.md).
 """
 from __future__ import annotations
@@ -65,7 +66,7 @@ def main(argv=None) -> int:
     ap.add_argument("--speeds", default="2e-4,1e-3,5e-3,2e-2,1e-1,3e-1", help="substrate speeds (m/s)")
     ap.add_argument("--eta-star", default="0.003,0", help="interfacial viscosities (Pa s)")
     ap.add_argument("--directions", default="advance,recede", help="advance, recede or both")
-    ap.add_argument("--preset", default="coarse")
+    ap.add_argument("--preset", default="coarse", help="a capillary preset or parameter set (coarse_w74, coarse_smooth)")
     ap.add_argument("--max-time", type=float, default=0.06, help="longest moving time per case (s)")
     ap.add_argument("--ramp", type=float, default=0.0,
                     help="substrate acceleration time (s), the scene's `ramp` (0: full speed at once)")
@@ -81,7 +82,7 @@ def main(argv=None) -> int:
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--dask-local", type=int, default=0)
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                    help="scene parameter for every case (repeatable), e.g. --set alpha_av=0.17")
+                    help="scene parameter for every case (repeatable), e.g. --set av_alpha=0.17")
     args = ap.parse_args(argv)
     speeds = [float(s) for s in args.speeds.split(",")]
     stars = [float(s) for s in args.eta_star.split(",")]
@@ -89,7 +90,9 @@ def main(argv=None) -> int:
                 "ramp": "--ramp", "t_end": "--max-time"}
     if args.seeds.strip():
         reserved["seed"] = "--seeds"
-    base = {"preset": args.preset, **get_scene("capillary").parse_assignments(args.set, reserved=reserved)}
+    from sphlab.studies.capillary_protocol import PARAMETER_SETS
+    base = {**PARAMETER_SETS.get(args.preset, {"preset": args.preset}),
+            **get_scene("capillary").parse_assignments(args.set, reserved=reserved)}
     if args.ramp > 0:
         base["ramp"] = args.ramp
     seeds = [int(v) for v in args.seeds.split(",") if v.strip()]

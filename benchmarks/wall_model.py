@@ -37,8 +37,8 @@ def _fs_pairs(solver) -> int:
 
 def _capillary(wall: str, eta_star: float, preset: str, seed: int):
     from sphlab.scenes import get_scene
-    from sphlab.scenes.capillary import PRESETS
-    extra = {"alpha2": PRESETS["coarse_smooth"]["alpha2"]} if wall == "smooth" else {}   # its smooth-wall calibration
+    from sphlab.studies.capillary_protocol import PARAMETER_SETS
+    extra = {"alpha2": PARAMETER_SETS["coarse_smooth"]["alpha2"]} if wall == "smooth" else {}   # its smooth-wall alpha2
     sc = get_scene("capillary")(preset=preset, wall_model=wall, eta_star=eta_star, speed=0.1, seed=seed,
                                 direction="advance", ramp=5e-4, **extra)
     solver = sc.build()

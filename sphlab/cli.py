@@ -162,10 +162,13 @@ def cmd_run(args) -> int:
     from .scenes import get_scene
     cls = get_scene(args.scene)
     _check_run_options(args)
-    if args.resume:
-        scene = _resume_scene(cls, args)
-    else:
-        scene = cls.from_strings(args.set or [])
+
+    def one_line_warning(message, category, filename, lineno, file=None, line=None):
+        print(f"sphlab: warning: {message}", file=sys.stderr)
+
+    with warnings.catch_warnings():          # e.g. a renamed parameter given under its old name
+        warnings.showwarning = one_line_warning
+        scene = _resume_scene(cls, args) if args.resume else cls.from_strings(args.set or [])
     if args.out:
         check_output_dir(args.out)
         for d in (args.out, os.path.join(args.out, "snapshots")):
@@ -173,9 +176,6 @@ def cmd_run(args) -> int:
     if args.resume:
         _check_resume_end(scene, args.out)
     progress = None if args.progress is None else args.progress
-
-    def one_line_warning(message, category, filename, lineno, file=None, line=None):
-        print(f"sphlab: warning: {message}", file=sys.stderr)
 
     deferred: list[int] = []
 

@@ -12,6 +12,7 @@ import pytest
 from sphlab.errors import ParameterError
 from sphlab.measure import smoothed_derivative
 from sphlab.scenes import get_scene
+from sphlab.studies.capillary_protocol import PARAMETER_SETS
 
 TINY = {"preset": "tiny", "relax_time": 0.003, "t_end": 0.003, "sample_dt": 1.5e-4}
 
@@ -259,6 +260,60 @@ def test_collapse_figure_against_each_runs_own_start_fits_the_law_whatever_the_s
     plt.close("all")
 
 
+def _another_value(cls, base: dict, name: str):
+    """A valid value of parameter ``name`` other than the one ``cls(**base)`` has (None if there is none)."""
+    prm = cls.param_table()[name]
+    have = cls(**base).p[name]
+    if prm.choices:
+        cands = [c for c in prm.choices if c != have]
+    elif prm.kind == "bool":
+        cands = [not have]
+    elif prm.kind == "str":
+        cands = ["none" if have != "none" else "auto"]
+    elif prm.kind == "int":
+        cands = [have + 1, have - 1]
+    else:
+        cands = [have * 1.25, have * 0.8, have + 1e-3, have - 1e-3]
+    for v in cands:
+        if v == have:
+            continue
+        try:
+            cls(**{**base, name: v})
+            return v
+        except ParameterError:
+            continue
+    return None
+
+
+def test_start_state_keys_are_derived_from_every_parameter_they_depend_on():
+    """The cached starts' key hashes every parameter declared ``affects="all"`` (relaxed meniscus) or ``"start"``
+    (quasi-static step too): changing any of them changes the key, changing a run-only one (speed, t_end, eta*,
+    the measurement's settings) changes neither, and a run-only parameter leaves the relaxation's particles and
+    forces as they were."""
+    from sphlab.kernels import make_kernel
+    cls = get_scene("capillary")
+    base = {"preset": "tiny", "thermal_speed": 0.1}      # the thermostat on: its rate and range act
+    ref = cls(**base)
+    k = make_kernel("gaussian", ref.p.h_factor * ref.p.L0, 2)
+    ref_x, ref_forces = ref.geometry().x, repr(ref.forces(k, relax=True))
+    seen = set()
+    for name, prm in cls.param_table().items():
+        if name == "preset":                             # a named set: it acts through the values it sets
+            continue
+        value = _another_value(cls, base, name)
+        assert value is not None, name
+        sc = cls(**{**base, name: value})
+        seen.add(prm.affects)
+        relaxed, start = sc.state_key() != ref.state_key(), sc.state_key("start") != ref.state_key("start")
+        assert (relaxed, start) == {"all": (True, True), "start": (False, True), "run": (False, False)}[prm.affects], \
+            (name, value)
+        if prm.affects == "run" and name not in ("kernel", "h_factor"):
+            assert np.array_equal(sc.geometry().x, ref_x) and repr(sc.forces(k, relax=True)) == ref_forces, name
+    assert seen == {"all", "start", "run"}
+    assert cls(**base, t_end=0.01).state_key() == ref.state_key()                    # the run's duration
+    assert cls(**base, L0=8e-5).state_key() != ref.state_key()                       # its resolution
+
+
 def test_av_from_eta_gives_the_liquid_the_bulk_viscosity():
     """alpha = 16 eta/(rho0 h c): the switched AV's shear viscosity rho0 alpha h c/16 is eta (Fig. 13 needs three etas).
 
@@ -270,14 +325,14 @@ def test_av_from_eta_gives_the_liquid_the_bulk_viscosity():
     for eta in (0.013, 0.04, 0.185):
         sc = cls(preset="tiny", av_from_eta=True, eta=eta)
         h = sc.p.h_factor * sc.p.L0
-        assert sc.p.rho0 * sc.alpha_av * h * sc.c0 / 16.0 == pytest.approx(eta, rel=1e-12)
+        assert sc.p.rho0 * sc.av_alpha * h * sc.c0 / 16.0 == pytest.approx(eta, rel=1e-12)
         av = [f for f in sc.forces(make_kernel("gaussian", h, 2)) if isinstance(f, ArtificialViscosity)]
-        assert av[0].alpha == pytest.approx(sc.alpha_av)
+        assert av[0].alpha == pytest.approx(sc.av_alpha)
     # the relaxed start depends on eta only when eta sets the AV
-    assert cls(preset="tiny", eta=0.013)._relax_key() == cls(preset="tiny", eta=0.185)._relax_key()
-    assert (cls(preset="tiny", eta=0.013, av_from_eta=True)._relax_key()
-            != cls(preset="tiny", eta=0.185, av_from_eta=True)._relax_key())
-    assert cls(preset="tiny").alpha_av == 1.0
+    assert cls(preset="tiny", eta=0.013).state_key() == cls(preset="tiny", eta=0.185).state_key()
+    assert (cls(preset="tiny", eta=0.013, av_from_eta=True).state_key()
+            != cls(preset="tiny", eta=0.185, av_from_eta=True).state_key())
+    assert cls(preset="tiny").av_alpha == 1.0
     # the bulk viscosity the liquid has: eta itself with av_from_eta, the AV's rho0 alpha h c/16 without
     assert cls(preset="tiny", av_from_eta=True, eta=0.04).eta_model == pytest.approx(0.04, rel=1e-12)
     sc = cls(preset="tiny")
@@ -887,7 +942,7 @@ def test_smooth_walls_act_only_along_their_normals_and_search_solids_only_for_fv
 
 @pytest.mark.slow
 def test_coarse_smooth_tube_moves_the_angles_only_with_fvis(tmp_path):
-    """The ``coarse_smooth`` preset at 700 mm/s (Ca ≈ 0.11), one start (seed 2): without F_vis both angles stay
+    """The ``coarse_smooth`` parameter set at 700 mm/s (Ca ≈ 0.11), one start (seed 2): without F_vis both angles stay
     within 4° of the static one; Table 1's η* raises the advancing and lowers the receding angle by ≥ 10°
     (fifteenth run: +24.8° / −34.0° for this start, within 0.5° without F_vis). The frictionless quasi-static step
     moves the column rigidly, so the advancing and receding starts coincide. ≈ 1.5 min."""
@@ -895,7 +950,7 @@ def test_coarse_smooth_tube_moves_the_angles_only_with_fvis(tmp_path):
     for direction in ("advance", "recede"):
         for es in (0.0, 0.003):
             # the Fig. 6 case (benchmarks/fig6_capillary.py --min-samples 40): travel / speed + ramp / 2, 40 samples
-            m = get_scene("capillary")(preset="coarse_smooth", seed=2, direction=direction, speed=0.7,
+            m = get_scene("capillary")(**PARAMETER_SETS["coarse_smooth"], seed=2, direction=direction, speed=0.7,
                                        eta_star=es, ramp=5e-4, t_end=1.2e-3 / 0.7 + 2.5e-4,
                                        sample_dt=(1.2e-3 / 0.7 + 2.5e-4) / 40, cache=str(tmp_path)).run().measured
             got[direction, es] = (m["theta"], m["theta_start"])
@@ -907,13 +962,13 @@ def test_coarse_smooth_tube_moves_the_angles_only_with_fvis(tmp_path):
         assert sign * (th - ts) >= 10.0
 
 
-def test_coarse_w74_preset_is_the_coarse_tube_with_its_wall_lattice_at_074_L0():
+def test_coarse_w74_set_is_the_coarse_tube_with_its_wall_lattice_at_074_L0():
     cls = get_scene("capillary")
-    sc = cls(preset="coarse_w74")
+    sc = cls(**PARAMETER_SETS["coarse_w74"])
     assert (sc.p.L0, sc.p.h_factor, sc.p.wall_model, sc.p.wall_spacing, sc.p.alpha2) == \
         (5e-5, 3.0, "particles", 0.74, 5.3e-4)
-    same = cls(preset="coarse", wall_spacing=0.74, alpha2=5.3e-4)          # how the twentieth run set it
-    assert sc._relax_key() == same._relax_key() and sc._relax_key() != cls(preset="coarse")._relax_key()
+    same = cls(preset="coarse", wall_spacing=0.74, alpha2=5.3e-4)          # the documented --set values
+    assert sc.state_key() == same.state_key() and sc.state_key() != cls(preset="coarse").state_key()
     P = sc.geometry()
     from sphlab.scenes.capillary import SUBSTRATE_TAG, WALL_TAG
     walls = P.x[P.fields["tag"] == WALL_TAG]
@@ -932,7 +987,7 @@ def test_coarse_w74_receding_line_slides_where_the_076_lattice_sticks(tmp_path):
     got = {}
     for preset, direction, speed in (("coarse", "recede", 0.02), ("coarse_w74", "recede", 0.02),
                                      ("coarse_w74", "advance", 0.7)):
-        m = get_scene("capillary")(preset=preset, seed=2, direction=direction, speed=speed, eta_star=0.0,
+        m = get_scene("capillary")(**PARAMETER_SETS.get(preset, {"preset": preset}), seed=2, direction=direction, speed=speed, eta_star=0.0,
                                    ramp=5e-4, cache=str(tmp_path)).run().measured
         got[preset, direction] = (m["theta"], m["theta_start"])
     th, ts = got["coarse", "recede"]
@@ -942,12 +997,12 @@ def test_coarse_w74_receding_line_slides_where_the_076_lattice_sticks(tmp_path):
     assert got["coarse_w74", "advance"][1] - ts > 4.0
 
 
-def test_coarse_smooth_preset_is_the_coarse_tube_with_smooth_walls_and_its_alpha2():
+def test_coarse_smooth_set_is_the_coarse_tube_with_smooth_walls_and_its_alpha2():
     cls = get_scene("capillary")
-    sc = cls(preset="coarse_smooth")
+    sc = cls(**PARAMETER_SETS["coarse_smooth"])
     assert (sc.p.L0, sc.p.h_factor, sc.p.wall_model, sc.p.alpha2) == (5e-5, 3.0, "smooth", 6.4e-4)
-    assert cls(preset="coarse_smooth", alpha2=6e-4).p.alpha2 == 6e-4                 # an explicit value wins
     same = cls(preset="coarse", wall_model="smooth", alpha2=6.4e-4)
-    assert sc._relax_key() == same._relax_key()                                    # one cached start for both
-    assert sc._relax_key() != cls(preset="coarse", alpha2=6.4e-4)._relax_key()     # the wall model is in the key
-    assert cls(preset="coarse")._relax_key() == cls(preset="coarse", wall_model="particles")._relax_key()
+    assert sc.state_key() == same.state_key()                                    # one cached start for both
+    assert sc.state_key() != cls(preset="coarse", alpha2=6.4e-4).state_key()     # the wall model is in the key
+    with pytest.raises(ParameterError, match="preset"):                          # a parameter set, not a preset
+        cls(preset="coarse_smooth")

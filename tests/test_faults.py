@@ -488,7 +488,7 @@ def _wait_for(cond, timeout: float):
 
 def test_four_concurrent_sweeps_run_every_case_once_into_one_complete_table(tmp_path):
     out = tmp_path / "S"
-    argv = sphlab_cmd(*SWEEP, "--set", "t_end=0.005", "--alpha", "0.1,0.2,0.3,0.4,0.5", "--out", str(out),
+    argv = sphlab_cmd(*SWEEP, "--set", "t_end=0.005", "--av_alpha", "0.1,0.2,0.3,0.4,0.5", "--out", str(out),
                       "--workers", "1")
     procs = [subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env())
              for _ in range(4)]
@@ -499,11 +499,11 @@ def test_four_concurrent_sweeps_run_every_case_once_into_one_complete_table(tmp_
     ran = [ln.split("]")[1].split(":")[0].strip() for ln in logs.splitlines() if ln.strip().startswith("[")]
     assert len(ran) == 5 and len(set(ran)) == 5, logs       # every case run once, by one of the sweeps
     table = json.loads((out / "results.json").read_text())
-    assert sorted(r["params"]["alpha"] for r in table) == [0.1, 0.2, 0.3, 0.4, 0.5]
+    assert sorted(r["params"]["av_alpha"] for r in table) == [0.1, 0.2, 0.3, 0.4, 0.5]
     assert all(r["status"] == "ok" for r in table)
     assert not glob.glob(str(out / "cases" / "*.lock")) and not glob.glob(str(out / "cases" / ".tmp-*"))
     # a second sweep with another grid into the same directory: the table holds both grids
-    r = subprocess.run(sphlab_cmd(*SWEEP, "--set", "t_end=0.005", "--alpha", "0.7", "--out", str(out),
+    r = subprocess.run(sphlab_cmd(*SWEEP, "--set", "t_end=0.005", "--av_alpha", "0.7", "--out", str(out),
                                   "--workers", "1"), capture_output=True, text=True, env=env(), timeout=120)
     assert r.returncode == 0, r.stderr
     assert len(json.loads((out / "results.json").read_text())) == 6
@@ -512,7 +512,7 @@ def test_four_concurrent_sweeps_run_every_case_once_into_one_complete_table(tmp_
 
 def test_a_claim_of_a_dead_process_is_taken_over_and_a_live_one_is_not(tmp_path):
     from sphlab.studies.sweep import Sweep, case_id
-    sw = Sweep("hydrostatic", [{"alpha": 0.1}], str(tmp_path), base={"L0": 0.04, "t_end": 0.01}, scheduler="serial")
+    sw = Sweep("hydrostatic", [{"av_alpha": 0.1}], str(tmp_path), base={"L0": 0.04, "t_end": 0.01}, scheduler="serial")
     (tmp_path / "cases").mkdir()
     cid = case_id("hydrostatic", sw.full_cases[0])
     dead = subprocess.Popen([sys.executable, "-c", "pass"])
@@ -527,7 +527,7 @@ def test_a_claim_of_a_dead_process_is_taken_over_and_a_live_one_is_not(tmp_path)
 
 def test_a_worker_killed_with_sigkill_is_recorded_and_the_sweep_completes(tmp_path):
     out = tmp_path / "K"
-    p = subprocess.Popen(sphlab_cmd(*SWEEP, "--set", "t_end=0.01", "--alpha", "0.1,0.2,0.3", "--out", str(out),
+    p = subprocess.Popen(sphlab_cmd(*SWEEP, "--set", "t_end=0.01", "--av_alpha", "0.1,0.2,0.3", "--out", str(out),
                                     "--workers", "2"), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                          env=env())
     pids = _wait_for(lambda: _worker_pids(out), 60)
@@ -546,7 +546,7 @@ def test_a_worker_killed_with_sigkill_is_recorded_and_the_sweep_completes(tmp_pa
 
 def test_sigterm_stops_a_sweep_and_leaves_no_process_behind(tmp_path):
     out = tmp_path / "T"
-    p = subprocess.Popen(sphlab_cmd(*SWEEP, "--set", "t_end=5", "--alpha", "0.1,0.2,0.3", "--out", str(out),
+    p = subprocess.Popen(sphlab_cmd(*SWEEP, "--set", "t_end=5", "--av_alpha", "0.1,0.2,0.3", "--out", str(out),
                                     "--workers", "2"), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                          env=env())
     assert _wait_for(lambda: len(_worker_pids(out)) == 2, 60), "the workers did not start"

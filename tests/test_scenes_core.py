@@ -27,7 +27,7 @@ def test_hydrostatic_column_stays_in_balance():
 def test_hydrostatic_column_settles_from_uniform_density():
     """Released from ρ = ρ0 everywhere (p = 0), the column compresses, rings and — with enough
     artificial viscosity (α = 1) to damp its acoustic modes — settles to hydrostatics."""
-    sc = Hydrostatic(L0=0.02, width=0.4, height=0.4, alpha=1.0, t_end=1.0)
+    sc = Hydrostatic(L0=0.02, width=0.4, height=0.4, av_alpha=1.0, t_end=1.0)
     s = sc.build()
     nf = s.n_fluid
     P = s.particles
@@ -150,3 +150,32 @@ def test_set_assignments_are_typed_and_reserved_ones_name_their_option(load_benc
     mod = load_benchmark("meniscus_shape")
     with pytest.raises(ParameterError, match="use --eta-star"):
         mod.main(["--speeds", "0.02", "--set", "eta_star=0.001"])
+
+
+def test_one_name_and_one_unit_per_quantity_across_scenes():
+    """A parameter name means one quantity in every scene: the same SI unit everywhere, and no scene keeps a
+    renamed one (the artificial-viscosity coefficient is ``av_alpha`` in all of them)."""
+    from sphlab.scenes import REGISTRY
+    from sphlab.scenes.base import RENAMED
+    get_scene("hydrostatic")                     # imports every scene module
+    units: dict[str, set] = {}
+    for cls in REGISTRY.values():
+        for name, prm in cls.param_table().items():
+            assert name not in RENAMED, (cls.name, name)
+            units.setdefault(name, set()).add(prm.unit)
+    assert {n: u for n, u in units.items() if len(u) > 1} == {}
+    assert all("av_alpha" in cls.param_table() for cls in REGISTRY.values())
+
+
+def test_a_renamed_parameter_still_works_under_its_old_name():
+    cls = get_scene("hydrostatic")
+    with pytest.warns(FutureWarning, match="'alpha' is renamed 'av_alpha'"):
+        assert cls(alpha=0.3).p.av_alpha == 0.3
+    with pytest.warns(FutureWarning):
+        assert cls.parse_assignments(["alpha=0.4"]) == {"av_alpha": 0.4}
+    with pytest.warns(FutureWarning, match="'alpha_av' is renamed"):
+        assert get_scene("capillary")(alpha_av=0.5).p.av_alpha == 0.5
+    with pytest.raises(ParameterError, match="old and new name"), pytest.warns(FutureWarning):
+        cls(alpha=0.3, av_alpha=0.2)
+    with pytest.raises(ParameterError, match="given twice"), pytest.warns(FutureWarning):
+        cls.parse_assignments(["av_alpha=0.2", "alpha=0.3"])

@@ -11,8 +11,8 @@ BASE = {"L0": 0.04, "t_end": 0.03}
 
 
 def test_grid_and_case_id_stable():
-    cases = grid(alpha=[0.1, 0.2], g=[9.81])
-    assert cases == [{"alpha": 0.1, "g": 9.81}, {"alpha": 0.2, "g": 9.81}]
+    cases = grid(av_alpha=[0.1, 0.2], g=[9.81])
+    assert cases == [{"av_alpha": 0.1, "g": 9.81}, {"av_alpha": 0.2, "g": 9.81}]
     assert case_id("hydrostatic", {"a": 1, "b": 2}) == case_id("hydrostatic", {"b": 2, "a": 1})
     assert case_id("hydrostatic", {"a": 1}) != case_id("hydrostatic", {"a": 2})
 
@@ -31,11 +31,11 @@ def test_failing_case_is_recorded_and_others_finish(tmp_path):
 
 
 def test_rerun_skips_finished_cases(tmp_path):
-    sw = Sweep("hydrostatic", grid(alpha=[0.1, 0.2]), str(tmp_path), base=BASE, scheduler="serial")
+    sw = Sweep("hydrostatic", grid(av_alpha=[0.1, 0.2]), str(tmp_path), base=BASE, scheduler="serial")
     first = sw.run(log=None)
     assert len(sw.finished()) == 2
     mtimes = {f: os.path.getmtime(tmp_path / "cases" / f) for f in os.listdir(tmp_path / "cases")}
-    second = Sweep("hydrostatic", grid(alpha=[0.1, 0.2]), str(tmp_path), base=BASE, scheduler="serial")
+    second = Sweep("hydrostatic", grid(av_alpha=[0.1, 0.2]), str(tmp_path), base=BASE, scheduler="serial")
     assert second.finished().keys() == sw.finished().keys()
     again = second.run(log=None)
     assert [r["id"] for r in again] == [r["id"] for r in first]
@@ -43,8 +43,8 @@ def test_rerun_skips_finished_cases(tmp_path):
 
 
 def test_invalid_case_rejected_before_running(tmp_path):
-    with pytest.raises(ParameterError, match="alpha"):
-        Sweep("hydrostatic", [{"alpha": -1.0}], str(tmp_path))
+    with pytest.raises(ParameterError, match="av_alpha"):
+        Sweep("hydrostatic", [{"av_alpha": -1.0}], str(tmp_path))
 
 
 def _measured(recs):
@@ -53,7 +53,7 @@ def _measured(recs):
 
 def test_processes_and_dask_give_identical_results(tmp_path):
     pytest.importorskip("dask.distributed")
-    cases = grid(alpha=[0.1, 0.3])
+    cases = grid(av_alpha=[0.1, 0.3])
     a = Sweep("hydrostatic", cases, str(tmp_path / "proc"), base=BASE, scheduler="processes", workers=2).run(log=None)
     b = Sweep("hydrostatic", cases, str(tmp_path / "dask"), base=BASE, scheduler="dask-local", workers=2).run(log=None)
     assert all(r["status"] == "ok" for r in a + b)
@@ -62,7 +62,7 @@ def test_processes_and_dask_give_identical_results(tmp_path):
 
 def test_cli_sweep_json(tmp_path, capsys):
     from sphlab.cli import main
-    rc = main(["sweep", "hydrostatic", "--alpha", "0.1,0.2", "--set", "L0=0.04", "--set", "t_end=0.02",
+    rc = main(["sweep", "hydrostatic", "--av_alpha", "0.1,0.2", "--set", "L0=0.04", "--set", "t_end=0.02",
                "--out", str(tmp_path), "--workers", "1", "--json"])
     out = capsys.readouterr().out.strip().splitlines()[-1]
     d = json.loads(out)
@@ -77,10 +77,10 @@ def test_cli_sweep_unknown_parameter(tmp_path, capsys):
 
 
 @pytest.mark.parametrize("argv, said", [
-    (["--grid", "alpha="], "empty list"), (["--alpha", ",,"], "empty list"),
-    (["--alpha", "0.1,0.1"], "given twice"), (["--grid", "alpha=0.1", "--alpha", "0.2"], "swept twice"),
-    (["--alpha", "0.1,0.2", "--set", "alpha=0.3"], "--set alpha"),
-    (["--alpha", "0.1,0.2", "--set", "L0=0.04", "--set", "L0=0.05"], "given twice")])
+    (["--grid", "av_alpha="], "empty list"), (["--av_alpha", ",,"], "empty list"),
+    (["--av_alpha", "0.1,0.1"], "given twice"), (["--grid", "av_alpha=0.1", "--av_alpha", "0.2"], "swept twice"),
+    (["--av_alpha", "0.1,0.2", "--set", "av_alpha=0.3"], "--set av_alpha"),
+    (["--av_alpha", "0.1,0.2", "--set", "L0=0.04", "--set", "L0=0.05"], "given twice")])
 def test_cli_sweep_refuses_empty_repeated_and_conflicting_values_before_running(tmp_path, capsys, argv, said):
     """An empty list ran 0 cases and exited 0, a repeated value queued its case twice, and a parameter given
     twice kept the last silently."""
@@ -92,6 +92,6 @@ def test_cli_sweep_refuses_empty_repeated_and_conflicting_values_before_running(
 
 def test_a_scheduler_that_is_no_address_is_a_clear_error(tmp_path):
     pytest.importorskip("dask.distributed")
-    sw = Sweep("hydrostatic", grid(alpha=[0.1]), str(tmp_path), base=BASE, scheduler="foo")
+    sw = Sweep("hydrostatic", grid(av_alpha=[0.1]), str(tmp_path), base=BASE, scheduler="foo")
     with pytest.raises(ParameterError, match="--scheduler: cannot connect to 'foo'"):
         sw.run()

@@ -71,6 +71,6 @@ def test_capillary_thermostat_option_and_its_relaxed_start_key():
     k = make_kernel("gaussian", hot.p.h_factor * hot.p.L0, 2)
     assert not any(isinstance(f, DPDThermostat) for f in cold.forces(k))
     assert any(isinstance(f, DPDThermostat) for f in hot.forces(k, relax=True))
-    # the thermostat relaxes its own start; cold starts keep the key they had
-    assert cold._relax_key() != hot._relax_key()
-    assert cold._relax_key() == cls(preset="tiny", thermostat_rate=5e4)._relax_key()
+    # the thermostat relaxes its own start; its rate and range do not key a cold start
+    assert cold.state_key() != hot.state_key()
+    assert cold.state_key() == cls(preset="tiny", thermostat_rate=5e4).state_key()

@@ -7,13 +7,13 @@ table.
 """
 from __future__ import annotations
 
-import json
 import math
 import os
 import re
 import time as _time
+import warnings
 from abc import ABC, abstractmethod
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -46,6 +46,12 @@ class Param:
     lo_open: bool = False
     hi_open: bool = False
     choices: tuple | None = None
+    #: what depends on it: "all" (every cached start state), "start" (the start protocol, the run), "run" (the run)
+    affects: str = "all"
+
+    def variant(self, **changes) -> "Param":
+        """This parameter with some fields changed (a scene's own default, range or description)."""
+        return replace(self, **changes)
 
     def range_text(self) -> str:
         if self.choices:
@@ -125,6 +131,20 @@ COMMON_PARAMS = (
     Param("dt_safety", 1.0, "", "safety factor on the adaptive time step", lo=0.0, hi=2.0, lo_open=True),
     Param("seed", 1, "", "seed of the numpy Generator used for initial disorder", kind="int", lo=0),
 )
+
+
+#: renamed parameters (old -> new name): a scene with the new name takes the old one, with a FutureWarning
+RENAMED = {"alpha": "av_alpha", "alpha_av": "av_alpha"}
+
+
+def _renamed(table: dict, name: str) -> str:
+    """``name``, or the new name it was renamed to (with a DeprecationWarning) when the scene has that."""
+    new = RENAMED.get(name)
+    if new is None or name in table or new not in table:
+        return name
+    warnings.warn(f"scene parameter {name!r} is renamed {new!r}; {name!r} will be removed", FutureWarning,
+                  stacklevel=3)
+    return new
 
 
 class Params(dict):
@@ -369,9 +389,15 @@ class Scene(ABC):
     params: tuple = ()
     #: how a person reads the measured quantities (:class:`Quantity`; printed by :meth:`RunResult.report`)
     quantities: tuple = ()
+    #: other names ``sphlab sweep`` takes for a parameter (``--speeds`` for ``speed``; the renamed ones)
+    sweep_aliases: dict = RENAMED
 
     def __init__(self, **overrides) -> None:
         table = self.param_table()
+        renamed = {_renamed(table, k): k for k in overrides}
+        if len(renamed) < len(overrides):
+            raise ParameterError(f"scene {self.name!r}: a parameter given under its old and new name: {sorted(overrides)}")
+        overrides = {new: overrides[old] for new, old in renamed.items()}
         unknown = set(overrides) - set(table)
         if unknown:
             raise ParameterError(f"scene {self.name!r} has no parameter(s) {sorted(unknown)}; "
@@ -436,7 +462,7 @@ class Scene(ABC):
             if not isinstance(a, str) or "=" not in a:
                 raise ParameterError(f"--set expects name=value, got {a!r}")
             k, v = a.split("=", 1)
-            k = k.strip()
+            k = _renamed(table, k.strip())
             if k not in table:
                 raise ParameterError(f"scene {cls.name!r} has no parameter {k!r}; valid: {', '.join(sorted(table))}")
             if k in out:     # the last one winning silently would hide a typo in a long command line

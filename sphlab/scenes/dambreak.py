@@ -22,6 +22,7 @@ from ..kernels import make_kernel
 from ..observers import TimeSeries
 from ..particles import Particles, box
 from ..solver import Solver
+from . import params as P
 from .base import Param, Quantity, Scene, register
 from .hydrostatic import tank_walls
 
@@ -96,16 +97,16 @@ class DamBreak(Scene):
         Param("n_a", 30, "", "particles across the column width (resolution)", kind="int", lo=4, hi=400),
         Param("tank_length", 4.0, "", "tank length / a (the front reaches the far wall at Z = tank_length)",
               lo=1.5, hi=100.0),
-        Param("rho0", 1000.0, "kg/m^3", "reference density", lo=1.0, hi=1e5),
-        Param("g", 9.81, "m/s^2", "gravity (downwards)", lo=0.0, lo_open=True, hi=100.0),
-        Param("c0", 0.0, "m/s", "sound speed; 0 = 10 sqrt(2 g H), H = 2a", lo=0.0, hi=1e4),
-        Param("h_factor", 1.3, "", "smoothing length h / L0", lo=0.5, hi=4.0),
-        Param("alpha", 0.1, "", "artificial viscosity alpha", lo=0.0, hi=10.0),
+        P.RHO0,
+        P.G.variant(default=9.81, lo_open=True),
+        P.C0.variant(default=0.0, doc="sound speed; 0 = 10 sqrt(2 g H), H = 2a", lo_open=False),
+        P.H_FACTOR.variant(default=1.3, doc="smoothing length h / L0", lo=0.5, hi=4.0),
+        P.AV_ALPHA.variant(default=0.1, doc="artificial viscosity alpha"),
         Param("wall_av", True, "", "apply the artificial viscosity against the walls too (false: free slip)",
               kind="bool"),
         Param("T_compare", 2.5, "", "compare with Martin & Moyce for T = t sqrt(2g/a) <= T_compare",
               lo=0.0, lo_open=True),
-        Param("t_end", 0.0, "s", "simulated time; 0 = until T = 3", lo=0.0),
+        P.T_END.variant(default=0.0, doc="simulated time; 0 = until T = 3", lo_open=False),
     )
 
     quantities = (
@@ -149,7 +150,7 @@ class DamBreak(Scene):
         acts on the fluid, not in that extrapolation.
         """
         p = self.p
-        return [PressureGradient(solids=True), ArtificialViscosity(p.alpha, solids=p.wall_av), Gravity([0.0, -p.g])]
+        return [PressureGradient(solids=True), ArtificialViscosity(p.av_alpha, solids=p.wall_av), Gravity([0.0, -p.g])]
 
     def build(self) -> Solver:
         p = self.p

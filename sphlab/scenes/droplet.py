@@ -33,6 +33,7 @@ from ..observers import SampleRecorder
 from ..particles import Particles, jitter, lattice
 from ..solver import DivergenceCheck, Solver
 from . import wetting_model as wm
+from . import params as P
 from .base import Param, Quantity, Scene, register, settling_check
 
 
@@ -149,37 +150,36 @@ class Droplet(Scene):
     name = "droplet"
     description = "2D drop in vacuum relaxing to a circle; surface tension by Young-Laplace (paper Fig. 3)"
     params = (
-        Param("L0", 2.5e-5, "m", "particle spacing", lo=0.0, lo_open=True, hi=1.0),
-        Param("h_factor", 3.0, "", "smoothing length h / L0 (Table 1: 3)", lo=1.0, hi=5.0),
+        P.L0,
+        P.H_FACTOR,
         Param("side", 1.325e-3, "m", "side of the initial square (circle: same area; 1.325 mm: R = 29 L0, the "
               "calibration drop)", lo=0.0, lo_open=True),
         Param("start", "circle", "", "initial shape (square: the paper's Fig. 3a relaxation)", kind="str",
               choices=("square", "circle")),
-        Param("rho0", 1000.0, "kg/m^3", "reference density", lo=1.0, hi=1e5),
-        Param("c0", wm.C0, "m/s", "artificial sound speed (Table 1: 3; see docs/model.md)", lo=0.0, lo_open=True, hi=1e4),
-        Param("chi", 7.0, "", "Tait exponent", lo=1.0, hi=10.0),
+        P.RHO0,
+        P.C0,
+        P.CHI,
         Param("eos", "tait", "", "equation of state: tait (Eq. 5), tait_clamped (Tait with p >= 0: no tension) or "
               "linear (p = c0^2 (rho - rho0)); the levers of docs/model.md §3-4", kind="str",
               choices=("tait", "tait_clamped", "linear")),
-        Param("alpha1", 5.42e-4, "J", "liquid-liquid pair strength (Table 1: 5.42e-4)", lo=0.0),
+        P.ALPHA1,
         *wm.PAIR_PARAMS,
         wm.MODEL_PARAM,
-        Param("av_alpha", 1.0, "", "artificial viscosity alpha (paper: 1)", lo=0.0, hi=10.0),
-        Param("jitter", wm.JITTER, "L0", "initial disorder: uniform displacement up to +-jitter*L0", lo=0.0, hi=0.45),
-        Param("jitter_gap", 0.0, "L0", "smallest start distance of two liquid particles / L0 (0: the plain uniform "
-              "disorder; > 0 re-draws the displacements of closer pairs)", lo=0.0, hi=0.95),
+        P.AV_ALPHA,
+        P.JITTER,
+        P.JITTER_GAP,
         *wm.THERMOSTAT_PARAMS,
         Param("pressure", "auto", "", "bulk pressure for Young-Laplace: eos (EOS + pair virial), mechanical (virial "
               "of every pair force, docs/model.md §6e) or auto (mechanical when the thermostat is on)", kind="str",
               choices=("auto", "eos", "mechanical")),
-        Param("damping", 3.0e4, "1/s", "relaxation damping rate during [damp_start, damp_end]", lo=0.0),
+        P.DAMPING.variant(doc="relaxation damping rate during [damp_start, damp_end]"),
         Param("damp_start", 5.0e-5, "s", "start of the relaxation damping", lo=0.0),
-        Param("damp_end", 5.0e-4, "s", "end of the relaxation damping", lo=0.0),
-        Param("measure_start", 5.5e-4, "s", "start of the averaging window", lo=0.0),
-        Param("sample_every", 10, "", "steps between samples in the window", kind="int", lo=1),
+        P.DAMP_END.variant(default=5.0e-4),
+        P.MEASURE_START.variant(default=5.5e-4),
+        P.SAMPLE_EVERY,
         Param("bulk_depth", 6.5, "h", "bulk = particles deeper than bulk_depth*h below the surface (6.5 at c0 = 12.5 m/s; the "
               "c0 = 20 m/s sets use 8: docs/model.md §4, §6e)", lo=0.0),
-        Param("t_end", 7.5e-4, "s", "simulated time", lo=0.0, lo_open=True),
+        P.T_END.variant(default=7.5e-4),
         *wm.SOUND_SPEED_PARAMS,
     )
 

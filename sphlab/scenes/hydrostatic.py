@@ -9,6 +9,7 @@ from ..forces import ArtificialViscosity, Gravity, PressureGradient
 from ..kernels import make_kernel
 from ..particles import Particles, box, wall_layers
 from ..solver import Solver
+from . import params as P
 from .base import Param, Quantity, Scene, register
 
 
@@ -32,17 +33,16 @@ class Hydrostatic(Scene):
     name = "hydrostatic"
     description = "water column at rest in a tank; checks p = rho g (H - y)"
     params = (
-        Param("L0", 0.01, "m", "particle spacing", lo=0.0, lo_open=True, hi=1.0),
+        P.L0.variant(default=0.01),
         Param("width", 0.2, "m", "tank (and column) width", lo=0.0, lo_open=True),
         Param("height", 0.4, "m", "column height H", lo=0.0, lo_open=True),
-        Param("rho0", 1000.0, "kg/m^3", "reference density", lo=1.0, hi=1e5),
-        Param("g", 9.81, "m/s^2", "gravity (downwards); > 0: the scene checks p = rho g (H - y)", lo=0.0,
-              lo_open=True, hi=100.0),
-        Param("c0", 0.0, "m/s", "sound speed; 0 = 10 sqrt(2 g H)", lo=0.0, hi=1e4),
-        Param("h_factor", 1.3, "", "smoothing length h / L0", lo=0.5, hi=4.0),
-        Param("alpha", 0.1, "", "artificial viscosity alpha", lo=0.0, hi=10.0),
+        P.RHO0,
+        P.G.variant(default=9.81, doc="gravity (downwards); > 0: the scene checks p = rho g (H - y)", lo_open=True),
+        P.C0.variant(default=0.0, doc="sound speed; 0 = 10 sqrt(2 g H)", lo_open=False),
+        P.H_FACTOR.variant(default=1.3, doc="smoothing length h / L0", lo=0.5, hi=4.0),
+        P.AV_ALPHA.variant(default=0.1, doc="artificial viscosity alpha"),
         Param("layers", 3, "", "wall layers", kind="int", lo=1, hi=10),
-        Param("t_end", 0.5, "s", "simulated time", lo=0.0, lo_open=True),
+        P.T_END.variant(default=0.5),
     )
 
     quantities = (
@@ -78,7 +78,7 @@ class Hydrostatic(Scene):
         acts on the fluid, not in that extrapolation.
         """
         p = self.p
-        return [PressureGradient(solids=True), ArtificialViscosity(p.alpha, solids=True), Gravity([0.0, -p.g])]
+        return [PressureGradient(solids=True), ArtificialViscosity(p.av_alpha, solids=True), Gravity([0.0, -p.g])]
 
     def build(self) -> Solver:
         p = self.p

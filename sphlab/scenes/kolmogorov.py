@@ -43,6 +43,7 @@ from ..particles import Particles, jitter, lattice
 from ..solver import DivergenceCheck, Solver
 from ..boundaries import Periodic
 from . import wetting_model as wm
+from . import params as P
 from .base import Param, Quantity, Scene, register, settling_check
 
 
@@ -90,26 +91,25 @@ class Kolmogorov(Scene):
     name = "kolmogorov"
     description = "doubly periodic Kolmogorov flow: viscosity and yield stress of the model's liquid"
     params = (
-        Param("L0", 2.5e-5, "m", "particle spacing", lo=0.0, lo_open=True, hi=1.0),
-        Param("h_factor", 3.0, "", "smoothing length h / L0 (Table 1: 3)", lo=1.0, hi=5.0),
+        P.L0,
+        P.H_FACTOR,
         Param("n", 40, "", "particles per side of the periodic box (box side n L0 = the forcing wavelength)",
               kind="int", lo=8, hi=400),
         Param("stress", 300.0, "Pa", "shear-stress amplitude tau0 = rho0 F / k of the forcing", lo=0.0),
-        Param("rho0", 1000.0, "kg/m^3", "reference density", lo=1.0, hi=1e5),
-        Param("c0", wm.C0, "m/s", "artificial sound speed (Table 1: 3; see docs/model.md)", lo=0.0, lo_open=True, hi=1e4),
-        Param("chi", 7.0, "", "Tait exponent", lo=1.0, hi=10.0),
-        Param("alpha1", 5.42e-4, "J", "liquid-liquid pair strength (Table 1: 5.42e-4; 0 = SPH liquid only)", lo=0.0),
+        P.RHO0,
+        P.C0,
+        P.CHI,
+        P.ALPHA1.variant(doc="liquid-liquid pair strength (Table 1: 5.42e-4; 0 = SPH liquid only)"),
         *wm.PAIR_PARAMS,
         wm.MODEL_PARAM,
-        Param("av_alpha", 1.0, "", "artificial viscosity alpha (paper: 1)", lo=0.0, hi=10.0),
+        P.AV_ALPHA,
         Param("eta", 0.0, "Pa s", "a physical (Morris) viscosity added to the artificial one; 0 = none", lo=0.0),
-        Param("jitter", wm.JITTER, "L0", "initial disorder: uniform displacement up to +-jitter*L0", lo=0.0, hi=0.45),
-        Param("jitter_gap", 0.0, "L0", "smallest start distance of two liquid particles / L0 (0: the plain uniform "
-              "disorder; > 0 re-draws the displacements of closer pairs)", lo=0.0, hi=0.95),
+        P.JITTER,
+        P.JITTER_GAP,
         *wm.THERMOSTAT_PARAMS,
-        Param("measure_start", 2.0e-3, "s", "start of the averaging window", lo=0.0),
-        Param("sample_every", 10, "", "steps between samples of the velocity mode", kind="int", lo=1),
-        Param("t_end", 3.0e-3, "s", "simulated time", lo=0.0, lo_open=True),
+        P.MEASURE_START,
+        P.SAMPLE_EVERY.variant(doc="steps between samples of the velocity mode"),
+        P.T_END.variant(default=3.0e-3),
     )
 
     quantities = (

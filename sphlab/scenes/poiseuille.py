@@ -22,6 +22,7 @@ from ..forces import ArtificialViscosity, Gravity, LaminarViscosity, PressureGra
 from ..kernels import make_kernel
 from ..particles import Particles, box, wall_layers
 from ..solver import Solver
+from . import params as P
 from .base import Param, Quantity, Scene, register
 
 
@@ -105,17 +106,17 @@ class Poiseuille(Scene):
               kind="int", lo=4, hi=400),
         Param("n_along", 12, "", "particles along the periodic x direction", kind="int", lo=2, hi=400),
         Param("nu", 1e-6, "m^2/s", "kinematic viscosity", lo=0.0, lo_open=True),
-        Param("rho0", 1000.0, "kg/m^3", "reference density", lo=1.0, hi=1e5),
+        P.RHO0,
         Param("F", 2e-4, "m/s^2", "body force per unit mass along x", lo=0.0),
-        Param("c0", 0.0, "m/s", "sound speed; 0 = 10 v_max", lo=0.0, hi=1e4),
-        Param("h_factor", 1.3, "", "smoothing length h / L0", lo=0.5, hi=4.0),
-        Param("alpha", 0.0, "", "artificial viscosity alpha (0 = off)", lo=0.0, hi=10.0),
+        P.C0.variant(default=0.0, doc="sound speed; 0 = 10 v_max", lo_open=False),
+        P.H_FACTOR.variant(default=1.3, doc="smoothing length h / L0", lo=0.5, hi=4.0),
+        P.AV_ALPHA.variant(default=0.0, doc="artificial viscosity alpha (0 = off)"),
         Param("visc_eps", 0.01, "", "regularisation eps of the laminar viscosity (r^2 + eps h^2)",
               lo=0.0, lo_open=True, hi=1.0),
         Param("eos", "linear", "", "equation of state", kind="str", choices=("linear", "tait")),
         Param("density", "summation", "", "density model (wall particles take part in either)", kind="str",
               choices=("summation", "continuity")),
-        Param("t_end", 1.0, "s", "simulated time", lo=0.0, lo_open=True),
+        P.T_END,
     )
 
     @property
@@ -165,7 +166,7 @@ class Poiseuille(Scene):
         """Pressure gradient, Morris' laminar viscosity and the artificial one (walls included), the body force F."""
         p = self.p
         return [PressureGradient(solids=True), LaminarViscosity(p.nu * p.rho0, solids=True, eps=p.visc_eps),
-                ArtificialViscosity(p.alpha, solids=True), Gravity([p.F, 0.0])]
+                ArtificialViscosity(p.av_alpha, solids=True), Gravity([p.F, 0.0])]
 
     def build(self) -> Solver:
         p = self.p

@@ -33,6 +33,7 @@ from ..observers import SampleRecorder
 from ..particles import Particles, jitter, lattice, wall_layers
 from ..solver import DivergenceCheck, Solver
 from . import wetting_model as wm
+from . import params as P
 from .base import Param, Quantity, Scene, register, settling_check
 
 
@@ -179,42 +180,38 @@ class Sessile(Scene):
     name = "sessile"
     description = "2D sessile drop on a substrate: static contact angle (paper Fig. 4)"
     params = (
-        Param("L0", 2.5e-5, "m", "liquid particle spacing", lo=0.0, lo_open=True, hi=1.0),
-        Param("h_factor", 3.0, "", "smoothing length h / L0 (Table 1: 3)", lo=1.0, hi=5.0),
+        P.L0.variant(doc="liquid particle spacing"),
+        P.H_FACTOR,
         Param("area", 2.5e-6, "m^2", "drop area (paper: 2.5 mm^2)", lo=0.0, lo_open=True),
         Param("start", "semicircle", "", "initial shape", kind="str", choices=("semicircle", "rectangle")),
         Param("aspect", 2.0, "", "rectangle start: width / height", lo=0.25, hi=8.0),
         Param("substrate_thickness", 1.0e-4, "m", "substrate thickness (paper: 0.1 mm)", lo=0.0, lo_open=True),
         Param("substrate_width", 0.0, "m", "substrate width; 0 = 2.5 x the width of a 30-degree cap", lo=0.0),
-        Param("wall_spacing", wm.WALL_SPACING, "L0", "solid particle spacing in units of L0", lo=0.2, hi=1.0),
-        Param("wall_model", "particles", "", "how the substrate acts on the liquid: 'particles' (pair sums over the "
-              "solid lattice) or 'smooth' (their lateral average, PlanarWall: no corrugation)", kind="str",
-              choices=("particles", "smooth")),
-        Param("rho0", 1000.0, "kg/m^3", "reference density", lo=1.0, hi=1e5),
-        Param("c0", wm.C0, "m/s", "artificial sound speed (Table 1: 3; see docs/model.md)", lo=0.0, lo_open=True, hi=1e4),
-        Param("chi", 7.0, "", "Tait exponent", lo=1.0, hi=10.0),
-        Param("g", 9.8, "m/s^2", "gravity (downwards)", lo=0.0, hi=100.0),
-        Param("alpha1", 5.42e-4, "J", "liquid-liquid pair strength (Table 1: 5.42e-4)", lo=0.0),
-        Param("alpha2", 5.69e-4, "J", "liquid-solid pair strength (Table 1: 5.69e-4)", lo=0.0),
+        P.WALL_SPACING,
+        P.WALL_MODEL,
+        P.RHO0,
+        P.C0,
+        P.CHI,
+        P.G,
+        P.ALPHA1,
+        P.ALPHA2,
         *wm.PAIR_PARAMS,
         wm.MODEL_PARAM,
         Param("wall_density", wm.WALL_DENSITY, "", "solids contribute their mass to the liquid's summation density (Eq. 8)", kind="bool"),
         Param("wall_pressure", wm.WALL_PRESSURE, "", "fluid-solid pairs in the pressure gradient (Eq. 9), solids at p = 0", kind="bool"),
-        Param("mk_factor", wm.KMK, "", "Monaghan-Kajtar strength K = mk_factor c0^2", lo=0.0),
-        Param("mk_range", wm.HMK, "L0", "Monaghan-Kajtar range h_mk in units of L0", lo=0.05, hi=3.0),
-        Param("eta_star", 0.0, "Pa s", "interfacial viscosity (Eq. 19); 0 = off", lo=0.0),
-        Param("av_alpha", 1.0, "", "artificial viscosity alpha (paper: 1)", lo=0.0, hi=10.0),
-        Param("jitter", wm.JITTER, "L0", "initial disorder: uniform displacement up to +-jitter*L0", lo=0.0, hi=0.45),
-        Param("jitter_gap", 0.0, "L0", "smallest start distance of two liquid particles / L0 (0: the plain uniform "
-              "disorder; > 0 re-draws the displacements of closer pairs)", lo=0.0, hi=0.95),
+        P.MK_FACTOR,
+        P.MK_RANGE,
+        P.ETA_STAR,
+        P.AV_ALPHA,
+        P.JITTER,
+        P.JITTER_GAP,
         *wm.THERMOSTAT_PARAMS,
-        Param("damping", 0.0, "1/s", "relaxation damping rate during [0, damp_end]", lo=0.0),
-        Param("damp_end", 0.0, "s", "end of the relaxation damping", lo=0.0),
-        Param("exclude_layers", 3.0, "", "liquid layers next to the wall left out of the fit (paper: 3)", lo=0.0,
-              hi=20.0),
-        Param("measure_start", 6.0e-3, "s", "start of the averaging window", lo=0.0),
-        Param("sample_every", 50, "", "steps between angle samples in the window", kind="int", lo=1),
-        Param("t_end", 8.0e-3, "s", "simulated time", lo=0.0, lo_open=True),
+        P.DAMPING.variant(default=0.0),
+        P.DAMP_END.variant(default=0.0),
+        P.EXCLUDE_LAYERS,
+        P.MEASURE_START.variant(default=6.0e-3),
+        P.SAMPLE_EVERY.variant(default=50, doc="steps between angle samples in the window"),
+        P.T_END.variant(default=8.0e-3),
         # measured (benchmarks/dt_equivalence.py, docs/performance.md): the angles at 1.5x and 2x the
         # controller's step equal those at the paper's 4.15e-7 s within 0.1 of their scatter, and the
         # stress test finds the sessile drop stable up to 3x; 1.5 keeps a 2x margin

@@ -43,6 +43,7 @@ from ..kernels import KERNELS, make_kernel
 from ..particles import Particles, jitter, lattice, wall_layers
 from ..solver import DivergenceCheck, Solver
 from . import wetting_model as wm
+from . import params as P
 from .base import Param, Quantity, Scene, register
 from .sessile import AngleRecorder, assess_angle, check_window
 
@@ -96,38 +97,35 @@ class Sessile3D(Scene):
     description = "3D sessile drop on a substrate: static contact angle by a sphere fit (coarse)"
     params = (
         Param("kernel", "wendland_c2", "", "smoothing kernel (h = h_factor L0)", kind="str", choices=tuple(KERNELS)),
-        Param("L0", L0_DEFAULT, "m", "liquid particle spacing", lo=0.0, lo_open=True, hi=1.0),
-        Param("h_factor", 3.0, "", "smoothing length h / L0 (pair ranges h1, h2 <= 0.5 h)", lo=1.0, hi=4.0),
+        P.L0.variant(default=L0_DEFAULT, doc="liquid particle spacing"),
+        P.H_FACTOR.variant(doc="smoothing length h / L0 (pair ranges h1, h2 <= 0.5 h)", hi=4.0),
         Param("radius", 8 * L0_DEFAULT, "m", "radius of the hemisphere start (the box has its volume)",
               lo=0.0, lo_open=True),
         Param("start", "hemisphere", "", "initial shape", kind="str", choices=("hemisphere", "box")),
         Param("aspect", 2.0, "", "box start: width / height", lo=0.5, hi=6.0),
         Param("substrate_width", 0.0, "m", "substrate side; 0 = 2.6 x radius + 6 L0", lo=0.0),
-        Param("wall_spacing", wm.WALL_SPACING, "L0", "solid particle spacing in units of L0", lo=0.2, hi=1.0),
-        Param("rho0", 1000.0, "kg/m^3", "reference density", lo=1.0, hi=1e5),
-        Param("c0", wm.C0, "m/s", "artificial sound speed (the 2D model's)", lo=0.0, lo_open=True, hi=1e4),
-        Param("chi", 7.0, "", "Tait exponent", lo=1.0, hi=10.0),
-        Param("g", 9.8, "m/s^2", "gravity (along -z)", lo=0.0, hi=100.0),
-        Param("alpha1", ALPHA1_3D, "J", "liquid-liquid pair strength (2D Table 1 value x L0)", lo=0.0),
-        Param("alpha2", 0.45 * ALPHA1_3D, "J", "liquid-solid pair strength", lo=0.0),
-        Param("pair_D", wm.D, "", "attractive coefficient D of Eq. 13", lo=0.0),
-        Param("pair_C_over_D", C_OVER_D_3D, "", "C/D of Eq. 13 (default: zero virial on the cubic lattice)",
-              lo=0.0),
-        Param("pair_k1", wm.K1, "", "h1 / h (<= 0.5)", lo=0.0, lo_open=True, hi=0.5),
-        Param("pair_k2", wm.K2, "", "h2 / h (<= 0.5)", lo=0.0, lo_open=True, hi=0.5),
-        Param("mk_factor", wm.KMK, "", "Monaghan-Kajtar strength K = mk_factor c0^2", lo=0.0),
-        Param("mk_range", wm.HMK, "L0", "Monaghan-Kajtar range h_mk in units of L0", lo=0.05, hi=3.0),
-        Param("av_alpha", 1.0, "", "artificial viscosity alpha (paper: 1)", lo=0.0, hi=10.0),
-        Param("jitter", wm.JITTER, "L0", "initial disorder: uniform displacement up to +-jitter*L0", lo=0.0, hi=0.45),
-        Param("jitter_gap", 0.0, "L0", "smallest start distance of two liquid particles / L0 (0: the plain uniform "
-              "disorder; > 0 re-draws the displacements of closer pairs)", lo=0.0, hi=0.95),
-        Param("damping", 3.0e4, "1/s", "relaxation damping rate during [0, damp_end]", lo=0.0),
-        Param("damp_end", 1.0e-3, "s", "end of the relaxation damping", lo=0.0),
-        Param("exclude_layers", 1.0, "", "liquid layers next to the wall left out of the fit (paper: 3; this 8 L0 "
-              "drop is only 5 L0 tall, see docs/model.md 6b)", lo=0.0),
-        Param("measure_start", 2.0e-3, "s", "start of the averaging window", lo=0.0),
-        Param("sample_every", 50, "", "steps between angle samples in the window", kind="int", lo=1),
-        Param("t_end", 2.5e-3, "s", "simulated time", lo=0.0, lo_open=True),
+        P.WALL_SPACING,
+        P.RHO0,
+        P.C0.variant(doc="artificial sound speed (the 2D model's)"),
+        P.CHI,
+        P.G.variant(doc="gravity (along -z)"),
+        P.ALPHA1.variant(default=ALPHA1_3D, doc="liquid-liquid pair strength (2D Table 1 value x L0)"),
+        P.ALPHA2.variant(default=0.45 * ALPHA1_3D, doc="liquid-solid pair strength"),
+        wm.PAIR_PARAMS[0],
+        wm.PAIR_PARAMS[1].variant(default=C_OVER_D_3D, doc="C/D of Eq. 13 (default: zero virial on the cubic lattice)"),
+        *wm.PAIR_PARAMS[2:],
+        P.MK_FACTOR,
+        P.MK_RANGE,
+        P.AV_ALPHA,
+        P.JITTER,
+        P.JITTER_GAP,
+        P.DAMPING,
+        P.DAMP_END,
+        P.EXCLUDE_LAYERS.variant(default=1.0, doc="liquid layers next to the wall left out of the fit (paper: 3; "
+                                 "this 8 L0 drop is only 5 L0 tall, see docs/model.md 6b)"),
+        P.MEASURE_START,
+        P.SAMPLE_EVERY.variant(default=50, doc="steps between angle samples in the window"),
+        P.T_END.variant(default=2.5e-3),
     )
 
     quantities = (

@@ -94,8 +94,7 @@ EXTREMES: dict[str, tuple] = {
     "eta_star": (0.0, 0.009, 0.05),          # Pa s: interfacial viscosity (paper: 0 .. 0.009)
     "eta": (1e-4, 0.185, 1.0),               # Pa s: bulk viscosity (paper: 0.013 .. 0.185)
     "nu": (1e-8, 1e-2),                      # m^2/s: kinematic viscosity (Poiseuille)
-    "alpha": (0.0, 10.0),                    # artificial viscosity
-    "alpha_av": (0.0, 10.0),
+    "av_alpha": (0.0, 10.0),                 # artificial viscosity
     "speed": (2e-2, 0.1, 0.5),               # m/s: substrate speed (paper: up to 20 mm/s)
     "substrate_speed": (2e-2, 0.1, 0.5),
     "L0": ("fine", "coarse"),                # resolution: preset L0 / 2 and x 2

@@ -1,0 +1,286 @@
+"""The capillary experiment's protocols (paper §3.2): the cached starts and the F_vis force balance.
+
+:class:`Capillary` is the ``capillary`` scene: the tube of :mod:`sphlab.scenes.capillary` (its parameters,
+geometry and forces) run as the dynamic-contact-angle study needs it:
+
+* every run of one tube starts from one relaxed meniscus, computed once and cached as a snapshot named by a hash
+  of every parameter it depends on (:meth:`Capillary.state_key`: the parameters whose ``affects`` is ``"all"``);
+* ``start="quasi_static"`` starts from the static meniscus a slow step of the substrate in the run's direction
+  leaves (cached the same way; its angle is the static advancing/receding angle);
+* Eq. 19's force on each wall is recorded at every sample (:meth:`Capillary.wall_shear`) and its mean set
+  against the unbalanced Young force (:func:`shear_balance`).
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import warnings
+
+import numpy as np
+
+from ..boundaries import MovingWall
+from ..errors import ParameterError
+from ..particles import Particles
+from ..scenes import Param, Quantity, register
+from ..scenes import wetting_model as wm
+from ..scenes.capillary import SUBSTRATE_TAG, CapillaryTube
+from ..solver import Solver
+
+#: further parameter sets of the tube (pass them as parameters: ``Capillary(**PARAMETER_SETS["coarse_w74"])``,
+#: ``--set wall_spacing=0.74 --set alpha2=5.3e-4``); docs/dynamic_contact_angle.md
+PARAMETER_SETS = {
+    # the coarse tube with smooth walls (no lattice corrugation: Eq. 19 is the only tangential wall force) and the
+    # alpha2 that puts their static meniscus at the middle of the paper's hysteresis window (57.7-67.3 deg from
+    # seeds 1-5; paper 59.8 / 69.5): docs/dynamic_contact_angle.md, *Wall models compared*
+    "coarse_smooth": {"preset": "coarse", "wall_model": "smooth", "alpha2": 6.4e-4},
+    # the coarse tube with its wall lattice at 0.74 L0 (the substrate stays at W/32 = 0.75 L0) and an alpha2 for
+    # it: a static hysteresis of 4-8 deg (three starts), and without F_vis a receding dip of at most 2.9 deg where
+    # the 0.76 L0 lattice's line sticks and slips (means 4-6 deg, single starts to 16, at 5-20 mm/s);
+    # docs/dynamic_contact_angle.md, *The Fig. 6 experiment*
+    "coarse_w74": {"preset": "coarse", "wall_spacing": 0.74, "alpha2": 5.3e-4},
+}
+
+#: the construction of the cached states; raised when the geometry or a protocol changes in a way the parameters
+#: do not show, so that no older state is reused
+STATE_VERSION = 2
+
+
+@register
+class Capillary(CapillaryTube):
+    """The capillary tube (paper Fig. 1c, Table 1) with the experiment's cached starts and F_vis diagnostics."""
+
+    params = CapillaryTube.params + (
+        Param("start", "quasi_static", "", "relaxed: every run starts from the one relaxed meniscus; quasi_static: "
+              "from the static meniscus a slow step of the substrate in the run's direction leaves (one per "
+              "direction, cached; its angle is the static advancing/receding angle)", kind="str",
+              choices=("relaxed", "quasi_static"), affects="run"),
+        Param("qs_travel", 4.0, "L0", "substrate travel of the quasi-static step (units of L0)", lo=0.5, hi=8.0,
+              affects="start"),
+        Param("qs_speed", 1.0e-2, "m/s", "substrate speed of the quasi-static step", lo=1e-5, hi=0.1,
+              affects="start"),
+        Param("qs_rest", 0.015, "s", "rest after the quasi-static step (damped over its first half)", lo=0.0, hi=1.0,
+              affects="start"),
+        Param("shear_band", 6.0, "L0", "F_vis diagnostic: the contact-line part is the force on liquid particles "
+              "within this height below the wall's highest wetting particle", lo=0.0, lo_open=True, hi=200.0,
+              affects="run"),
+        Param("cache", "auto", "", "relaxed-state cache directory ('auto': ~/.cache/sphlab; 'none': off)",
+              kind="str", affects="run"),
+    )
+    quantities = CapillaryTube.quantities[:1] + (
+        Quantity("theta_start", "static angle of the start (quasi-static advancing)", "deg", paper=69.53,
+                 source="3.2, quasi-static advancing", when=(("start", "quasi_static"), ("direction", "advance"),
+                                                             ("alpha2", 5.69e-4))),
+        Quantity("theta_start", "static angle of the start (quasi-static receding)", "deg", paper=59.82,
+                 source="3.2, quasi-static receding", when=(("start", "quasi_static"), ("direction", "recede"),
+                                                            ("alpha2", 5.69e-4))),
+    ) + CapillaryTube.quantities[1:] + (
+        Quantity("start", "start state"),
+        Quantity("fvis_wall", "F_vis on the wetted wall (per wall, along the motion)", "N/m"),
+        Quantity("fvis_contact", "F_vis on the contact-line region", "N/m"),
+        Quantity("fvis_drag", "F_vis drag magnitude", "N/m"),
+        Quantity("fvis_slip", "F_vis share against the slip", ""),
+        Quantity("wall_slip", "slip speed of the wall layer / substrate speed", ""),
+        Quantity("young_imbalance", "gamma (cos theta_s - cos theta_d), along the motion", "N/m"),
+    )
+
+    def check(self):
+        super().check()
+        p = self.p
+        if p.cache not in ("auto", "none"):
+            if not p.cache.strip():
+                raise ParameterError("cache must be 'auto', 'none' or a directory, got ''")
+            if os.path.exists(p.cache) and not os.path.isdir(p.cache):
+                raise ParameterError(f"cache must be 'auto', 'none' or a directory; {p.cache!r} is a file")
+
+    # --- cached starts -----------------------------------------------------------
+    def state_key(self, stage: str = "all") -> str:
+        """Hash (12 hex digits) of every parameter a cached start state depends on.
+
+        ``stage="all"``: the relaxed meniscus, i.e. the parameters declared with ``affects="all"``;
+        ``"start"``: the quasi-static start, those and the ``affects="start"`` ones. The artificial viscosity
+        enters as the α the relaxation runs with (``av_from_eta`` derives it from ``eta``), and the thermostat's
+        rate and range only when it is on.
+        """
+        p = self.p
+        stages = ("all",) if stage == "all" else ("all", "start")
+        d = {name: p[name] for name, prm in self.param_table().items() if prm.affects in stages}
+        d["av_alpha"] = self.av_alpha
+        if p.thermal_speed <= 0:
+            for prm in wm.THERMOSTAT_PARAMS:
+                if prm.name != "thermal_speed":
+                    d.pop(prm.name, None)
+        d["version"] = STATE_VERSION
+        return hashlib.sha1(json.dumps(d, sort_keys=True).encode()).hexdigest()[:12]
+
+    def _cache_file(self, name: str) -> str | None:
+        """Path of a cached state file ``name`` (None with ``cache="none"``)."""
+        p = self.p
+        if p.cache == "none":
+            return None
+        base = os.path.expanduser("~/.cache/sphlab/capillary") if p.cache == "auto" else p.cache
+        return os.path.join(base, name)
+
+    def _cached_state(self, name: str, meta: dict, make) -> Particles:
+        """Particles of the cached state file ``name``, or of ``make()`` (a solver that has run), saved there."""
+        from ..errors import SnapshotError
+        from ..io import load_snapshot, save_snapshot
+        path = self._cache_file(name)
+        if path and os.path.isfile(path):
+            try:
+                return load_snapshot(path)[0]
+            except SnapshotError as exc:
+                raise SnapshotError(f"the capillary start cache file {path} is unreadable ({exc}); it is a cache: "
+                                    f"delete it (rm {path}) to have the start recomputed, or run with "
+                                    "--set cache=none") from None
+        solver = make()
+        if path:
+            try:
+                save_snapshot(path, solver, meta={"scene": "capillary", **meta})
+            except OSError as exc:              # the state is computed: use it, uncached, rather than lose it
+                warnings.warn(f"could not cache the capillary start in {path}: {exc}; continuing without the "
+                              f"cache", stacklevel=2)
+        return solver.particles
+
+    def relaxed_state(self) -> Particles:
+        """The static meniscus every run starts from (:meth:`relax`, cached on disk)."""
+        key = self.state_key()
+        return self._cached_state(f"relaxed_{key}.npz", {"relax_key": key}, self.relax)
+
+    def start_state(self) -> Particles:
+        """The state a run starts from: the relaxed meniscus, or (``start="quasi_static"``) the static
+        meniscus after a slow step of the substrate in the run's direction (cached on disk).
+
+        The step moves the substrate by ``qs_travel`` L0 at ``qs_speed`` without
+        the interfacial viscous force (so every η* of a sweep shares it), then
+        rests for ``qs_rest`` (damped over its first half). The contact line
+        has then advanced or receded and pinned: the angle of this state is
+        the static advancing or receding angle (the model's hysteresis).
+        """
+        p = self.p
+        P = self.relaxed_state()
+        if p.start == "relaxed":
+            return P
+        key = self.state_key("start")
+        return self._cached_state(f"static_{p.direction}_{key}.npz", {"start": "quasi_static", "key": key},
+                                  lambda: self._quasi_static_step(P))
+
+    def _quasi_static_step(self, P: Particles) -> Solver:
+        from ..forces.damping import RelaxationDamping
+        p = self.p
+        kernel = self._kernel()
+        t_move = p.qs_travel * p.L0 / p.qs_speed
+        forces = self.forces(kernel, relax=True)
+        if p.qs_rest > 0 and p.relax_damping > 0:
+            forces.append(RelaxationDamping(p.relax_damping, t_move + 0.5 * p.qs_rest, t_start=t_move))
+        solver = self._solver(P, kernel, forces,
+                              [MovingWall(SUBSTRATE_TAG, self._substrate_velocity(p.qs_speed), t_stop=t_move)],
+                              "capillary-quasi-static-step")
+        solver.run(t_end=t_move + p.qs_rest)
+        solver.particles.v[:] = 0.0
+        return solver
+
+    # --- force-balance diagnostics ---------------------------------------------
+    def wall_shear(self, solver) -> dict:
+        """The interfacial viscous force (Eq. 19) on the liquid and the wall layer's slip, per wall, now.
+
+        ``left``/``right``: the force's component along the wall (y, N/m, + = up)
+        summed over every liquid particle of the wall's Eq. 19 pairs (r <= L0);
+        ``left_cl``/``right_cl``: the part on particles within ``shear_band`` L0
+        below the highest of them (the contact-line region); ``left_drag``/
+        ``right_drag``: the sum of the pairs' drag coefficients (N·s/m²) — all
+        zero without F_vis; ``left_slip``/``right_slip``: the contact-area
+        weighted mean of the pairs' relative velocity along the wall (m/s, + = up),
+        measured with and without F_vis (NaN where the evaluation has no such
+        pairs: smooth walls search liquid–solid pairs only for F_vis). Read from the solver's last force
+        evaluation (its pair geometry, the current velocities), so it costs one
+        pair pass per sample, not per step.
+        """
+        out = {k: 0.0 for k in ("left", "right", "left_cl", "right_cl", "left_drag", "right_drag",
+                                "left_slip", "right_slip")}
+        fv = self._eq19(solver)
+        pairs = fv.slip_pairs(solver.ctx) if solver.ctx is not None else None
+        if pairs is None:                 # no wall-layer pairs (e.g. smooth walls at eta* = 0 search none)
+            out["left_slip"] = out["right_slip"] = float("nan")
+            return out
+        i, j, dvt = pairs
+        P = solver.particles
+        coef = fv.drag_coefficients(j, P)
+        w = fv.contact_weights(j, P)
+        nx = P.fields["normal"][j, 0]
+        band = self.p.shear_band * self.p.L0
+        for side, on in (("left", nx > 0.5), ("right", nx < -0.5)):   # the left wall's normal points to +x
+            if not on.any():
+                continue
+            y = P.x[i[on], 1]
+            F = -coef[on] * dvt[on, 1]
+            out[side] = float(F.sum())
+            out[side + "_drag"] = float(coef[on].sum())
+            out[side + "_cl"] = float(F[y >= y.max() - band].sum())
+            out[side + "_slip"] = float(np.sum(w[on] * dvt[on, 1]) / np.sum(w[on]))
+        return out
+
+    def _eq19(self, solver):
+        """This run's Eq. 19 set up on ``solver``'s particles, for :meth:`wall_shear`.
+
+        Built by the scene rather than taken from the solver, which drops an
+        inactive (η* = 0) force before setting it up: the diagnostic reads its pair
+        geometry and contact weights with or without F_vis (with η* = 0 every
+        drag coefficient is 0).
+        """
+        from ..forces.interfacial_viscosity import InterfacialViscosity
+        cached = getattr(self, "_eq19_for", None)
+        if cached is None or cached[0] is not solver:
+            fv = InterfacialViscosity(self.eta_star_applied, self.p.L0)
+            fv.setup(solver.particles, solver.kernel, solver.eos)
+            self._eq19_for = (solver, fv)
+        return self._eq19_for[1]
+
+    def probes(self) -> dict:
+        return {**super().probes(), "wall_shear": self.wall_shear}
+
+    def measure(self, solver) -> dict:
+        out = super().measure(solver)
+        out["start"] = self.p.start
+        if "steady_t" in out:
+            out.update(shear_balance(self._series.data["t"], self._series.data["wall_shear"], out["steady_t"],
+                                     out["theta"], out["theta_start"], self.p.direction, self.p.gamma))
+        return out
+
+
+def shear_balance(t, shear, t_steady, theta, theta_s, direction: str, gamma: float) -> dict:
+    """Mean F_vis per wall over the measured samples, against the unbalanced Young force.
+
+    ``t``, ``shear``: the sample times (s) and :meth:`Capillary.wall_shear` records of a run; ``t_steady``:
+    the times of its steady-window samples; ``theta``, ``theta_s``: its dynamic and start angle (deg);
+    ``direction``: ``"advance"`` or ``"recede"``; ``gamma``: surface tension (N/m).
+
+    ``fvis_wall`` / ``fvis_contact`` (N/m): the mean over both walls and
+    the samples at ``t_steady`` of the along-wall F_vis on the whole wetted
+    wall / on the contact-line region (:meth:`Capillary.wall_shear`), signed along
+    the liquid's motion (negative: it resists). ``young_imbalance`` (N/m):
+    γ (cos θs − cos θd) signed the same way, the net capillary pull a contact
+    line moving at θd ≠ θs exerts; a contact line held back by F_vis alone
+    would have ``young_imbalance + fvis_contact = 0``.
+    """
+    sgn = 1.0 if direction == "advance" else -1.0
+    keep = np.isin(np.asarray(t), np.asarray(t_steady))
+
+    def walls(k):                   # per sample, the mean of both walls
+        return 0.5 * (np.array([r["left" + k] for r in shear], dtype=float)
+                      + np.array([r["right" + k] for r in shear], dtype=float))
+    series = walls("")
+    wall = series[keep] * sgn
+    cl = walls("_cl")[keep] * sgn
+    drag = walls("_drag")[keep]
+    slip = walls("_slip")[keep] * sgn
+    out = {"fvis_wall": float(wall.mean()) if wall.size else None,
+           "fvis_drag": float(drag.mean()) if drag.size else None,
+           "fvis_slip": float(-wall.mean() / drag.mean()) if drag.size and drag.mean() > 0 else 0.0,
+           "wall_slip": float(np.nanmean(slip)) if np.isfinite(slip).any() else None,
+           "fvis_contact": float(cl.mean()) if cl.size else None,
+           "series_fvis_wall": series.tolist()}
+    ok = theta is not None and np.isfinite(theta_s)
+    out["young_imbalance"] = (float(sgn * gamma * (np.cos(np.radians(theta_s)) - np.cos(np.radians(theta))))
+                              if ok else None)
+    return out
