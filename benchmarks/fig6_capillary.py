@@ -66,7 +66,7 @@ def main(argv=None) -> int:
     ap.add_argument("--speeds", default="2e-4,1e-3,5e-3,2e-2,1e-1,3e-1", help="substrate speeds (m/s)")
     ap.add_argument("--eta-star", default="0.003,0", help="interfacial viscosities (Pa s)")
     ap.add_argument("--directions", default="advance,recede", help="advance, recede or both")
-    ap.add_argument("--preset", default="coarse", help="a capillary preset or parameter set (coarse_w74, coarse_smooth)")
+    ap.add_argument("--preset", default="coarse", help="capillary preset or parameter set (e.g. coarse_w74)")
     ap.add_argument("--max-time", type=float, default=0.06, help="longest moving time per case (s)")
     ap.add_argument("--ramp", type=float, default=0.0,
                     help="substrate acceleration time (s), the scene's `ramp` (0: full speed at once)")

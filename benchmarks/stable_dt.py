@@ -64,7 +64,7 @@ def build(cls, params, dt, t_sim):
     from sphlab.scenes.capillary import SUBSTRATE_TAG
     P = scene.geometry()
     k = scene._kernel()
-    forces = scene.forces(k) + [RelaxationDamping(scene.p.relax_damping, 0.5 * t_sim)]
+    forces = scene.forces(k) + [RelaxationDamping(scene.p.damping, 0.5 * t_sim)]
     return Solver(P, k, forces, scene._eos(), boundaries=[MovingWall(SUBSTRATE_TAG, scene.velocity)],
                   density="summation", timestep=scene.timestep(), checks=checks, name="capillary-dt")
 

@@ -175,6 +175,8 @@ def test_a_renamed_parameter_still_works_under_its_old_name():
         assert cls.parse_assignments(["alpha=0.4"]) == {"av_alpha": 0.4}
     with pytest.warns(FutureWarning, match="'alpha_av' is renamed"):
         assert get_scene("capillary")(alpha_av=0.5).p.av_alpha == 0.5
+    with pytest.warns(FutureWarning, match="'relax_damping' is renamed 'damping'"):
+        assert get_scene("capillary")(relax_damping=1e4).p.damping == 1e4
     with pytest.raises(ParameterError, match="old and new name"), pytest.warns(FutureWarning):
         cls(alpha=0.3, av_alpha=0.2)
     with pytest.raises(ParameterError, match="given twice"), pytest.warns(FutureWarning):

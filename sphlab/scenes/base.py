@@ -134,11 +134,11 @@ COMMON_PARAMS = (
 
 
 #: renamed parameters (old -> new name): a scene with the new name takes the old one, with a FutureWarning
-RENAMED = {"alpha": "av_alpha", "alpha_av": "av_alpha"}
+RENAMED = {"alpha": "av_alpha", "alpha_av": "av_alpha", "relax_damping": "damping"}
 
 
 def _renamed(table: dict, name: str) -> str:
-    """``name``, or the new name it was renamed to (with a DeprecationWarning) when the scene has that."""
+    """``name``, or (with a FutureWarning) the new name it was renamed to when the scene has that."""
     new = RENAMED.get(name)
     if new is None or name in table or new not in table:
         return name
@@ -391,13 +391,17 @@ class Scene(ABC):
     quantities: tuple = ()
     #: other names ``sphlab sweep`` takes for a parameter (``--speeds`` for ``speed``; the renamed ones)
     sweep_aliases: dict = RENAMED
+    #: named parameter sets ``(parameter, {name: values}, default name)``: the chosen set's values unless given
+    named_sets: tuple = ()
 
     def __init__(self, **overrides) -> None:
         table = self.param_table()
         renamed = {_renamed(table, k): k for k in overrides}
         if len(renamed) < len(overrides):
-            raise ParameterError(f"scene {self.name!r}: a parameter given under its old and new name: {sorted(overrides)}")
+            raise ParameterError(f"scene {self.name!r}: one parameter under its old and new name {sorted(overrides)}")
         overrides = {new: overrides[old] for new, old in renamed.items()}
+        for param, sets, default in self.named_sets:
+            overrides = with_named_set(type(self), overrides, param, sets, default)
         unknown = set(overrides) - set(table)
         if unknown:
             raise ParameterError(f"scene {self.name!r} has no parameter(s) {sorted(unknown)}; "
@@ -574,12 +578,8 @@ REGISTRY: dict[str, type[Scene]] = {}
 
 
 def with_named_set(scene_cls: type[Scene], overrides: dict, param: str, sets: dict, default: str) -> dict:
-    """``overrides`` completed with the values of the named parameter set ``overrides[param]`` (e.g. a preset).
-
-    Only parameters the scene class has are set, and the user's own values
-    win. An unknown name adds nothing: the scene's ``param`` (a ``Param`` with
-    ``choices``) then rejects it with the valid names.
-    """
+    """``overrides`` completed with the values of the named set ``overrides[param]`` (e.g. a preset) that the scene
+    has; the user's own values win, and an unknown name adds nothing (``param``'s choices then reject it)."""
     name = overrides.get(param, default)
     values = sets.get(name, {}) if isinstance(name, str) else {}
     table = scene_cls.param_table()

@@ -13,9 +13,8 @@ apex and contact-line heights, curvature. After the run the contact-line
 velocity v_t (smoothed derivative), Ca = η v_t / γ and the steady window
 (curvature stops changing) give the (Ca, θ) samples of paper Figs. 6–13.
 
-This module is the tube: its parameters, geometry and forces. The ``capillary`` scene the CLI runs is
-:class:`sphlab.studies.capillary_protocol.Capillary`, this tube with the experiment's protocols (the cached
-relaxed and quasi-static starts, the force-balance diagnostics).
+The ``capillary`` scene is this tube with the experiment's protocols (cached relaxed and quasi-static starts,
+force-balance diagnostics): :class:`sphlab.studies.capillary_protocol.Capillary`.
 """
 from __future__ import annotations
 
@@ -33,7 +32,7 @@ from ..particles import SOLID, Particles, box, jitter, lattice
 from ..solver import Solver
 from . import params as P
 from . import wetting_model as wm
-from .base import RENAMED, Param, Quantity, Scene, with_named_set
+from .base import RENAMED, Param, Quantity, Scene
 
 SUBSTRATE_TAG = 2
 WALL_TAG = 1
@@ -57,6 +56,7 @@ class CapillaryTube(Scene):
     name = "capillary"
     description = "capillary tube, moving substrate: dynamic advancing/receding contact angles"
     sweep_aliases = {**RENAMED, "speeds": "speed", "eta_stars": "eta_star", "directions": "direction"}
+    named_sets = (("preset", PRESETS, "coarse"),)
     params = (
         Param("preset", "coarse", "", "paper: Table 1 exactly; model: L0 = 25 um with the calibrated model; "
               "coarse: 50 um; tiny: 75 um (tests); explicit --set values win", kind="str", choices=tuple(PRESETS),
@@ -105,8 +105,8 @@ class CapillaryTube(Scene):
               lo=0, hi=40),
         P.JITTER,
         Param("relax_time", 0.02, "s", "relaxation of the static meniscus before the substrate moves", lo=0.0, hi=10.0),
-        P.DAMPING.variant(name="relax_damping", doc="velocity damping during the first part of the relaxation",
-                          hi=1e6),
+        P.DAMPING.variant(doc="relaxation damping rate over the first 60 % of relax_time (and the first half of "
+                          "qs_rest)", hi=1e6),
         Param("sample_dt", 2.5e-4, "s", "meniscus sampling interval", lo=1e-7, hi=1.0, affects="run"),
         P.EXCLUDE_LAYERS.variant(doc="liquid layers next to each wall left out of the meniscus fit (paper: 3)",
                                  affects="run"),
@@ -140,9 +140,6 @@ class CapillaryTube(Scene):
         Quantity("theta_left_final", "left-wall angle, last sample", "deg"),
         Quantity("theta_right_final", "right-wall angle, last sample", "deg"),
     )
-
-    def __init__(self, **overrides) -> None:
-        super().__init__(**with_named_set(type(self), overrides, "preset", PRESETS, "coarse"))
 
     def assess(self, solver, measured: dict) -> tuple[bool, list[str]]:
         """Settled when the meniscus reached a steady window (its curvature stops changing, :meth:`measure`)."""
@@ -180,14 +177,9 @@ class CapillaryTube(Scene):
     def eta_star_applied(self) -> float:
         """η* (Pa·s) the interfacial viscous force runs with at this resolution.
 
-        Eq. 19 acts on the first liquid layer, so its friction per unit wall
-        area is ≈ 2η*/L0: with the liquid sliding along the wall it grows as
-        the spacing shrinks. What Eq. 18 keeps independent of L0 is the slip
-        length. With ``similarity`` (and no ``slip_length`` given) ``eta_star``
-        is therefore read as the value at ``L0_ref``: its slip length
-        L_s = L0_ref (η/η* − 1)/2 is applied at this L0, η* = η L0/(L0 + 2 L_s)
-        (≈ η*·L0/L0_ref for L_s ≫ L0). An η* ≥ η has no slip length; it is
-        scaled by L0/L0_ref (the same 2η*/L0).
+        Eq. 19's friction per unit wall area is ≈ 2η*/L0; Eq. 18 keeps the slip length independent of L0. With
+        ``similarity`` (and no ``slip_length``) ``eta_star`` is the value at ``L0_ref``, applied as its slip
+        length L_s = L0_ref (η/η* − 1)/2: η* = η L0/(L0 + 2 L_s). An η* ≥ η (no slip length) scales by L0/L0_ref.
         """
         p = self.p
         es = self.eta_star
@@ -209,14 +201,9 @@ class CapillaryTube(Scene):
 
     @property
     def av_alpha(self) -> float:
-        """Artificial-viscosity α: ``av_alpha``, or the α whose shear viscosity is η with ``av_from_eta``.
-
-        :func:`~sphlab.forces.viscosity.av_alpha_for_viscosity`: α = 16 η/(ρ0 h c)
-        in 2D, the inverse of the switched AV's shear viscosity ρ0 α h c/16,
-        measured by Kolmogorov flow within 4 % (docs/model.md §6d). Monaghan's
-        α h c/8, the viscosity of an AV on every pair, would give the liquid
-        half the intended η.
-        """
+        """Artificial-viscosity α: ``av_alpha``, or with ``av_from_eta`` the α = 16 η/(ρ0 h c) whose shear
+        viscosity (the switched AV's ρ0 α h c/16, docs/model.md §6d) is η
+        (:func:`~sphlab.forces.viscosity.av_alpha_for_viscosity`)."""
         p = self.p
         if p.av_from_eta:
             return av_alpha_for_viscosity(p.eta, p.h_factor * p.L0, self.c0, p.rho0)
@@ -224,12 +211,8 @@ class CapillaryTube(Scene):
 
     @property
     def eta_model(self) -> float:
-        """The bulk shear viscosity the model's liquid has (Pa·s): the artificial viscosity's ρ0 α h c/16.
-
-        :func:`~sphlab.forces.viscosity.av_shear_viscosity`, measured by
-        Kolmogorov flow (docs/model.md §6d). ``Ca`` uses the parameter ``eta``
-        (the paper's definition); with ``av_from_eta`` the two are equal.
-        """
+        """The model liquid's bulk shear viscosity (Pa·s), the AV's ρ0 α h c/16 (docs/model.md §6d); ``Ca`` uses
+        ``eta`` (the paper's definition), equal to it with ``av_from_eta``."""
         p = self.p
         return av_shear_viscosity(self.av_alpha, p.h_factor * p.L0, self.c0, p.rho0)
 
@@ -380,8 +363,8 @@ class CapillaryTube(Scene):
         P = self.geometry()
         kernel = self._kernel()
         forces = self.forces(kernel, relax=True)
-        if p.relax_time > 0 and p.relax_damping > 0:
-            forces.append(RelaxationDamping(p.relax_damping, 0.6 * p.relax_time))
+        if p.relax_time > 0 and p.damping > 0:
+            forces.append(RelaxationDamping(p.damping, 0.6 * p.relax_time))
         solver = self._solver(P, kernel, forces, [], "capillary-relax")
         if p.relax_time > 0:
             solver.run(t_end=p.relax_time)

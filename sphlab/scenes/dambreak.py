@@ -52,42 +52,24 @@ def load_surge_data(name: str = "martin_moyce_1952") -> tuple[np.ndarray, np.nda
 class DamBreak(Scene):
     """Water column (width a, height 2a) collapsing in a tank of length ``tank_length``·a.
 
-    Numerics: Tait EOS (χ = 7) with c0 = 10·sqrt(2 g H), H = 2a; continuity
-    density (fluid–wall pairs included); the symmetric pressure gradient with
-    :class:`~sphlab.boundaries.DummyWall` walls (Adami et al. 2012, wall
-    pressure extrapolated with the hydrostatic term); Monaghan artificial
-    viscosity α on fluid–fluid *and* fluid–wall pairs (the usual WCSPH
-    practice, as in the ``hydrostatic`` scene; the wall shows its own
-    velocity, 0); gravity.
+    Numerics: Tait EOS (χ = 7), c0 = 10·sqrt(2 g H) with H = 2a; continuity density (fluid–wall pairs
+    included); the symmetric pressure gradient with :class:`~sphlab.boundaries.DummyWall` walls (Adami et al.
+    2012); Monaghan artificial viscosity on fluid–fluid and fluid–wall pairs (the wall shows its velocity, 0);
+    gravity. ``n_a`` particles span a (n_a × 2 n_a fluid particles); the default 30 (1 800 fluid + 1 112 wall
+    particles, ≈ 4 300 steps to T = 3) takes ≈ 15 s of one core with numba, ≈ 1–1.5 min with NumPy; the cost
+    grows like n_a³.
 
-    On accuracy (front Z vs Martin & Moyce at T = 0.83, 1.22, 2.0; largest
-    relative error, α = 0.1, all runs ahead of the experiment): with the
-    AV acting on the walls 7.2 % (n_a = 15), 9.1 % (20), 11.6 % (30); with
-    ``wall_av = false`` (free slip) 12.8 % (20), 15.1 % (30). The SPH front
-    converges, with resolution and less dissipation, to a surge ≈ 12–15 %
-    faster than the measured one at T ≈ 1.2, a known offset of inviscid
-    simulations against these experiments (finite release of the column,
-    floor friction, 3D effects); the 10 % agreement at coarse resolution
-    relies on the numerical wall friction of the artificial viscosity.
+    Accuracy (front Z against Martin & Moyce at T = 0.83, 1.22, 2.0, largest relative error, α = 0.1, every
+    run ahead of the experiment): 7.2 % (n_a = 15), 9.1 % (20), 11.6 % (30) with the AV on the walls; 12.8 %
+    (20), 15.1 % (30) with ``wall_av = false``. The front converges to a surge ≈ 12–15 % faster than measured
+    at T ≈ 1.2, the known offset of inviscid simulations against these experiments (finite release, floor
+    friction, 3D effects); the 10 % agreement at coarse resolution rests on the AV's wall friction.
 
-    Resolution: ``n_a`` particles across the column width a (the column holds
-    n_a × 2 n_a fluid particles; walls add ``ceil(support/L0)`` layers). The
-    default, 30 (1 800 fluid + 1 112 wall particles, ≈ 4 300 steps to T = 3),
-    takes ≈ 15 s of one core with the numba backend and ≈ 1–1.5 min with
-    the NumPy reference backend (measured on a shared 2-core machine). The cost grows like n_a³ (particles × steps).
-
-    The surge front ``z`` is the largest x of the fluid particles whose
-    centres lie within 2 L0 of the floor, plus L0/2 (the half-cell each
-    particle fills), so that Z = 1 at t = 0. It is recorded by a
-    :class:`~sphlab.observers.TimeSeries` observer; ``measure`` returns the
-    series (T, Z) and the largest relative error |Z_sph − Z_exp|/Z_exp at the
-    Martin & Moyce points with T ≤ ``T_compare`` (2.5).
-
-    Note: the header of the shipped CSV reads n² = (height/width)²; the usual
-    reading of Martin & Moyce (column height n²·a) and the 2:1 column used
-    with these data elsewhere (Koshizuka & Oka 1996, PySPH's example) give
-    height 2a for n² = 2, the geometry built here (not re-checked against the
-    original paper).
+    The front ``z`` is the largest x of the fluid within 2 L0 of the floor plus L0/2 (Z = 1 at t = 0),
+    recorded by a :class:`~sphlab.observers.TimeSeries`; ``measure`` returns (T, Z) and the largest
+    |Z_sph − Z_exp|/Z_exp at the points with T ≤ ``T_compare``. The shipped CSV's header reads
+    n² = (height/width)²; the usual reading (column height n²·a, the 2:1 column of Koshizuka & Oka 1996 and
+    PySPH's example) gives height 2a for n² = 2, the geometry built here.
     """
 
     name = "dambreak"

@@ -149,6 +149,7 @@ class Droplet(Scene):
 
     name = "droplet"
     description = "2D drop in vacuum relaxing to a circle; surface tension by Young-Laplace (paper Fig. 3)"
+    named_sets = (wm.MODEL_SET,)
     params = (
         P.L0,
         P.H_FACTOR,
@@ -210,9 +211,6 @@ class Droplet(Scene):
         Quantity("window", "measurement window", "s", scale=1e3, shown_unit="ms"),
         Quantity("n_samples", "samples in the window"),
     )
-
-    def __init__(self, **overrides) -> None:
-        super().__init__(**wm.with_model(type(self), overrides))
 
     @property
     def effective(self):

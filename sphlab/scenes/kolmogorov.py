@@ -90,6 +90,7 @@ class Kolmogorov(Scene):
 
     name = "kolmogorov"
     description = "doubly periodic Kolmogorov flow: viscosity and yield stress of the model's liquid"
+    named_sets = (wm.MODEL_SET,)
     params = (
         P.L0,
         P.H_FACTOR,
@@ -135,9 +136,6 @@ class Kolmogorov(Scene):
         Quantity("window", "measurement window", "s", scale=1e3, shown_unit="ms"),
         Quantity("n_samples", "samples in the window"),
     )
-
-    def __init__(self, **overrides) -> None:
-        super().__init__(**wm.with_model(type(self), overrides))
 
     def assess(self, solver, measured: dict) -> tuple[bool, list[str]]:
         """Settled when the mode U over ``[measure_start, t_end]`` has an error of the mean and a drift within

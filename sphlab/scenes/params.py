@@ -37,7 +37,3 @@ EXCLUDE_LAYERS = Param("exclude_layers", 3.0, "L0", "liquid layers next to the w
 MEASURE_START = Param("measure_start", 2.0e-3, "s", "start of the averaging window", lo=0.0)
 SAMPLE_EVERY = Param("sample_every", 10, "", "steps between samples in the averaging window", kind="int", lo=1)
 T_END = Param("t_end", 1.0, "s", "simulated time", lo=0.0, lo_open=True)
-
-#: the wetting model's pair-potential and thermostat parameters (:mod:`.wetting_model`)
-PAIR = wm.PAIR_PARAMS
-THERMOSTAT = wm.THERMOSTAT_PARAMS

@@ -62,40 +62,21 @@ def poiseuille_velocity(y, t: float, L: float, nu: float, F: float, n_terms: int
 class Poiseuille(Scene):
     """Body-force driven flow in a periodic channel between two no-slip plates.
 
-    Set-up (defaults: Morris, Fox & Zhu 1997): plate separation L = 1 mm,
-    ν = 1e-6 m²/s, ρ0 = 1000 kg/m³, F = 2e-4 m/s², hence v_max = F L²/(8ν)
-    = 2.5e-5 m/s and Re = v_max L/ν = 0.025. ``n_across`` (≥ 20) fluid rows
-    fill the gap; the channel is ``n_along`` particles long and periodic in x.
-    Each plate is a block of :class:`~sphlab.boundaries.DummyWall` particles
-    (Adami et al. 2012) thick enough to cover the kernel support; viscous
-    forces see their no-slip ghost velocity ``u_w = 2 v_w − ṽ_f``.
+    Defaults (Morris, Fox & Zhu 1997): L = 1 mm, ν = 1e-6 m²/s, ρ0 = 1000 kg/m³, F = 2e-4 m/s², hence
+    v_max = F L²/(8ν) = 2.5e-5 m/s and Re = 0.025. ``n_across`` (≥ 20) fluid rows fill the gap, ``n_along``
+    particles the periodic length; each plate is a :class:`~sphlab.boundaries.DummyWall` block (Adami et al.
+    2012) covering the kernel support, whose no-slip ghost velocity ``u_w = 2 v_w − ṽ_f`` the viscosity sees.
 
-    Numerics: Morris' laminar viscosity, the symmetric pressure gradient,
-    a linear EOS ``p = c0² (ρ − ρ0)`` with c0 = 10 v_max (Mach 0.1, density
-    variations ≲ 1 %), and **summation density including the wall particles'
-    mass** by default. In this flow the rows slide over each other but keep
-    their y, so Σ_j m_j W_ij over the fluid + wall lattice stays at ρ0 up to
-    the Gaussian's truncation deficit (e^-9 ≈ 1.2e-4) and cannot drift.
-    Measured at the defaults (t = 1 s): summation L2 error 0.83 % of v_max,
-    continuity 0.86 %; summation also ran ≈ 20 % faster (the leapfrog needs
-    an extra density-rate pass with continuity). Summation is the more
-    accurate and cheaper choice here; both are selectable with ``density``.
+    Numerics: Morris' laminar viscosity, the symmetric pressure gradient, a linear EOS with c0 = 10 v_max
+    (Mach 0.1) and by default summation density including the walls' mass (the rows slide but keep their y,
+    so it stays at ρ0 up to the Gaussian's truncation, e^-9). At the defaults (t = 1 s) the L2 error is 0.83 %
+    of v_max with summation, 0.86 % with continuity (≈ 20 % slower: an extra density-rate pass). The ≈ 1 %
+    excess of the centre-line velocity is the regularisation ε of ``r² + ε h²``, which lowers the effective
+    viscosity by ε (Gaussian; ``visc_eps = 1e-3``: v_max 0.35 % high, L2 error 0.31 %).
 
-    The remaining ≈ 1 % excess of the centre-line velocity is the
-    regularisation ε of Morris' viscosity, ``r² + ε h²`` in the denominator:
-    it lowers the effective viscosity by ε·∫w′dq/∫q²w′dq = ε (Gaussian),
-    i.e. 1 % at the default ε = 0.01 (``visc_eps = 1e-3`` gives v_max 0.35 %
-    high and an L2 error of 0.31 %).
-
-    The time step is bound by the viscous limit 0.125 h²/ν, so the number of
-    steps to steady state, ≈ (L²/ν) / (0.125 h²/ν) = 8 (L/h)², depends only on
-    the resolution, not on ν or F: the defaults are kept at Morris' values.
-    The default ``t_end = 1 s = L²/ν`` leaves a transient of
-    (32/π³) exp(−π²) ≈ 5e-5 v_max: steady state.
-
-    ``measure`` reports the L2 error of v_x(y) against the analytic series at
-    the final time, relative to v_max, and the measured/expected centre-line
-    velocity.
+    The viscous limit 0.125 h²/ν sets ≈ 8 (L/h)² steps to steady state, whatever ν or F; ``t_end = L²/ν``
+    leaves a transient of (32/π³) exp(−π²) ≈ 5e-5 v_max. ``measure`` reports the L2 error of v_x(y) against
+    the analytic series, relative to v_max, and the measured/expected centre-line velocity.
     """
 
     name = "poiseuille"

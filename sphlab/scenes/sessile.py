@@ -179,6 +179,7 @@ class Sessile(Scene):
 
     name = "sessile"
     description = "2D sessile drop on a substrate: static contact angle (paper Fig. 4)"
+    named_sets = (wm.MODEL_SET,)
     params = (
         P.L0.variant(doc="liquid particle spacing"),
         P.H_FACTOR,
@@ -240,9 +241,6 @@ class Sessile(Scene):
         Quantity("n_samples", "angle samples in the window"),
         Quantity("error", "why no angle was measured"),
     )
-
-    def __init__(self, **overrides) -> None:
-        super().__init__(**wm.with_model(type(self), overrides))
 
     def assess(self, solver, measured: dict) -> tuple[bool, list[str]]:
         """Settled when the angle samples of the window have an error of the mean and a drift within 1 deg;

@@ -7,7 +7,7 @@ the sessile drop's θ calibrate the same model the capillary tube runs.
 """
 from __future__ import annotations
 
-from .base import Param, with_named_set
+from .base import Param
 
 #: pair potential shape (un-normalised cubic spline, w(0) = 1): h1 = K1·h, h2 = K2·h
 C_OVER_D = 2.8
@@ -33,21 +33,15 @@ WALL_PRESSURE = False
 MODELS = {
     # the model of the shipped calibration tables, the CI-sized drops and the capillary tube (the constants above)
     "standard": {},
-    # a more fluid liquid (c0 = 20 m/s, a weaker pair force) on a denser, smooth wall
-    # (PlanarWall; 0.52 L0 is the densest that leaves no wetting film): the contact lines of the paper-size
-    # (2.5 mm²) sessile drop advance and recede (73.3° advanced, 53.1° receded), where the standard model
-    # pins them (docs/model.md §6c). Experimental: a thin flat layer of this liquid (≲ 11 L0) spreads over any
-    # wall tried (0.52-0.60 L0)
-    # Its γ(5.42e-4 J) is 0.253 N/m: at c0 = 20 m/s the summation-density surface's pressure ripple reaches deeper,
-    # and the Young–Laplace bulk must lie 8 h below the surface (6.5 h read 0.276, docs/model.md §6e)
+    # a more fluid liquid (c0 = 20 m/s, weaker pair force) on a denser smooth wall (0.52 L0, the densest without a
+    # wetting film): the paper-size sessile drop's lines advance (73.3°) and recede (53.1°) where the standard model
+    # pins them (docs/model.md §6c); experimental: a thin layer (≲ 11 L0) spreads; γ(5.42e-4 J) = 0.253 N/m with the
+    # Young–Laplace bulk 8 h deep (docs/model.md §6e)
     "fluid": {"c0": 20.0, "pair_D": 0.0025, "wall_spacing": 0.52, "wall_model": "smooth", "bulk_depth": 8.0},
-    # the fluid liquid at a temperature (DPD thermostat, thermal speed 0.5 m/s; not the paper's model), its pair force
-    # at D = 0.0026 for γ(5.42e-4 J) = 0.28 N/m by the mechanical pressure of a bulk 8 h deep (read as the forces were
-    # exerted; 0.277-0.286 N/m on drops of R = 35-71 L0, Young-Laplace consistent: docs/model.md §6f), on the smooth
-    # wall at 0.51 L0: the paper-size sessile drop is not pinned and lands at 66° from a semicircle and from an 8:1
-    # layer (docs/model.md §6e, §6f). With the droplet's c0_rule=cohesion its γ(α1) is linear, and it meets every
-    # criterion of the wetting calibration (docs/model.md §4g); not the paper's model (a thermostat, c0 = 20 m/s, a
-    # smooth wall), ≈ 2.5× the run time of the others, thermal noise in every sample
+    # the fluid liquid at a temperature (DPD thermostat, 0.5 m/s; not the paper's model), D = 0.0026 for
+    # γ(5.42e-4 J) = 0.28 N/m (mechanical pressure, bulk 8 h deep; docs/model.md §6f), smooth wall at 0.51 L0: the
+    # paper-size drop is not pinned and lands at 66° from a semicircle and an 8:1 layer (§6e, §6f); with
+    # c0_rule=cohesion it meets every criterion of the wetting calibration (§4g); ≈ 2.5× the run time, thermal noise
     "thermal": {"c0": 20.0, "pair_D": 0.0026, "wall_spacing": 0.51, "wall_model": "smooth", "thermal_speed": 0.5,
                 "bulk_depth": 8.0},
 }
@@ -59,12 +53,8 @@ MODEL_PARAM = Param("wetting_model", "standard", "", "named wetting-model parame
                     kind="str", choices=tuple(MODELS))
 
 
-def with_model(scene_cls, overrides: dict) -> dict:
-    """``overrides`` completed with the values of the wetting model it names (``wetting_model``).
-
-    Only parameters the scene class has are set; the user's own values win.
-    """
-    return with_named_set(scene_cls, overrides, "wetting_model", MODELS, "standard")
+#: the wetting model as a scene's named parameter set (``Scene.named_sets``)
+MODEL_SET = ("wetting_model", MODELS, "standard")
 
 
 def defaults(L0: float, h: float, c0: float) -> dict:

@@ -1,14 +1,9 @@
-"""The capillary experiment's protocols (paper §3.2): the cached starts and the F_vis force balance.
+"""The capillary experiment's protocols (paper §3.2): cached starts and the F_vis force balance.
 
-:class:`Capillary` is the ``capillary`` scene: the tube of :mod:`sphlab.scenes.capillary` (its parameters,
-geometry and forces) run as the dynamic-contact-angle study needs it:
-
-* every run of one tube starts from one relaxed meniscus, computed once and cached as a snapshot named by a hash
-  of every parameter it depends on (:meth:`Capillary.state_key`: the parameters whose ``affects`` is ``"all"``);
-* ``start="quasi_static"`` starts from the static meniscus a slow step of the substrate in the run's direction
-  leaves (cached the same way; its angle is the static advancing/receding angle);
-* Eq. 19's force on each wall is recorded at every sample (:meth:`Capillary.wall_shear`) and its mean set
-  against the unbalanced Young force (:func:`shear_balance`).
+:class:`Capillary`, the ``capillary`` scene, is the tube of :mod:`sphlab.scenes.capillary` started from a cached
+relaxed meniscus or quasi-static step (:meth:`Capillary.state_key` hashes the parameters they depend on), with
+Eq. 19's force on each wall recorded (:meth:`Capillary.wall_shear`) and set against the unbalanced Young force
+(:func:`shear_balance`).
 """
 from __future__ import annotations
 
@@ -30,19 +25,15 @@ from ..solver import Solver
 #: further parameter sets of the tube (pass them as parameters: ``Capillary(**PARAMETER_SETS["coarse_w74"])``,
 #: ``--set wall_spacing=0.74 --set alpha2=5.3e-4``); docs/dynamic_contact_angle.md
 PARAMETER_SETS = {
-    # the coarse tube with smooth walls (no lattice corrugation: Eq. 19 is the only tangential wall force) and the
-    # alpha2 that puts their static meniscus at the middle of the paper's hysteresis window (57.7-67.3 deg from
-    # seeds 1-5; paper 59.8 / 69.5): docs/dynamic_contact_angle.md, *Wall models compared*
+    # smooth walls (Eq. 19 the only tangential wall force), alpha2 for a static meniscus amid the paper's hysteresis
+    # window (57.7-67.3 deg from seeds 1-5; paper 59.8 / 69.5): docs/dynamic_contact_angle.md, *Wall models compared*
     "coarse_smooth": {"preset": "coarse", "wall_model": "smooth", "alpha2": 6.4e-4},
-    # the coarse tube with its wall lattice at 0.74 L0 (the substrate stays at W/32 = 0.75 L0) and an alpha2 for
-    # it: a static hysteresis of 4-8 deg (three starts), and without F_vis a receding dip of at most 2.9 deg where
-    # the 0.76 L0 lattice's line sticks and slips (means 4-6 deg, single starts to 16, at 5-20 mm/s);
-    # docs/dynamic_contact_angle.md, *The Fig. 6 experiment*
+    # the wall lattice at 0.74 L0 (substrate at W/32 = 0.75 L0) and its alpha2: a static hysteresis of 4-8 deg and
+    # without F_vis a receding dip <= 2.9 deg where 0.76 L0 sticks and slips (docs/dynamic_contact_angle.md, Fig. 6)
     "coarse_w74": {"preset": "coarse", "wall_spacing": 0.74, "alpha2": 5.3e-4},
 }
 
-#: the construction of the cached states; raised when the geometry or a protocol changes in a way the parameters
-#: do not show, so that no older state is reused
+#: raised when the geometry or a protocol changes in a way the parameters do not show (no older state is reused)
 STATE_VERSION = 2
 
 
@@ -171,8 +162,8 @@ class Capillary(CapillaryTube):
         kernel = self._kernel()
         t_move = p.qs_travel * p.L0 / p.qs_speed
         forces = self.forces(kernel, relax=True)
-        if p.qs_rest > 0 and p.relax_damping > 0:
-            forces.append(RelaxationDamping(p.relax_damping, t_move + 0.5 * p.qs_rest, t_start=t_move))
+        if p.qs_rest > 0 and p.damping > 0:
+            forces.append(RelaxationDamping(p.damping, t_move + 0.5 * p.qs_rest, t_start=t_move))
         solver = self._solver(P, kernel, forces,
                               [MovingWall(SUBSTRATE_TAG, self._substrate_velocity(p.qs_speed), t_stop=t_move)],
                               "capillary-quasi-static-step")
@@ -184,17 +175,11 @@ class Capillary(CapillaryTube):
     def wall_shear(self, solver) -> dict:
         """The interfacial viscous force (Eq. 19) on the liquid and the wall layer's slip, per wall, now.
 
-        ``left``/``right``: the force's component along the wall (y, N/m, + = up)
-        summed over every liquid particle of the wall's Eq. 19 pairs (r <= L0);
-        ``left_cl``/``right_cl``: the part on particles within ``shear_band`` L0
-        below the highest of them (the contact-line region); ``left_drag``/
-        ``right_drag``: the sum of the pairs' drag coefficients (N·s/m²) — all
-        zero without F_vis; ``left_slip``/``right_slip``: the contact-area
-        weighted mean of the pairs' relative velocity along the wall (m/s, + = up),
-        measured with and without F_vis (NaN where the evaluation has no such
-        pairs: smooth walls search liquid–solid pairs only for F_vis). Read from the solver's last force
-        evaluation (its pair geometry, the current velocities), so it costs one
-        pair pass per sample, not per step.
+        ``left``/``right``: its along-wall component (N/m, + = up) summed over the liquid of the wall's Eq. 19
+        pairs (r <= L0); ``*_cl``: the part within ``shear_band`` L0 below the highest of them (the contact-line
+        region); ``*_drag``: the pairs' summed drag coefficients (N·s/m², 0 without F_vis); ``*_slip``: their
+        contact-weighted relative velocity along the wall (m/s; NaN without such pairs: smooth walls search them
+        only for F_vis). Read from the solver's last pair geometry: one pair pass per sample, not per step.
         """
         out = {k: 0.0 for k in ("left", "right", "left_cl", "right_cl", "left_drag", "right_drag",
                                 "left_slip", "right_slip")}
@@ -221,13 +206,8 @@ class Capillary(CapillaryTube):
         return out
 
     def _eq19(self, solver):
-        """This run's Eq. 19 set up on ``solver``'s particles, for :meth:`wall_shear`.
-
-        Built by the scene rather than taken from the solver, which drops an
-        inactive (η* = 0) force before setting it up: the diagnostic reads its pair
-        geometry and contact weights with or without F_vis (with η* = 0 every
-        drag coefficient is 0).
-        """
+        """This run's Eq. 19 set up on ``solver``'s particles for :meth:`wall_shear` (not the solver's own, which
+        drops it at η* = 0: the diagnostic reads its pairs and contact weights with or without F_vis)."""
         from ..forces.interfacial_viscosity import InterfacialViscosity
         cached = getattr(self, "_eq19_for", None)
         if cached is None or cached[0] is not solver:
@@ -251,17 +231,12 @@ class Capillary(CapillaryTube):
 def shear_balance(t, shear, t_steady, theta, theta_s, direction: str, gamma: float) -> dict:
     """Mean F_vis per wall over the measured samples, against the unbalanced Young force.
 
-    ``t``, ``shear``: the sample times (s) and :meth:`Capillary.wall_shear` records of a run; ``t_steady``:
-    the times of its steady-window samples; ``theta``, ``theta_s``: its dynamic and start angle (deg);
-    ``direction``: ``"advance"`` or ``"recede"``; ``gamma``: surface tension (N/m).
-
-    ``fvis_wall`` / ``fvis_contact`` (N/m): the mean over both walls and
-    the samples at ``t_steady`` of the along-wall F_vis on the whole wetted
-    wall / on the contact-line region (:meth:`Capillary.wall_shear`), signed along
-    the liquid's motion (negative: it resists). ``young_imbalance`` (N/m):
-    γ (cos θs − cos θd) signed the same way, the net capillary pull a contact
-    line moving at θd ≠ θs exerts; a contact line held back by F_vis alone
-    would have ``young_imbalance + fvis_contact = 0``.
+    ``t``, ``shear``: a run's sample times (s) and :meth:`Capillary.wall_shear` records; ``t_steady``: the times
+    of its steady-window samples; ``theta``, ``theta_s``: its dynamic and start angle (deg); ``gamma`` (N/m).
+    ``fvis_wall`` / ``fvis_contact`` (N/m): the mean over both walls and those samples of the along-wall F_vis on
+    the wetted wall / the contact-line region, signed along the liquid's motion (negative: it resists);
+    ``young_imbalance`` (N/m): γ (cos θs − cos θd), signed the same way. A line held back by F_vis alone would
+    have ``young_imbalance + fvis_contact = 0``.
     """
     sgn = 1.0 if direction == "advance" else -1.0
     keep = np.isin(np.asarray(t), np.asarray(t_steady))
