@@ -307,7 +307,7 @@ def test_start_state_keys_are_derived_from_every_parameter_they_depend_on():
         relaxed, start = sc.state_key() != ref.state_key(), sc.state_key("start") != ref.state_key("start")
         assert (relaxed, start) == {"all": (True, True), "start": (False, True), "run": (False, False)}[prm.affects], \
             (name, value)
-        if prm.affects == "run" and name not in ("kernel", "h_factor"):
+        if prm.affects == "run":
             assert np.array_equal(sc.geometry().x, ref_x) and repr(sc.forces(k, relax=True)) == ref_forces, name
     assert seen == {"all", "start", "run"}
     assert cls(**base, t_end=0.01).state_key() == ref.state_key()                    # the run's duration

@@ -181,3 +181,14 @@ def test_a_renamed_parameter_still_works_under_its_old_name():
         cls(alpha=0.3, av_alpha=0.2)
     with pytest.raises(ParameterError, match="given twice"), pytest.warns(FutureWarning):
         cls.parse_assignments(["av_alpha=0.2", "alpha=0.3"])
+
+
+SMALL = {"capillary": ["preset=tiny", "relax_time=0", "start=relaxed", "cache=none"], "droplet": ["L0=1e-4"],
+         "sessile": ["L0=1e-4", "area=0.6e-6"], "kolmogorov": ["n=20"], "dambreak": ["n_a=8"]}
+
+
+@pytest.mark.parametrize("name", ["capillary", "dambreak", "droplet", "hydrostatic", "kolmogorov", "poiseuille",
+                                  "sessile", "sessile3d"])
+def test_every_scene_takes_the_shared_av_alpha_from_set_into_its_solver(name):
+    solver = get_scene(name).from_strings(SMALL.get(name, []) + ["av_alpha=0.5"]).build()
+    assert "ArtificialViscosity(alpha=0.5," in solver.describe()
