@@ -42,26 +42,18 @@ from .base import Param, Quantity, Scene, register, settling_check
 def bulk_pressure(solver, center, radius: float, depth: float, method: str = "eos") -> dict:
     """Bulk pressure of a drop: EOS pressure + pair-force virial + kinetic term, over particles deeper than ``depth``.
 
-    ``P = Σ_i V_i p_i / V + Σ_i ½Σ_j r_ij·F_ij / (d V) + Σ_i m_i |v_i − v̄|² / (d V)`` over the liquid
-    particles with ``|x_i − center| < radius − depth``, ``V_i = m_i/ρ_i``,
-    ``V = Σ V_i`` (formulas.md, "Pressure of a pairwise-force fluid").
+    ``P = Σ_i V_i p_i / V + Σ_i ½Σ_j r_ij·F_ij / (d V) + Σ_i m_i |v_i − v̄|² / (d V)`` over the liquid with
+    ``|x_i − center| < radius − depth``, ``V_i = m_i/ρ_i``, ``V = Σ V_i`` (formulas.md, "Pressure of a
+    pairwise-force fluid"); the kinetic term is the thermal pressure under a
+    :class:`~sphlab.forces.thermostat.DPDThermostat` (≈ 0 at rest). ``method="mechanical"`` replaces the EOS
+    pressure by the virial of the SPH pair forces (:func:`sphlab.measure.virial.mechanical_pressure`): the same at
+    rest, the only right one under a thermostat, whose damping by the AV is a pressure the EOS does not see
+    (docs/model.md §6e). A drop with less than two spacings of bulk is read over its inner half radius
+    (``shallow`` True: the surface's density ripple, docs/model.md §4).
 
-    The kinetic term (v̄: the bulk's mean velocity) is ≈ 0 for a drop at rest; it is the thermal pressure of a
-    drop under :class:`~sphlab.forces.thermostat.DPDThermostat`.
-
-    ``method="mechanical"`` replaces the EOS pressure by the virial of the SPH pair forces themselves
-    (pressure gradient and artificial viscosity, :func:`sphlab.measure.virial.mechanical_pressure`): the same
-    number for a drop at rest, the only right one under a thermostat, where the artificial viscosity's
-    one-sided damping of the thermal motion is a pressure the EOS does not see (docs/model.md §6e).
-
-    A drop whose radius leaves less than two spacings of bulk is read over its inner half radius instead, and
-    ``shallow`` is True: that reading carries the surface's density ripple (docs/model.md §4).
-
-    Returns ``p`` (Pa), ``p_eos``, ``p_virial``, ``p_kinetic`` (Pa), ``n`` (particles), ``rho`` (mean ρ, kg/m^d),
-    ``shallow`` (bool);
-    with ``method="mechanical"`` also ``p_sph`` (the pressure gradient's virial), ``p_av`` (the artificial
-    viscosity's) and ``p_thermostat`` (the DPD thermostat's dissipative pairs', ≈ 0), Pa; ``p`` is the sum of every
-    pair force's virial (:func:`sphlab.measure.virial.force_virials`).
+    Returns ``p``, ``p_eos``, ``p_virial``, ``p_kinetic`` (Pa), ``n``, ``rho`` (kg/m^d), ``shallow``; with
+    ``method="mechanical"`` also ``p_sph``, ``p_av``, ``p_thermostat`` (Pa, the pressure gradient's, the AV's and
+    the thermostat's virials; ``p`` sums every pair force's, :func:`sphlab.measure.virial.force_virials`).
     """
     from ..validation import check_choice
     check_choice("method", method, ("eos", "mechanical"))
@@ -131,20 +123,14 @@ def _stat(samples, key):
 class Droplet(Scene):
     """A circular (or square) block of liquid in vacuum relaxing to a round drop; γ by Young–Laplace.
 
-    The model (pairwise force shape, sound speed, initial disorder) is the
-    one documented in ``docs/model.md``. The defaults are the calibration
-    drop at paper resolution (L0 = 25 µm, h = 3 L0): a jittered circle of
-    R ≈ 29 L0 (2 816 particles), damped over 0.05–0.5 ms and averaged over
-    0.55–0.75 ms, the protocol of the shipped γ(α1) table
-    (:data:`sphlab.studies.calibrate.DROPLET_PRESET`); it gives γ = 0.289 N/m at
-    α1 = 5.42e-4 J (Table 1: 0.28). Larger drops breathe longer: a 1.6 mm
-    drop (R = 35 L0) reads 0.2895 N/m under the same protocol, a 1.9 mm one
-    (R = 42 L0) 0.2881 N/m, with a drift the run reports unless its damping
-    and window are stretched with its size
-    (:func:`sphlab.studies.calibrate.droplet_protocol`: then 0.2881 N/m, settled). A square start
-    (``start=square``, the paper's Fig. 3a) needs a longer, undamped collapse
-    before the damping: measured with damping over 0.6–1.2 ms and a window of
-    1.25–1.6 ms, a 1.325 mm square reads γ = 0.251 N/m, a 1.1 mm one 0.255.
+    The model is the one of ``docs/model.md``. The defaults are the calibration drop at paper resolution
+    (L0 = 25 µm, h = 3 L0): a jittered circle of R ≈ 29 L0 (2 816 particles), damped over 0.05–0.5 ms and
+    averaged over 0.55–0.75 ms (:data:`sphlab.studies.calibrate.DROPLET_PRESET`, the shipped γ(α1) table's
+    protocol): γ = 0.289 N/m at α1 = 5.42e-4 J (Table 1: 0.28). Larger drops breathe longer: 1.6 mm (R = 35 L0)
+    reads 0.2895 N/m, 1.9 mm (R = 42 L0) 0.2881 N/m with a drift the run reports unless damping and window grow
+    with the size (:func:`sphlab.studies.calibrate.droplet_protocol`: 0.2881 N/m, settled). A square start
+    (``start=square``, Fig. 3a) needs a longer undamped collapse: damped over 0.6–1.2 ms, window 1.25–1.6 ms, a
+    1.325 mm square reads γ = 0.251 N/m, a 1.1 mm one 0.255.
     """
 
     name = "droplet"

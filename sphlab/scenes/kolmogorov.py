@@ -1,29 +1,18 @@
 """Kolmogorov flow in a doubly periodic box: the viscosity and the yield stress of the model's liquid.
 
-A square box of liquid, periodic along x and y (no walls, no free surface),
-is driven by the body force ``a_x = F sin(k y)``, ``k = 2π/L``
-(:class:`~sphlab.forces.kolmogorov.KolmogorovForcing`). Whatever the liquid,
-the steady shear stress is ``σ_xy(y) = τ0 cos(k y)`` with the amplitude
-``τ0 = ρ0 F/k`` (Pa), the scene's ``stress`` parameter. A Newtonian liquid of
-viscosity η answers with the velocity ``u_x = τ0/(η k) (1 − exp(−η k² t/ρ0))
-sin(k y)``; the scene reports the first Fourier mode ``U`` of the measured
-``v_x`` over a late window (and its means over the window's first and last
-thirds, ``U_early`` and ``U_late``: a solid creeping to rest has ``U_late``
-well below ``U_early``), the shear-rate amplitude ``k U``, the apparent
-viscosity ``η_app = τ0/(k U)``, and the window-mean shear-strain amplitude
-``k X`` (``X = ∫ U dt``) with ``G_apparent = τ0/(k X)``: the shear modulus of a
-box that does not flow (Pa).
+A box of liquid, periodic along x and y, is driven by ``a_x = F sin(k y)``, ``k = 2π/L``
+(:class:`~sphlab.forces.kolmogorov.KolmogorovForcing`): whatever the liquid, the steady shear stress is
+``τ0 cos(k y)`` with ``τ0 = ρ0 F/k`` (Pa, the ``stress`` parameter), and a Newtonian liquid of viscosity η
+answers with ``u_x = τ0/(η k) (1 − exp(−η k² t/ρ0)) sin(k y)``. The scene reports the first Fourier mode ``U``
+of ``v_x`` over a late window (``U_early``/``U_late`` over its first and last thirds: a solid creeping to rest
+has ``U_late`` well below ``U_early``), ``k U``, ``η_app = τ0/(k U)`` and the strain amplitude ``k X``
+(``X = ∫ U dt``) with ``G_apparent = τ0/(k X)`` (Pa), the shear modulus of a box that does not flow.
 
-Two uses. (1) A check of the artificial viscosity's continuum limit: with
-the pair force off (``alpha1 = 0``) the SPH liquid is Newtonian with the
-artificial viscosity's shear viscosity ``η_AV = ρ0 α h c0/16`` in 2D
-(:func:`~sphlab.forces.viscosity.av_shear_viscosity`: half of Monaghan's
-α h c/8, because Eq. 10 damps only approaching pairs), reported as ``eta_av``.
-(2) The rheology of the wetting model's liquid (Eq. 13's pair force on):
-a liquid flows at any stress, a glass only above its yield stress, so the
-flow curve ``k U(τ0)`` (:func:`flow_curve`) tells whether the model is a
-liquid, and its yield stress, compared with the capillary stress γ/R of a
-drop, says which drops can reach their equilibrium shape (docs/model.md §6d).
+Uses: (1) with the pair force off (``alpha1 = 0``) the liquid is Newtonian with the artificial viscosity's
+``η_AV = ρ0 α h c0/16`` in 2D (:func:`~sphlab.forces.viscosity.av_shear_viscosity`, half Monaghan's α h c/8:
+Eq. 10 damps only approaching pairs), reported as ``eta_av``; (2) the flow curve ``k U(τ0)`` (:func:`flow_curve`)
+of the wetting model's liquid says whether it flows at any stress, and its yield stress against a drop's γ/R
+which drops reach their equilibrium shape (docs/model.md §6d).
 """
 from __future__ import annotations
 

@@ -1,9 +1,5 @@
-"""Parameters that several scenes have, each declared once: one name, unit, range and description.
-
-A scene lists them as they are (``params.RHO0``) or with its own default, range or description
-(``params.C0.variant(default=0.0, doc="sound speed; 0 = 10 sqrt(2 g H)")``): the name and the unit stay the
-same in every scene.
-"""
+"""Parameters several scenes have, each declared once (name, unit, range, description): a scene lists one as it
+is (``params.RHO0``) or with its own default, range or text (``params.C0.variant(default=0.0, doc=...)``)."""
 from __future__ import annotations
 
 from . import wetting_model as wm

@@ -1,18 +1,12 @@
 """Sessile drop on a flat substrate under gravity: the static contact angle (paper Fig. 4).
 
-A 2D drop of area ``area`` (paper: 2.5 mm²) is placed on a substrate of
-thickness ``substrate_thickness`` (paper: 0.1 mm), either as a semicircle
-(its contact line must then advance or recede to the equilibrium angle) or
-as a flat rectangle of the same area. It settles under the pairwise
-cohesion (α1) and adhesion (α2) forces, gravity and the Monaghan–Kajtar
-wall repulsion; the angle is the paper's measurement (§3.2): a circle fitted
-to the free-surface particles above the first ``exclude_layers`` liquid
-layers, intersected with the substrate surface ``y = 0``, averaged over the
-window ``[measure_start, t_end]`` (mean ± standard deviation of the samples).
-
-A :class:`~sphlab.forces.damping.RelaxationDamping` may remove the start's
-kinetic energy (a relaxation device, not physics); it ends before the
-averaging window.
+A 2D drop of ``area`` (paper: 2.5 mm²) starts on a substrate (``substrate_thickness``, paper: 0.1 mm) as a
+semicircle (its contact line must advance or recede to the equilibrium angle) or a flat rectangle of the same
+area, and settles under cohesion (α1), adhesion (α2), gravity and the Monaghan–Kajtar wall repulsion. The angle
+is the paper's measurement (§3.2): a circle fitted to the free-surface particles above the first
+``exclude_layers`` liquid layers, intersected with ``y = 0``, averaged over ``[measure_start, t_end]`` (mean ±
+std). A :class:`~sphlab.forces.damping.RelaxationDamping` may remove the start's kinetic energy (a relaxation
+device, not physics); it ends before the averaging window.
 """
 from __future__ import annotations
 
@@ -64,14 +58,11 @@ def film_particles(x: np.ndarray, spacing: float, wall_y: float, left: float, ri
 class AngleRecorder(SampleRecorder):
     """Samples the sessile contact angle every ``every`` steps once ``t >= t_start``.
 
-    Each sample's ``angle`` is the paper's measurement: one circle fitted to the free surface above the
-    first ``exclude_layers`` layers, intersected with the wall (its two contact angles are equal on a flat
-    wall, so ``angle`` is either). ``left`` and ``right`` are measured separately: each is the angle of a
-    circle fitted to that side's half of the outermost surface particles (one per angular sector, the
-    ``angle_outer`` points; the halves split at the centre of their circle), so they differ when the drop is
-    asymmetric (NaN when a half holds too few points). The outermost particles, not all flagged ones: the
-    bulk particles the detector also flags in a disordered liquid pull a half-arc fit far more than a whole
-    circle (rms 1.9 L0 against 0.45 L0 on a 0.6 mm² drop).
+    ``angle`` is the paper's measurement: one circle fitted to the free surface above the first
+    ``exclude_layers`` layers, intersected with the flat wall. ``left``/``right``: the angle of a circle fitted to
+    that side's half of the outermost surface particles (the ``angle_outer`` points, split at their circle's
+    centre; NaN when a half holds too few), which differ for an asymmetric drop. Outermost particles, not every
+    flagged one: flagged bulk particles pull a half-arc fit far more than a circle (rms 1.9 against 0.45 L0).
     """
 
     def __init__(self, spacing: float, wall_y: float, exclude_layers: float, t_start: float, every: int) -> None:

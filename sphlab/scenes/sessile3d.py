@@ -1,31 +1,20 @@
 """A small 3D sessile drop: the same wetting model in three dimensions, measured by a sphere fit.
 
-The 2D model of ``docs/model.md`` carried to 3D with as few changes as the
-dimension forces (``docs/model.md`` §6b):
+The 2D model of ``docs/model.md`` in 3D with the changes the dimension forces (``docs/model.md`` §6b):
 
-* masses ``m = ρ0 L0³`` and pair strengths ``α_3D = α_2D · L0`` (J): the
-  per-pair acceleration α/m, and so the dimensionless pair strength
-  ``Λ = α D/(m c²)`` that decides whether the particles form a liquid, is the
-  2D model's;
-* ``C/D`` is again the ratio that makes the pair virial vanish on the
-  starting lattice, now the simple-cubic one (4.86 instead of 2.85,
+* masses ``m = ρ0 L0³`` and ``α_3D = α_2D · L0`` (J): the per-pair α/m, and so the pair strength
+  ``Λ = α D/(m c²)`` that decides whether the particles form a liquid, is the 2D model's;
+* ``C/D`` zeroes the pair virial on the starting simple-cubic lattice (4.86 instead of 2.85,
   :func:`zero_virial_ratio`); D, h1 = 0.3 h, h2 = 0.5 h with h = 3 L0 as in 2D;
-* the SPH kernel is the Wendland C2 with the same h = 3 L0 (support 6 L0,
-  ≈ 900 neighbours; the 2D model's Gaussian cut at 3h would need ≈ 3 000),
-  so Eq. 13's h1, h2 ≤ 0.5 h still holds;
-* a solid lattice at 0.76 L0 is (1/0.76)³ = 2.3 × denser than the liquid
-  (1.7 × in 2D), so the same α2/α1 wets much more in 3D: the default is
-  α2/α1 = 0.45; θs(α2/α1) is measured by ``benchmarks/sessile3d_scan.py``
-  (``docs/model.md`` §6b), not shipped as a calibration table.
+* the kernel is the Wendland C2 with h = 3 L0 (support 6 L0, ≈ 900 neighbours; the Gaussian cut at 3h would
+  need ≈ 3 000), so h1, h2 ≤ 0.5 h still holds;
+* a solid lattice at 0.76 L0 is 2.3 × denser than the liquid (1.7 × in 2D), so the same α2/α1 wets much more:
+  the default is α2/α1 = 0.45; θs(α2/α1) is measured by ``benchmarks/sessile3d_scan.py``, not shipped.
 
-A hemisphere (its contact line must move) or a flat box of the same volume
-settles on a square substrate under gravity; the angle is a sphere fitted to
-the free-surface particles above the first ``exclude_layers`` liquid layers
-(1 by default: the paper's 3 would leave only the top 2 L0 of this 5 L0-tall
-drop, whose sphere then meets the wall far outside the drop), intersected
-with the substrate plane ``z = 0``
-(:func:`~sphlab.measure.sessile_contact_angle_3d`), averaged over
-``[measure_start, t_end]``.
+A hemisphere (its contact line must move) or a flat box of its volume settles on a square substrate under
+gravity; the angle is a sphere fitted to the free-surface particles above the first ``exclude_layers`` liquid
+layers (1: the paper's 3 would leave only the top 2 L0 of this 5 L0-tall drop), intersected with ``z = 0``
+(:func:`~sphlab.measure.sessile_contact_angle_3d`), averaged over ``[measure_start, t_end]``.
 """
 from __future__ import annotations
 

@@ -139,15 +139,10 @@ class Capillary(CapillaryTube):
         return self._cached_state(f"relaxed_{key}.npz", {"relax_key": key}, self.relax)
 
     def start_state(self) -> Particles:
-        """The state a run starts from: the relaxed meniscus, or (``start="quasi_static"``) the static
-        meniscus after a slow step of the substrate in the run's direction (cached on disk).
-
-        The step moves the substrate by ``qs_travel`` L0 at ``qs_speed`` without
-        the interfacial viscous force (so every η* of a sweep shares it), then
-        rests for ``qs_rest`` (damped over its first half). The contact line
-        has then advanced or receded and pinned: the angle of this state is
-        the static advancing or receding angle (the model's hysteresis).
-        """
+        """The relaxed meniscus, or (``start="quasi_static"``) the static one after a slow step of the substrate
+        in the run's direction (cached on disk): ``qs_travel`` L0 at ``qs_speed`` without F_vis (every η* of a
+        sweep shares it), then ``qs_rest`` (damped over its first half). The line has advanced or receded and
+        pinned: this state's angle is the static advancing or receding angle (the model's hysteresis)."""
         p = self.p
         P = self.relaxed_state()
         if p.start == "relaxed":
