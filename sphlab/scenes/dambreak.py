@@ -22,6 +22,7 @@ from ..kernels import make_kernel
 from ..observers import TimeSeries
 from ..particles import Particles, box
 from ..solver import Solver
+from . import params as P
 from .base import Param, Quantity, Scene, register
 from .hydrostatic import tank_walls
 
@@ -51,42 +52,24 @@ def load_surge_data(name: str = "martin_moyce_1952") -> tuple[np.ndarray, np.nda
 class DamBreak(Scene):
     """Water column (width a, height 2a) collapsing in a tank of length ``tank_length``·a.
 
-    Numerics: Tait EOS (χ = 7) with c0 = 10·sqrt(2 g H), H = 2a; continuity
-    density (fluid–wall pairs included); the symmetric pressure gradient with
-    :class:`~sphlab.boundaries.DummyWall` walls (Adami et al. 2012, wall
-    pressure extrapolated with the hydrostatic term); Monaghan artificial
-    viscosity α on fluid–fluid *and* fluid–wall pairs (the usual WCSPH
-    practice, as in the ``hydrostatic`` scene; the wall shows its own
-    velocity, 0); gravity.
+    Numerics: Tait EOS (χ = 7), c0 = 10·sqrt(2 g H) with H = 2a; continuity density (fluid–wall pairs
+    included); the symmetric pressure gradient with :class:`~sphlab.boundaries.DummyWall` walls (Adami et al.
+    2012); Monaghan artificial viscosity on fluid–fluid and fluid–wall pairs (the wall shows its velocity, 0);
+    gravity. ``n_a`` particles span a (n_a × 2 n_a fluid particles); the default 30 (1 800 fluid + 1 112 wall
+    particles, ≈ 4 300 steps to T = 3) takes ≈ 15 s of one core with numba, ≈ 1–1.5 min with NumPy; the cost
+    grows like n_a³.
 
-    On accuracy (front Z vs Martin & Moyce at T = 0.83, 1.22, 2.0; largest
-    relative error, α = 0.1, all runs ahead of the experiment): with the
-    AV acting on the walls 7.2 % (n_a = 15), 9.1 % (20), 11.6 % (30); with
-    ``wall_av = false`` (free slip) 12.8 % (20), 15.1 % (30). The SPH front
-    converges, with resolution and less dissipation, to a surge ≈ 12–15 %
-    faster than the measured one at T ≈ 1.2, a known offset of inviscid
-    simulations against these experiments (finite release of the column,
-    floor friction, 3D effects); the 10 % agreement at coarse resolution
-    relies on the numerical wall friction of the artificial viscosity.
+    Accuracy (front Z against Martin & Moyce at T = 0.83, 1.22, 2.0, largest relative error, α = 0.1, every
+    run ahead of the experiment): 7.2 % (n_a = 15), 9.1 % (20), 11.6 % (30) with the AV on the walls; 12.8 %
+    (20), 15.1 % (30) with ``wall_av = false``. The front converges to a surge ≈ 12–15 % faster than measured
+    at T ≈ 1.2, the known offset of inviscid simulations against these experiments (finite release, floor
+    friction, 3D effects); the 10 % agreement at coarse resolution rests on the AV's wall friction.
 
-    Resolution: ``n_a`` particles across the column width a (the column holds
-    n_a × 2 n_a fluid particles; walls add ``ceil(support/L0)`` layers). The
-    default, 30 (1 800 fluid + 1 112 wall particles, ≈ 4 300 steps to T = 3),
-    takes ≈ 15 s of one core with the numba backend and ≈ 1–1.5 min with
-    the NumPy reference backend (measured on a shared 2-core machine). The cost grows like n_a³ (particles × steps).
-
-    The surge front ``z`` is the largest x of the fluid particles whose
-    centres lie within 2 L0 of the floor, plus L0/2 (the half-cell each
-    particle fills), so that Z = 1 at t = 0. It is recorded by a
-    :class:`~sphlab.observers.TimeSeries` observer; ``measure`` returns the
-    series (T, Z) and the largest relative error |Z_sph − Z_exp|/Z_exp at the
-    Martin & Moyce points with T ≤ ``T_compare`` (2.5).
-
-    Note: the header of the shipped CSV reads n² = (height/width)²; the usual
-    reading of Martin & Moyce (column height n²·a) and the 2:1 column used
-    with these data elsewhere (Koshizuka & Oka 1996, PySPH's example) give
-    height 2a for n² = 2, the geometry built here (not re-checked against the
-    original paper).
+    The front ``z`` is the largest x of the fluid within 2 L0 of the floor plus L0/2 (Z = 1 at t = 0),
+    recorded by a :class:`~sphlab.observers.TimeSeries`; ``measure`` returns (T, Z) and the largest
+    |Z_sph − Z_exp|/Z_exp at the points with T ≤ ``T_compare``. The shipped CSV's header reads
+    n² = (height/width)²; the usual reading (column height n²·a, the 2:1 column of Koshizuka & Oka 1996 and
+    PySPH's example) gives height 2a for n² = 2, the geometry built here.
     """
 
     name = "dambreak"
@@ -96,16 +79,16 @@ class DamBreak(Scene):
         Param("n_a", 30, "", "particles across the column width (resolution)", kind="int", lo=4, hi=400),
         Param("tank_length", 4.0, "", "tank length / a (the front reaches the far wall at Z = tank_length)",
               lo=1.5, hi=100.0),
-        Param("rho0", 1000.0, "kg/m^3", "reference density", lo=1.0, hi=1e5),
-        Param("g", 9.81, "m/s^2", "gravity (downwards)", lo=0.0, lo_open=True, hi=100.0),
-        Param("c0", 0.0, "m/s", "sound speed; 0 = 10 sqrt(2 g H), H = 2a", lo=0.0, hi=1e4),
-        Param("h_factor", 1.3, "", "smoothing length h / L0", lo=0.5, hi=4.0),
-        Param("alpha", 0.1, "", "artificial viscosity alpha", lo=0.0, hi=10.0),
+        P.RHO0,
+        P.G.variant(default=9.81, lo_open=True),
+        P.C0.variant(default=0.0, doc="sound speed; 0 = 10 sqrt(2 g H), H = 2a", lo_open=False),
+        P.H_FACTOR.variant(default=1.3, doc="smoothing length h / L0", lo=0.5, hi=4.0),
+        P.AV_ALPHA.variant(default=0.1, doc="artificial viscosity alpha"),
         Param("wall_av", True, "", "apply the artificial viscosity against the walls too (false: free slip)",
               kind="bool"),
         Param("T_compare", 2.5, "", "compare with Martin & Moyce for T = t sqrt(2g/a) <= T_compare",
               lo=0.0, lo_open=True),
-        Param("t_end", 0.0, "s", "simulated time; 0 = until T = 3", lo=0.0),
+        P.T_END.variant(default=0.0, doc="simulated time; 0 = until T = 3", lo_open=False),
     )
 
     quantities = (
@@ -149,7 +132,7 @@ class DamBreak(Scene):
         acts on the fluid, not in that extrapolation.
         """
         p = self.p
-        return [PressureGradient(solids=True), ArtificialViscosity(p.alpha, solids=p.wall_av), Gravity([0.0, -p.g])]
+        return [PressureGradient(solids=True), ArtificialViscosity(p.av_alpha, solids=p.wall_av), Gravity([0.0, -p.g])]
 
     def build(self) -> Solver:
         p = self.p

@@ -34,6 +34,7 @@ from ..observers import SampleRecorder
 from ..particles import Particles, jitter, lattice
 from ..solver import DivergenceCheck, Solver
 from . import wetting_model as wm
+from . import params as P
 from .base import Param, Quantity, Scene, register, settling_check
 
 
@@ -42,26 +43,18 @@ from .base import Param, Quantity, Scene, register, settling_check
 def bulk_pressure(solver, center, radius: float, depth: float, method: str = "eos") -> dict:
     """Bulk pressure of a drop: EOS pressure + pair-force virial + kinetic term, over particles deeper than ``depth``.
 
-    ``P = Σ_i V_i p_i / V + Σ_i ½Σ_j r_ij·F_ij / (d V) + Σ_i m_i |v_i − v̄|² / (d V)`` over the liquid
-    particles with ``|x_i − center| < radius − depth``, ``V_i = m_i/ρ_i``,
-    ``V = Σ V_i`` (formulas.md, "Pressure of a pairwise-force fluid").
+    ``P = Σ_i V_i p_i / V + Σ_i ½Σ_j r_ij·F_ij / (d V) + Σ_i m_i |v_i − v̄|² / (d V)`` over the liquid with
+    ``|x_i − center| < radius − depth``, ``V_i = m_i/ρ_i``, ``V = Σ V_i`` (formulas.md, "Pressure of a
+    pairwise-force fluid"); the kinetic term is the thermal pressure under a
+    :class:`~sphlab.forces.thermostat.DPDThermostat` (≈ 0 at rest). ``method="mechanical"`` replaces the EOS
+    pressure by the virial of the SPH pair forces (:func:`sphlab.measure.virial.mechanical_pressure`): the same at
+    rest, the only right one under a thermostat, whose damping by the AV is a pressure the EOS does not see
+    (docs/model.md §6e). A drop with less than two spacings of bulk is read over its inner half radius
+    (``shallow`` True: the surface's density ripple, docs/model.md §4).
 
-    The kinetic term (v̄: the bulk's mean velocity) is ≈ 0 for a drop at rest; it is the thermal pressure of a
-    drop under :class:`~sphlab.forces.thermostat.DPDThermostat`.
-
-    ``method="mechanical"`` replaces the EOS pressure by the virial of the SPH pair forces themselves
-    (pressure gradient and artificial viscosity, :func:`sphlab.measure.virial.mechanical_pressure`): the same
-    number for a drop at rest, the only right one under a thermostat, where the artificial viscosity's
-    one-sided damping of the thermal motion is a pressure the EOS does not see (docs/model.md §6e).
-
-    A drop whose radius leaves less than two spacings of bulk is read over its inner half radius instead, and
-    ``shallow`` is True: that reading carries the surface's density ripple (docs/model.md §4).
-
-    Returns ``p`` (Pa), ``p_eos``, ``p_virial``, ``p_kinetic`` (Pa), ``n`` (particles), ``rho`` (mean ρ, kg/m^d),
-    ``shallow`` (bool);
-    with ``method="mechanical"`` also ``p_sph`` (the pressure gradient's virial), ``p_av`` (the artificial
-    viscosity's) and ``p_thermostat`` (the DPD thermostat's dissipative pairs', ≈ 0), Pa; ``p`` is the sum of every
-    pair force's virial (:func:`sphlab.measure.virial.force_virials`).
+    Returns ``p``, ``p_eos``, ``p_virial``, ``p_kinetic`` (Pa), ``n``, ``rho`` (kg/m^d), ``shallow``; with
+    ``method="mechanical"`` also ``p_sph``, ``p_av``, ``p_thermostat`` (Pa, the pressure gradient's, the AV's and
+    the thermostat's virials; ``p`` sums every pair force's, :func:`sphlab.measure.virial.force_virials`).
     """
     from ..validation import check_choice
     check_choice("method", method, ("eos", "mechanical"))
@@ -131,56 +124,50 @@ def _stat(samples, key):
 class Droplet(Scene):
     """A circular (or square) block of liquid in vacuum relaxing to a round drop; γ by Young–Laplace.
 
-    The model (pairwise force shape, sound speed, initial disorder) is the
-    one documented in ``docs/model.md``. The defaults are the calibration
-    drop at paper resolution (L0 = 25 µm, h = 3 L0): a jittered circle of
-    R ≈ 29 L0 (2 816 particles), damped over 0.05–0.5 ms and averaged over
-    0.55–0.75 ms, the protocol of the shipped γ(α1) table
-    (:data:`sphlab.studies.calibrate.DROPLET_PRESET`); it gives γ = 0.289 N/m at
-    α1 = 5.42e-4 J (Table 1: 0.28). Larger drops breathe longer: a 1.6 mm
-    drop (R = 35 L0) reads 0.2895 N/m under the same protocol, a 1.9 mm one
-    (R = 42 L0) 0.2881 N/m, with a drift the run reports unless its damping
-    and window are stretched with its size
-    (:func:`sphlab.studies.calibrate.droplet_protocol`: then 0.2881 N/m, settled). A square start
-    (``start=square``, the paper's Fig. 3a) needs a longer, undamped collapse
-    before the damping: measured with damping over 0.6–1.2 ms and a window of
-    1.25–1.6 ms, a 1.325 mm square reads γ = 0.251 N/m, a 1.1 mm one 0.255.
+    The model is the one of ``docs/model.md``. The defaults are the calibration drop at paper resolution
+    (L0 = 25 µm, h = 3 L0): a jittered circle of R ≈ 29 L0 (2 816 particles), damped over 0.05–0.5 ms and
+    averaged over 0.55–0.75 ms (:data:`sphlab.studies.calibrate.DROPLET_PRESET`, the shipped γ(α1) table's
+    protocol): γ = 0.289 N/m at α1 = 5.42e-4 J (Table 1: 0.28). Larger drops breathe longer: 1.6 mm (R = 35 L0)
+    reads 0.2895 N/m, 1.9 mm (R = 42 L0) 0.2881 N/m with a drift the run reports unless damping and window grow
+    with the size (:func:`sphlab.studies.calibrate.droplet_protocol`: 0.2881 N/m, settled). A square start
+    (``start=square``, Fig. 3a) needs a longer undamped collapse: damped over 0.6–1.2 ms, window 1.25–1.6 ms, a
+    1.325 mm square reads γ = 0.251 N/m, a 1.1 mm one 0.255.
     """
 
     name = "droplet"
     description = "2D drop in vacuum relaxing to a circle; surface tension by Young-Laplace (paper Fig. 3)"
+    named_sets = (wm.MODEL_SET,)
     params = (
-        Param("L0", 2.5e-5, "m", "particle spacing", lo=0.0, lo_open=True, hi=1.0),
-        Param("h_factor", 3.0, "", "smoothing length h / L0 (Table 1: 3)", lo=1.0, hi=5.0),
+        P.L0,
+        P.H_FACTOR,
         Param("side", 1.325e-3, "m", "side of the initial square (circle: same area; 1.325 mm: R = 29 L0, the "
               "calibration drop)", lo=0.0, lo_open=True),
         Param("start", "circle", "", "initial shape (square: the paper's Fig. 3a relaxation)", kind="str",
               choices=("square", "circle")),
-        Param("rho0", 1000.0, "kg/m^3", "reference density", lo=1.0, hi=1e5),
-        Param("c0", wm.C0, "m/s", "artificial sound speed (Table 1: 3; see docs/model.md)", lo=0.0, lo_open=True, hi=1e4),
-        Param("chi", 7.0, "", "Tait exponent", lo=1.0, hi=10.0),
+        P.RHO0,
+        P.C0,
+        P.CHI,
         Param("eos", "tait", "", "equation of state: tait (Eq. 5), tait_clamped (Tait with p >= 0: no tension) or "
               "linear (p = c0^2 (rho - rho0)); the levers of docs/model.md §3-4", kind="str",
               choices=("tait", "tait_clamped", "linear")),
-        Param("alpha1", 5.42e-4, "J", "liquid-liquid pair strength (Table 1: 5.42e-4)", lo=0.0),
+        P.ALPHA1,
         *wm.PAIR_PARAMS,
         wm.MODEL_PARAM,
-        Param("av_alpha", 1.0, "", "artificial viscosity alpha (paper: 1)", lo=0.0, hi=10.0),
-        Param("jitter", wm.JITTER, "L0", "initial disorder: uniform displacement up to +-jitter*L0", lo=0.0, hi=0.45),
-        Param("jitter_gap", 0.0, "L0", "smallest start distance of two liquid particles / L0 (0: the plain uniform "
-              "disorder; > 0 re-draws the displacements of closer pairs)", lo=0.0, hi=0.95),
+        P.AV_ALPHA,
+        P.JITTER,
+        P.JITTER_GAP,
         *wm.THERMOSTAT_PARAMS,
         Param("pressure", "auto", "", "bulk pressure for Young-Laplace: eos (EOS + pair virial), mechanical (virial "
               "of every pair force, docs/model.md §6e) or auto (mechanical when the thermostat is on)", kind="str",
               choices=("auto", "eos", "mechanical")),
-        Param("damping", 3.0e4, "1/s", "relaxation damping rate during [damp_start, damp_end]", lo=0.0),
+        P.DAMPING.variant(doc="relaxation damping rate during [damp_start, damp_end]"),
         Param("damp_start", 5.0e-5, "s", "start of the relaxation damping", lo=0.0),
-        Param("damp_end", 5.0e-4, "s", "end of the relaxation damping", lo=0.0),
-        Param("measure_start", 5.5e-4, "s", "start of the averaging window", lo=0.0),
-        Param("sample_every", 10, "", "steps between samples in the window", kind="int", lo=1),
+        P.DAMP_END.variant(default=5.0e-4),
+        P.MEASURE_START.variant(default=5.5e-4),
+        P.SAMPLE_EVERY,
         Param("bulk_depth", 6.5, "h", "bulk = particles deeper than bulk_depth*h below the surface (6.5 at c0 = 12.5 m/s; the "
               "c0 = 20 m/s sets use 8: docs/model.md §4, §6e)", lo=0.0),
-        Param("t_end", 7.5e-4, "s", "simulated time", lo=0.0, lo_open=True),
+        P.T_END.variant(default=7.5e-4),
         *wm.SOUND_SPEED_PARAMS,
     )
 
@@ -216,9 +203,6 @@ class Droplet(Scene):
         Quantity("window", "measurement window", "s", scale=1e3, shown_unit="ms"),
         Quantity("n_samples", "samples in the window"),
     )
-
-    def __init__(self, **overrides) -> None:
-        super().__init__(**wm.with_model(type(self), overrides))
 
     @property
     def effective(self):

@@ -1,29 +1,18 @@
 """Kolmogorov flow in a doubly periodic box: the viscosity and the yield stress of the model's liquid.
 
-A square box of liquid, periodic along x and y (no walls, no free surface),
-is driven by the body force ``a_x = F sin(k y)``, ``k = 2π/L``
-(:class:`~sphlab.forces.kolmogorov.KolmogorovForcing`). Whatever the liquid,
-the steady shear stress is ``σ_xy(y) = τ0 cos(k y)`` with the amplitude
-``τ0 = ρ0 F/k`` (Pa), the scene's ``stress`` parameter. A Newtonian liquid of
-viscosity η answers with the velocity ``u_x = τ0/(η k) (1 − exp(−η k² t/ρ0))
-sin(k y)``; the scene reports the first Fourier mode ``U`` of the measured
-``v_x`` over a late window (and its means over the window's first and last
-thirds, ``U_early`` and ``U_late``: a solid creeping to rest has ``U_late``
-well below ``U_early``), the shear-rate amplitude ``k U``, the apparent
-viscosity ``η_app = τ0/(k U)``, and the window-mean shear-strain amplitude
-``k X`` (``X = ∫ U dt``) with ``G_apparent = τ0/(k X)``: the shear modulus of a
-box that does not flow (Pa).
+A box of liquid, periodic along x and y, is driven by ``a_x = F sin(k y)``, ``k = 2π/L``
+(:class:`~sphlab.forces.kolmogorov.KolmogorovForcing`): whatever the liquid, the steady shear stress is
+``τ0 cos(k y)`` with ``τ0 = ρ0 F/k`` (Pa, the ``stress`` parameter), and a Newtonian liquid of viscosity η
+answers with ``u_x = τ0/(η k) (1 − exp(−η k² t/ρ0)) sin(k y)``. The scene reports the first Fourier mode ``U``
+of ``v_x`` over a late window (``U_early``/``U_late`` over its first and last thirds: a solid creeping to rest
+has ``U_late`` well below ``U_early``), ``k U``, ``η_app = τ0/(k U)`` and the strain amplitude ``k X``
+(``X = ∫ U dt``) with ``G_apparent = τ0/(k X)`` (Pa), the shear modulus of a box that does not flow.
 
-Two uses. (1) A check of the artificial viscosity's continuum limit: with
-the pair force off (``alpha1 = 0``) the SPH liquid is Newtonian with the
-artificial viscosity's shear viscosity ``η_AV = ρ0 α h c0/16`` in 2D
-(:func:`~sphlab.forces.viscosity.av_shear_viscosity`: half of Monaghan's
-α h c/8, because Eq. 10 damps only approaching pairs), reported as ``eta_av``.
-(2) The rheology of the wetting model's liquid (Eq. 13's pair force on):
-a liquid flows at any stress, a glass only above its yield stress, so the
-flow curve ``k U(τ0)`` (:func:`flow_curve`) tells whether the model is a
-liquid, and its yield stress, compared with the capillary stress γ/R of a
-drop, says which drops can reach their equilibrium shape (docs/model.md §6d).
+Uses: (1) with the pair force off (``alpha1 = 0``) the liquid is Newtonian with the artificial viscosity's
+``η_AV = ρ0 α h c0/16`` in 2D (:func:`~sphlab.forces.viscosity.av_shear_viscosity`, half Monaghan's α h c/8:
+Eq. 10 damps only approaching pairs), reported as ``eta_av``; (2) the flow curve ``k U(τ0)`` (:func:`flow_curve`)
+of the wetting model's liquid says whether it flows at any stress, and its yield stress against a drop's γ/R
+which drops reach their equilibrium shape (docs/model.md §6d).
 """
 from __future__ import annotations
 
@@ -43,6 +32,7 @@ from ..particles import Particles, jitter, lattice
 from ..solver import DivergenceCheck, Solver
 from ..boundaries import Periodic
 from . import wetting_model as wm
+from . import params as P
 from .base import Param, Quantity, Scene, register, settling_check
 
 
@@ -89,27 +79,27 @@ class Kolmogorov(Scene):
 
     name = "kolmogorov"
     description = "doubly periodic Kolmogorov flow: viscosity and yield stress of the model's liquid"
+    named_sets = (wm.MODEL_SET,)
     params = (
-        Param("L0", 2.5e-5, "m", "particle spacing", lo=0.0, lo_open=True, hi=1.0),
-        Param("h_factor", 3.0, "", "smoothing length h / L0 (Table 1: 3)", lo=1.0, hi=5.0),
+        P.L0,
+        P.H_FACTOR,
         Param("n", 40, "", "particles per side of the periodic box (box side n L0 = the forcing wavelength)",
               kind="int", lo=8, hi=400),
         Param("stress", 300.0, "Pa", "shear-stress amplitude tau0 = rho0 F / k of the forcing", lo=0.0),
-        Param("rho0", 1000.0, "kg/m^3", "reference density", lo=1.0, hi=1e5),
-        Param("c0", wm.C0, "m/s", "artificial sound speed (Table 1: 3; see docs/model.md)", lo=0.0, lo_open=True, hi=1e4),
-        Param("chi", 7.0, "", "Tait exponent", lo=1.0, hi=10.0),
-        Param("alpha1", 5.42e-4, "J", "liquid-liquid pair strength (Table 1: 5.42e-4; 0 = SPH liquid only)", lo=0.0),
+        P.RHO0,
+        P.C0,
+        P.CHI,
+        P.ALPHA1.variant(doc="liquid-liquid pair strength (Table 1: 5.42e-4; 0 = SPH liquid only)"),
         *wm.PAIR_PARAMS,
         wm.MODEL_PARAM,
-        Param("av_alpha", 1.0, "", "artificial viscosity alpha (paper: 1)", lo=0.0, hi=10.0),
+        P.AV_ALPHA,
         Param("eta", 0.0, "Pa s", "a physical (Morris) viscosity added to the artificial one; 0 = none", lo=0.0),
-        Param("jitter", wm.JITTER, "L0", "initial disorder: uniform displacement up to +-jitter*L0", lo=0.0, hi=0.45),
-        Param("jitter_gap", 0.0, "L0", "smallest start distance of two liquid particles / L0 (0: the plain uniform "
-              "disorder; > 0 re-draws the displacements of closer pairs)", lo=0.0, hi=0.95),
+        P.JITTER,
+        P.JITTER_GAP,
         *wm.THERMOSTAT_PARAMS,
-        Param("measure_start", 2.0e-3, "s", "start of the averaging window", lo=0.0),
-        Param("sample_every", 10, "", "steps between samples of the velocity mode", kind="int", lo=1),
-        Param("t_end", 3.0e-3, "s", "simulated time", lo=0.0, lo_open=True),
+        P.MEASURE_START,
+        P.SAMPLE_EVERY.variant(doc="steps between samples of the velocity mode"),
+        P.T_END.variant(default=3.0e-3),
     )
 
     quantities = (
@@ -135,9 +125,6 @@ class Kolmogorov(Scene):
         Quantity("window", "measurement window", "s", scale=1e3, shown_unit="ms"),
         Quantity("n_samples", "samples in the window"),
     )
-
-    def __init__(self, **overrides) -> None:
-        super().__init__(**wm.with_model(type(self), overrides))
 
     def assess(self, solver, measured: dict) -> tuple[bool, list[str]]:
         """Settled when the mode U over ``[measure_start, t_end]`` has an error of the mean and a drift within

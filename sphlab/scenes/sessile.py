@@ -1,18 +1,12 @@
 """Sessile drop on a flat substrate under gravity: the static contact angle (paper Fig. 4).
 
-A 2D drop of area ``area`` (paper: 2.5 mm²) is placed on a substrate of
-thickness ``substrate_thickness`` (paper: 0.1 mm), either as a semicircle
-(its contact line must then advance or recede to the equilibrium angle) or
-as a flat rectangle of the same area. It settles under the pairwise
-cohesion (α1) and adhesion (α2) forces, gravity and the Monaghan–Kajtar
-wall repulsion; the angle is the paper's measurement (§3.2): a circle fitted
-to the free-surface particles above the first ``exclude_layers`` liquid
-layers, intersected with the substrate surface ``y = 0``, averaged over the
-window ``[measure_start, t_end]`` (mean ± standard deviation of the samples).
-
-A :class:`~sphlab.forces.damping.RelaxationDamping` may remove the start's
-kinetic energy (a relaxation device, not physics); it ends before the
-averaging window.
+A 2D drop of ``area`` (paper: 2.5 mm²) starts on a substrate (``substrate_thickness``, paper: 0.1 mm) as a
+semicircle (its contact line must advance or recede to the equilibrium angle) or a flat rectangle of the same
+area, and settles under cohesion (α1), adhesion (α2), gravity and the Monaghan–Kajtar wall repulsion. The angle
+is the paper's measurement (§3.2): a circle fitted to the free-surface particles above the first
+``exclude_layers`` liquid layers, intersected with ``y = 0``, averaged over ``[measure_start, t_end]`` (mean ±
+std). A :class:`~sphlab.forces.damping.RelaxationDamping` may remove the start's kinetic energy (a relaxation
+device, not physics); it ends before the averaging window.
 """
 from __future__ import annotations
 
@@ -33,6 +27,7 @@ from ..observers import SampleRecorder
 from ..particles import Particles, jitter, lattice, wall_layers
 from ..solver import DivergenceCheck, Solver
 from . import wetting_model as wm
+from . import params as P
 from .base import Param, Quantity, Scene, register, settling_check
 
 
@@ -63,14 +58,11 @@ def film_particles(x: np.ndarray, spacing: float, wall_y: float, left: float, ri
 class AngleRecorder(SampleRecorder):
     """Samples the sessile contact angle every ``every`` steps once ``t >= t_start``.
 
-    Each sample's ``angle`` is the paper's measurement: one circle fitted to the free surface above the
-    first ``exclude_layers`` layers, intersected with the wall (its two contact angles are equal on a flat
-    wall, so ``angle`` is either). ``left`` and ``right`` are measured separately: each is the angle of a
-    circle fitted to that side's half of the outermost surface particles (one per angular sector, the
-    ``angle_outer`` points; the halves split at the centre of their circle), so they differ when the drop is
-    asymmetric (NaN when a half holds too few points). The outermost particles, not all flagged ones: the
-    bulk particles the detector also flags in a disordered liquid pull a half-arc fit far more than a whole
-    circle (rms 1.9 L0 against 0.45 L0 on a 0.6 mm² drop).
+    ``angle`` is the paper's measurement: one circle fitted to the free surface above the first
+    ``exclude_layers`` layers, intersected with the flat wall. ``left``/``right``: the angle of a circle fitted to
+    that side's half of the outermost surface particles (the ``angle_outer`` points, split at their circle's
+    centre; NaN when a half holds too few), which differ for an asymmetric drop. Outermost particles, not every
+    flagged one: flagged bulk particles pull a half-arc fit far more than a circle (rms 1.9 against 0.45 L0).
     """
 
     def __init__(self, spacing: float, wall_y: float, exclude_layers: float, t_start: float, every: int) -> None:
@@ -178,43 +170,40 @@ class Sessile(Scene):
 
     name = "sessile"
     description = "2D sessile drop on a substrate: static contact angle (paper Fig. 4)"
+    named_sets = (wm.MODEL_SET,)
     params = (
-        Param("L0", 2.5e-5, "m", "liquid particle spacing", lo=0.0, lo_open=True, hi=1.0),
-        Param("h_factor", 3.0, "", "smoothing length h / L0 (Table 1: 3)", lo=1.0, hi=5.0),
+        P.L0.variant(doc="liquid particle spacing"),
+        P.H_FACTOR,
         Param("area", 2.5e-6, "m^2", "drop area (paper: 2.5 mm^2)", lo=0.0, lo_open=True),
         Param("start", "semicircle", "", "initial shape", kind="str", choices=("semicircle", "rectangle")),
         Param("aspect", 2.0, "", "rectangle start: width / height", lo=0.25, hi=8.0),
         Param("substrate_thickness", 1.0e-4, "m", "substrate thickness (paper: 0.1 mm)", lo=0.0, lo_open=True),
         Param("substrate_width", 0.0, "m", "substrate width; 0 = 2.5 x the width of a 30-degree cap", lo=0.0),
-        Param("wall_spacing", wm.WALL_SPACING, "L0", "solid particle spacing in units of L0", lo=0.2, hi=1.0),
-        Param("wall_model", "particles", "", "how the substrate acts on the liquid: 'particles' (pair sums over the "
-              "solid lattice) or 'smooth' (their lateral average, PlanarWall: no corrugation)", kind="str",
-              choices=("particles", "smooth")),
-        Param("rho0", 1000.0, "kg/m^3", "reference density", lo=1.0, hi=1e5),
-        Param("c0", wm.C0, "m/s", "artificial sound speed (Table 1: 3; see docs/model.md)", lo=0.0, lo_open=True, hi=1e4),
-        Param("chi", 7.0, "", "Tait exponent", lo=1.0, hi=10.0),
-        Param("g", 9.8, "m/s^2", "gravity (downwards)", lo=0.0, hi=100.0),
-        Param("alpha1", 5.42e-4, "J", "liquid-liquid pair strength (Table 1: 5.42e-4)", lo=0.0),
-        Param("alpha2", 5.69e-4, "J", "liquid-solid pair strength (Table 1: 5.69e-4)", lo=0.0),
+        P.WALL_SPACING,
+        P.WALL_MODEL,
+        P.RHO0,
+        P.C0,
+        P.CHI,
+        P.G,
+        P.ALPHA1,
+        P.ALPHA2,
         *wm.PAIR_PARAMS,
         wm.MODEL_PARAM,
         Param("wall_density", wm.WALL_DENSITY, "", "solids contribute their mass to the liquid's summation density (Eq. 8)", kind="bool"),
         Param("wall_pressure", wm.WALL_PRESSURE, "", "fluid-solid pairs in the pressure gradient (Eq. 9), solids at p = 0", kind="bool"),
-        Param("mk_factor", wm.KMK, "", "Monaghan-Kajtar strength K = mk_factor c0^2", lo=0.0),
-        Param("mk_range", wm.HMK, "L0", "Monaghan-Kajtar range h_mk in units of L0", lo=0.05, hi=3.0),
-        Param("eta_star", 0.0, "Pa s", "interfacial viscosity (Eq. 19); 0 = off", lo=0.0),
-        Param("av_alpha", 1.0, "", "artificial viscosity alpha (paper: 1)", lo=0.0, hi=10.0),
-        Param("jitter", wm.JITTER, "L0", "initial disorder: uniform displacement up to +-jitter*L0", lo=0.0, hi=0.45),
-        Param("jitter_gap", 0.0, "L0", "smallest start distance of two liquid particles / L0 (0: the plain uniform "
-              "disorder; > 0 re-draws the displacements of closer pairs)", lo=0.0, hi=0.95),
+        P.MK_FACTOR,
+        P.MK_RANGE,
+        P.ETA_STAR,
+        P.AV_ALPHA,
+        P.JITTER,
+        P.JITTER_GAP,
         *wm.THERMOSTAT_PARAMS,
-        Param("damping", 0.0, "1/s", "relaxation damping rate during [0, damp_end]", lo=0.0),
-        Param("damp_end", 0.0, "s", "end of the relaxation damping", lo=0.0),
-        Param("exclude_layers", 3.0, "", "liquid layers next to the wall left out of the fit (paper: 3)", lo=0.0,
-              hi=20.0),
-        Param("measure_start", 6.0e-3, "s", "start of the averaging window", lo=0.0),
-        Param("sample_every", 50, "", "steps between angle samples in the window", kind="int", lo=1),
-        Param("t_end", 8.0e-3, "s", "simulated time", lo=0.0, lo_open=True),
+        P.DAMPING.variant(default=0.0),
+        P.DAMP_END.variant(default=0.0),
+        P.EXCLUDE_LAYERS,
+        P.MEASURE_START.variant(default=6.0e-3),
+        P.SAMPLE_EVERY.variant(default=50, doc="steps between angle samples in the window"),
+        P.T_END.variant(default=8.0e-3),
         # measured (benchmarks/dt_equivalence.py, docs/performance.md): the angles at 1.5x and 2x the
         # controller's step equal those at the paper's 4.15e-7 s within 0.1 of their scatter, and the
         # stress test finds the sessile drop stable up to 3x; 1.5 keeps a 2x margin
@@ -243,9 +232,6 @@ class Sessile(Scene):
         Quantity("n_samples", "angle samples in the window"),
         Quantity("error", "why no angle was measured"),
     )
-
-    def __init__(self, **overrides) -> None:
-        super().__init__(**wm.with_model(type(self), overrides))
 
     def assess(self, solver, measured: dict) -> tuple[bool, list[str]]:
         """Settled when the angle samples of the window have an error of the mean and a drift within 1 deg;
