@@ -57,9 +57,6 @@ def layer(mod: str) -> int:
 MODULES = sorted(ROOT.rglob("*.py"))
 #: the longest a module may be (lines), so that each reads as one piece of the method
 MAX_LINES = 600
-#: modules still longer than MAX_LINES, each a split yet to make
-OVERSIZED = {"sphlab.scenes.capillary": "the capillary scene still holds its experiment protocol (relaxed-state "
-                                        "cache, quasi-static start, force balance)"}
 
 
 @pytest.mark.parametrize("path", MODULES, ids=lambda p: module_name(p))
@@ -109,10 +106,7 @@ def test_every_relative_import_names_a_module_of_the_package(path):
     assert not missing, f"{me}: {missing}"
 
 
-@pytest.mark.parametrize("path", [pytest.param(p, marks=pytest.mark.xfail(reason=OVERSIZED[module_name(p)],
-                                                                          strict=False))
-                                  if module_name(p) in OVERSIZED else p for p in MODULES],
-                         ids=lambda p: module_name(p))
+@pytest.mark.parametrize("path", MODULES, ids=lambda p: module_name(p))
 def test_no_module_is_longer_than_the_limit(path):
     n = len(path.read_text().splitlines())
     assert n <= MAX_LINES, f"{module_name(path)} has {n} lines (limit {MAX_LINES}): split it along a seam"
