@@ -57,7 +57,11 @@ def test_every_built_in_scene_labels_its_quantities_with_units():
         keys = [q.key for q in cls.quantities]
         for q in cls.quantities:
             assert q.label.strip(), (name, q.key)
-        assert len(set(keys)) >= len(keys) - 1, name     # capillary's theta_start: one entry per direction
+        for key in set(keys):       # a repeated key: alternatives, each holding under its own parameters
+            alts = [q for q in cls.quantities if q.key == key]
+            conditional = [q.when for q in alts if q.when]
+            assert len(alts) - len(conditional) <= 1, (name, key, "more than one unconditional entry")
+            assert len(set(conditional)) == len(conditional), (name, key, "two entries under the same parameters")
 
 
 def test_a_short_run_is_flagged_not_settled_in_the_result_and_in_the_printed_output(capsys, monkeypatch):
