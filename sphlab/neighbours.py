@@ -146,6 +146,29 @@ class SortedIndex(np.ndarray):
         return self._segments
 
 
+
+def index_dtype(n: int) -> np.dtype:
+    """The integer type of particle indices: int32 below 2³¹ particles (half the memory of int64), else int64."""
+    return np.dtype(np.int32 if n < 2 ** 31 - 1 else np.int64)
+
+
+def sorted_pairs(i: np.ndarray, j: np.ndarray, n_j: int, offset: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """The pairs ``(i, j + offset)`` (each ``j < n_j``) ordered by ``i``, then ``j``, as :func:`index_dtype` arrays.
+
+    One sort of the key ``i·n_j + j`` (several times faster than a two-key ``lexsort``).
+    """
+    key = np.multiply(i, n_j, dtype=np.int64)
+    key += j
+    key.sort()
+    idx = index_dtype(max(int(i.max(initial=0)), int(n_j) + offset) + 1)
+    si, sj = np.empty(key.size, idx), np.empty(key.size, idx)
+    np.floor_divide(key, n_j, out=si, casting="unsafe")
+    np.remainder(key, n_j, out=sj, casting="unsafe")
+    if offset:
+        sj += idx.type(offset)
+    return si, sj
+
+
 def _gaussian_factor(kernel, r2: np.ndarray, within_support: bool = False) -> np.ndarray:
     """``F = (dW/dr)/r = −2σ/h² e^{−r²/h²}`` of the Gaussian (∇_i W_ij = F·(x_i − x_j)), 0 beyond its support.
 
@@ -377,14 +400,12 @@ class NeighbourSearch:
         tf = self._tree(xf, origin, box)
         if "ff" in groups:
             pairs = tf.query_pairs(self.cutoffs["ff"] + self.skin, output_type="ndarray")
-            if pairs.size:
-                order = np.lexsort((pairs[:, 1], pairs[:, 0]))
-                pairs = pairs[order]
-            self._cand["ff"] = (pairs[:, 0].astype(np.int64), pairs[:, 1].astype(np.int64))
+            self._cand["ff"] = sorted_pairs(pairs[:, 0], pairs[:, 1], n_fluid)
+            del pairs
         if "fs" in groups:
             xs = x[n_fluid:]
             if xs.shape[0] == 0:
-                self._cand["fs"] = (np.zeros(0, np.int64), np.zeros(0, np.int64))
+                self._cand["fs"] = sorted_pairs(np.zeros(0, np.int64), np.zeros(0, np.int64), 1)
             else:
                 # Fixed walls keep their tree between rebuilds: only the fluid is re-indexed.
                 if (self._solid_tree is None or self._solid_ref is None or self._solid_ref.shape != xs.shape
@@ -393,10 +414,7 @@ class NeighbourSearch:
                     self._solid_ref = xs.copy()
                 sdm = tf.sparse_distance_matrix(self._solid_tree, self.cutoffs["fs"] + self.skin,
                                                 output_type="ndarray")
-                i = sdm["i"].astype(np.int64)
-                j = sdm["j"].astype(np.int64) + n_fluid
-                order = np.lexsort((j, i))
-                self._cand["fs"] = (i[order], j[order])
+                self._cand["fs"] = sorted_pairs(sdm["i"], sdm["j"], xs.shape[0], n_fluid)
         self._ref_x = x.copy()
         self.n_builds += 1
 
