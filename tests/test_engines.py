@@ -226,7 +226,7 @@ def test_editing_a_builtin_pair_function_changes_the_default_backend(monkeypatch
 
 def test_result_does_not_depend_on_the_thread_count(numba):
     """Chunks are cut by the pair count only: 1 thread and all threads give bit-identical results."""
-    from sphlab.engines.numba_engine import chunk_bounds
+    from sphlab.engines.numba_engine import chunk_count
     P = scene(2, True, n=40)                      # > 20 000 candidate pairs: several chunks
     k = make_kernel("gaussian", 3.0 * L0, 2)
     out = []
@@ -237,7 +237,7 @@ def test_result_does_not_depend_on_the_thread_count(numba):
         s.engine.threads = threads
         s.run(n_steps=3)
         out.append((s.particles.x.copy(), s.particles.v.copy(), s.particles.rho.copy()))
-    assert chunk_bounds(len(s.neighbours.candidates("ff")[0])).size > 2
+    assert chunk_count(len(s.neighbours.candidates("ff")[0])) > 1
     for a, b in zip(*out):
         np.testing.assert_array_equal(a, b)
 

@@ -41,7 +41,7 @@ import types
 import numpy as np
 
 from ..errors import ParameterError
-from .terms import PAIR_QUANTITIES, Term, swap
+from .terms import PAIR_QUANTITIES, Term, particle_quantity, particle_values, swap
 
 #: pairs per chunk below which a loop runs as one chunk; at most MAX_CHUNKS chunks
 CHUNK_PAIRS = 20000
@@ -169,16 +169,19 @@ class _Module:
 # --- the loop -----------------------------------------------------------------------------------
 
 class LoopPlan:
-    """The layout of one generated loop's inputs: which per-particle quantities (rows of ``Q``) and
+    """The layout of one generated loop's inputs: which per-particle quantities (columns of ``Q``) and
     which numbers (entries of ``prm``) it reads, in order."""
 
     def __init__(self, terms: list[Term]) -> None:
-        self.quantities: list[str] = []
-        self.numbers: list[tuple[int, str]] = []     # (term index, parameter name) per prm entry after the fixed ones
-        for t in terms:
+        #: a quantity's key: its name, or ``(term index, name)`` for a term's own ``particle_terms``
+        self.quantities: list = []
+        self.sources: dict = {}                      # key -> the term whose values it holds
+        for n, t in enumerate(terms):
             for arg, q, side in t.particle_args:
-                if q not in self.quantities:
-                    self.quantities.append(q)
+                key = self.key(t, q, terms)
+                if key not in self.quantities:
+                    self.quantities.append(key)
+                    self.sources[key] = t
         if "m" not in self.quantities:
             self.quantities.append("m")              # the reaction's m_i/m_j ...
         self.quantities.append("1/m")                # ... as m_i·(1/m_j): no division per pair
@@ -189,6 +192,17 @@ class LoopPlan:
             self.offsets.append(k)
             k += 1 + sum(1 for a in t.args if a in t.params)
         self.size = k
+        self._terms = terms
+
+    @staticmethod
+    def key(t: Term, q: str, terms=None):
+        if q not in t.derived:
+            return q
+        first = next(n for n, u in enumerate(terms) if u.owner is t.owner and q in u.derived)
+        return (first, q)
+
+    def column(self, t: Term, q: str) -> int:
+        return self.quantities.index(self.key(t, q, self._terms))
 
     def row(self, q: str) -> int:
         return self.quantities.index(q)
@@ -213,32 +227,26 @@ def kernel_needs(terms) -> tuple[bool, bool]:
     return "W" in need, bool(need & {"dWdr", "F"})
 
 
-def loop_source(terms: list[Term], dim: int, periodic: bool, kernel,
+def loop_source(terms: list[Term], dim: int, periodic: bool, kernel, cut: float = math.inf,
                 fills: tuple[bool, bool] = (True, True)) -> tuple[str, LoopPlan]:
     """The generated module's text for ``terms`` over one pair group (see the module notes).
 
-    ``fills``: whether a loop that evaluates the kernel (the first at a set of
-    positions) stores W and F for the loops after it — every value some loop
-    of the group reads, so that the kernel is evaluated once per positions.
+    ``cut`` is the group's cut-off (m): a term whose radius reaches it needs
+    no test of its own. ``fills``: the kernel values (W, F) that some loop of
+    the group reads; the first loop at a set of positions stores them all.
     """
     plan = LoopPlan(terms)
     mod = _Module()
-    need_pairs = set()
+    need = set()
     for t in terms:
-        need_pairs |= set(t.pair_args)
+        need |= set(t.pair_args)
     plan.need_W, plan.need_F = kernel_needs(terms)
     plan.fill_W = plan.need_W or fills[0]
     plan.fill_F = plan.need_F or fills[1]
     kw = mod.add_function(kernel.shape_functions[0], owner=f"{type(kernel).__name__}.shapes")
     kdw = mod.add_function(kernel.shape_functions[1], owner=f"{type(kernel).__name__}.shapes")
-    names = []
-    for n, t in enumerate(terms):
-        names.append(mod.add_function(t.fn, alias=f"term{n}_{type(t.owner).__name__}_{t.fn.__name__}",
-                                      owner=t.label))
-    need = set(need_pairs)
-    if any(t.kind == "acc" and t.reaction for t in terms):
-        need.add("m")
-    need_W, need_dW = plan.need_W, plan.need_F
+    names = [mod.add_function(t.fn, alias=f"term{n}_{type(t.owner).__name__}_{t.fn.__name__}", owner=t.label)
+             for n, t in enumerate(terms)]
     ghost_needed = any(t.ghost for t in terms)
     vel_dirs = any("v" in t.along for t in terms) or bool(need & {"vx", "vn"})
     acc_terms = [t for t in terms if t.kind == "acc"]
@@ -249,96 +257,84 @@ def loop_source(terms: list[Term], dim: int, periodic: bool, kernel,
     L = []
     a = L.append
 
-    def flush(indent):
-        # the run of pairs of one particle i ends: add its sums once
-        for k in D if acc_terms else ():
-            a(f"{indent}acc[ip, {k}] += ai{k}")
-        for k, n in enumerate(i_sums):
-            a(f"{indent}sm[{k}, ip] += si{k}")
+    def separation(indent):
+        for k in D:
+            a(f"{indent}dx{k} = xi{k} - x[j, {k}]")
+            if periodic:
+                a(f"{indent}dx{k} -= per_L[{k}] * np.rint(dx{k} * per_iL[{k}])")
+        a(f"{indent}r2 = " + " + ".join(f"dx{k} * dx{k}" for k in D))
 
-    a("def loop(I, J, bounds, x, per_L, per_iL, v, vg, nrm, Q, prm, acc_c, sum_c, min_c, KW, KF, fill):")
+    a("def loop(offs, cb, J, Jk, kcnt, x, per_L, per_iL, v, vg, nrm, Q, prm, acc_c, sum_c, min_c, KW, KF, fill):")
     a("    cut2 = prm[0]")
     a("    h = prm[1]")
     a("    sigma = prm[2]")
     a("    ih = 1.0 / h")
     a("    sigh = sigma / h")
-    a("    for t in prange(bounds.size - 1):")
+    a("    for t in prange(cb.size - 1):")
     a("        acc = acc_c[t]")
     a("        sm = sum_c[t]")
     a("        mn = min_c[t]")
     a("        acc[:, :] = 0.0")
     a("        sm[:, :] = 0.0")
     a("        mn[:] = np.inf")
-    a("        ip = -1")
+    a("        for i in range(cb[t], cb[t + 1]):")
     for k in D:
-        a(f"        ai{k} = 0.0")
-        a(f"        xi{k} = 0.0")
-        a(f"        vi{k} = 0.0")
-    for k, _ in enumerate(i_sums):
-        a(f"        si{k} = 0.0")
-    for r_ in rows:
-        a(f"        Qi{r_} = 0.0")
-    a("        for p in range(bounds[t], bounds[t + 1]):")
-    a("            i = I[p]")
-    a("            if i != ip:                 # pairs are sorted by i: i's data and sums stay in registers")
-    a("                if ip >= 0:")
-    flush("                    ")
-    a("                ip = i")
-    for k in D:
-        a(f"                ai{k} = 0.0")
-        a(f"                xi{k} = x[i, {k}]")
-        a(f"                vi{k} = v[i, {k}]")
-    for k, _ in enumerate(i_sums):
-        a(f"                si{k} = 0.0")
-    for r_ in rows:
-        a(f"                Qi{r_} = Q[i, {r_}]")
-    a("            j = J[p]")
-    for k in D:
-        a(f"            dx{k} = xi{k} - x[j, {k}]")
-        if periodic:
-            a(f"            dx{k} -= per_L[{k}] * np.rint(dx{k} * per_iL[{k}])")
-    a("            r2 = " + " + ".join(f"dx{k} * dx{k}" for k in D))
-    a("            if r2 >= cut2 or r2 == 0.0:")
-    a("                continue")
-    if need & {"r", "dWdr"}:
-        a("            r = math.sqrt(r2)")
-    # the kernel at this pair: computed by the first loop over these positions, read back by the others
-    # the kernel at this pair: evaluated by the first loop over these positions (every value a loop of this
-    # group reads, so W and F come from one evaluation), read back by the others
-    if need_W or need_dW:
-        a("            if fill:")
-        a("                rr = math.sqrt(r2)")
-        a("                q = rr * ih")
+        a(f"            xi{k} = x[i, {k}]")
+    a("            p0 = offs[i]")
+    a("            if fill:                # first loop at these positions: keep the pairs inside the cut-off")
+    a("                k = p0")
+    a("                for p in range(p0, offs[i + 1]):")
+    a("                    j = J[p]")
+    separation("                    ")
+    a("                    if r2 >= cut2 or r2 == 0.0:")
+    a("                        continue")
+    a("                    Jk[k] = j")
+    if plan.fill_W or plan.fill_F:
+        a("                    rr = math.sqrt(r2)")
+        a("                    q = rr * ih")
         if plan.fill_W:
-            a(f"                W = sigma * {kw}(q)")
-            a("                KW[p] = W")
+            a(f"                    KW[k] = sigma * {kw}(q)")
         if plan.fill_F:
-            a(f"                F = sigh * {kdw}(q) / rr")
-            a("                KF[p] = F")
-        a("            else:")
-        if need_W:
-            a("                W = KW[p]")
-        if need_dW:
-            a("                F = KF[p]")
-        if "dWdr" in need:
-            a("            dWdr = F * r")
+            a(f"                    KF[k] = sigh * {kdw}(q) / rr")
+    a("                    k += 1")
+    a("                kcnt[i] = k - p0")
+    if vel_dirs or ghost_needed:
+        for k in D:
+            a(f"            vi{k} = v[i, {k}]")
+    for r_ in rows:
+        a(f"            Qi{r_} = Q[i, {r_}]")
+    for k in D if acc_terms else ():
+        a(f"            ai{k} = 0.0")
+    for k, _ in enumerate(i_sums):
+        a(f"            si{k} = 0.0")
+    a("            for p in range(p0, p0 + kcnt[i]):    # the kept pairs of i, its data and sums in registers")
+    a("                j = Jk[p]")
+    separation("                ")
+    if need & {"r", "dWdr"}:
+        a("                r = math.sqrt(r2)")
+    if plan.need_W:
+        a("                W = KW[p]")
+    if plan.need_F:
+        a("                F = KF[p]")
+    if "dWdr" in need:
+        a("                dWdr = F * r")
     if vel_dirs:
         for k in D:
-            a(f"            dv{k} = vi{k} - v[j, {k}]")
-        a("            vx = " + " + ".join(f"dv{k} * dx{k}" for k in D))
+            a(f"                dv{k} = vi{k} - v[j, {k}]")
+        a("                vx = " + " + ".join(f"dv{k} * dx{k}" for k in D))
         if "vn" in need:
-            a("            vn = " + " + ".join(f"dv{k} * nrm[j, {k}]" for k in D))
+            a("                vn = " + " + ".join(f"dv{k} * nrm[j, {k}]" for k in D))
     if ghost_needed:
         for k in D:
-            a(f"            gv{k} = vi{k} - vg[j, {k}]")
-        a("            vxg = " + " + ".join(f"gv{k} * dx{k}" for k in D))
+            a(f"                gv{k} = vi{k} - vg[j, {k}]")
+        a("                vxg = " + " + ".join(f"gv{k} * dx{k}" for k in D))
         if "vn" in need:
-            a("            vng = " + " + ".join(f"gv{k} * nrm[j, {k}]" for k in D))
+            a("                vng = " + " + ".join(f"gv{k} * nrm[j, {k}]" for k in D))
     if "xn" in need:
-        a("            xn = " + " + ".join(f"dx{k} * nrm[j, {k}]" for k in D))
+        a("                xn = " + " + ".join(f"dx{k} * nrm[j, {k}]" for k in D))
     if react:
         for k in D:
-            a(f"            aj{k} = 0.0")
+            a(f"                aj{k} = 0.0")
     n_sum = n_min = 0
     for n, t in enumerate(terms):
         off = plan.offsets[n]
@@ -352,39 +348,43 @@ def loop_source(terms: list[Term], dim: int, periodic: bool, kernel,
                 if t.ghost and arg in ("vx", "vn"):
                     return arg + "g"
                 return arg
-            q, side = arg[:-2], arg[-1]
-            return f"Qi{plan.row(q)}" if side == "i" else f"Q[j, {plan.row(q)}]"
+            row = plan.column(t, arg[:-2])
+            return f"Qi{row}" if arg[-1] == "i" else f"Q[j, {row}]"
 
         call = f"{names[n]}(" + ", ".join(expr(x) for x in t.args) + ")"
-        a(f"            if r2 < prm[{off}]:  # {t.label}")
+        ind = "                "
+        if t.radius < cut:
+            a(f"{ind}if r2 < prm[{off}]:  # {t.label}")
+            ind += "    "
+        else:
+            a(f"{ind}# {t.label}")
         if t.kind == "acc":
             cs = [f"c{n}_{k}" for k in range(len(t.along))]
-            a(f"                {', '.join(cs)} = {call}" if len(cs) > 1 else f"                {cs[0]} = {call}")
+            a(f"{ind}{', '.join(cs)} = {call}")
             vec = {"x": "dx", "v": "gv" if t.ghost else "dv", "n": None}
             for k in D:
-                parts = []
-                for c, d in zip(cs, t.along):
-                    parts.append(f"{c} * nrm[j, {k}]" if d == "n" else f"{c} * {vec[d]}{k}")
-                a(f"                a{k} = " + " + ".join(parts))
-                a(f"                ai{k} += a{k}")
+                parts = [f"{c} * nrm[j, {k}]" if d == "n" else f"{c} * {vec[d]}{k}" for c, d in zip(cs, t.along)]
+                a(f"{ind}a{k} = " + " + ".join(parts))
+                a(f"{ind}ai{k} += a{k}")
                 if t.reaction:
-                    a(f"                aj{k} += a{k}")
+                    a(f"{ind}aj{k} += a{k}")
         elif t.kind in ("sum", "sum_max"):
-            a(f"                si{n_sum} += {call}")
+            a(f"{ind}si{n_sum} += {call}")
             if t.reaction:
                 swapped = f"{names[n]}(" + ", ".join(expr(x, True) for x in t.args) + ")"
-                a(f"                sm[{n_sum}, j] += {swapped}")
+                a(f"{ind}sm[{n_sum}, j] += {swapped}")
             n_sum += 1
         else:  # min
-            a(f"                mn[{n_min}] = min(mn[{n_min}], {call})")
+            a(f"{ind}mn[{n_min}] = min(mn[{n_min}], {call})")
             n_min += 1
     if react:                              # the reaction −(m_i/m_j) a_ij of every fluid–fluid term at once
-        m = plan.row("m")
-        a(f"            s = Qi{m} * Q[j, {plan.row('1/m')}]")
+        a(f"                s = Qi{plan.row('m')} * Q[j, {plan.row('1/m')}]")
         for k in D:
-            a(f"            acc[j, {k}] -= s * aj{k}")
-    a("        if ip >= 0:")
-    flush("            ")
+            a(f"                acc[j, {k}] -= s * aj{k}")
+    for k in D if acc_terms else ():
+        a(f"            acc[i, {k}] += ai{k}")
+    for k, _ in enumerate(i_sums):
+        a(f"            sm[{k}, i] += si{k}")
     body = "\n".join(L)
     # one body, compiled twice on demand: parallel over the chunks, or serial for a single chunk
     # (a serial loop compiles several times faster, and small scenes have one chunk)
@@ -414,10 +414,21 @@ def _load(source: str):
     return module
 
 
-def chunk_bounds(n_pairs: int) -> np.ndarray:
-    """Chunk boundaries of a pair list: their number depends on ``n_pairs`` only (not on the threads)."""
-    nc = int(min(MAX_CHUNKS, max(1, n_pairs // CHUNK_PAIRS)))
-    return np.linspace(0, n_pairs, nc + 1).astype(np.int64)
+def chunk_count(n_pairs: int) -> int:
+    """How many chunks a pair list is cut into: it depends on ``n_pairs`` only (not on the threads)."""
+    return int(min(MAX_CHUNKS, max(1, n_pairs // CHUNK_PAIRS)))
+
+
+def chunk_bounds(offs: np.ndarray) -> np.ndarray:
+    """First particle of each chunk (and the particle count last) for the pair offsets ``offs``.
+
+    The particles ``i`` (whose pairs are ``offs[i]:offs[i+1]``) are cut into
+    :func:`chunk_count` runs of about equal numbers of pairs.
+    """
+    n, n_pairs = offs.size - 1, int(offs[-1])
+    nc = chunk_count(n_pairs)
+    cb = np.searchsorted(offs, np.linspace(0, n_pairs, nc + 1)[1:-1], side="left")
+    return np.concatenate(([0], cb, [n])).astype(np.int64)
 
 
 class NumbaEngine:
@@ -445,6 +456,7 @@ class NumbaEngine:
         self.threads: int | None = None
         self.sources: dict = {}
         self._loops: dict = {}
+        self._lists: dict = {}
         self._buffers: dict = {}
         self._kernel_state: dict = {}
         self._timing: dict = {}
@@ -453,7 +465,8 @@ class NumbaEngine:
         key = (group, tuple(id(t) for t in terms), dim, periodic)
         hit = self._loops.get(key)
         if hit is None:
-            src, plan = loop_source(terms, dim, periodic, kernel, self._group_needs(group))
+            src, plan = loop_source(terms, dim, periodic, kernel, self.solver.neighbours.cutoffs[group],
+                                    self._group_needs(group))
             module = _load(src)
             for alias, fn in plan.injected.items():
                 setattr(module, alias, _bytecode_function(fn))
@@ -489,26 +502,41 @@ class NumbaEngine:
             if all(rec[k] for k in keys):
                 rec["best"] = min(keys, key=lambda k: sorted(rec[k])[len(rec[k]) // 2])
 
-    def _kernel_cache(self, group, I, x, kernel, plan):
-        """Per-pair kernel values of ``group`` at positions ``x``: the arrays and whether this loop fills them.
+    def _pair_lists(self, group: str, n: int) -> dict:
+        """The candidate pairs of ``group`` as offsets per particle ``i``, with their chunks and buffers.
 
-        The first loop over a set of positions that reads the kernel evaluates
-        it and stores W and F; the next loops at the same positions (the force
-        loop after the density sum, the density rate of the next kick) read
-        them back.
+        Made once per rebuild of the lists: ``offs`` (the pairs of ``i`` are
+        ``offs[i]:offs[i+1]`` of ``J``), the chunk bounds, and the arrays the
+        first loop at each set of positions fills: the kept ``j`` (``Jk``),
+        their count per particle (``kcnt``) and the kernel values.
+        """
+        I, J = self.solver.neighbours.candidates(group)
+        lists = self._lists.get(group)
+        if lists is None or lists["I"] is not I or lists["n"] != n:
+            offs = np.zeros(n + 1, dtype=np.int64)
+            np.cumsum(np.bincount(I, minlength=n), out=offs[1:])
+            lists = self._lists[group] = {"I": I, "J": J, "n": n, "offs": offs, "cb": chunk_bounds(offs),
+                                          "Jk": np.empty_like(J), "kcnt": np.zeros(n, dtype=J.dtype)}
+            self._kernel_state.pop(group, None)
+        return lists
+
+    def _fill(self, group: str, lists: dict, x, kernel, plan) -> tuple:
+        """``(KW, KF, fill)``: the per-pair kernel arrays of ``group`` and whether this loop fills them.
+
+        The first loop at a set of positions keeps the candidate pairs inside
+        the cut-off and stores their kernel values; the next loops at the same
+        positions (the force loop after the density sum, the density rate of
+        the next kick) read them back.
         """
         state = self._kernel_state.get(group)
-        if (state is None or state["I"] is not I or state["h"] != kernel.h or state["x"].shape != x.shape
-                or not np.array_equal(state["x"], x)):
-            state = self._kernel_state[group] = {"I": I, "h": kernel.h, "x": x.copy(), "filled": set()}
-        n = I.size
-        KW = self._buffer((group, "KW"), (n,)) if plan.fill_W else self._buffer((group, "KW0"), (1,))
-        KF = self._buffer((group, "KF"), (n,)) if plan.fill_F else self._buffer((group, "KF0"), (1,))
-        wanted = {q for q, need in (("W", plan.need_W), ("F", plan.need_F)) if need}
-        fill = bool(wanted - state["filled"])
+        fill = (state is None or state["h"] != kernel.h or state["x"].shape != x.shape
+                or not np.array_equal(state["x"], x))
         if fill:
-            state["filled"] |= {q for q, f in (("W", plan.fill_W), ("F", plan.fill_F)) if f}
-        return KW, KF, fill
+            m = lists["J"].size
+            self._kernel_state[group] = state = {
+                "h": kernel.h, "x": x.copy(),
+                "KW": np.empty(m if plan.fill_W else 1), "KF": np.empty(m if plan.fill_F else 1)}
+        return state["KW"], state["KF"], fill
 
     def _buffer(self, key, shape) -> np.ndarray:
         b = self._buffers.get(key)
@@ -519,32 +547,35 @@ class NumbaEngine:
     def run(self, ctx, group: str, terms, acc, sums, reduced) -> None:
         s = self.solver
         P = ctx.particles
-        I, J = s.neighbours.candidates(group)
-        if I.size == 0:
+        n = P.n
+        lists = self._pair_lists(group, n)
+        if lists["J"].size == 0:
             return
         dim = P.dim
-        periodic = s.domain.is_periodic
-        loop, loop_serial, plan = self._loop(group, terms, dim, periodic, ctx.kernel)
-        n = P.n
+        loop, loop_serial, plan = self._loop(group, terms, dim, s.domain.is_periodic, ctx.kernel)
         Q = np.empty((n, len(plan.quantities)))          # particle-major: one cache line per particle
         for k, q in enumerate(plan.quantities):
             if q == "1/m":
-                Q[:, k] = 1.0 / P.m
+                np.divide(1.0, P.m, out=Q[:, k])
+            elif isinstance(q, tuple):
+                Q[:, k] = particle_values(plan.sources[q], q[1], ctx)
             else:
-                Q[:, k] = ctx.c if q == "c" else (getattr(P, q) if q in ("m", "rho", "p") else P.fields[q])
+                Q[:, k] = particle_quantity(ctx, q)
         prm = plan.values(terms, s.neighbours.cutoffs[group], ctx.kernel)
         per_L = s.domain.lengths(dim)
         per_iL = np.divide(1.0, per_L, out=np.zeros(dim), where=per_L > 0)
-        vg = P.fields.get("u_wall", P.v) if any(t.ghost for t in terms) else P.v
+        v = P.v
+        vg = P.fields.get("u_wall", v) if any(t.ghost for t in terms) else v
         nrm = P.fields.get("normal")
         nrm = np.zeros((1, dim)) if nrm is None else np.ascontiguousarray(nrm, dtype=float)
-        bounds = chunk_bounds(I.size)
-        nc = bounds.size - 1
+        cb = lists["cb"]
+        nc = cb.size - 1
         n_sum = sum(1 for t in terms if t.kind in ("sum", "sum_max"))
         n_min = sum(1 for t in terms if t.kind == "min")
-        acc_c = self._buffer((group, "acc"), (nc, n, dim))
-        sum_c = self._buffer((group, "sum"), (nc, max(n_sum, 1), n))
-        min_c = self._buffer((group, "min"), (nc, max(n_min, 1)))
+        has_acc = any(t.kind == "acc" for t in terms)
+        acc_c = self._buffer((group, "acc"), (nc, n if has_acc else 0, dim))
+        sum_c = self._buffer((group, "sum"), (nc, n_sum, n))
+        min_c = self._buffer((group, "min"), (nc, n_min))
         import numba
         before = numba.get_num_threads()
         top = numba.config.NUMBA_NUM_THREADS
@@ -554,15 +585,16 @@ class NumbaEngine:
         else:
             loop_run = loop
             numba.set_num_threads(threads)
-        KW, KF, fill = self._kernel_cache(group, I, P.x, ctx.kernel, plan)
+        KW, KF, fill = self._fill(group, lists, P.x, ctx.kernel, plan)
         t0 = time.perf_counter()
         try:
-            loop_run(I, J, bounds, P.x, per_L, per_iL, P.v, vg, nrm, Q, prm, acc_c, sum_c, min_c, KW, KF, fill)
+            loop_run(lists["offs"], cb, lists["J"], lists["Jk"], lists["kcnt"], P.x, per_L, per_iL, v, vg, nrm, Q,
+                     prm, acc_c, sum_c, min_c, KW, KF, fill)
         finally:
             numba.set_num_threads(before)
         if not self.threads:
             self._record(loop, threads, time.perf_counter() - t0, fill)
-        if any(t.kind == "acc" for t in terms):
+        if has_acc:
             acc += acc_c.sum(axis=0)
         k_sum = k_min = 0
         total = sum_c.sum(axis=0) if n_sum else None

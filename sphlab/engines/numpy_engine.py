@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .terms import Term, force_terms, swap
+from .terms import Term, force_terms, particle_quantity, particle_values, swap
 
 
 def columns(a: np.ndarray, idx: np.ndarray) -> np.ndarray:
@@ -83,15 +83,6 @@ class PairView:
             self._geometry["runs"] = (starts, i[starts])
         return self._geometry["runs"]
 
-    def _particle(self, quantity: str) -> np.ndarray:
-        ctx = self.ctx
-        P = ctx.particles
-        if quantity == "c":
-            return ctx.c
-        if quantity in ("m", "rho", "p"):
-            return getattr(P, quantity)
-        return P.fields[quantity]
-
     def velocity_j(self, ghost: bool) -> np.ndarray:
         P = self.ctx.particles
         return P.fields["u_wall"] if ghost else P.v
@@ -114,11 +105,12 @@ class PairView:
             self._geometry["normal"] = columns(self.ctx.particles.fields["normal"], self.j)
         return self._geometry["normal"]
 
-    def get(self, name: str, ghost: bool = False):
-        """The array an argument ``name`` of a pair function reads (see :mod:`sphlab.forces.base`)."""
-        key = (name, ghost if name in ("vx", "vn") else False)
+    def get(self, name: str, ghost: bool = False, term: Term | None = None):
+        """The array an argument ``name`` of ``term``'s pair function reads (see :mod:`sphlab.forces.base`)."""
+        own = term is not None and name[:-2] in term.derived     # one of the owner's particle_terms
+        key = (name, id(term.owner)) if own else (name, ghost if name in ("vx", "vn") else False)
         out = self._cache.get(key)
-        if out is None:
+        if out is None and not own:
             out = self._geometry.get(name)
         if out is not None:
             return out
@@ -142,7 +134,7 @@ class PairView:
         elif name == "xn":
             out = dot(self.dx, self.normal_j())
         else:                                  # a particle quantity: rho_i, m_j, ...
-            a = self._particle(name[:-2])
+            a = particle_values(term, name[:-2], self.ctx) if own else particle_quantity(self.ctx, name[:-2])
             if name[:-2] == "m" and a.size and a.min() == a.max():
                 out = float(a[0])              # equal masses: a number, no pair array
             elif name.endswith("_i"):
@@ -170,7 +162,7 @@ def call(term: Term, view: PairView, swapped: bool = False):
         if a in term.params:
             args.append(term.params[a])
         else:
-            args.append(view.get(swap(a) if swapped else a, term.ghost))
+            args.append(view.get(swap(a) if swapped else a, term.ghost, term))
     return term.fn(*args)
 
 

@@ -54,6 +54,9 @@ class Term:
         Read ``v_j`` from the ``u_wall`` field (fluid–solid pairs of a viscous term).
     reaction : bool
         Give ``j`` the reaction (fluid–fluid pairs of an ``"acc"`` term) or the swapped sum (``"sum"``).
+    derived : dict
+        The owner's per-particle quantities the function reads (``particle_terms``): name →
+        ``(function, arguments)``, each argument ``("q", quantity)`` or ``("v", number)``.
     """
 
     owner: object
@@ -66,6 +69,7 @@ class Term:
     params: dict = field(default_factory=dict)
     ghost: bool = False
     reaction: bool = False
+    derived: dict = field(default_factory=dict)
 
     @property
     def particle_args(self) -> list[tuple[str, str, str]]:
@@ -107,12 +111,18 @@ def bind(owner, fn, kind: str, group: str, radius: float, particles, along: tupl
     args = pair_arguments(fn)
     fields = {k for k, a in particles.fields.items() if a.ndim == 1}
     params = {}
+    derived = {}
     name = f"{type(owner).__name__}.{fn.__name__}"
+    own = getattr(owner, "particle_terms", None) or {}
     for a in args:
         if a in PAIR_QUANTITIES:
             if a in ("vn", "xn") and "normal" not in particles.fields:
                 raise ParameterError(f"{name} reads {a!r}, which needs a 'normal' field on the particles "
                                      "(see sphlab.particles.wall_layers)")
+            continue
+        if len(a) > 2 and a[-2:] in ("_i", "_j") and a[:-2] in own:
+            if a[:-2] not in derived:
+                derived[a[:-2]] = _particle_term(owner, a[:-2], own[a[:-2]], group, fields)
             continue
         if len(a) > 2 and a[-2:] in ("_i", "_j") and (a[:-2] in PARTICLE_QUANTITIES or a[:-2] in fields):
             continue
@@ -136,7 +146,42 @@ def bind(owner, fn, kind: str, group: str, radius: float, particles, along: tupl
                                  f"pair quantities {', '.join(SYMMETRIC)}, not {', '.join(asym)}")
     if not radius > 0:       # inf: every pair of the group
         raise ParameterError(f"{name}: the pair radius must be a positive length (m), got {radius!r}")
-    return Term(owner, fn, args, kind, group, float(radius), tuple(along), params, bool(ghost), reaction)
+    return Term(owner, fn, args, kind, group, float(radius), tuple(along), params, bool(ghost), reaction, derived)
+
+
+def _particle_term(owner, q: str, fn, group: str, fields) -> tuple:
+    """``(fn, arguments)`` of the per-particle quantity ``q`` of ``owner.particle_terms`` (see :class:`Term`)."""
+    spec = []
+    for a in pair_arguments(fn):
+        if a in PARTICLE_QUANTITIES or a in fields:
+            spec.append(("q", a))
+            continue
+        v = _parameter(owner, a, group)
+        if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, float, np.integer, np.floating)):
+            raise ParameterError(f"{type(owner).__name__}.particle_terms[{q!r}] reads {a!r}, which is neither a "
+                                 f"particle quantity ({', '.join(PARTICLE_QUANTITIES)}, or a scalar particle "
+                                 f"field) nor a numeric attribute of the {type(owner).__name__}")
+        spec.append(("v", float(v)))
+    return fn, tuple(spec)
+
+
+def particle_quantity(ctx, q: str):
+    """The per-particle array of quantity ``q`` (``m``, ``rho``, ``p``, ``c`` or a scalar particle field)."""
+    P = ctx.particles
+    if q == "c":
+        return ctx.c
+    if q in ("m", "rho", "p"):
+        return getattr(P, q)
+    return P.fields[q]
+
+
+def particle_values(term: Term, q: str, ctx) -> np.ndarray:
+    """Per-particle values of ``q`` for ``term``: a quantity, or one of its owner's ``particle_terms``."""
+    if q not in term.derived:
+        return particle_quantity(ctx, q)
+    fn, spec = term.derived[q]
+    out = fn(*[particle_quantity(ctx, v) if k == "q" else v for k, v in spec])
+    return np.broadcast_to(np.asarray(out, dtype=float), (ctx.particles.n,))
 
 
 def swap(arg: str) -> str:

@@ -22,6 +22,9 @@ Its **argument names declare what it reads**:
   (m^-(d+1)), ``F`` (m^-(d+2), with ∇_i W_ij = F·x_ij), ``vx`` = v_ij·x_ij
   (m²/s), ``vn`` = v_ij·n_j and ``xn`` = x_ij·n_j (``n_j`` the unit
   ``normal`` field of ``j``), ``h`` (the kernel's smoothing length, m);
+* ``<q>_i`` and ``<q>_j`` where ``q`` is a key of :attr:`PairForce.particle_terms`
+  — a per-particle quantity of the force's own, computed once per particle
+  and evaluation instead of once per pair (Eq. 9's P/ρ²);
 * any other name — a number, read from the force's attribute of that name
   (its parameters: ``alpha``, ``eta_star``…).
 
@@ -155,12 +158,18 @@ class PairForce(Force):
         sets) in ``vx`` and ``"v"``, where that field exists.
     dt_reduce : Reduce or None
         How :meth:`dt_pair` is reduced (``None``: no pair-reduced limit).
+    particle_terms : dict
+        Per-particle quantities the pair function reads as ``<name>_i`` and
+        ``<name>_j``: name → an elementwise function whose argument names are
+        per-particle quantities (``m``, ``rho``, ``p``, ``c``, scalar fields)
+        or parameters; both engines evaluate it once per particle, on arrays.
     """
 
     groups: tuple = ("ff",)
     along: tuple = ("x",)
     ghost_velocity: bool = False
     dt_reduce: Reduce | None = None
+    particle_terms: dict = {}
 
     @staticmethod
     def pair(*args):  # pragma: no cover - every subclass defines it

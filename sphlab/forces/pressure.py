@@ -18,14 +18,16 @@ class PressureGradient(PairForce):
     """
 
     along = ("x",)
+    #: P/ρ² (Pa m^(2d)/kg²), once per particle rather than once per pair
+    particle_terms = {"p_rho2": lambda p, rho: p / rho ** 2}
 
     def __init__(self, solids: bool = False) -> None:
         self.solids = bool(solids)
         self.groups = ("ff", "fs") if self.solids else ("ff",)
 
     @staticmethod
-    def pair(m_j, p_i, rho_i, p_j, rho_j, F):
-        return -m_j * (p_i / rho_i ** 2 + p_j / rho_j ** 2) * F
+    def pair(m_j, p_rho2_i, p_rho2_j, F):
+        return -m_j * (p_rho2_i + p_rho2_j) * F
 
     def __repr__(self) -> str:
         return f"PressureGradient(solids={self.solids})"
