@@ -67,11 +67,13 @@ def main(argv=None) -> int:
     trees = [t for t in args.trees.split(",") if t]
     configs = [(c.split(":")[0], int(c.split(":")[1])) for c in args.configs.split(",")]
     res: dict = {}
+    load = [os.getloadavg()[0]]
     for _ in range(args.rounds):
         for be, th in configs:
             for tree in trees:
                 r = measure(tree, args.n_side, be, th, args.steps)
                 res.setdefault((tree, be, th), []).append(r)
+    load.append(os.getloadavg()[0])
     rows = []
     for (tree, be, th), rs in res.items():
         ms = statistics.median(r["ms"] for r in rs)
@@ -79,11 +81,13 @@ def main(argv=None) -> int:
         cpu = statistics.median(r["cpu_ms"] for r in rs)
         rows.append({"tree": tree, "backend": be, "threads": th, "ms_per_step": ms, "ratio_to_first": ms / base,
                      "cpu_ms_per_step": cpu,
-                     "peak_rss_mb": max(r["rss_mb"] for r in rs), "particles": rs[0]["n"]})
+                     "peak_rss_mb": max(r["rss_mb"] for r in rs), "particles": rs[0]["n"],
+                     "load_average": load})
     if args.json:
         print(json.dumps(rows))
         return 0
-    print(f"block of {rows[0]['particles']} particles, median of {args.rounds} interleaved rounds, {args.steps} steps")
+    print(f"block of {rows[0]['particles']} particles, median of {args.rounds} interleaved rounds, {args.steps} steps, "
+          f"load average {load[0]:.1f} at the start, {load[1]:.1f} at the end")
     print(f"{'tree':<28}{'backend':<8}{'threads':>8}{'ms/step':>10}{'CPU ms':>9}{'x first':>9}{'peak MB':>9}")
     for r in rows:
         print(f"{r['tree']:<28}{r['backend']:<8}{r['threads']:>8}{r['ms_per_step']:>10.2f}"

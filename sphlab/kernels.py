@@ -54,10 +54,19 @@ class Kernel(ABC):
     #: 1D shape functions where they differ from the 2D/3D ones
     shapes_1d: tuple | None = None
 
+    #: optional, for a shape that is a function of ``s = q²``: ``(w(s), (dw/dq)/q)`` as functions of ``s``
+    #: (the engines then need no square root and no division per pair)
+    shapes_q2: tuple | None = None
+
     @property
     def shape_functions(self) -> tuple:
         """``(w, dwdq)`` of this kernel's dimension: plain elementwise functions of ``q``."""
         return self.shapes_1d if self.dim == 1 and self.shapes_1d else self.shapes
+
+    @property
+    def shape_functions_q2(self) -> tuple | None:
+        """:attr:`shapes_q2` where they hold for this kernel's dimension, else None."""
+        return None if self.dim == 1 and self.shapes_1d else self.shapes_q2
 
     def w(self, q) -> np.ndarray:
         """Un-normalised shape w(q), zero for q >= q_max."""
@@ -103,13 +112,23 @@ class Kernel(ABC):
         return f"{type(self).__name__}(h={self.h:g}, dim={self.dim})"
 
 
+def gaussian_w_q2(s):
+    """Truncated Gaussian shape ``exp(−s)`` as a function of ``s = q²`` < 9, else 0."""
+    return np.where(s < 9.0, np.exp(-s), 0.0)
+
+
+def gaussian_f_q2(s):
+    """``(dw/dq)/q = −2 exp(−s)`` of the truncated Gaussian, ``s = q²`` < 9, else 0."""
+    return np.where(s < 9.0, -2.0 * np.exp(-s), 0.0)
+
+
 def gaussian_w(q):
     """Truncated Gaussian shape ``exp(−q²)`` for q < 3, else 0."""
-    return np.where(q < 3.0, np.exp(-q * q), 0.0)
+    return gaussian_w_q2(q * q)
 
 
 def gaussian_dwdq(q):
-    return np.where(q < 3.0, -2.0 * q * np.exp(-q * q), 0.0)
+    return q * gaussian_f_q2(q * q)
 
 
 def cubic_w(q):
@@ -194,6 +213,7 @@ class Gaussian(Kernel):
     q_max = 3.0
     _sigma = (1.0 / math.sqrt(math.pi), 1.0 / math.pi, 1.0 / math.pi ** 1.5)
     shapes = (gaussian_w, gaussian_dwdq)
+    shapes_q2 = (gaussian_w_q2, gaussian_f_q2)
 
 
 class CubicSpline(Kernel):

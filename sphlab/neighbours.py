@@ -159,8 +159,12 @@ def sorted_pairs(i: np.ndarray, j: np.ndarray, n_j: int, offset: int = 0) -> tup
     """
     key = np.multiply(i, n_j, dtype=np.int64)
     key += j
+    return _split_key(key, n_j, offset)
+
+
+def _split_key(key: np.ndarray, n_j: int, offset: int) -> tuple[np.ndarray, np.ndarray]:
     key.sort()
-    idx = index_dtype(max(int(i.max(initial=0)), int(n_j) + offset) + 1)
+    idx = index_dtype(max(int(key[-1]) // n_j if key.size else 0, n_j + offset) + 1)
     si, sj = np.empty(key.size, idx), np.empty(key.size, idx)
     np.floor_divide(key, n_j, out=si, casting="unsafe")
     np.remainder(key, n_j, out=sj, casting="unsafe")
@@ -325,6 +329,8 @@ class NeighbourSearch:
         self.dtype = dtype
         self.n_builds = 0
         self.n_updates = 0
+        #: changes whenever the candidate lists do (a build or a load): what caches of them compare
+        self.generation = 0
         self._ref_x: np.ndarray | None = None
         self._cand: dict[str, tuple[np.ndarray, np.ndarray]] = {}
         self._sorted_cand: dict[str, tuple] = {}
@@ -343,6 +349,7 @@ class NeighbourSearch:
         return out
 
     def load_state(self, arrays) -> None:
+        self.generation += 1
         self.n_builds, self.n_updates = (int(v) for v in arrays["nb_counts"])
         self._ref_x = np.array(arrays["nb_ref_x"]) if "nb_ref_x" in arrays else None
         self._cand = {}
@@ -400,8 +407,10 @@ class NeighbourSearch:
         tf = self._tree(xf, origin, box)
         if "ff" in groups:
             pairs = tf.query_pairs(self.cutoffs["ff"] + self.skin, output_type="ndarray")
-            self._cand["ff"] = sorted_pairs(pairs[:, 0], pairs[:, 1], n_fluid)
-            del pairs
+            key = np.multiply(pairs[:, 0], n_fluid, dtype=np.int64)
+            key += pairs[:, 1]
+            del pairs                          # the (m, 2) int64 array: freed before the sorted lists exist
+            self._cand["ff"] = _split_key(key, n_fluid, 0)
         if "fs" in groups:
             xs = x[n_fluid:]
             if xs.shape[0] == 0:
@@ -417,6 +426,7 @@ class NeighbourSearch:
                 self._cand["fs"] = sorted_pairs(sdm["i"], sdm["j"], xs.shape[0], n_fluid)
         self._ref_x = x.copy()
         self.n_builds += 1
+        self.generation += 1
 
     def needs_rebuild(self, x: np.ndarray) -> bool:
         """True when the lists are missing or a particle moved more than skin/2."""

@@ -243,8 +243,10 @@ def loop_source(terms: list[Term], dim: int, periodic: bool, kernel, cut: float 
     plan.need_W, plan.need_F = kernel_needs(terms)
     plan.fill_W = plan.need_W or fills[0]
     plan.fill_F = plan.need_F or fills[1]
-    kw = mod.add_function(kernel.shape_functions[0], owner=f"{type(kernel).__name__}.shapes")
-    kdw = mod.add_function(kernel.shape_functions[1], owner=f"{type(kernel).__name__}.shapes")
+    q2 = kernel.shape_functions_q2                  # a shape in q² (the Gaussian): no √, no division per pair
+    shapes = q2 or kernel.shape_functions
+    kw, kdw = (mod.add_function(f, owner=f"{type(kernel).__name__}.shapes") if fill else None
+               for f, fill in zip(shapes, (plan.fill_W, plan.fill_F)))
     names = [mod.add_function(t.fn, alias=f"term{n}_{type(t.owner).__name__}_{t.fn.__name__}", owner=t.label)
              for n, t in enumerate(terms)]
     ghost_needed = any(t.ghost for t in terms)
@@ -270,6 +272,10 @@ def loop_source(terms: list[Term], dim: int, periodic: bool, kernel, cut: float 
     a("    sigma = prm[2]")
     a("    ih = 1.0 / h")
     a("    sigh = sigma / h")
+    a("    ih2 = 1.0 / (h * h)")
+    a("    sigh2 = sigma * ih2")
+    for k in range(3, plan.size):       # numbers as locals: what depends on them only is hoisted out of the loop
+        a(f"    prm{k} = prm[{k}]")
     a("    for t in prange(cb.size - 1):")
     a("        acc = acc_c[t]")
     a("        sm = sum_c[t]")
@@ -289,7 +295,13 @@ def loop_source(terms: list[Term], dim: int, periodic: bool, kernel, cut: float 
     a("                    if r2 >= cut2 or r2 == 0.0:")
     a("                        continue")
     a("                    Jk[k] = j")
-    if plan.fill_W or plan.fill_F:
+    if q2 and (plan.fill_W or plan.fill_F):
+        a("                    s2 = r2 * ih2")
+        if plan.fill_W:
+            a(f"                    KW[k] = sigma * {kw}(s2)")
+        if plan.fill_F:
+            a(f"                    KF[k] = sigh2 * {kdw}(s2)")
+    elif plan.fill_W or plan.fill_F:
         a("                    rr = math.sqrt(r2)")
         a("                    q = rr * ih")
         if plan.fill_W:
@@ -343,7 +355,7 @@ def loop_source(terms: list[Term], dim: int, periodic: bool, kernel, cut: float 
         def expr(arg, swapped=False):
             arg = swap(arg) if swapped else arg
             if arg in t.params:
-                return f"prm[{off + 1 + par.index(arg)}]"
+                return f"prm{off + 1 + par.index(arg)}"
             if arg in PAIR_QUANTITIES:
                 if t.ghost and arg in ("vx", "vn"):
                     return arg + "g"
@@ -354,7 +366,7 @@ def loop_source(terms: list[Term], dim: int, periodic: bool, kernel, cut: float 
         call = f"{names[n]}(" + ", ".join(expr(x) for x in t.args) + ")"
         ind = "                "
         if t.radius < cut:
-            a(f"{ind}if r2 < prm[{off}]:  # {t.label}")
+            a(f"{ind}if r2 < prm{off}:  # {t.label}")
             ind += "    "
         else:
             a(f"{ind}# {t.label}")
@@ -439,8 +451,9 @@ class NumbaEngine:
     threads : int or None
         Threads for the loops. None (default): each loop is timed on one
         thread and on all of them for its first calls (and again every
-        :attr:`REPROBE` calls) and runs on the faster — on a loaded machine a
-        parallel region can wait longer for its threads than it saves. The
+        :attr:`REPROBE` calls) and runs in parallel only where that takes
+        less than :attr:`MARGIN` of the one-thread time — on a loaded machine
+        a parallel region can wait longer for its threads than it saves. The
         result is the same for any count.
     sources : dict
         The generated module's text per pair group (what runs).
@@ -449,6 +462,9 @@ class NumbaEngine:
     name = "numba"
     #: calls of a loop between two re-timings of its thread count (threads=None)
     REPROBE = 200
+    #: timed calls per thread count when probing, and the time ratio below which the parallel loop is taken
+    PROBES = 5
+    MARGIN = 0.75
 
     def __init__(self, solver) -> None:
         import numba  # noqa: F401 - fail here, not mid-run
@@ -480,27 +496,32 @@ class NumbaEngine:
         terms = list(getattr(s, "density_terms", {}).get(group, [])) + list(getattr(s, "force_terms", {}).get(group, []))
         return kernel_needs(terms)
 
-    def _choose_threads(self, loop, top: int) -> int:
-        """1 or ``top`` threads for this call of ``loop``: alternate while probing, then the faster."""
-        rec = self._timing.setdefault(id(loop), {"calls": 0, 1: [], top: [], "best": None})
+    def _choose_threads(self, key, top: int) -> int:
+        """1 or ``top`` threads for this call of the loop ``key``: alternate while probing, then the faster."""
         if top == 1:
             return 1
-        if rec["best"] is None or rec["calls"] % self.REPROBE < 6:
+        rec = self._timing.setdefault(key, {"calls": 0, 1: [], top: [], "best": 1})
+        if rec["calls"] % self.REPROBE < 2 * self.PROBES:
             return 1 if rec["calls"] % 2 else top
         return rec["best"]
 
-    def _record(self, loop, threads: int, seconds: float, filled: bool) -> None:
-        rec = self._timing.get(id(loop))
+    def _record(self, key, threads: int, seconds: float) -> None:
+        rec = self._timing.get(key)
         if rec is None or threads not in rec:
             return
+        k = rec["calls"] % self.REPROBE
         rec["calls"] += 1
-        if rec["calls"] % self.REPROBE <= 6 and not filled:       # a filling call does more work: not comparable
-            rec[threads] = (rec[threads] + [seconds])[-3:]
-        if rec["calls"] % self.REPROBE == 6 or rec["best"] is None and all(len(v) for k, v in rec.items()
-                                                                          if isinstance(k, int)):
-            keys = [k for k in rec if isinstance(k, int)]
-            if all(rec[k] for k in keys):
-                rec["best"] = min(keys, key=lambda k: sorted(rec[k])[len(rec[k]) // 2])
+        if k >= 2 * self.PROBES:
+            return
+        if k == 0:
+            for t in rec:
+                if isinstance(t, int):
+                    rec[t] = []
+        rec[threads].append(seconds)
+        if k == 2 * self.PROBES - 1:
+            one, many = (sorted(v)[len(v) // 2] for t, v in rec.items() if isinstance(t, int))
+            # parallel only when clearly faster: on a loaded machine its threads wait for each other
+            rec["best"] = max(t for t in rec if isinstance(t, int)) if many < self.MARGIN * one else 1
 
     def _pair_lists(self, group: str, n: int) -> dict:
         """The candidate pairs of ``group`` as offsets per particle ``i``, with their chunks and buffers.
@@ -510,14 +531,18 @@ class NumbaEngine:
         first loop at each set of positions fills: the kept ``j`` (``Jk``),
         their count per particle (``kcnt``) and the kernel values.
         """
-        I, J = self.solver.neighbours.candidates(group)
+        nb = self.solver.neighbours
         lists = self._lists.get(group)
-        if lists is None or lists["I"] is not I or lists["n"] != n:
+        if lists is None or lists["generation"] != (id(nb), nb.generation) or lists["n"] != n:
+            # drop the arrays of the old lists first (a rebuild is where the memory peaks)
+            self._lists.pop(group, None)
+            self._kernel_state.pop(group, None)
+            I, J = nb.candidates(group)
             offs = np.zeros(n + 1, dtype=np.int64)
             np.cumsum(np.bincount(I, minlength=n), out=offs[1:])
-            lists = self._lists[group] = {"I": I, "J": J, "n": n, "offs": offs, "cb": chunk_bounds(offs),
-                                          "Jk": np.empty_like(J), "kcnt": np.zeros(n, dtype=J.dtype)}
-            self._kernel_state.pop(group, None)
+            lists = self._lists[group] = {"generation": (id(nb), nb.generation), "n": n, "offs": offs,
+                                          "cb": chunk_bounds(offs), "Jk": np.empty_like(J),
+                                          "kcnt": np.zeros(n, dtype=J.dtype)}
         return lists
 
     def _fill(self, group: str, lists: dict, x, kernel, plan) -> tuple:
@@ -532,7 +557,7 @@ class NumbaEngine:
         fill = (state is None or state["h"] != kernel.h or state["x"].shape != x.shape
                 or not np.array_equal(state["x"], x))
         if fill:
-            m = lists["J"].size
+            m = lists["Jk"].size
             self._kernel_state[group] = state = {
                 "h": kernel.h, "x": x.copy(),
                 "KW": np.empty(m if plan.fill_W else 1), "KF": np.empty(m if plan.fill_F else 1)}
@@ -548,9 +573,10 @@ class NumbaEngine:
         s = self.solver
         P = ctx.particles
         n = P.n
-        lists = self._pair_lists(group, n)
-        if lists["J"].size == 0:
+        J = s.neighbours.candidates(group)[1]
+        if J.size == 0:
             return
+        lists = self._pair_lists(group, n)
         dim = P.dim
         loop, loop_serial, plan = self._loop(group, terms, dim, s.domain.is_periodic, ctx.kernel)
         Q = np.empty((n, len(plan.quantities)))          # particle-major: one cache line per particle
@@ -579,21 +605,22 @@ class NumbaEngine:
         import numba
         before = numba.get_num_threads()
         top = numba.config.NUMBA_NUM_THREADS
-        threads = max(1, min(int(self.threads), top)) if self.threads else self._choose_threads(loop, top)
+        KW, KF, fill = self._fill(group, lists, P.x, ctx.kernel, plan)
+        key = (id(loop), fill)                  # a filling call does more work: timed on its own
+        threads = max(1, min(int(self.threads), top)) if self.threads else self._choose_threads(key, top)
         if nc == 1 or threads == 1:
             loop_run = loop_serial
         else:
             loop_run = loop
             numba.set_num_threads(threads)
-        KW, KF, fill = self._fill(group, lists, P.x, ctx.kernel, plan)
         t0 = time.perf_counter()
         try:
-            loop_run(lists["offs"], cb, lists["J"], lists["Jk"], lists["kcnt"], P.x, per_L, per_iL, v, vg, nrm, Q,
+            loop_run(lists["offs"], cb, J, lists["Jk"], lists["kcnt"], P.x, per_L, per_iL, v, vg, nrm, Q,
                      prm, acc_c, sum_c, min_c, KW, KF, fill)
         finally:
             numba.set_num_threads(before)
-        if not self.threads:
-            self._record(loop, threads, time.perf_counter() - t0, fill)
+        if not self.threads and nc > 1:
+            self._record(key, threads, time.perf_counter() - t0)
         if has_acc:
             acc += acc_c.sum(axis=0)
         k_sum = k_min = 0

@@ -14,8 +14,9 @@ separations ``x_ij`` (from :meth:`NeighbourSearch.geometry
    fluid–fluid pairs the reaction ``−(m_i/m_j) a_ij`` onto ``j``.
 
 Only elementwise operations, gathers and :func:`segment_sum` are used, so the
-same code can run on another array namespace; the one NumPy-specific call
-is the ``bincount`` inside :func:`segment_sum`.
+same code can run on another array namespace; the NumPy-specific calls
+(``np.add.reduceat``, ``np.bincount``) are inside :func:`segment_sum`, and
+:func:`columns` is a faster form of ``xp.take(a, idx, axis=0)``.
 """
 from __future__ import annotations
 
@@ -79,7 +80,7 @@ class PairView:
         """``(starts, rows)`` of the runs of the sorted ``i`` (for :func:`segment_sum`)."""
         if "runs" not in self._geometry:
             i = self.i
-            starts = np.flatnonzero(np.concatenate(([True], i[1:] != i[:-1]))) if i.size else np.zeros(0, int)
+            starts = np.nonzero(np.concatenate(([True], i[1:] != i[:-1])))[0] if i.size else np.zeros(0, int)
             self._geometry["runs"] = (starts, i[starts])
         return self._geometry["runs"]
 
@@ -91,7 +92,7 @@ class PairView:
         """``a[i]`` of a per-particle array: one value per run of the sorted ``i``, repeated over the run."""
         starts, rows = self.runs
         if "counts" not in self._geometry:
-            self._geometry["counts"] = np.diff(np.append(starts, self.i.size))
+            self._geometry["counts"] = np.diff(np.concatenate((starts, [self.i.size])))
         return np.repeat(np.asarray(a).take(rows, axis=0), self._geometry["counts"], axis=0)
 
     def dv(self, ghost: bool) -> np.ndarray:
@@ -115,14 +116,22 @@ class PairView:
         if out is not None:
             return out
         kernel = self.ctx.kernel
+        q2 = kernel.shape_functions_q2             # a shape in q² (the Gaussian): no √, no division
+        ih2 = 1.0 / (kernel.h * kernel.h)
         if name == "r2":
             out = self.r2
         elif name == "r":
             out = np.sqrt(self.r2)
         elif name == "h":
             out = kernel.h
+        elif name == "W" and q2:
+            out = kernel.sigma * q2[0](self.r2 * ih2)
         elif name == "W":
             out = kernel.sigma * kernel.shape_functions[0](self.get("r") / kernel.h)
+        elif name == "F" and q2:
+            out = (kernel.sigma * ih2) * q2[1](self.r2 * ih2)
+        elif name == "dWdr" and q2:
+            out = self.get("F") * self.get("r")
         elif name == "dWdr":
             out = kernel.sigma / kernel.h * kernel.shape_functions[1](self.get("r") / kernel.h)
         elif name == "F":
@@ -257,7 +266,6 @@ def add_pair_force(ctx, force, acc: np.ndarray) -> None:
 def pair_virial(ctx, force, pg):
     """``r_ij·F_ij`` (J; J/m in 2D) of a pair force over the fluid–fluid pairs of ``pg``: ``(k, w)``."""
     term = [t for t in force_terms(force, "ff", ctx.kernel, ctx.particles) if t.kind == "acc"][0]
-    keep = np.flatnonzero((np.asarray(pg.r2) < term.radius ** 2) & (np.asarray(pg.r2) > 0.0))
+    keep = np.nonzero((np.asarray(pg.r2) < term.radius ** 2) & (np.asarray(pg.r2) > 0.0))[0]
     view = PairView(ctx, pg, term.radius)
-    a = acceleration(term, view)
-    return keep, ctx.particles.m[view.i] * np.einsum("pk,pk->p", a, view.dx)
+    return keep, ctx.particles.m[view.i] * dot(acceleration(term, view), view.dx)

@@ -20,16 +20,12 @@ def where(condition, x, y):
 
 @njit(cache=True)
 def minimum(a, b):
-    if a != a or b != b:        # NaN propagates, as in NumPy
-        return a + b
-    return a if a < b else b
+    return a if (a < b) | (a != a) else b      # a NaN propagates, as in NumPy; no branch
 
 
 @njit(cache=True)
 def maximum(a, b):
-    if a != a or b != b:
-        return a + b
-    return a if a > b else b
+    return a if (a > b) | (a != a) else b
 
 
 @njit(cache=True)
