@@ -467,9 +467,10 @@ class NeighbourSearch:
         dx = np.empty((d, n))
         cached = self._sorted_cand.get(group)
         if cached is None or cached[0] is not i:
-            # a sorted view of the candidates' i, its runs found once per list rebuild
-            cached = self._sorted_cand[group] = (i, SortedIndex(i))
-        si = cached[1]
+            # a sorted view of the candidates' i, its runs found once per list rebuild; j as intp, which
+            # NumPy's gathers take without converting the index each time
+            cached = self._sorted_cand[group] = (i, SortedIndex(i), j.astype(np.intp))
+        si, j = cached[1], cached[2]
         for k in range(d):
             xk = np.ascontiguousarray(x[:, k])
             np.subtract(si.gather(xk), xk.take(j), out=dx[k])

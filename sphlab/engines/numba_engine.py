@@ -295,21 +295,28 @@ def loop_source(terms: list[Term], dim: int, periodic: bool, kernel, cut: float 
     a("                    if r2 >= cut2 or r2 == 0.0:")
     a("                        continue")
     a("                    Jk[k] = j")
-    if q2 and (plan.fill_W or plan.fill_F):
-        a("                    s2 = r2 * ih2")
-        if plan.fill_W:
-            a(f"                    KW[k] = sigma * {kw}(s2)")
-        if plan.fill_F:
-            a(f"                    KF[k] = sigh2 * {kdw}(s2)")
-    elif plan.fill_W or plan.fill_F:
-        a("                    rr = math.sqrt(r2)")
-        a("                    q = rr * ih")
-        if plan.fill_W:
-            a(f"                    KW[k] = sigma * {kw}(q)")
-        if plan.fill_F:
-            a(f"                    KF[k] = sigh * {kdw}(q) / rr")
+    if plan.fill_W or plan.fill_F:
+        tmp = "KF" if plan.fill_F else "KW"
+        a(f"                    {tmp}[k] = r2")
     a("                    k += 1")
     a("                kcnt[i] = k - p0")
+    if plan.fill_W or plan.fill_F:
+        # the kernel in a loop of its own: no branch and few live values around the exp call (~1.5x faster)
+        a("                for p in range(p0, k):")
+        a(f"                    r2 = {tmp}[p]")
+        if q2:
+            a("                    s2 = r2 * ih2")
+            if plan.fill_W:
+                a(f"                    KW[p] = sigma * {kw}(s2)")
+            if plan.fill_F:
+                a(f"                    KF[p] = sigh2 * {kdw}(s2)")
+        else:
+            a("                    rr = math.sqrt(r2)")
+            a("                    q = rr * ih")
+            if plan.fill_W:
+                a(f"                    KW[p] = sigma * {kw}(q)")
+            if plan.fill_F:
+                a(f"                    KF[p] = sigh * {kdw}(q) / rr")
     if vel_dirs or ghost_needed:
         for k in D:
             a(f"            vi{k} = v[i, {k}]")
@@ -443,6 +450,14 @@ def chunk_bounds(offs: np.ndarray) -> np.ndarray:
     return np.concatenate(([0], cb, [n])).astype(np.int64)
 
 
+def _cores_busy(threads: int) -> bool:
+    """True when the load average leaves less than half a core free beside this process (Unix; else False)."""
+    try:
+        return os.getloadavg()[0] > threads - 0.5
+    except (AttributeError, OSError):
+        return False
+
+
 class NumbaEngine:
     """Runs each pair group's terms in one loop generated from their pair functions (see the module notes).
 
@@ -453,8 +468,9 @@ class NumbaEngine:
         thread and on all of them for its first calls (and again every
         :attr:`REPROBE` calls) and runs in parallel only where that takes
         less than :attr:`MARGIN` of the one-thread time — on a loaded machine
-        a parallel region can wait longer for its threads than it saves. The
-        result is the same for any count.
+        a parallel region can wait longer for its threads than it saves; while
+        the load average says the other cores are busy it is not even timed.
+        The result is the same for any count.
     sources : dict
         The generated module's text per pair group (what runs).
     """
@@ -463,7 +479,7 @@ class NumbaEngine:
     #: calls of a loop between two re-timings of its thread count (threads=None)
     REPROBE = 200
     #: timed calls per thread count when probing, and the time ratio below which the parallel loop is taken
-    PROBES = 5
+    PROBES = 4
     MARGIN = 0.75
 
     def __init__(self, solver) -> None:
@@ -500,9 +516,14 @@ class NumbaEngine:
         """1 or ``top`` threads for this call of the loop ``key``: alternate while probing, then the faster."""
         if top == 1:
             return 1
-        rec = self._timing.setdefault(key, {"calls": 0, 1: [], top: [], "best": 1})
-        if rec["calls"] % self.REPROBE < 2 * self.PROBES:
-            return 1 if rec["calls"] % 2 else top
+        rec = self._timing.setdefault(key, {"calls": 0, 1: [], top: [], "best": 1, "probe": True})
+        k = rec["calls"] % self.REPROBE
+        if k == 0:                  # no probe while the other cores are busy: their threads would only wait
+            rec["probe"] = not _cores_busy(top)
+            if not rec["probe"]:
+                rec["best"] = 1
+        if rec["probe"] and k < 2 * self.PROBES:
+            return 1 if k % 2 else top
         return rec["best"]
 
     def _record(self, key, threads: int, seconds: float) -> None:
@@ -511,7 +532,7 @@ class NumbaEngine:
             return
         k = rec["calls"] % self.REPROBE
         rec["calls"] += 1
-        if k >= 2 * self.PROBES:
+        if k >= 2 * self.PROBES or not rec["probe"]:
             return
         if k == 0:
             for t in rec:
@@ -607,7 +628,10 @@ class NumbaEngine:
         top = numba.config.NUMBA_NUM_THREADS
         KW, KF, fill = self._fill(group, lists, P.x, ctx.kernel, plan)
         key = (id(loop), fill)                  # a filling call does more work: timed on its own
-        threads = max(1, min(int(self.threads), top)) if self.threads else self._choose_threads(key, top)
+        if nc == 1:
+            threads = 1
+        else:
+            threads = max(1, min(int(self.threads), top)) if self.threads else self._choose_threads(key, top)
         if nc == 1 or threads == 1:
             loop_run = loop_serial
         else:
