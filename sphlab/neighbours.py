@@ -157,9 +157,16 @@ def sorted_pairs(i: np.ndarray, j: np.ndarray, n_j: int, offset: int = 0) -> tup
 
     One sort of the key ``i·n_j + j`` (several times faster than a two-key ``lexsort``).
     """
-    key = np.multiply(i, n_j, dtype=np.int64)
-    key += j
+    key = _pair_key(i, j, (int(i.max(initial=0)) + 1) * n_j, n_j)
     return _split_key(key, n_j, offset)
+
+
+def _pair_key(i: np.ndarray, j: np.ndarray, bound: int, n_j: int) -> np.ndarray:
+    """``i·n_j + j`` as int32 where every key is below 2³¹ (``bound``; half the sort time), else int64."""
+    kt = np.int32 if bound < 2 ** 31 else np.int64
+    key = np.multiply(i, n_j, dtype=kt, casting="unsafe")
+    np.add(key, j, out=key, casting="unsafe")
+    return key
 
 
 def _split_key(key: np.ndarray, n_j: int, offset: int) -> tuple[np.ndarray, np.ndarray]:
@@ -407,8 +414,7 @@ class NeighbourSearch:
         tf = self._tree(xf, origin, box)
         if "ff" in groups:
             pairs = tf.query_pairs(self.cutoffs["ff"] + self.skin, output_type="ndarray")
-            key = np.multiply(pairs[:, 0], n_fluid, dtype=np.int64)
-            key += pairs[:, 1]
+            key = _pair_key(pairs[:, 0], pairs[:, 1], n_fluid * n_fluid, n_fluid)
             del pairs                          # the (m, 2) int64 array: freed before the sorted lists exist
             self._cand["ff"] = _split_key(key, n_fluid, 0)
         if "fs" in groups:
