@@ -578,11 +578,13 @@ class NumbaEngine:
         fill = (state is None or state["h"] != kernel.h or state["x"].shape != x.shape
                 or not np.array_equal(state["x"], x))
         if fill:
-            m = lists["Jk"].size
-            self._kernel_state[group] = state = {
-                "h": kernel.h, "x": x.copy(),
-                "KW": np.empty(m if plan.fill_W else 1), "KF": np.empty(m if plan.fill_F else 1)}
-        return state["KW"], state["KF"], fill
+            self._kernel_state[group] = {"h": kernel.h, "x": x.copy()}
+        # the buffers live as long as the lists: a fresh 16 MB array per step costs its page faults
+        m = lists["Jk"].size
+        for name, need in (("KW", plan.fill_W), ("KF", plan.fill_F)):
+            if name not in lists or lists[name].size < (m if need else 1):
+                lists[name] = np.empty(m if need else 1)
+        return lists["KW"], lists["KF"], fill
 
     def _buffer(self, key, shape) -> np.ndarray:
         b = self._buffers.get(key)
@@ -600,7 +602,7 @@ class NumbaEngine:
         lists = self._pair_lists(group, n)
         dim = P.dim
         loop, loop_serial, plan = self._loop(group, terms, dim, s.domain.is_periodic, ctx.kernel)
-        Q = np.empty((n, len(plan.quantities)))          # particle-major: one cache line per particle
+        Q = self._buffer((id(plan), "Q"), (n, len(plan.quantities)))   # particle-major: one cache line per particle
         for k, q in enumerate(plan.quantities):
             if q == "1/m":
                 np.divide(1.0, P.m, out=Q[:, k])
