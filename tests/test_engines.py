@@ -286,3 +286,34 @@ def test_interfacial_viscosity_pairs_at_exactly_L0_agree(numba):
     expected = -(L0 * 0.003 / (0.5 * L0)) * fluid.v[:, 0] / fluid.m
     np.testing.assert_allclose(acc_a[:fluid.n, 0], expected, rtol=1e-12)
     np.testing.assert_allclose(acc_b[:fluid.n, 0], expected, rtol=1e-12)
+
+
+def test_a_particle_term_reading_an_unknown_name_is_refused():
+    class Bad(PairForce):
+        particle_terms = {"q": lambda rho, temperature_k: rho * temperature_k}
+
+        @staticmethod
+        def pair(m_j, q_i, q_j, F):
+            return m_j * (q_i + q_j) * F
+
+    P = scene(2, False)
+    with pytest.raises(ParameterError, match="temperature_k"):
+        Solver(P, make_kernel("cubic", 1.3 * L0, 2), [Bad()], TaitEOS(RHO0, 10.0), backend="numpy")
+
+
+def test_busy_cores_keep_the_loops_on_one_thread(numba, monkeypatch):
+    """While the load average says the other cores are busy, no loop is timed (or run) in parallel."""
+    from sphlab.engines import numba_engine
+    if numba.config.NUMBA_NUM_THREADS < 2:
+        pytest.skip("one thread only")
+    monkeypatch.setattr(numba_engine, "_cores_busy", lambda threads: True)
+    P = scene(2, False, n=40)                     # > 20 000 candidate pairs: several chunks
+    s = Solver(P, make_kernel("gaussian", 3.0 * L0, 2), [PressureGradient()], TaitEOS(RHO0, 10.0),
+               timestep=TimeStep(fixed=1e-5), checks=None, backend="numba")
+    s.run(n_steps=1)
+    parallel = []
+    for key, (loop, serial, plan) in list(s.engine._loops.items()):
+        s.engine._loops[key] = (lambda *a, _l=loop: (parallel.append(1), _l(*a))[1], serial, plan)
+    s.run(n_steps=4)
+    assert s.engine._timing and all(rec["best"] == 1 and not rec["probe"] for rec in s.engine._timing.values())
+    assert not parallel

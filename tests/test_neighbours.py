@@ -154,3 +154,14 @@ def test_with_solids_no_solid_solid_pairs():
     # and the fs pairs are exactly the brute-force fluid–solid pairs within the support
     _, fs_ref, _ = brute_pairs(s.particles.x, nf, s.kernel.support, Domain())
     assert as_set(fs) == fs_ref
+
+
+def test_sorted_pairs_order_by_i_then_j_as_int32():
+    from sphlab.neighbours import sorted_pairs
+    rng = np.random.default_rng(2)
+    i, j = rng.integers(0, 50, 2000), rng.integers(0, 70, 2000)
+    si, sj = sorted_pairs(i, j, 70, offset=5)
+    order = np.lexsort((j, i))
+    assert si.dtype == np.int32 and sj.dtype == np.int32
+    np.testing.assert_array_equal(si, i[order])
+    np.testing.assert_array_equal(sj, j[order] + 5)
