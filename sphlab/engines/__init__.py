@@ -11,8 +11,8 @@ engines are two ways of running those same functions:
 ``"numba"`` (:mod:`sphlab.engines.numba_engine`)
     One loop generated per pair group and evaluation from the same pair
     functions (their source is copied into the generated module), compiled
-    once and cached on disk, parallel over fixed chunks of pairs with one
-    accumulator each: race-free, and the same result for any thread count.
+    once and cached on disk, parallel over fixed chunks of particles with
+    one accumulator each: race-free, and the same result for any thread count.
     Optional: needs numba (installed with sphlab; ``pip install numba``).
 ``"auto"`` (default)
     ``"numba"`` when numba imports, else ``"numpy"``. The environment
