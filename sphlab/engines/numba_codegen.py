@@ -273,8 +273,8 @@ def loop_source(terms: list[Term], dim: int, periodic: bool, kernel, cut: float 
     a("        acc = acc_c[t]")
     a("        sm = sum_c[t]")
     a("        mn = min_c[t]")
-    a("        acc[:, :] = 0.0")
-    a("        sm[:, :] = 0.0")
+    a("        acc[cb[t]:, :] = 0.0           # a chunk adds only onto particles from its first one on (j > i)")
+    a("        sm[:, cb[t]:] = 0.0")
     a("        mn[:] = np.inf")
     a("        for i in range(cb[t], cb[t + 1]):")
     for k in D:

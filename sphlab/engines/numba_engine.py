@@ -241,10 +241,14 @@ class NumbaEngine:
             numba.set_num_threads(before)
         if not self.threads and nc > 1:
             self._record(key, threads, time.perf_counter() - t0)
+        # the chunks' accumulators in order; chunk t holds only the rows from its first particle cb[t] on
         if has_acc:
-            acc += acc_c.sum(axis=0)
+            for t in range(nc):
+                acc[cb[t]:] += acc_c[t, cb[t]:]
+        total = np.zeros((n_sum, n)) if n_sum else None
+        for t in range(nc if n_sum else 0):
+            total[:, cb[t]:] += sum_c[t, :, cb[t]:]
         k_sum = k_min = 0
-        total = sum_c.sum(axis=0) if n_sum else None
         for t in terms:
             if t.kind == "sum":
                 sums[t.owner] = sums[t.owner] + total[k_sum] if t.owner in sums else total[k_sum].copy()
