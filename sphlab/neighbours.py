@@ -146,6 +146,40 @@ class SortedIndex(np.ndarray):
         return self._segments
 
 
+
+def index_dtype(n: int) -> np.dtype:
+    """The integer type of particle indices: int32 below 2³¹ particles (half the memory of int64), else int64."""
+    return np.dtype(np.int32 if n < 2 ** 31 - 1 else np.int64)
+
+
+def sorted_pairs(i: np.ndarray, j: np.ndarray, n_j: int, offset: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """The pairs ``(i, j + offset)`` (each ``j < n_j``) ordered by ``i``, then ``j``, as :func:`index_dtype` arrays.
+
+    One sort of the key ``i·n_j + j`` (several times faster than a two-key ``lexsort``).
+    """
+    key = _pair_key(i, j, (int(i.max(initial=0)) + 1) * n_j, n_j)
+    return _split_key(key, n_j, offset)
+
+
+def _pair_key(i: np.ndarray, j: np.ndarray, bound: int, n_j: int) -> np.ndarray:
+    """``i·n_j + j`` as int32 where every key is below 2³¹ (``bound``; half the sort time), else int64."""
+    kt = np.int32 if bound < 2 ** 31 else np.int64
+    key = np.multiply(i, n_j, dtype=kt, casting="unsafe")
+    np.add(key, j, out=key, casting="unsafe")
+    return key
+
+
+def _split_key(key: np.ndarray, n_j: int, offset: int) -> tuple[np.ndarray, np.ndarray]:
+    key.sort()
+    idx = index_dtype(max(int(key[-1]) // n_j if key.size else 0, n_j + offset) + 1)
+    si, sj = np.empty(key.size, idx), np.empty(key.size, idx)
+    np.floor_divide(key, n_j, out=si, casting="unsafe")
+    np.remainder(key, n_j, out=sj, casting="unsafe")
+    if offset:
+        sj += idx.type(offset)
+    return si, sj
+
+
 def _gaussian_factor(kernel, r2: np.ndarray, within_support: bool = False) -> np.ndarray:
     """``F = (dW/dr)/r = −2σ/h² e^{−r²/h²}`` of the Gaussian (∇_i W_ij = F·(x_i − x_j)), 0 beyond its support.
 
@@ -302,6 +336,8 @@ class NeighbourSearch:
         self.dtype = dtype
         self.n_builds = 0
         self.n_updates = 0
+        #: changes whenever the candidate lists do (a build or a load): what caches of them compare
+        self.generation = 0
         self._ref_x: np.ndarray | None = None
         self._cand: dict[str, tuple[np.ndarray, np.ndarray]] = {}
         self._sorted_cand: dict[str, tuple] = {}
@@ -320,6 +356,7 @@ class NeighbourSearch:
         return out
 
     def load_state(self, arrays) -> None:
+        self.generation += 1
         self.n_builds, self.n_updates = (int(v) for v in arrays["nb_counts"])
         self._ref_x = np.array(arrays["nb_ref_x"]) if "nb_ref_x" in arrays else None
         self._cand = {}
@@ -377,14 +414,13 @@ class NeighbourSearch:
         tf = self._tree(xf, origin, box)
         if "ff" in groups:
             pairs = tf.query_pairs(self.cutoffs["ff"] + self.skin, output_type="ndarray")
-            if pairs.size:
-                order = np.lexsort((pairs[:, 1], pairs[:, 0]))
-                pairs = pairs[order]
-            self._cand["ff"] = (pairs[:, 0].astype(np.int64), pairs[:, 1].astype(np.int64))
+            key = _pair_key(pairs[:, 0], pairs[:, 1], n_fluid * n_fluid, n_fluid)
+            del pairs                          # the (m, 2) int64 array: freed before the sorted lists exist
+            self._cand["ff"] = _split_key(key, n_fluid, 0)
         if "fs" in groups:
             xs = x[n_fluid:]
             if xs.shape[0] == 0:
-                self._cand["fs"] = (np.zeros(0, np.int64), np.zeros(0, np.int64))
+                self._cand["fs"] = sorted_pairs(np.zeros(0, np.int64), np.zeros(0, np.int64), 1)
             else:
                 # Fixed walls keep their tree between rebuilds: only the fluid is re-indexed.
                 if (self._solid_tree is None or self._solid_ref is None or self._solid_ref.shape != xs.shape
@@ -393,12 +429,10 @@ class NeighbourSearch:
                     self._solid_ref = xs.copy()
                 sdm = tf.sparse_distance_matrix(self._solid_tree, self.cutoffs["fs"] + self.skin,
                                                 output_type="ndarray")
-                i = sdm["i"].astype(np.int64)
-                j = sdm["j"].astype(np.int64) + n_fluid
-                order = np.lexsort((j, i))
-                self._cand["fs"] = (i[order], j[order])
+                self._cand["fs"] = sorted_pairs(sdm["i"], sdm["j"], xs.shape[0], n_fluid)
         self._ref_x = x.copy()
         self.n_builds += 1
+        self.generation += 1
 
     def needs_rebuild(self, x: np.ndarray) -> bool:
         """True when the lists are missing or a particle moved more than skin/2."""
@@ -439,9 +473,10 @@ class NeighbourSearch:
         dx = np.empty((d, n))
         cached = self._sorted_cand.get(group)
         if cached is None or cached[0] is not i:
-            # a sorted view of the candidates' i, its runs found once per list rebuild
-            cached = self._sorted_cand[group] = (i, SortedIndex(i))
-        si = cached[1]
+            # a sorted view of the candidates' i, its runs found once per list rebuild; j as intp, which
+            # NumPy's gathers take without converting the index each time
+            cached = self._sorted_cand[group] = (i, SortedIndex(i), j.astype(np.intp))
+        si, j = cached[1], cached[2]
         for k in range(d):
             xk = np.ascontiguousarray(x[:, k])
             np.subtract(si.gather(xk), xk.take(j), out=dx[k])

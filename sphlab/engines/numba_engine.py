@@ -1,423 +1,55 @@
-"""The numba engine: one fused loop per pair group, generated from the pair functions themselves.
+"""The numba engine: one fused loop per pair group and evaluation, generated from the pair functions.
 
-For a pair group and the list of terms that run over it (a density sum, the
-pair forces, their time-step reductions) :func:`loop_source` writes a Python
-module that contains
+The loops' source is written by :mod:`sphlab.engines.numba_codegen` from the
+pair functions themselves (read it in :attr:`NumbaEngine.sources`); this
+module runs them: it lays out the candidate pairs per particle, keeps the
+per-pair kernel values between the loops at the same positions, and picks
+the threads.
 
-* the **source of every pair function** and of the helpers they call (the
-  kernel's shape functions, ``potential_du`` …), copied from where they are
-  defined — so an edit of ``PressureGradient.pair`` is what runs here too;
-* one ``loop`` over the Verlet candidate pairs that computes, per pair, the
-  separation and only the pair quantities some term reads (``r``, ``W``,
-  ``F``, ``vx`` …), calls each term inside its radius and adds the result
-  onto the particles exactly as the NumPy engine does.
-
-The module is written to a cache folder under a name derived from its text
-(``SPHLAB_CACHE_DIR``, default ``~/.cache/sphlab``) and compiled by numba
-with ``cache=True``: a composition is compiled once per machine, and an
-edited pair function gives another text, hence another module. Read the
-generated file to see what runs (:attr:`NumbaEngine.sources`).
-
-Parallelism without write races: the pairs (sorted by ``i``) are cut into a
-number of chunks that depends only on their count, each chunk adds into its
-own accumulator, and the accumulators are summed in a fixed order — the
-result is the same for any thread count.
+Parallelism without write races: the particles are cut into chunks of
+about equal numbers of pairs, their count set by the number of pairs only;
+each chunk adds into its own accumulator, and the accumulators are summed in
+a fixed order — the result is the same for any thread count.
 """
 from __future__ import annotations
 
-import builtins
-import hashlib
-import importlib.util
-import inspect
 import math
 import os
-import re
-import sys
-import tempfile
-import textwrap
 import time
-import types
 
 import numpy as np
 
-from ..errors import ParameterError
-from .terms import PAIR_QUANTITIES, Term, swap
+from .numba_codegen import _bytecode_function, _load, kernel_needs, loop_source
+from .terms import particle_quantity, particle_values
 
 #: pairs per chunk below which a loop runs as one chunk; at most MAX_CHUNKS chunks
 CHUNK_PAIRS = 20000
 MAX_CHUNKS = 16
 
 
-def cache_dir() -> str:
-    """Folder of the generated modules (created on first use; a temporary folder if it cannot be)."""
-    base = os.environ.get("SPHLAB_CACHE_DIR") or os.path.join(
-        os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache"), "sphlab")
-    path = os.path.join(base, "numba")
-    try:
-        os.makedirs(path, exist_ok=True)
-        if os.access(path, os.W_OK):
-            return path
-    except OSError:
-        pass
-    path = os.path.join(tempfile.gettempdir(), f"sphlab-numba-{os.getuid() if hasattr(os, 'getuid') else 0}")
-    os.makedirs(path, exist_ok=True)
-    return path
+def chunk_count(n_pairs: int) -> int:
+    """How many chunks a pair list is cut into: it depends on ``n_pairs`` only (not on the threads)."""
+    return int(min(MAX_CHUNKS, max(1, n_pairs // CHUNK_PAIRS)))
 
 
-# --- copying the pair functions' source ---------------------------------------------------------
+def chunk_bounds(offs: np.ndarray) -> np.ndarray:
+    """First particle of each chunk (and the particle count last) for the pair offsets ``offs``.
 
-def _function_source(fn, alias: str) -> str | None:
-    """``fn``'s source, dedented, decorators dropped, renamed ``alias``; None when Python kept no source."""
-    try:
-        src = textwrap.dedent(inspect.getsource(fn))
-    except (OSError, TypeError):
-        return None                    # e.g. defined in ``python -c`` or exec'd text: compiled from its bytecode
-    lines = src.splitlines()
-    while lines and lines[0].lstrip().startswith("@"):
-        lines.pop(0)
-    src = "\n".join(lines)
-    src, n = re.subn(r"^def\s+\w+\s*\(", f"def {alias}(", src, count=1)
-    if n != 1:
-        raise ParameterError(f"{fn.__qualname__}: a pair function must be a plain 'def' (not a lambda) for the "
-                             "numba engine; or use backend='numpy'")
-    return src
-
-
-def _bytecode_function(fn):
-    """``fn`` compiled by numba from its bytecode, with ``np`` read as :mod:`sphlab.engines.scalar_numpy`."""
-    from numba import njit
-    from . import scalar_numpy
-    glb = dict(fn.__globals__)
-    for name, g in list(glb.items()):
-        if g is np:
-            glb[name] = scalar_numpy
-    clone = types.FunctionType(fn.__code__, glb, fn.__name__, fn.__defaults__, fn.__closure__)
-    return njit(clone)
-
-
-def _global_names(code) -> set[str]:
-    names = set(code.co_names)
-    for c in code.co_consts:
-        if isinstance(c, types.CodeType):
-            names |= _global_names(c)
-    return names
-
-
-class _Module:
-    """The text of a generated module: imports, constants, copied functions, the loop."""
-
-    def __init__(self) -> None:
-        self.imports: dict[str, str] = {"np": "numpy", "math": "math"}
-        self.constants: dict[str, float] = {}
-        self.functions: dict[str, tuple[object, str]] = {}
-        #: functions without source, compiled from their bytecode and set on the module after import
-        self.injected: dict[str, object] = {}
-
-    def add_function(self, fn, alias: str | None = None, owner: str = "") -> str:
-        """Copy ``fn`` (and, recursively, the plain functions it calls) into the module; return its name there."""
-        fn = getattr(fn, "py_func", fn)                 # an njit function: its Python source
-        alias = alias or fn.__name__
-        seen = self.functions.get(alias)
-        if seen is not None:
-            if seen[0] is fn:
-                return alias
-            raise ParameterError(f"two different functions named {alias!r} are called by the pair functions of "
-                                 "this solver; rename one (the numba engine copies them into one module)")
-        self.functions[alias] = (fn, "")            # reserve the name before recursing
-        for name in sorted(_global_names(fn.__code__)):
-            if name not in fn.__globals__:
-                continue
-            g = fn.__globals__[name]
-            if isinstance(g, types.ModuleType):
-                self.imports[name] = g.__name__
-            elif isinstance(g, (bool, int, float, np.integer, np.floating)) and not isinstance(g, np.bool_):
-                self.constants[name] = float(g) if isinstance(g, (float, np.floating)) else int(g)
-            elif isinstance(getattr(g, "py_func", g), types.FunctionType):
-                self.add_function(g)
-            elif hasattr(builtins, name):
-                continue
-            else:
-                raise ParameterError(f"{owner or fn.__qualname__} reads the global {name!r} "
-                                     f"({type(g).__name__}); the numba engine compiles only modules (np, math), "
-                                     "plain functions and numbers from a pair function's globals; "
-                                     "pass it as a parameter (an attribute of the force) or use backend='numpy'")
-        src = _function_source(fn, alias)
-        if src is None:
-            self.injected[alias] = fn
-            src = f"{alias} = None  # {fn.__qualname__}: no source kept, compiled from its bytecode ({id(fn):x})"
-        self.functions[alias] = (fn, src)
-        return alias
-
-    def text(self, loop: str) -> str:
-        out = ["# generated by sphlab.engines.numba_engine from the pair functions it names; do not edit",
-               "from numba import njit, prange"]
-        # NumPy's elementwise functions on scalars (sphlab.engines.scalar_numpy): np.where et al. without 0-d arrays
-        out += [f"import {'sphlab.engines.scalar_numpy' if mod == 'numpy' else mod} as {name}"
-                for name, mod in sorted(self.imports.items())]
-        out += [f"{name} = {value!r}" for name, value in sorted(self.constants.items())]
-        for alias, (fn, src) in self.functions.items():
-            if alias in self.injected:
-                out += ["", "", src]
-            else:
-                out += ["", "", f"# from {fn.__module__}.{fn.__qualname__}", "@njit(cache=True)", src]
-        if self.injected:            # a function numba cannot find in a file: the loops cannot be cached on disk
-            loop = loop.replace("cache=True", "cache=False")
-        out += ["", "", loop, ""]
-        return "\n".join(out)
-
-
-# --- the loop -----------------------------------------------------------------------------------
-
-class LoopPlan:
-    """The layout of one generated loop's inputs: which per-particle quantities (rows of ``Q``) and
-    which numbers (entries of ``prm``) it reads, in order."""
-
-    def __init__(self, terms: list[Term]) -> None:
-        self.quantities: list[str] = []
-        self.numbers: list[tuple[int, str]] = []     # (term index, parameter name) per prm entry after the fixed ones
-        for t in terms:
-            for arg, q, side in t.particle_args:
-                if q not in self.quantities:
-                    self.quantities.append(q)
-        if "m" not in self.quantities:
-            self.quantities.append("m")              # the reaction's m_i/m_j ...
-        self.quantities.append("1/m")                # ... as m_i·(1/m_j): no division per pair
-        # prm: [cut2, h, sigma, then per term: radius², then its parameters in argument order]
-        self.offsets: list[int] = []
-        k = 3
-        for n, t in enumerate(terms):
-            self.offsets.append(k)
-            k += 1 + sum(1 for a in t.args if a in t.params)
-        self.size = k
-
-    def row(self, q: str) -> int:
-        return self.quantities.index(q)
-
-    def values(self, terms, cut: float, kernel) -> np.ndarray:
-        out = np.empty(self.size)
-        out[0] = cut * cut
-        out[1] = kernel.h
-        out[2] = kernel.sigma
-        for off, t in zip(self.offsets, terms):
-            out[off] = t.radius * t.radius
-            vals = [t.params[a] for a in t.args if a in t.params]
-            out[off + 1: off + 1 + len(vals)] = vals
-        return out
-
-
-def kernel_needs(terms) -> tuple[bool, bool]:
-    """Whether ``terms`` read the kernel value W, and its gradient factor F (or dW/dr)."""
-    need = set()
-    for t in terms:
-        need |= set(t.pair_args)
-    return "W" in need, bool(need & {"dWdr", "F"})
-
-
-def loop_source(terms: list[Term], dim: int, periodic: bool, kernel,
-                fills: tuple[bool, bool] = (True, True)) -> tuple[str, LoopPlan]:
-    """The generated module's text for ``terms`` over one pair group (see the module notes).
-
-    ``fills``: whether a loop that evaluates the kernel (the first at a set of
-    positions) stores W and F for the loops after it — every value some loop
-    of the group reads, so that the kernel is evaluated once per positions.
+    The particles ``i`` (whose pairs are ``offs[i]:offs[i+1]``) are cut into
+    :func:`chunk_count` runs of about equal numbers of pairs.
     """
-    plan = LoopPlan(terms)
-    mod = _Module()
-    need_pairs = set()
-    for t in terms:
-        need_pairs |= set(t.pair_args)
-    plan.need_W, plan.need_F = kernel_needs(terms)
-    plan.fill_W = plan.need_W or fills[0]
-    plan.fill_F = plan.need_F or fills[1]
-    kw = mod.add_function(kernel.shape_functions[0], owner=f"{type(kernel).__name__}.shapes")
-    kdw = mod.add_function(kernel.shape_functions[1], owner=f"{type(kernel).__name__}.shapes")
-    names = []
-    for n, t in enumerate(terms):
-        names.append(mod.add_function(t.fn, alias=f"term{n}_{type(t.owner).__name__}_{t.fn.__name__}",
-                                      owner=t.label))
-    need = set(need_pairs)
-    if any(t.kind == "acc" and t.reaction for t in terms):
-        need.add("m")
-    need_W, need_dW = plan.need_W, plan.need_F
-    ghost_needed = any(t.ghost for t in terms)
-    vel_dirs = any("v" in t.along for t in terms) or bool(need & {"vx", "vn"})
-    acc_terms = [t for t in terms if t.kind == "acc"]
-    react = any(t.reaction for t in acc_terms)
-    i_sums = [n for n, t in enumerate(terms) if t.kind in ("sum", "sum_max")]   # summed onto i (and j)
-    rows = range(len(plan.quantities))
-    D = range(dim)
-    L = []
-    a = L.append
-
-    def flush(indent):
-        # the run of pairs of one particle i ends: add its sums once
-        for k in D if acc_terms else ():
-            a(f"{indent}acc[ip, {k}] += ai{k}")
-        for k, n in enumerate(i_sums):
-            a(f"{indent}sm[{k}, ip] += si{k}")
-
-    a("def loop(I, J, bounds, x, per_L, per_iL, v, vg, nrm, Q, prm, acc_c, sum_c, min_c, KW, KF, fill):")
-    a("    cut2 = prm[0]")
-    a("    h = prm[1]")
-    a("    sigma = prm[2]")
-    a("    ih = 1.0 / h")
-    a("    sigh = sigma / h")
-    a("    for t in prange(bounds.size - 1):")
-    a("        acc = acc_c[t]")
-    a("        sm = sum_c[t]")
-    a("        mn = min_c[t]")
-    a("        acc[:, :] = 0.0")
-    a("        sm[:, :] = 0.0")
-    a("        mn[:] = np.inf")
-    a("        ip = -1")
-    for k in D:
-        a(f"        ai{k} = 0.0")
-        a(f"        xi{k} = 0.0")
-        a(f"        vi{k} = 0.0")
-    for k, _ in enumerate(i_sums):
-        a(f"        si{k} = 0.0")
-    for r_ in rows:
-        a(f"        Qi{r_} = 0.0")
-    a("        for p in range(bounds[t], bounds[t + 1]):")
-    a("            i = I[p]")
-    a("            if i != ip:                 # pairs are sorted by i: i's data and sums stay in registers")
-    a("                if ip >= 0:")
-    flush("                    ")
-    a("                ip = i")
-    for k in D:
-        a(f"                ai{k} = 0.0")
-        a(f"                xi{k} = x[i, {k}]")
-        a(f"                vi{k} = v[i, {k}]")
-    for k, _ in enumerate(i_sums):
-        a(f"                si{k} = 0.0")
-    for r_ in rows:
-        a(f"                Qi{r_} = Q[i, {r_}]")
-    a("            j = J[p]")
-    for k in D:
-        a(f"            dx{k} = xi{k} - x[j, {k}]")
-        if periodic:
-            a(f"            dx{k} -= per_L[{k}] * np.rint(dx{k} * per_iL[{k}])")
-    a("            r2 = " + " + ".join(f"dx{k} * dx{k}" for k in D))
-    a("            if r2 >= cut2 or r2 == 0.0:")
-    a("                continue")
-    if need & {"r", "dWdr"}:
-        a("            r = math.sqrt(r2)")
-    # the kernel at this pair: computed by the first loop over these positions, read back by the others
-    # the kernel at this pair: evaluated by the first loop over these positions (every value a loop of this
-    # group reads, so W and F come from one evaluation), read back by the others
-    if need_W or need_dW:
-        a("            if fill:")
-        a("                rr = math.sqrt(r2)")
-        a("                q = rr * ih")
-        if plan.fill_W:
-            a(f"                W = sigma * {kw}(q)")
-            a("                KW[p] = W")
-        if plan.fill_F:
-            a(f"                F = sigh * {kdw}(q) / rr")
-            a("                KF[p] = F")
-        a("            else:")
-        if need_W:
-            a("                W = KW[p]")
-        if need_dW:
-            a("                F = KF[p]")
-        if "dWdr" in need:
-            a("            dWdr = F * r")
-    if vel_dirs:
-        for k in D:
-            a(f"            dv{k} = vi{k} - v[j, {k}]")
-        a("            vx = " + " + ".join(f"dv{k} * dx{k}" for k in D))
-        if "vn" in need:
-            a("            vn = " + " + ".join(f"dv{k} * nrm[j, {k}]" for k in D))
-    if ghost_needed:
-        for k in D:
-            a(f"            gv{k} = vi{k} - vg[j, {k}]")
-        a("            vxg = " + " + ".join(f"gv{k} * dx{k}" for k in D))
-        if "vn" in need:
-            a("            vng = " + " + ".join(f"gv{k} * nrm[j, {k}]" for k in D))
-    if "xn" in need:
-        a("            xn = " + " + ".join(f"dx{k} * nrm[j, {k}]" for k in D))
-    if react:
-        for k in D:
-            a(f"            aj{k} = 0.0")
-    n_sum = n_min = 0
-    for n, t in enumerate(terms):
-        off = plan.offsets[n]
-        par = [b for b in t.args if b in t.params]
-
-        def expr(arg, swapped=False):
-            arg = swap(arg) if swapped else arg
-            if arg in t.params:
-                return f"prm[{off + 1 + par.index(arg)}]"
-            if arg in PAIR_QUANTITIES:
-                if t.ghost and arg in ("vx", "vn"):
-                    return arg + "g"
-                return arg
-            q, side = arg[:-2], arg[-1]
-            return f"Qi{plan.row(q)}" if side == "i" else f"Q[j, {plan.row(q)}]"
-
-        call = f"{names[n]}(" + ", ".join(expr(x) for x in t.args) + ")"
-        a(f"            if r2 < prm[{off}]:  # {t.label}")
-        if t.kind == "acc":
-            cs = [f"c{n}_{k}" for k in range(len(t.along))]
-            a(f"                {', '.join(cs)} = {call}" if len(cs) > 1 else f"                {cs[0]} = {call}")
-            vec = {"x": "dx", "v": "gv" if t.ghost else "dv", "n": None}
-            for k in D:
-                parts = []
-                for c, d in zip(cs, t.along):
-                    parts.append(f"{c} * nrm[j, {k}]" if d == "n" else f"{c} * {vec[d]}{k}")
-                a(f"                a{k} = " + " + ".join(parts))
-                a(f"                ai{k} += a{k}")
-                if t.reaction:
-                    a(f"                aj{k} += a{k}")
-        elif t.kind in ("sum", "sum_max"):
-            a(f"                si{n_sum} += {call}")
-            if t.reaction:
-                swapped = f"{names[n]}(" + ", ".join(expr(x, True) for x in t.args) + ")"
-                a(f"                sm[{n_sum}, j] += {swapped}")
-            n_sum += 1
-        else:  # min
-            a(f"                mn[{n_min}] = min(mn[{n_min}], {call})")
-            n_min += 1
-    if react:                              # the reaction −(m_i/m_j) a_ij of every fluid–fluid term at once
-        m = plan.row("m")
-        a(f"            s = Qi{m} * Q[j, {plan.row('1/m')}]")
-        for k in D:
-            a(f"            acc[j, {k}] -= s * aj{k}")
-    a("        if ip >= 0:")
-    flush("            ")
-    body = "\n".join(L)
-    # one body, compiled twice on demand: parallel over the chunks, or serial for a single chunk
-    # (a serial loop compiles several times faster, and small scenes have one chunk)
-    loops = (body.replace("def loop(", "def loop_serial(").replace("prange(", "range(")
-             + "\n\n\nloop_serial = njit(cache=True)(loop_serial)\n\n\n"
-             + body + "\n\n\nloop = njit(parallel=True, cache=True)(loop)")
-    plan.injected = dict(mod.injected)
-    return mod.text(loops), plan
+    n, n_pairs = offs.size - 1, int(offs[-1])
+    nc = chunk_count(n_pairs)
+    cb = np.searchsorted(offs, np.linspace(0, n_pairs, nc + 1)[1:-1], side="left")
+    return np.concatenate(([0], cb, [n])).astype(np.int64)
 
 
-def _load(source: str):
-    """Write ``source`` under its hash in :func:`cache_dir` (once) and import it."""
-    digest = hashlib.sha1(source.encode()).hexdigest()[:16]
-    name = f"sphlab_loop_{digest}"
-    if name in sys.modules:
-        return sys.modules[name]
-    path = os.path.join(cache_dir(), name + ".py")
-    if not os.path.exists(path):
-        tmp = f"{path}.{os.getpid()}.tmp"
-        with open(tmp, "w") as fh:
-            fh.write(source)
-        os.replace(tmp, path)
-    spec = importlib.util.spec_from_file_location(name, path)
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[name] = module
-    spec.loader.exec_module(module)
-    return module
-
-
-def chunk_bounds(n_pairs: int) -> np.ndarray:
-    """Chunk boundaries of a pair list: their number depends on ``n_pairs`` only (not on the threads)."""
-    nc = int(min(MAX_CHUNKS, max(1, n_pairs // CHUNK_PAIRS)))
-    return np.linspace(0, n_pairs, nc + 1).astype(np.int64)
+def _cores_busy(threads: int) -> bool:
+    """True when the load average leaves less than half a core free beside this process (Unix; else False)."""
+    try:
+        return os.getloadavg()[0] > threads - 0.5
+    except (AttributeError, OSError):
+        return False
 
 
 class NumbaEngine:
@@ -428,9 +60,11 @@ class NumbaEngine:
     threads : int or None
         Threads for the loops. None (default): each loop is timed on one
         thread and on all of them for its first calls (and again every
-        :attr:`REPROBE` calls) and runs on the faster — on a loaded machine a
-        parallel region can wait longer for its threads than it saves. The
-        result is the same for any count.
+        :attr:`REPROBE` calls) and runs in parallel only where that takes
+        less than :attr:`MARGIN` of the one-thread time — on a loaded machine
+        a parallel region can wait longer for its threads than it saves; while
+        the load average says the other cores are busy it is not even timed.
+        The result is the same for any count.
     sources : dict
         The generated module's text per pair group (what runs).
     """
@@ -438,6 +72,9 @@ class NumbaEngine:
     name = "numba"
     #: calls of a loop between two re-timings of its thread count (threads=None)
     REPROBE = 200
+    #: timed calls per thread count when probing, and the time ratio below which the parallel loop is taken
+    PROBES = 4
+    MARGIN = 0.75
 
     def __init__(self, solver) -> None:
         import numba  # noqa: F401 - fail here, not mid-run
@@ -445,6 +82,7 @@ class NumbaEngine:
         self.threads: int | None = None
         self.sources: dict = {}
         self._loops: dict = {}
+        self._lists: dict = {}
         self._buffers: dict = {}
         self._kernel_state: dict = {}
         self._timing: dict = {}
@@ -453,7 +91,8 @@ class NumbaEngine:
         key = (group, tuple(id(t) for t in terms), dim, periodic)
         hit = self._loops.get(key)
         if hit is None:
-            src, plan = loop_source(terms, dim, periodic, kernel, self._group_needs(group))
+            src, plan = loop_source(terms, dim, periodic, kernel, self.solver.neighbours.cutoffs[group],
+                                    self._group_needs(group))
             module = _load(src)
             for alias, fn in plan.injected.items():
                 setattr(module, alias, _bytecode_function(fn))
@@ -467,48 +106,79 @@ class NumbaEngine:
         terms = list(getattr(s, "density_terms", {}).get(group, [])) + list(getattr(s, "force_terms", {}).get(group, []))
         return kernel_needs(terms)
 
-    def _choose_threads(self, loop, top: int) -> int:
-        """1 or ``top`` threads for this call of ``loop``: alternate while probing, then the faster."""
-        rec = self._timing.setdefault(id(loop), {"calls": 0, 1: [], top: [], "best": None})
+    def _choose_threads(self, key, top: int) -> int:
+        """1 or ``top`` threads for this call of the loop ``key``: alternate while probing, then the faster."""
         if top == 1:
             return 1
-        if rec["best"] is None or rec["calls"] % self.REPROBE < 6:
-            return 1 if rec["calls"] % 2 else top
+        rec = self._timing.setdefault(key, {"calls": 0, 1: [], top: [], "best": 1, "probe": True})
+        k = rec["calls"] % self.REPROBE
+        if k == 0:                  # no probe while the other cores are busy: their threads would only wait
+            rec["probe"] = not _cores_busy(top)
+            if not rec["probe"]:
+                rec["best"] = 1
+        if rec["probe"] and k < 2 * self.PROBES:
+            return 1 if k % 2 else top
         return rec["best"]
 
-    def _record(self, loop, threads: int, seconds: float, filled: bool) -> None:
-        rec = self._timing.get(id(loop))
+    def _record(self, key, threads: int, seconds: float) -> None:
+        rec = self._timing.get(key)
         if rec is None or threads not in rec:
             return
+        k = rec["calls"] % self.REPROBE
         rec["calls"] += 1
-        if rec["calls"] % self.REPROBE <= 6 and not filled:       # a filling call does more work: not comparable
-            rec[threads] = (rec[threads] + [seconds])[-3:]
-        if rec["calls"] % self.REPROBE == 6 or rec["best"] is None and all(len(v) for k, v in rec.items()
-                                                                          if isinstance(k, int)):
-            keys = [k for k in rec if isinstance(k, int)]
-            if all(rec[k] for k in keys):
-                rec["best"] = min(keys, key=lambda k: sorted(rec[k])[len(rec[k]) // 2])
+        if k >= 2 * self.PROBES or not rec["probe"]:
+            return
+        if k == 0:
+            for t in rec:
+                if isinstance(t, int):
+                    rec[t] = []
+        rec[threads].append(seconds)
+        if k == 2 * self.PROBES - 1:
+            one, many = (sorted(v)[len(v) // 2] for t, v in rec.items() if isinstance(t, int))
+            # parallel only when clearly faster: on a loaded machine its threads wait for each other
+            rec["best"] = max(t for t in rec if isinstance(t, int)) if many < self.MARGIN * one else 1
 
-    def _kernel_cache(self, group, I, x, kernel, plan):
-        """Per-pair kernel values of ``group`` at positions ``x``: the arrays and whether this loop fills them.
+    def _pair_lists(self, group: str, n: int) -> dict:
+        """The candidate pairs of ``group`` as offsets per particle ``i``, with their chunks and buffers.
 
-        The first loop over a set of positions that reads the kernel evaluates
-        it and stores W and F; the next loops at the same positions (the force
-        loop after the density sum, the density rate of the next kick) read
-        them back.
+        Made once per rebuild of the lists: ``offs`` (the pairs of ``i`` are
+        ``offs[i]:offs[i+1]`` of ``J``), the chunk bounds, and the arrays the
+        first loop at each set of positions fills: the kept ``j`` (``Jk``),
+        their count per particle (``kcnt``) and the kernel values.
+        """
+        nb = self.solver.neighbours
+        lists = self._lists.get(group)
+        if lists is None or lists["generation"] != (id(nb), nb.generation) or lists["n"] != n:
+            # drop the arrays of the old lists first (a rebuild is where the memory peaks)
+            self._lists.pop(group, None)
+            self._kernel_state.pop(group, None)
+            I, J = nb.candidates(group)
+            offs = np.zeros(n + 1, dtype=np.int64)
+            np.cumsum(np.bincount(I, minlength=n), out=offs[1:])
+            lists = self._lists[group] = {"generation": (id(nb), nb.generation), "n": n, "offs": offs,
+                                          "cb": chunk_bounds(offs), "Jk": np.empty_like(J),
+                                          "kcnt": np.zeros(n, dtype=J.dtype)}
+        return lists
+
+    def _fill(self, group: str, lists: dict, x, kernel, plan) -> tuple:
+        """``(KW, KF, fill)``: the per-pair kernel arrays of ``group`` and whether this loop fills them.
+
+        The first loop at a set of positions keeps the candidate pairs inside
+        the cut-off and stores their kernel values; the next loops at the same
+        positions (the force loop after the density sum, the density rate of
+        the next kick) read them back.
         """
         state = self._kernel_state.get(group)
-        if (state is None or state["I"] is not I or state["h"] != kernel.h or state["x"].shape != x.shape
-                or not np.array_equal(state["x"], x)):
-            state = self._kernel_state[group] = {"I": I, "h": kernel.h, "x": x.copy(), "filled": set()}
-        n = I.size
-        KW = self._buffer((group, "KW"), (n,)) if plan.fill_W else self._buffer((group, "KW0"), (1,))
-        KF = self._buffer((group, "KF"), (n,)) if plan.fill_F else self._buffer((group, "KF0"), (1,))
-        wanted = {q for q, need in (("W", plan.need_W), ("F", plan.need_F)) if need}
-        fill = bool(wanted - state["filled"])
+        fill = (state is None or state["h"] != kernel.h or state["x"].shape != x.shape
+                or not np.array_equal(state["x"], x))
         if fill:
-            state["filled"] |= {q for q, f in (("W", plan.fill_W), ("F", plan.fill_F)) if f}
-        return KW, KF, fill
+            self._kernel_state[group] = {"h": kernel.h, "x": x.copy()}
+        # the buffers live as long as the lists: a fresh 16 MB array per step costs its page faults
+        m = lists["Jk"].size
+        for name, need in (("KW", plan.fill_W), ("KF", plan.fill_F)):
+            if name not in lists or lists[name].size < (m if need else 1):
+                lists[name] = np.empty(m if need else 1)
+        return lists["KW"], lists["KF"], fill
 
     def _buffer(self, key, shape) -> np.ndarray:
         b = self._buffers.get(key)
@@ -519,53 +189,66 @@ class NumbaEngine:
     def run(self, ctx, group: str, terms, acc, sums, reduced) -> None:
         s = self.solver
         P = ctx.particles
-        I, J = s.neighbours.candidates(group)
-        if I.size == 0:
-            return
-        dim = P.dim
-        periodic = s.domain.is_periodic
-        loop, loop_serial, plan = self._loop(group, terms, dim, periodic, ctx.kernel)
         n = P.n
-        Q = np.empty((n, len(plan.quantities)))          # particle-major: one cache line per particle
+        J = s.neighbours.candidates(group)[1]
+        if J.size == 0:
+            return
+        lists = self._pair_lists(group, n)
+        dim = P.dim
+        loop, loop_serial, plan = self._loop(group, terms, dim, s.domain.is_periodic, ctx.kernel)
+        Q = self._buffer((id(plan), "Q"), (n, len(plan.quantities)))   # particle-major: one cache line per particle
         for k, q in enumerate(plan.quantities):
             if q == "1/m":
-                Q[:, k] = 1.0 / P.m
+                np.divide(1.0, P.m, out=Q[:, k])
+            elif isinstance(q, tuple):
+                Q[:, k] = particle_values(plan.sources[q], q[1], ctx)
             else:
-                Q[:, k] = ctx.c if q == "c" else (getattr(P, q) if q in ("m", "rho", "p") else P.fields[q])
+                Q[:, k] = particle_quantity(ctx, q)
         prm = plan.values(terms, s.neighbours.cutoffs[group], ctx.kernel)
         per_L = s.domain.lengths(dim)
         per_iL = np.divide(1.0, per_L, out=np.zeros(dim), where=per_L > 0)
-        vg = P.fields.get("u_wall", P.v) if any(t.ghost for t in terms) else P.v
+        v = P.v
+        vg = P.fields.get("u_wall", v) if any(t.ghost for t in terms) else v
         nrm = P.fields.get("normal")
         nrm = np.zeros((1, dim)) if nrm is None else np.ascontiguousarray(nrm, dtype=float)
-        bounds = chunk_bounds(I.size)
-        nc = bounds.size - 1
+        cb = lists["cb"]
+        nc = cb.size - 1
         n_sum = sum(1 for t in terms if t.kind in ("sum", "sum_max"))
         n_min = sum(1 for t in terms if t.kind == "min")
-        acc_c = self._buffer((group, "acc"), (nc, n, dim))
-        sum_c = self._buffer((group, "sum"), (nc, max(n_sum, 1), n))
-        min_c = self._buffer((group, "min"), (nc, max(n_min, 1)))
+        has_acc = any(t.kind == "acc" for t in terms)
+        acc_c = self._buffer((group, "acc"), (nc, n if has_acc else 0, dim))
+        sum_c = self._buffer((group, "sum"), (nc, n_sum, n))
+        min_c = self._buffer((group, "min"), (nc, n_min))
         import numba
         before = numba.get_num_threads()
         top = numba.config.NUMBA_NUM_THREADS
-        threads = max(1, min(int(self.threads), top)) if self.threads else self._choose_threads(loop, top)
+        KW, KF, fill = self._fill(group, lists, P.x, ctx.kernel, plan)
+        key = (id(loop), fill)                  # a filling call does more work: timed on its own
+        if nc == 1:
+            threads = 1
+        else:
+            threads = max(1, min(int(self.threads), top)) if self.threads else self._choose_threads(key, top)
         if nc == 1 or threads == 1:
             loop_run = loop_serial
         else:
             loop_run = loop
             numba.set_num_threads(threads)
-        KW, KF, fill = self._kernel_cache(group, I, P.x, ctx.kernel, plan)
         t0 = time.perf_counter()
         try:
-            loop_run(I, J, bounds, P.x, per_L, per_iL, P.v, vg, nrm, Q, prm, acc_c, sum_c, min_c, KW, KF, fill)
+            loop_run(lists["offs"], cb, J, lists["Jk"], lists["kcnt"], P.x, per_L, per_iL, v, vg, nrm, Q,
+                     prm, acc_c, sum_c, min_c, KW, KF, fill)
         finally:
             numba.set_num_threads(before)
-        if not self.threads:
-            self._record(loop, threads, time.perf_counter() - t0, fill)
-        if any(t.kind == "acc" for t in terms):
-            acc += acc_c.sum(axis=0)
+        if not self.threads and nc > 1:
+            self._record(key, threads, time.perf_counter() - t0)
+        # the chunks' accumulators in order; chunk t holds only the rows from its first particle cb[t] on
+        if has_acc:
+            for t in range(nc):
+                acc[cb[t]:] += acc_c[t, cb[t]:]
+        total = np.zeros((n_sum, n)) if n_sum else None
+        for t in range(nc if n_sum else 0):
+            total[:, cb[t]:] += sum_c[t, :, cb[t]:]
         k_sum = k_min = 0
-        total = sum_c.sum(axis=0) if n_sum else None
         for t in terms:
             if t.kind == "sum":
                 sums[t.owner] = sums[t.owner] + total[k_sum] if t.owner in sums else total[k_sum].copy()
