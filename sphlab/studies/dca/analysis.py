@@ -31,7 +31,8 @@ class CaseSamples:
     start: str = "relaxed"
     #: whether the run's samples come from a detected steady window (False: the second half of the run)
     steady: bool | None = None
-    #: the run's F_vis force balance (N/m, m/s; ``Capillary._shear_balance``), None for older records
+    #: the run's F_vis force balance (N/m, m/s; ``sphlab.studies.capillary_protocol.shear_balance``),
+    #: None for older records
     shear: dict | None = None
     #: the seed of the start's initial disorder (the record's ``params["seed"]``), None where not recorded
     seed: int | None = None
@@ -87,7 +88,7 @@ def load_records(path: str) -> list[dict]:
     return list(records.values())
 
 
-#: the force-balance fields of a capillary record (see ``sphlab.scenes.capillary.Capillary._shear_balance``)
+#: the force-balance fields of a capillary record (see ``sphlab.studies.capillary_protocol.shear_balance``)
 SHEAR_KEYS = ("fvis_wall", "fvis_contact", "fvis_drag", "fvis_slip", "wall_slip", "young_imbalance")
 
 
