@@ -330,18 +330,18 @@ def loop_source(terms: list[Term], dim: int, periodic: bool, kernel, cut: float 
         a("                F = KF[p]")
     if "dWdr" in need:
         a("                dWdr = F * r")
+    def relative_velocity(v_j: str, d: str, vx: str, vn: str) -> None:
+        # v_ij = v_i - v_j (of the particle or of its ghost), its components and its projections on x_ij and n_j
+        for k in D:
+            a(f"                {d}{k} = vi{k} - {v_j}[j, {k}]")
+        a(f"                {vx} = " + " + ".join(f"{d}{k} * dx{k}" for k in D))
+        if "vn" in need:
+            a(f"                {vn} = " + " + ".join(f"{d}{k} * nrm[j, {k}]" for k in D))
+
     if vel_dirs:
-        for k in D:
-            a(f"                dv{k} = vi{k} - v[j, {k}]")
-        a("                vx = " + " + ".join(f"dv{k} * dx{k}" for k in D))
-        if "vn" in need:
-            a("                vn = " + " + ".join(f"dv{k} * nrm[j, {k}]" for k in D))
+        relative_velocity("v", "dv", "vx", "vn")
     if ghost_needed:
-        for k in D:
-            a(f"                gv{k} = vi{k} - vg[j, {k}]")
-        a("                vxg = " + " + ".join(f"gv{k} * dx{k}" for k in D))
-        if "vn" in need:
-            a("                vng = " + " + ".join(f"gv{k} * nrm[j, {k}]" for k in D))
+        relative_velocity("vg", "gv", "vxg", "vng")
     if "xn" in need:
         a("                xn = " + " + ".join(f"dx{k} * nrm[j, {k}]" for k in D))
     if react:
