@@ -6,7 +6,7 @@ pressure gradient, Monaghan artificial viscosity, Gaussian kernel, pairwise
 surface-tension/wetting forces, a repulsive wall force and the interfacial
 viscous force. All quantities are SI.
 """
-import importlib
+from ._lazy import lazy_attributes
 
 from .errors import ParameterError, SimulationDiverged, SnapshotError, SphlabError
 
@@ -27,18 +27,8 @@ _LAZY = {
 }
 
 
-def __getattr__(name):
-    if name in _LAZY:
-        value = getattr(importlib.import_module(f"{__name__}.{_LAZY[name]}"), name)
-        globals()[name] = value
-        return value
-    if name in ("forces", "engines", "measure", "scenes", "studies", "tools", "exercises"):
-        return importlib.import_module(f"{__name__}.{name}")
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
-
-def __dir__():
-    return sorted(set(globals()) | set(_LAZY))
+__getattr__, __dir__ = lazy_attributes(__name__, _LAZY, ("forces", "engines", "measure", "scenes", "studies", "tools",
+                                                        "exercises"))
 
 
 __version__ = "0.1.0"

@@ -26,7 +26,7 @@ Triple line (:mod:`.triple_line`)
     :func:`meniscus_curvature_drift`,
     :func:`dynamic_angle_samples`, :class:`DynamicAngleSamples`
 """
-import importlib
+from .._lazy import lazy_attributes
 
 #: public name -> its module; imported on first use (SciPy's optimize and signal are slow to import)
 _LAZY = {
@@ -76,16 +76,7 @@ _LAZY = {
 }
 
 
-def __getattr__(name):
-    if name in _LAZY:
-        value = getattr(importlib.import_module(f"{__name__}.{_LAZY[name]}"), name)
-        globals()[name] = value
-        return value
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
-
-def __dir__():
-    return sorted(set(globals()) | set(_LAZY))
+__getattr__, __dir__ = lazy_attributes(__name__, _LAZY)
 
 
 __all__ = [
