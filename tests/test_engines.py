@@ -343,3 +343,52 @@ def test_the_generated_loops_exp_matches_numpys(numba):
     assert sub.any() and np.max(np.abs(out[sub] - ref[sub])) <= 2 * np.finfo(float).smallest_subnormal
     for special in (np.isnan, np.isposinf, lambda a: a == 0.0):
         assert np.array_equal(special(out), special(ref))
+
+
+@pytest.mark.parametrize("dim", [1, 2, 3])
+def test_numpy_engine_in_blocks_equals_one_piece(dim):
+    # blocks of 7 pairs split each particle's run of pairs, the reactions and the time-step reductions across
+    # blocks; every force of the package on a moving, periodic wall with unequal masses
+    P = scene(dim, True, moving=True, n={1: 30, 2: 7, 3: 5}[dim])
+    P.m[: P.n // 3] *= 1.3
+    g = [0.0] * (dim - 1) + [-9.81]
+    make = lambda: [CASES[c](True, dim) for c in CASES] + [NeighbourDrag(2.0), Gravity(g)]  # noqa: E731
+    bnd = lambda: [DummyWall(gravity=g, no_slip=True), MovingWall(7, [0.02] + [0.0] * (dim - 1))]  # noqa: E731
+    k = make_kernel("cubic", 1.3 * L0, dim)
+    runs = []
+    for block in (None, 7):
+        s = Solver(P.copy(), k, make(), TaitEOS(RHO0, 10.0), boundaries=bnd(), density="continuity_solids",
+                   timestep=TimeStep(fixed=1e-5), checks=None, backend="numpy")
+        s.engine.block = block
+        s.run(n_steps=4)
+        runs.append(s)
+    one, blocked = runs
+    assert len(one.ctx.group("ff")) > 7 * 2
+    assert rel(blocked.acc, one.acc) < 1e-12
+    assert rel(blocked.particles.x, one.particles.x) < 1e-12
+    assert rel(blocked.particles.rho, one.particles.rho) < 1e-12
+    for f in one.forces:
+        if isinstance(f, PairForce) and f.dt_reduce is not None:
+            assert one.ctx.reduced(f) == pytest.approx(blocked.ctx.reduced(blocked.forces[one.forces.index(f)]),
+                                                        rel=1e-12)
+
+
+def test_numpy_engine_recomputes_v_ij_when_the_velocities_change():
+    # v_ij is kept between evaluations on the same positions only while the velocities are the same
+    P = scene(2, True, moving=True)
+    k = make_kernel("cubic", 1.3 * L0, 2)
+
+    def solver(particles):
+        return Solver(particles, k, [PressureGradient(solids=True), ArtificialViscosity(solids=True),
+                                     InterfacialViscosity(0.003, L0)], TaitEOS(RHO0, 10.0),
+                      boundaries=[DummyWall(no_slip=True)], density="continuity_solids",
+                      timestep=TimeStep(fixed=1e-5), checks=None, backend="numpy")
+
+    s = solver(P.copy())
+    _, before = s.derivatives()
+    s.particles.v[:, 0] += np.linspace(0.0, 0.1, s.particles.n)     # a kick: the same positions, new velocities
+    drho = s.density_rate()
+    fresh = solver(s.particles.copy())
+    fresh.derivatives()
+    assert rel(drho, fresh.density_rate()) < 1e-14
+    assert rel(drho, before) > 1e-3

@@ -8,14 +8,22 @@ separations ``x_ij`` (from :meth:`NeighbourSearch.geometry
 1. keeps the pairs inside the term's radius (coincident pairs never count),
 2. gathers what the pair function's argument names ask for (``rho_i`` is
    ``rho[i]``, ``W`` the kernel at ``r``, ``vx`` is ``v_ij·x_ij`` …),
-3. calls the pair function once on those arrays, and
-4. sums the result onto the particles with :func:`segment_sum` — the
+3. calls the pair function on those arrays, and
+4. sums the result onto the particles with :func:`scatter_add` — the
    acceleration ``a_ij = A x_ij + B v_ij + C n_j`` onto ``i``, and over
    fluid–fluid pairs the reaction ``−(m_i/m_j) a_ij`` onto ``j``.
 
-Only elementwise operations, gathers and :func:`segment_sum` are used, so the
+The pairs are taken in blocks of :data:`BLOCK` (steps 2–4 once per block):
+the temporaries of a pair function on a block stay in the processor's cache,
+while on a whole group (millions of values) every operation writes a fresh
+array of several MB that the allocator maps and the processor faults in page
+by page — four times slower for the artificial viscosity's eleven
+operations. ``NumpyEngine(solver, block=None)`` evaluates each group in one
+piece.
+
+Only elementwise operations, gathers and :func:`scatter_add` are used, so the
 same code can run on another array namespace; the NumPy-specific calls
-(``np.add.reduceat``, ``np.bincount``) are inside :func:`segment_sum`, and
+(``np.add.reduceat``, ``np.bincount``) are inside :func:`scatter_add`, and
 :func:`columns` is a faster form of ``xp.take(a, idx, axis=0)``.
 """
 from __future__ import annotations
@@ -26,58 +34,117 @@ from .terms import Term, force_terms, particle_quantity, particle_values, swap
 
 
 def columns(a: np.ndarray, idx: np.ndarray) -> np.ndarray:
-    """``a[idx]`` of an (n, d) array, gathered one contiguous column at a time (a row gather is several times slower)."""
-    out = np.empty((a.shape[1], idx.size), dtype=a.dtype)      # column-major: each component contiguous
-    for k in range(a.shape[1]):
-        np.take(np.ascontiguousarray(a[:, k]), idx, out=out[k])
-    return out.T
+    """``a[idx].T`` of an (n, d) array: a (d, len(idx)) array."""
+    return a.T.take(idx, axis=1)
 
 
 def dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Row-wise dot product of two (n, d) arrays, one component at a time."""
-    out = a[:, 0] * b[:, 0]
-    for k in range(1, a.shape[1]):
-        out += a[:, k] * b[:, k]
+    """Pairwise dot product of two (d, n) arrays of pair vectors."""
+    out = a[0] * b[0]
+    for k in range(1, a.shape[0]):
+        out += a[k] * b[k]
     return out
 
 
-def segment_sum(idx: np.ndarray, values, n: int, runs: tuple | None = None) -> np.ndarray:
-    """``out[k] = Σ values[p]`` over the pairs ``p`` with ``idx[p] == k``, for ``k < n``.
+#: pairs per block (a float64 temporary of a block is 512 KiB)
+BLOCK = 65536
+
+
+def scatter_add(out: np.ndarray, idx: np.ndarray, values, runs: tuple | None = None, sign: float = 1.0) -> None:
+    """``out[idx[p]] += sign * values[p]`` in place, summing repeated indices (``out`` 1D, or a column view).
 
     ``runs = (starts, rows)``: ``idx`` is sorted, its runs of equal values
-    begin at ``starts`` and hold ``rows`` (the pairs' ``i``): then each run is
-    one contiguous sum (``np.add.reduceat``, several times faster than
-    ``np.bincount``, whose updates of one bin wait on each other).
+    begin at ``starts`` and hold ``rows``: then each run is one contiguous sum
+    (``np.add.reduceat``, several times faster than ``np.bincount``, whose
+    updates of one bin wait on each other). Otherwise a ``np.bincount`` over
+    the span of ``idx`` only.
     """
+    if idx.size == 0:
+        return
     values = np.broadcast_to(np.asarray(values, dtype=float), idx.shape)
-    if runs is not None and idx.size:
-        out = np.zeros(n)
-        out[runs[1]] = np.add.reduceat(values, runs[0])
-        return out
-    return np.bincount(idx, weights=values, minlength=n)
+    if runs is not None:
+        sums = np.add.reduceat(values, runs[0])
+        rows = runs[1]
+    else:
+        rows = slice(int(idx.min()), int(idx.max()) + 1)
+        sums = np.bincount(idx - rows.start if rows.start else idx, weights=values, minlength=rows.stop - rows.start)
+    if sign == 1.0:
+        out[rows] += sums
+    else:
+        out[rows] += sign * sums
+
+
+def segment_sum(idx: np.ndarray, values, n: int, runs: tuple | None = None) -> np.ndarray:
+    """``out[k] = Σ values[p]`` over the pairs ``p`` with ``idx[p] == k``, for ``k < n`` (see :func:`scatter_add`)."""
+    out = np.zeros(n)
+    scatter_add(out, idx, values, runs)
+    return out
+
+
+def kept_pairs(pg, radius: float) -> dict:
+    """The pairs of ``pg`` with ``0 < r < radius``: ``i``, ``j``, ``dx`` (d, n_pairs), ``r2``; once per geometry.
+
+    Pair vectors are (d, n_pairs), each component one contiguous row (the
+    neighbour search builds them so). What depends on the positions only
+    (``r``, ``W``, ``F`` …) is kept here per block, for the other evaluations
+    at the same positions (the density kick, the forces, the next step's
+    density rate).
+    """
+    store = pg.__dict__.setdefault("_view_geometry", {})
+    kept = store.get(radius)
+    if kept is None:
+        r2 = np.asarray(pg.r2)
+        i, j, dx = np.asarray(pg.i), np.asarray(pg.j), np.asarray(pg.dx).T
+        keep = (r2 < radius * radius) & (r2 > 0.0)
+        if not keep.all():                     # the common case keeps every pair: no copies then
+            i, j, dx, r2 = i[keep], j[keep], dx[:, keep], r2[keep]
+        kept = store[radius] = {"i": i, "j": j, "dx": dx, "r2": r2, "blocks": {}}
+    return kept
+
+
+def velocity_state(ctx, kept: dict) -> object:
+    """A token that stays the same object while the velocities (``v``, and ``u_wall`` if any) do not change.
+
+    Compared value by value with a copy kept on ``kept`` (O(n), against the
+    pairs' O(n_pairs)).
+    """
+    P = ctx.particles
+    u = P.fields.get("u_wall")
+    old = kept.get("velocity")
+    if (old is not None and np.array_equal(old[1], P.v)
+            and ((u is None and old[2] is None) or (u is not None and old[2] is not None and np.array_equal(old[2], u)))):
+        return old[0]
+    token = object()
+    kept["velocity"] = (token, P.v.copy(), None if u is None else u.copy())
+    return token
 
 
 class PairView:
-    """The pairs of one group inside one radius, and every quantity a pair function may read (on first use)."""
+    """The pairs ``lo:hi`` of one group inside one radius, and every quantity a pair function may read
+    (on first use)."""
 
-    def __init__(self, ctx, pg, radius: float) -> None:
-        r2 = np.asarray(pg.r2)
-        keep = (r2 < radius * radius) & (r2 > 0.0)
+    def __init__(self, ctx, pg, radius: float, lo: int = 0, hi: int | None = None, state: object = None) -> None:
+        kept = kept_pairs(pg, radius)
+        part = slice(lo, hi)
         self.ctx = ctx
-        self.i, self.j, self.dx, self.r2 = np.asarray(pg.i), np.asarray(pg.j), np.asarray(pg.dx), r2
-        if not keep.all():                     # the common case keeps every pair: no copies then
-            self.i, self.j, self.dx, self.r2 = self.i[keep], self.j[keep], self.dx[keep], r2[keep]
+        self.i, self.j, self.dx, self.r2 = kept["i"][part], kept["j"][part], kept["dx"][:, part], kept["r2"][part]
         self._cache: dict = {}
-        # what depends on the positions only (r, W, F …) is kept on the pair group for the other evaluations
-        # at the same positions (the density kick, then the forces, then the next step's density rate)
-        self._geometry = pg.__dict__.setdefault("_view_geometry", {}).setdefault(radius, {})
+        self._geometry = kept["blocks"].setdefault((lo, hi), {})
+        # v_ij and v_ij·x_ij are kept for the next evaluation on these positions while the velocities stay the
+        # same (the density kick and the force loop of one step, LeapfrogKDK)
+        state = velocity_state(ctx, kept) if state is None else state
+        moving = self._geometry.setdefault("velocity", {})
+        if moving.get("state") is not state:
+            moving.clear()
+            moving["state"] = state
+        self._moving = moving
 
     def __len__(self) -> int:
         return self.i.size
 
     @property
     def runs(self) -> tuple:
-        """``(starts, rows)`` of the runs of the sorted ``i`` (for :func:`segment_sum`)."""
+        """``(starts, rows)`` of the runs of the sorted ``i`` (for :func:`scatter_add`)."""
         if "runs" not in self._geometry:
             i = self.i
             starts = np.nonzero(np.concatenate(([True], i[1:] != i[:-1])))[0] if i.size else np.zeros(0, int)
@@ -89,17 +156,20 @@ class PairView:
         return P.fields["u_wall"] if ghost else P.v
 
     def gather_i(self, a: np.ndarray) -> np.ndarray:
-        """``a[i]`` of a per-particle array: one value per run of the sorted ``i``, repeated over the run."""
+        """``a[i]`` of a per-particle array (``a[i].T`` of an (n, d) one): one value per run of the sorted
+        ``i``, repeated over the run."""
         starts, rows = self.runs
         if "counts" not in self._geometry:
             self._geometry["counts"] = np.diff(np.concatenate((starts, [self.i.size])))
-        return np.repeat(np.asarray(a).take(rows, axis=0), self._geometry["counts"], axis=0)
+        a = np.asarray(a)
+        return np.repeat(a.take(rows, axis=0).T, self._geometry["counts"], axis=a.ndim - 1)
 
     def dv(self, ghost: bool) -> np.ndarray:
+        """``v_ij`` (d, n_pairs)."""
         key = ("dv", ghost)
-        if key not in self._cache:
-            self._cache[key] = self.gather_i(self.ctx.particles.v) - columns(self.velocity_j(ghost), self.j)
-        return self._cache[key]
+        if key not in self._moving:
+            self._moving[key] = self.gather_i(self.ctx.particles.v) - columns(self.velocity_j(ghost), self.j)
+        return self._moving[key]
 
     def normal_j(self) -> np.ndarray:
         if "normal" not in self._geometry:
@@ -112,7 +182,7 @@ class PairView:
         key = (name, id(term.owner)) if own else (name, ghost if name in ("vx", "vn") else False)
         out = self._cache.get(key)
         if out is None and not own:
-            out = self._geometry.get(name)
+            out = self._moving.get(key) if name in ("vx", "vn") else self._geometry.get(name)
         if out is not None:
             return out
         kernel = self.ctx.kernel
@@ -152,6 +222,8 @@ class PairView:
                 out = a.take(self.j)
         if name in ("r", "r2", "W", "dWdr", "F", "xn", "h"):
             self._geometry[name] = out
+        elif name in ("vx", "vn"):
+            self._moving[key] = out
         else:
             self._cache[key] = out
         return out
@@ -164,81 +236,120 @@ class PairView:
         return self.normal_j()
 
 
+def arguments(term: Term, view: PairView, swapped: bool = False) -> list:
+    """The values of ``term``'s arguments on the pairs of ``view`` (``swapped``: with ``i`` and ``j`` exchanged)."""
+    return [term.params[a] if a in term.params else view.get(swap(a) if swapped else a, term.ghost, term)
+            for a in term.args]
+
+
 def call(term: Term, view: PairView, swapped: bool = False):
     """The pair function of ``term`` on the pairs of ``view`` (``swapped``: with ``i`` and ``j`` exchanged)."""
-    args = []
-    for a in term.args:
-        if a in term.params:
-            args.append(term.params[a])
-        else:
-            args.append(view.get(swap(a) if swapped else a, term.ghost, term))
-    return term.fn(*args)
+    return term.fn(*arguments(term, view, swapped))
+
+
+def coefficients(term: Term, view: PairView) -> tuple:
+    """The coefficients of an ``"acc"`` term, one per direction of ``term.along``."""
+    coef = call(term, view)
+    return (coef,) if len(term.along) == 1 else tuple(coef)
 
 
 def acceleration(term: Term, view: PairView):
-    """``a_ij`` (n_pairs, d) of an ``"acc"`` term."""
-    coef = call(term, view)
-    if len(term.along) == 1:
-        coef = (coef,)
+    """``a_ij`` (d, n_pairs) of an ``"acc"`` term."""
     a = 0.0
-    for c, d in zip(coef, term.along):
-        a = a + np.asarray(c, dtype=float)[..., None] * view.direction(d, term.ghost)
+    for c, d in zip(coefficients(term, view), term.along):
+        a = a + np.asarray(c, dtype=float) * view.direction(d, term.ghost)
     return np.broadcast_to(a, view.dx.shape) if np.ndim(a) < 2 or a.shape != view.dx.shape else a
 
 
-def evaluate(ctx, pg, terms, acc: np.ndarray | None, sums: dict, reduced: dict) -> None:
-    """Run ``terms`` over the pair group ``pg``: accelerations into ``acc``, sums into ``sums[term.owner]``,
-    time-step reductions into ``reduced[term.owner]``.
+def pair_sum(term: Term, view: PairView, out: np.ndarray) -> None:
+    """Add a ``"sum"`` term onto ``out``: over ``i``, and with a reaction over ``j`` with ``i``, ``j`` swapped."""
+    args = arguments(term, view)
+    value = term.fn(*args)
+    scatter_add(out, view.i, value, view.runs)
+    if term.reaction:
+        swapped = arguments(term, view, swapped=True)
+        # arguments that do not change under the swap (symmetric pair quantities, equal masses) give the same
+        # values: sum them again rather than recompute
+        same = all(x is y or (np.ndim(x) == 0 and np.ndim(y) == 0 and x == y) for x, y in zip(args, swapped))
+        scatter_add(out, view.j, value if same else term.fn(*swapped))
 
-    The pair accelerations of all terms that read the same pairs are added
-    first and summed onto the particles once (one segment sum per
-    component and side, not one per term).
+
+def add_accelerations(terms, view: PairView, acc: np.ndarray) -> None:
+    """Add the ``"acc"`` terms' ``a_ij`` of the pairs of ``view`` onto ``acc`` (and the reactions onto ``j``).
+
+    Accelerations are linear in their coefficients: the coefficients of all
+    terms along one direction are added first, and ``a_ij = A x_ij + B v_ij
+    + C n_j`` is built and summed once per component (not once per term).
     """
+    along: dict = {}                           # (direction, ghost) -> [Σ coefficients, Σ of the terms with a reaction]
+    one_sided = False                          # a term that gives j no reaction
+    for t in terms:
+        for c, d in zip(coefficients(t, view), t.along):
+            c = np.asarray(c, dtype=float)
+            total = along.setdefault((d, t.ghost), [0.0, 0.0])
+            total[0] = total[0] + c
+            if t.reaction:
+                total[1] = total[1] + c
+            else:
+                one_sided = True
+    P = view.ctx.particles
+    react = [(key, c[1]) for key, c in along.items() if np.ndim(c[1]) or c[1] != 0.0]
+    if not react:
+        ratio = None
+    elif P.m.size and P.m.min() == P.m.max():
+        ratio = 1.0
+    else:
+        ratio = P.m[view.i] / P.m[view.j]
+    dirs = {key: view.direction(*key) for key in along}
+    for k in range(P.dim):
+        a = sum(c[0] * dirs[key][k] for key, c in along.items())
+        scatter_add(acc[:, k], view.i, a, view.runs)
+        if ratio is not None:                  # the reaction −(m_i/m_j) a_ij on j
+            a_react = sum(c * dirs[key][k] for key, c in react) if one_sided else a
+            scatter_add(acc[:, k], view.j, ratio * a_react if np.ndim(ratio) else a_react, sign=-1.0)
+
+
+def blocks(n_pairs: int, block: int | None) -> list[tuple[int, int | None]]:
+    """``(lo, hi)`` of the blocks of ``n_pairs`` pairs (one ``(0, None)`` when they fit in one)."""
+    if block is None or n_pairs <= block:
+        return [(0, None)]
+    return [(lo, min(lo + block, n_pairs)) for lo in range(0, n_pairs, block)]
+
+
+def evaluate(ctx, pg, terms, acc: np.ndarray | None, sums: dict, reduced: dict, block: int | None = BLOCK) -> None:
+    """Run ``terms`` over the pair group ``pg``: accelerations into ``acc``, sums into ``sums[term.owner]``,
+    time-step reductions into ``reduced[term.owner]``; the pairs in blocks of ``block`` (None: in one piece)."""
     if pg is None or len(pg) == 0:
         return
-    P = ctx.particles
-    n = P.n
-    views: dict[float, PairView] = {}
-    pending: dict[float, list] = {}            # radius -> [Σ a_ij, Σ a_ij of the terms with a reaction on j]
+    n = ctx.particles.n
+    by_radius: dict[float, list] = {}
     for t in terms:
-        view = views.get(t.radius)
-        if view is None:
-            view = views[t.radius] = PairView(ctx, pg, t.radius)
-        if len(view) == 0:
+        by_radius.setdefault(t.radius, []).append(t)
+    for radius, group in by_radius.items():
+        n_pairs = kept_pairs(pg, radius)["i"].size
+        if n_pairs == 0:
             continue
-        i = view.i
-        if t.kind == "acc":
-            a = acceleration(t, view)
-            total = pending.setdefault(t.radius, [0.0, 0.0])
-            total[0] = total[0] + a
-            if t.reaction:
-                total[1] = total[1] + a
-        elif t.kind == "sum":
-            s = segment_sum(i, call(t, view), n, view.runs)
-            if t.reaction:
-                s += segment_sum(view.j, call(t, view, swapped=True), n)
-            sums[t.owner] = sums[t.owner] + s if t.owner in sums else s
-        elif t.kind == "min":
-            v = float(np.min(call(t, view)))
-            reduced[t.owner] = min(v, reduced.get(t.owner, np.inf))
-        else:  # sum_max
-            s = segment_sum(i, call(t, view), n, view.runs)
-            prev = reduced.get((t.owner, "sums"))
-            s = s if prev is None else prev + s
-            reduced[(t.owner, "sums")] = s
-            reduced[t.owner] = float(s.max())
-    for radius, (a, a_react) in pending.items():
-        view = views[radius]
-        if not np.ndim(a_react):
-            ratio = None
-        elif P.m.size and P.m.min() == P.m.max():
-            ratio = 1.0
-        else:
-            ratio = P.m[view.i] / P.m[view.j]
-        for k in range(P.dim):
-            acc[:, k] += segment_sum(view.i, a[:, k], n, view.runs)
-            if ratio is not None:              # the reaction −(m_i/m_j) a_ij on j
-                acc[:, k] -= segment_sum(view.j, ratio * a_react[:, k], n)
+        forces = [t for t in group if t.kind == "acc"]
+        per_term: dict[int, np.ndarray] = {}
+        state = velocity_state(ctx, kept_pairs(pg, radius))
+        for lo, hi in blocks(n_pairs, block):
+            view = PairView(ctx, pg, radius, lo, hi, state)
+            for t in group:
+                if t.kind == "sum":
+                    out = sums.get(t.owner)
+                    pair_sum(t, view, sums.setdefault(t.owner, np.zeros(n)) if out is None else out)
+                elif t.kind == "min":
+                    reduced[t.owner] = min(float(np.min(call(t, view))), reduced.get(t.owner, np.inf))
+                elif t.kind == "sum_max":
+                    scatter_add(per_term.setdefault(id(t), np.zeros(n)), view.i, call(t, view), view.runs)
+            if forces:
+                add_accelerations(forces, view, acc)
+        for t in group:
+            if t.kind == "sum_max":
+                prev = reduced.get((t.owner, "sums"))
+                s = per_term[id(t)] if prev is None else prev + per_term[id(t)]
+                reduced[(t.owner, "sums")] = s
+                reduced[t.owner] = float(s.max())
 
 
 class NumpyEngine:
@@ -246,11 +357,13 @@ class NumpyEngine:
 
     name = "numpy"
 
-    def __init__(self, solver) -> None:
+    def __init__(self, solver, block: int | None = BLOCK) -> None:
         self.solver = solver
+        #: pairs per block (None: each group in one piece)
+        self.block = block
 
     def run(self, ctx, group: str, terms, acc, sums, reduced) -> None:
-        evaluate(ctx, ctx.group(group), terms, acc, sums, reduced)
+        evaluate(ctx, ctx.group(group), terms, acc, sums, reduced, self.block)
 
 
 def add_pair_force(ctx, force, acc: np.ndarray) -> None:
