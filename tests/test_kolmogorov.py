@@ -183,3 +183,35 @@ def test_an_unforced_box_reports_no_modulus_or_viscosity():
     m = Kolmogorov(stress=0.0, alpha1=0.0, n=20, t_end=2e-4, measure_start=1e-4).run().measured
     assert m["G_apparent"] is None and m["eta_apparent"] is None and m["U_over_newtonian"] is None
     assert np.isfinite(m["strain"])
+
+
+def _record(U, U_err, stress=5.0, eta=0.1, k=6283.0, early=None, late=None):
+    return {"stress": stress, "U": U, "U_err": U_err, "shear_rate": k * U, "eta_expected": eta, "k": k,
+            "U_early": U if early is None else early, "U_late": U if late is None else late}
+
+
+def test_flow_state_tells_flowing_solid_and_unresolved_apart():
+    from sphlab.studies.rheology import flow_state, is_flowing
+    u_n = 5.0 / (0.1 * 6283.0)                  # the Newtonian mode; the threshold is 0.2 of it
+    assert flow_state(_record(0.9 * u_n, 0.05 * u_n)) == "flowing"
+    assert flow_state(_record(0.01 * u_n, 0.02 * u_n)) == "solid"
+    # a thermostat's noise: the mean is below the threshold, but within two standard errors of it
+    assert flow_state(_record(0.1 * u_n, 0.4 * u_n)) == "unresolved" and not is_flowing(_record(0.1 * u_n, 0.4 * u_n))
+    assert flow_state(_record(0.9 * u_n, 0.4 * u_n)) == "unresolved"
+    # resolved above the threshold but creeping to a stop: a soft solid
+    assert flow_state(_record(0.9 * u_n, 0.05 * u_n, early=1.2 * u_n, late=0.5 * u_n)) == "solid"
+    # ... but a decay within the noise of the window's thirds is no decay
+    assert flow_state(_record(0.9 * u_n, 0.05 * u_n, early=1.0 * u_n, late=0.6 * u_n)) == "flowing"
+    # an earlier record without U_err is judged on its mean
+    old = _record(0.9 * u_n, 0.0)
+    del old["U_err"]
+    assert flow_state(old) == "flowing"
+
+
+def test_yield_bracket_leaves_unresolved_stresses_out():
+    from sphlab.studies.rheology import yield_bracket
+    # 5 Pa unresolved: the bracket is closed by the resolved 2 and 10 Pa, not by 5
+    assert yield_bracket([2, 5, 10], [False, False, True], [True, False, True]) == (2.0, 10.0)
+    assert yield_bracket([2, 5, 10], [False, False, False], [True, True, False]) == (5.0, math.inf)
+    with pytest.raises(ParameterError):
+        yield_bracket([2, 5], [False, True], [True])

@@ -35,9 +35,12 @@ def test_thermostat_is_inactive_at_zero_speed_and_checks_input():
 
 
 def test_thermostat_melts_the_pair_force_solid():
-    """At 30 Pa the standard liquid is an elastic solid; at a thermal speed of 1 m/s it flows (docs/model.md §6d)."""
+    """At 30 Pa the standard liquid is an elastic solid; at a thermal speed of 1 m/s it flows (docs/model.md §6d).
+
+    The hot box's mode is noisy: a 2.3 ms window resolves it (U − 2 standard errors above the threshold).
+    """
     from sphlab.studies.rheology import is_flowing
-    box = dict(stress=30.0, n=24, t_end=2e-3, measure_start=1.2e-3)
+    box = dict(stress=30.0, n=24, t_end=3.5e-3, measure_start=1.2e-3)
     cold = Kolmogorov(**box).run().measured
     hot = Kolmogorov(thermal_speed=1.0, **box).run().measured
     assert not is_flowing(cold) and is_flowing(hot)

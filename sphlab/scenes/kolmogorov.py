@@ -27,6 +27,7 @@ from ..forces.viscosity import av_shear_viscosity
 from ..forces.kolmogorov import KolmogorovForcing
 from ..forces.pairwise import PairwiseForce
 from ..kernels import make_kernel
+from ..measure.stats import block_sem
 from ..observers import SampleRecorder
 from ..particles import Particles, jitter, lattice
 from ..solver import DivergenceCheck, Solver
@@ -104,6 +105,7 @@ class Kolmogorov(Scene):
 
     quantities = (
         Quantity("U", "forced velocity mode U (window mean +- std)", "m/s", spread="U_std"),
+        Quantity("U_err", "standard error of the window mean of U (block means)", "m/s"),
         Quantity("U_early", "U over the first third of the window", "m/s"),
         Quantity("U_late", "U over the last third of the window", "m/s"),
         Quantity("U_newtonian", "U of a Newtonian liquid of viscosity eta_expected", "m/s"),
@@ -221,7 +223,10 @@ class Kolmogorov(Scene):
         third = max(1, U.size // 3)
         # shear-strain amplitude k X over the window: a solid's settles at τ0/G, a liquid's grows
         strain = float(self.k * np.mean([s["X"] for s in S]))
-        return {"stress": p.stress, "U": u_mean, "U_std": float(U.std(ddof=1)) if U.size > 1 else 0.0,
+        u_std = float(U.std(ddof=1)) if U.size > 1 else 0.0
+        # the samples are correlated (a thermostat's noise, a solid's oscillation): the error from block means
+        u_err = block_sem(U, min(8, U.size // 2)) if U.size >= 4 else u_std
+        return {"stress": p.stress, "U": u_mean, "U_std": u_std, "U_err": u_err,
                 "U_early": float(U[:third].mean()), "U_late": float(U[-third:].mean()),
                 # without forcing (stress = 0, e.g. a thermostat check) there is no modulus or viscosity to read
                 "strain": strain,

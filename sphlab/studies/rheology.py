@@ -12,6 +12,7 @@ CLI::
 from __future__ import annotations
 
 import json
+import math
 import os
 import time
 
@@ -25,30 +26,55 @@ from ..validation import check_nonnegative, check_range
 FLOWING_FRACTION = 0.2
 #: ... and its forced mode over the window's last third is at least this fraction of the first third's
 CREEP_RATIO = 0.7
+#: the mean mode U is resolved against the threshold when it is this many standard errors from it
+RESOLUTION_K = 2.0
+
+
+def flow_state(measured: dict, flowing_fraction: float = FLOWING_FRACTION) -> str:
+    """``"flowing"``, ``"solid"`` or ``"unresolved"``: what one ``kolmogorov`` run shows within its noise.
+
+    The threshold is ``flowing_fraction`` of the Newtonian mode τ0/(η k) (η the run's viscosity, artificial +
+    physical). The run flows when ``U − 2 U_err`` exceeds it and the mode does not decay: a soft solid creeps
+    to a stop, so it is a solid when ``U_late`` falls short of ``CREEP_RATIO · U_early`` by more than two
+    standard errors, and when ``U + 2 U_err`` stays below the threshold; otherwise the window's
+    noise (``U_err``, the standard error of the mean mode, e.g. under a thermostat) cannot tell — run longer or
+    on a larger box. A record without ``U_err`` is judged on its mean alone.
+    """
+    eta = measured["eta_expected"]
+    k = measured.get("k") or (measured["shear_rate"] / measured["U"] if measured["U"] else 0.0)   # 1/m
+    newt = measured["stress"] / eta if eta > 0 else float("inf")
+    u_err = float(measured.get("U_err") or 0.0)
+    err = RESOLUTION_K * u_err * k                # standard errors, as a shear rate (1/s)
+    threshold = flowing_fraction * newt
+    rate = measured["shear_rate"]
+    if rate - err > threshold:
+        # U_late − CREEP_RATIO·U_early, each over a third of the window: its error is √(3 (1 + CREEP_RATIO²)) U_err
+        creep = measured["U_late"] - CREEP_RATIO * measured["U_early"]
+        return "solid" if creep < -RESOLUTION_K * u_err * math.sqrt(3.0 * (1.0 + CREEP_RATIO ** 2)) else "flowing"
+    return "solid" if rate + err <= threshold else "unresolved"
 
 
 def is_flowing(measured: dict, flowing_fraction: float = FLOWING_FRACTION) -> bool:
-    """Whether one ``kolmogorov`` run flowed: ``k U > flowing_fraction · τ0/η`` (η the run's Newtonian
-    viscosity, artificial + physical) and ``U_late >= CREEP_RATIO · U_early`` (a soft solid's rate decays).
-    """
-    eta = measured["eta_expected"]
-    newt = measured["stress"] / eta if eta > 0 else float("inf")
-    return bool(measured["shear_rate"] > flowing_fraction * newt
-                and measured["U_late"] >= CREEP_RATIO * measured["U_early"])
+    """Whether one ``kolmogorov`` run flowed beyond its noise (:func:`flow_state` is ``"flowing"``)."""
+    return flow_state(measured, flowing_fraction) == "flowing"
 
 
-def yield_bracket(stresses, flowing) -> tuple[float, float]:
+def yield_bracket(stresses, flowing, resolved=None) -> tuple[float, float]:
     """``(τ_lo, τ_hi)`` (Pa): the largest stress that did not flow below the smallest that did;
-    ``(0, τ_min)`` when all flowed, ``(τ_max, inf)`` when none did.
+    ``(0, τ_min)`` when all flowed, ``(τ_max, inf)`` when none did. With ``resolved`` (one bool per
+    stress) the unresolved stresses count as neither: they widen the bracket rather than close it.
     """
     s = np.asarray(stresses, dtype=float)
     f = np.asarray(flowing, dtype=bool)
-    if s.shape != f.shape or s.ndim != 1 or s.size == 0:
-        raise ParameterError(f"stresses and flowing must be 1D of one length, got {s.shape} and {f.shape}")
-    if not f.any():
-        return float(s.max()), float("inf")
+    ok = np.ones(s.shape, dtype=bool) if resolved is None else np.asarray(resolved, dtype=bool)
+    if s.shape != f.shape or s.ndim != 1 or s.size == 0 or ok.shape != s.shape:
+        raise ParameterError(f"stresses, flowing (and resolved) must be 1D of one length, got {s.shape} and "
+                             f"{f.shape}" + ("" if resolved is None else f" and {ok.shape}"))
+    f = f & ok
+    if not f.any():                            # nothing flowed (nothing resolved: nothing is known)
+        return (float(s[ok].max()) if ok.any() else 0.0), float("inf")
     hi = float(s[f].min())
-    below = s[(~f) & (s < hi)]
+    below = s[(~f) & ok & (s < hi)]
     return (float(below.max()) if below.size else 0.0), hi
 
 
@@ -75,9 +101,10 @@ def flow_curve(stresses, flowing_fraction: float = FLOWING_FRACTION, out_dir: st
     Returns
     -------
     dict
-        ``stress`` (Pa), ``shear_rate`` (1/s), ``U``, ``U_std`` (m/s), ``eta_apparent`` (Pa·s), ``newtonian_rate``
-        (1/s), ``flowing``, ``yield_stress`` (``[τ_lo, τ_hi]``, Pa), ``monotone``, ``eta_expected`` (Pa·s),
-        ``params``, ``wall_seconds``.
+        ``stress`` (Pa), ``shear_rate`` (1/s), ``U``, ``U_std``, ``U_err`` (m/s), ``eta_apparent`` (Pa·s),
+        ``newtonian_rate`` (1/s), ``flowing``, ``state`` (:func:`flow_state` per stress), ``unresolved`` (the
+        stresses whose noise could not tell, Pa), ``yield_stress`` (``[τ_lo, τ_hi]`` from the resolved stresses,
+        Pa), ``monotone``, ``eta_expected`` (Pa·s), ``params``, ``wall_seconds``.
     """
     stresses = [check_nonnegative("stress", s, "Pa") for s in stresses]
     if len(stresses) < 2:
@@ -88,13 +115,16 @@ def flow_curve(stresses, flowing_fraction: float = FLOWING_FRACTION, out_dir: st
     eta = rows[0]["eta_expected"]
     rate = [r["shear_rate"] for r in rows]
     newt = [s / eta if eta > 0 else float("inf") for s in stresses]
-    flowing = [is_flowing(row, frac) for row in rows]
+    state = [flow_state(row, frac) for row in rows]
+    flowing = [s == "flowing" for s in state]
+    resolved = [s != "unresolved" for s in state]
     order = np.argsort(stresses)
-    fl = np.asarray(flowing)[order]
+    fl = np.asarray(flowing)[order][np.asarray(resolved)[order]]
     out = {"quantity": "flow_curve", "stress": stresses, "shear_rate": rate,
-           "U": [r["U"] for r in rows], "U_std": [r["U_std"] for r in rows],
+           "U": [r["U"] for r in rows], "U_std": [r["U_std"] for r in rows], "U_err": [r["U_err"] for r in rows],
            "eta_apparent": [r["eta_apparent"] for r in rows], "newtonian_rate": newt, "flowing": flowing,
-           "yield_stress": list(yield_bracket(stresses, flowing)),
+           "state": state, "unresolved": [s for s, st in zip(stresses, state) if st == "unresolved"],
+           "yield_stress": list(yield_bracket(stresses, flowing, resolved)),
            "monotone": bool(np.all(np.diff(fl.astype(int)) >= 0)), "eta_expected": eta,
            "flowing_fraction": frac, "params": {k: v for k, v in _scene_params(scene_params).items() if k != "stress"},
            "wall_seconds": time.perf_counter() - t0}
@@ -107,7 +137,8 @@ def flow_curve(stresses, flowing_fraction: float = FLOWING_FRACTION, out_dir: st
 
 def plot_flow_curve(curves, path: str, labels=None) -> str:
     """Shear rate against stress amplitude (log–log) of :func:`flow_curve` results, as a PNG at
-    ``path``: non-flowing cases open at the floor, each curve's Newtonian rate τ0/η dashed.
+    ``path``: solid cases as open circles at the floor, unresolved ones as open squares there, each curve's
+    Newtonian rate τ0/η dashed.
     """
     from .._mpl import pyplot
     plt = pyplot()
@@ -119,9 +150,11 @@ def plot_flow_curve(curves, path: str, labels=None) -> str:
         s = np.asarray(c["stress"], dtype=float)
         r = np.asarray(c["shear_rate"], dtype=float)
         f = np.asarray(c["flowing"], dtype=bool)
+        unres = np.asarray([st == "unresolved" for st in c.get("state", ["flowing" if x else "solid" for x in f])])
         line, = ax.plot(s[f], r[f], "o-", label=lab)
-        if (~f).any():
-            ax.plot(s[~f], np.full((~f).sum(), floor), "o", mfc="none", color=line.get_color())
+        for mask, marker in ((~f & ~unres, "o"), (unres, "s")):
+            if mask.any():
+                ax.plot(s[mask], np.full(mask.sum(), floor), marker, mfc="none", color=line.get_color())
         if np.isfinite(c["eta_expected"]) and c["eta_expected"] > 0:
             ax.plot(s, s / c["eta_expected"], "--", lw=0.8, color=line.get_color())
         lo, hi = c["yield_stress"]
@@ -131,8 +164,8 @@ def plot_flow_curve(curves, path: str, labels=None) -> str:
     ax.set_yscale("log")
     ax.set_xlabel(r"shear-stress amplitude $\tau_0$ (Pa)")
     ax.set_ylabel(r"shear-rate amplitude $kU$ (1/s)")
-    ax.set_title("Kolmogorov flow: open markers did not flow\n(shaded: yield-stress bracket; dashed: Newtonian AV)",
-                 fontsize=9)
+    ax.set_title("Kolmogorov flow: open circles did not flow, open squares unresolved (noise)\n"
+                 "(shaded: yield-stress bracket; dashed: Newtonian AV)", fontsize=9)
     ax.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
@@ -175,11 +208,16 @@ def _cmd(args) -> int:
         print(json.dumps(res, default=float))
         return 0
     print("stress (Pa)   shear rate (1/s)   eta_app (Pa s)   flows")
-    for s, r, e, f in zip(res["stress"], res["shear_rate"], res["eta_apparent"], res["flowing"]):
-        print(f"{s:<13.4g} {r:<18.4g} {'-' if e is None else f'{e:.4g}':<16} {'yes' if f else 'no'}")
+    for s, r, e, st in zip(res["stress"], res["shear_rate"], res["eta_apparent"], res["state"]):
+        verdict = {"flowing": "yes", "solid": "no"}.get(st, "unresolved (noise)")
+        print(f"{s:<13.4g} {r:<18.4g} {'-' if e is None else f'{e:.4g}':<16} {verdict}")
     lo, hi = res["yield_stress"]
     print(f"Newtonian viscosity of the viscous terms: {res['eta_expected']:.4g} Pa s; "
           f"yield stress in [{lo:g}, {hi:g}] Pa" + ("" if res["monotone"] else " (not monotone: noisy)"))
+    if res["unresolved"]:
+        print(f"unresolved at {', '.join(f'{s:g}' for s in res['unresolved'])} Pa: the mean mode is within "
+              f"{RESOLUTION_K:g} standard errors of the flowing threshold; run longer (--set t_end=...) or on a "
+              "larger box (--set n=...)")
     if args.out:
         print(f"table and figure in {args.out}")
     if png:
