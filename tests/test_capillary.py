@@ -148,7 +148,8 @@ def test_cli_run_capillary_json_reports_angles_speed_ca_and_window(tmp_path, cap
     assert m["Ca"] == (pytest.approx(ca, rel=1e-12) if m["steady"] else None)
     assert np.isfinite([m["theta_drift"], m["theta_drift_rate"], m["theta_noise"]]).all()
     # the window starts where the curvature settled, if it did; whether it is steady is the angle's drift
-    assert m["steady"] == (abs(m["theta_drift"]) <= 1.0 + 2.0 * m["theta_noise"])
+    assert m["theta_noise_k"] == 2.0
+    assert m["steady"] == (abs(m["theta_drift"]) <= 1.0 + m["theta_noise_k"] * m["theta_noise"])
     assert m["window_end"] is None or m["window_start"] < m["window_end"] <= m["t_end"]
 
 
@@ -1079,6 +1080,7 @@ def test_measure_reports_no_angle_but_its_drift_when_the_angle_drifts(seed):
     text = format_measured(m, sc.quantities, dict(sc.p))
     said = f"NOT STEADY: the angle drifts by {m['theta_drift']:+.3g} deg over the window (noise {m['theta_noise']:.2g} deg"
     assert said in text and "NOT SETTLED" in text
+    assert f"allowed steady_tol = {sc.p.steady_tol:g} deg + {m['theta_noise_k']:g} noise)" in text
     assert f"{np.mean(m['steady_theta']):.4g} ±" not in text               # no mean of the drifting samples
 
 

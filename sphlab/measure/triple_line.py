@@ -288,7 +288,7 @@ def dynamic_angle_samples(t, contact_y, theta, eta: float, gamma: float, smooth:
     out = DynamicAngleSamples(t[sel], ca, th[sel], v[sel], win, steady=steady, drift=drift)
     if sel.any():
         out.summary = {"steady": steady, "theta_drift": drift.drift, "theta_drift_rate": drift.rate,
-                       "theta_noise": drift.noise, "v_t_mean": float(np.mean(v[sel])),
+                       "theta_noise": drift.noise, "noise_k": noise_k, "v_t_mean": float(np.mean(v[sel])),
                        "v_t_std": float(np.std(v[sel])), "n": int(sel.sum()),
                        "window_start": None if win is None else win[0],
                        "window_end": None if win is None else win[1]}

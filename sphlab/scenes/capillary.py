@@ -128,6 +128,7 @@ class CapillaryTube(Scene):
         Quantity("theta", "dynamic contact angle (steady-window mean +- std)", "deg", spread="theta_std"),
         Quantity("theta_drift", "angle drift over the window (+- its noise, 1 sigma)", "deg", spread="theta_noise"),
         Quantity("theta_drift_rate", "angle drift rate over the window", "deg/s"),
+        Quantity("theta_noise_k", "drift allowed beyond steady_tol, in units of theta_noise", ""),
         Quantity("theta_start", "static angle of the start", "deg"),
         Quantity("v_t", "contact-line speed v_t (+- std)", "m/s", spread="v_t_std"),
         Quantity("Ca", "capillary number eta v_t / gamma", ""),
@@ -163,7 +164,7 @@ class CapillaryTube(Scene):
                            f"angle from its noise: {todo}"]
         text = (f"the angle drifts by {drift:+.3g} deg over the window (noise {noise:.2g} deg; "
                 f"{measured.get('theta_drift_rate'):+.3g} deg/s over {span}, allowed steady_tol = "
-                f"{self.p.steady_tol:g} deg + 2 noise)")
+                f"{self.p.steady_tol:g} deg + {measured.get('theta_noise_k') or 0:g} noise)")
         if measured.get("window_start") is None:     # the curvature never settled: the samples after t_min
             text = f"the meniscus curvature kept changing (no steady window; the last half of the run): {text}"
         return False, [f"NOT STEADY: {text}: {todo}"]
@@ -475,7 +476,7 @@ class CapillaryTube(Scene):
             out.update({"theta": s.summary.get("theta_mean"), "theta_std": s.summary.get("theta_std"),
                         "theta_drift": s.summary.get("theta_drift"),
                         "theta_drift_rate": s.summary.get("theta_drift_rate"),
-                        "theta_noise": s.summary.get("theta_noise"),
+                        "theta_noise": s.summary.get("theta_noise"), "theta_noise_k": s.summary.get("noise_k"),
                         "v_t": s.summary.get("v_t_mean"), "v_t_std": s.summary.get("v_t_std"),
                         "Ca": s.summary.get("ca_mean"), "window_start": s.summary.get("window_start"),
                         "window_end": s.summary.get("window_end"), "n_steady": s.summary.get("n"),
