@@ -988,7 +988,7 @@ def test_coarse_smooth_tube_without_fvis_keeps_the_static_angle(tmp_path):
 @pytest.mark.slow
 @pytest.mark.xfail(reason="not steady: at 700 mm/s with Table 1's eta* the advancing angle is still falling at the "
                           "end of the run (twice the Fig. 6 travel: 84 -> 70 deg over its window, drift -9.6 +- 2.0 "
-                          "deg), so the >= 10 deg rise of the short run is not a steady measurement", strict=False)
+                          "deg), so the >= 10 deg rise of the short run is not a steady measurement", strict=True)
 def test_coarse_smooth_tube_fvis_moves_the_steady_angles_by_10_degrees(tmp_path):
     """Table 1's η* raises the advancing and lowers the receding angle by ≥ 10° from the static one, each in a
     steady window. ≈ 2 min."""
