@@ -15,16 +15,15 @@ separations ``x_ij`` (from :meth:`NeighbourSearch.geometry
 
 The pairs are taken in blocks of :data:`BLOCK` (steps 2–4 once per block):
 the temporaries of a pair function on a block stay in the processor's cache,
-while on a whole group (millions of values) every operation writes a fresh
-array of several MB that the allocator maps and the processor faults in page
-by page — four times slower for the artificial viscosity's eleven
-operations. ``NumpyEngine(solver, block=None)`` evaluates each group in one
-piece.
+while on a whole group (hundreds of thousands of pairs) every operation
+writes a fresh array of several MB that the allocator maps and the processor
+faults in page by page (the 3 600-particle block's step is 1.9× faster in
+blocks: ``benchmarks/numpy_blocks.py``). ``solver.engine.block = None``
+evaluates each group in one piece.
 
 Only elementwise operations, gathers and :func:`scatter_add` are used, so the
 same code can run on another array namespace; the NumPy-specific calls
-(``np.add.reduceat``, ``np.bincount``) are inside :func:`scatter_add`, and
-:func:`columns` is a faster form of ``xp.take(a, idx, axis=0)``.
+(``np.add.reduceat``, ``np.bincount``) are inside :func:`scatter_add`.
 """
 from __future__ import annotations
 
@@ -34,7 +33,7 @@ from .terms import Term, force_terms, particle_quantity, particle_values, swap
 
 
 def columns(a: np.ndarray, idx: np.ndarray) -> np.ndarray:
-    """``a[idx].T`` of an (n, d) array: a (d, len(idx)) array."""
+    """``a[idx].T`` of an (n, d) array: a (d, len(idx)) array, one contiguous row per component."""
     return a.T.take(idx, axis=1)
 
 
