@@ -89,8 +89,6 @@ class StepContext:
         return self.reductions.get(force)
 
     def velocities_changed(self) -> None:
-        """Nothing is cached across velocity changes: kept for callers that change ``particles.v`` and re-read."""
+        """Nothing to do: what the engines keep of the velocities is checked against them before it is reused
+        (kept for callers that change ``particles.v`` and re-read)."""
 
-    def wall_velocity(self) -> np.ndarray:
-        """Velocity solids show to viscous forces: the no-slip ghost velocity if a wall set it."""
-        return self.particles.fields.get("u_wall", self.particles.v)

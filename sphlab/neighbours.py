@@ -286,11 +286,6 @@ class PairGroup:
         return self._F
 
     @property
-    def has_gradW(self) -> bool:
-        """Whether :attr:`gradW` has been formed already (reading it then costs nothing)."""
-        return self._gradW is not None
-
-    @property
     def gradW(self) -> np.ndarray:
         if self._gradW is None:
             f = self.F

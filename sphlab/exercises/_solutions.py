@@ -103,12 +103,3 @@ def martin_moyce() -> tuple[np.ndarray, np.ndarray]:
     except (ModuleNotFoundError, ValueError, OSError):
         pass
     return _MARTIN_MOYCE[:, 0].copy(), _MARTIN_MOYCE[:, 1].copy()
-
-
-def dam_break_front_deviation(T, Z) -> np.ndarray:
-    """Relative deviation ``Z/Z_MM − 1`` of a front against Martin & Moyce at the given ``T`` (inside their range)."""
-    Tm, Zm = martin_moyce()
-    T = np.asarray(T, dtype=float)
-    Z = np.asarray(Z, dtype=float)
-    inside = (T >= Tm[0]) & (T <= Tm[-1])
-    return Z[inside] / np.interp(T[inside], Tm, Zm) - 1.0
