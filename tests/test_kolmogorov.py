@@ -215,3 +215,16 @@ def test_yield_bracket_leaves_unresolved_stresses_out():
     assert yield_bracket([2, 5, 10], [False, False, False], [True, True, False]) == (5.0, math.inf)
     with pytest.raises(ParameterError):
         yield_bracket([2, 5], [False, True], [True])
+
+
+def test_flow_curve_figure_draws_unresolved_stresses_and_reads_older_curves(tmp_path):
+    from sphlab.studies.rheology import plot_flow_curve
+    new = {"stress": [5.0, 10.0], "shear_rate": [30.0, 130.0], "U": [0.005, 0.02], "U_err": [0.002, 0.002],
+           "flowing": [False, True], "state": ["unresolved", "flowing"], "eta_expected": 0.094,
+           "yield_stress": [0.0, 10.0]}
+    old = {k: v for k, v in new.items() if k not in ("state", "U_err")}       # a curve from before U_err existed
+    old["flowing"] = [False, True]
+    path = plot_flow_curve([new, old], str(tmp_path / "fc.png"), labels=["new", "old"])
+    import matplotlib.image as mpimg
+    img = mpimg.imread(path)
+    assert img.shape[0] > 300 and img.shape[1] > 500

@@ -137,8 +137,8 @@ def flow_curve(stresses, flowing_fraction: float = FLOWING_FRACTION, out_dir: st
 
 def plot_flow_curve(curves, path: str, labels=None) -> str:
     """Shear rate against stress amplitude (log–log) of :func:`flow_curve` results, as a PNG at
-    ``path``: solid cases as open circles at the floor, unresolved ones as open squares there, each curve's
-    Newtonian rate τ0/η dashed.
+    ``path``: solid cases as open circles at the floor, unresolved ones as open squares at their rate with
+    ± 2 standard errors, each curve's Newtonian rate τ0/η dashed.
     """
     from .._mpl import pyplot
     plt = pyplot()
@@ -152,9 +152,16 @@ def plot_flow_curve(curves, path: str, labels=None) -> str:
         f = np.asarray(c["flowing"], dtype=bool)
         unres = np.asarray([st == "unresolved" for st in c.get("state", ["flowing" if x else "solid" for x in f])])
         line, = ax.plot(s[f], r[f], "o-", label=lab)
-        for mask, marker in ((~f & ~unres, "o"), (unres, "s")):
-            if mask.any():
-                ax.plot(s[mask], np.full(mask.sum(), floor), marker, mfc="none", color=line.get_color())
+        solid = ~f & ~unres
+        if solid.any():
+            ax.plot(s[solid], np.full(solid.sum(), floor), "o", mfc="none", color=line.get_color())
+        if unres.any():                        # at the measured rate, ± 2 standard errors, clipped at the floor
+            u = np.asarray(c["U"], dtype=float)
+            err = 2.0 * np.abs(r / np.where(u != 0, u, np.nan)) * np.asarray(c.get("U_err", np.zeros(s.size)), float)
+            y = np.maximum(r[unres], floor)
+            lo = np.clip(y - np.nan_to_num(err[unres]), floor, None)
+            ax.errorbar(s[unres], y, yerr=[y - lo, np.nan_to_num(err[unres])], fmt="s", mfc="none",
+                        color=line.get_color(), capsize=3)
         if np.isfinite(c["eta_expected"]) and c["eta_expected"] > 0:
             ax.plot(s, s / c["eta_expected"], "--", lw=0.8, color=line.get_color())
         lo, hi = c["yield_stress"]
@@ -164,8 +171,8 @@ def plot_flow_curve(curves, path: str, labels=None) -> str:
     ax.set_yscale("log")
     ax.set_xlabel(r"shear-stress amplitude $\tau_0$ (Pa)")
     ax.set_ylabel(r"shear-rate amplitude $kU$ (1/s)")
-    ax.set_title("Kolmogorov flow: open circles did not flow, open squares unresolved (noise)\n"
-                 "(shaded: yield-stress bracket; dashed: Newtonian AV)", fontsize=9)
+    ax.set_title("Kolmogorov flow: open circles solid, open squares unresolved (± 2 s.e.)\n"
+                 "shaded: yield-stress bracket; dashed: Newtonian AV", fontsize=9)
     ax.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
