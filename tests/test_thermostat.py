@@ -77,3 +77,14 @@ def test_capillary_thermostat_option_and_its_relaxed_start_key():
     # the thermostat relaxes its own start; its rate and range do not key a cold start
     assert cold.state_key() != hot.state_key()
     assert cold.state_key() == cls(preset="tiny", thermostat_rate=5e4).state_key()
+
+
+@pytest.mark.slow
+def test_thermal_model_flows_at_5_pa_within_the_rheometers_resolution():
+    """The shipped thermal model (0.5 m/s) flows at 5 Pa, resolved (U − 2 standard errors above the threshold)
+    in the 40 L0 box over a 10 ms window; its apparent viscosity is 0.12–0.17 Pa s at seeds 1 and 2
+    (docs/model.md §6d); this is seed 3 (at 2.5 Pa seed 3 is unresolved). ≈ 3.5 min."""
+    from sphlab.studies.rheology import flow_state
+    m = Kolmogorov(wetting_model="thermal", stress=5.0, seed=3, t_end=12e-3, measure_start=2e-3).run().measured
+    assert flow_state(m) == "flowing", (m["U"], m["U_err"], m["shear_rate"])
+    assert 0.08 < m["eta_apparent"] < 0.25
