@@ -69,7 +69,7 @@ from sphlab.integrators import LeapfrogKDK
 from sphlab.kernels import make_kernel
 from sphlab.observers import Observer
 from sphlab.particles import Particles, jitter
-from sphlab.studies.rheology import is_flowing
+from sphlab.studies.rheology import flow_state, is_flowing
 from sphlab.scenes import get_scene
 from sphlab.scenes.base import Param
 from sphlab.scenes.kolmogorov import Kolmogorov
@@ -496,6 +496,7 @@ def rheometer(p: dict, stress: float, custom=None, shift: dict | None = None,
     res = scene.run()
     m = dict(res.measured)
     m["flows"] = is_flowing(m)
+    m["flow_state"] = flow_state(m)
     m["density_ratio"] = scene.dense_ratio
     # the drops' pairing check, on the periodic box at t_end: a paired-up box is no test of the liquid
     L = scene.side

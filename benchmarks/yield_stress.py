@@ -3,7 +3,8 @@
 For each configuration (scene parameters shared by the ``kolmogorov`` and
 ``droplet`` scenes, e.g. ``c0=20,pair_D=0.0025``) the script brackets the yield
 stress of the liquid on a ladder of stress amplitudes (Kolmogorov flow in a
-24 L0 box, window 2–5 ms; a stress "flows" by :func:`sphlab.studies.rheology.is_flowing`)
+24 L0 box, window 2–5 ms; a stress flows, is solid or is unresolved by
+:func:`sphlab.studies.rheology.flow_state`; the walk stops at an unresolved stress, which the table names)
 and measures γ(α1 = 5.42e-4 J) with the shipped calibration protocol
 (:data:`sphlab.studies.calibrate.DROPLET_PRESET`). It prints a table with the figure of
 merit τ_lo·R/γ for the paper's sessile drop (R = 1.26 mm)::
@@ -17,7 +18,7 @@ import math
 import time
 
 from sphlab.studies.calibrate import DROPLET_PRESET, run_scene
-from sphlab.studies.rheology import is_flowing
+from sphlab.studies.rheology import flow_state
 from sphlab.scenes import get_scene
 from sphlab.validation import split_list
 
@@ -35,15 +36,18 @@ def parse(cfg: str) -> dict:
 
 
 def bracket(params: dict, start: int = 3) -> tuple[float, float, dict]:
-    """Walk the ladder from LADDER[start] down while it flows, up while it does not."""
-    seen: dict[int, bool] = {}
+    """Walk the ladder from LADDER[start] down while it flows, up while it is solid; stop where the noise cannot
+    tell. Returns ``(lo, hi, {stress: "flowing" | "solid" | "unresolved"})``; lo and hi from the resolved stresses."""
+    seen: dict[int, str] = {}
     i = start
     while 0 <= i < len(LADDER) and i not in seen:
         m = run_scene("kolmogorov", {**params, **BOX, "stress": LADDER[i]})
-        seen[i] = is_flowing(m)
-        i = i - 1 if seen[i] else i + 1
-    lo = max((LADDER[j] for j, f in seen.items() if not f), default=0.0)
-    hi = min((LADDER[j] for j, f in seen.items() if f), default=math.inf)
+        seen[i] = flow_state(m)
+        if seen[i] == "unresolved":
+            break
+        i = i - 1 if seen[i] == "flowing" else i + 1
+    lo = max((LADDER[j] for j, f in seen.items() if f == "solid"), default=0.0)
+    hi = min((LADDER[j] for j, f in seen.items() if f == "flowing"), default=math.inf)
     return lo, hi, {LADDER[j]: f for j, f in sorted(seen.items())}
 
 
@@ -57,8 +61,10 @@ def main(argv=None) -> int:
         p = parse(cfg)
         lo, hi, seen = bracket(p)
         g = run_scene("droplet", {**DROPLET_PRESET, **{k: v for k, v in p.items() if k in DROPLET_KEYS}})["gamma"]
+        unresolved = [f"{t:g}" for t, f in seen.items() if f == "unresolved"]
         print(f"{cfg or '(standard)':40s} {f'[{lo:g}, {hi:g}]':>18s} {g:12.4f} {lo * R_PAPER / g:15.3f} "
-              f"{time.perf_counter() - t0:5.0f}", flush=True)
+              f"{time.perf_counter() - t0:5.0f}" + (f"  unresolved at {', '.join(unresolved)} Pa" if unresolved else ""),
+              flush=True)
     return 0
 
 

@@ -228,3 +228,21 @@ def test_flow_curve_figure_draws_unresolved_stresses_and_reads_older_curves(tmp_
     import matplotlib.image as mpimg
     img = mpimg.imread(path)
     assert img.shape[0] > 300 and img.shape[1] > 500
+
+
+def test_yield_stress_benchmark_walk_stops_at_an_unresolved_stress(load_benchmark, monkeypatch):
+    ys = load_benchmark("yield_stress")
+    u_n = lambda s: s / (0.1 * 6283.0)              # noqa: E731  the Newtonian mode at stress s
+    verdicts = {40.0: (0.9, 0.05), 20.0: (0.9, 0.05), 10.0: (0.1, 0.4)}   # flows, flows, then noise
+    runs = []
+
+    def fake(scene, params):
+        s = params["stress"]
+        runs.append(s)
+        frac, err = verdicts[s]
+        return _record(frac * u_n(s), err * u_n(s), stress=s)
+
+    monkeypatch.setattr(ys, "run_scene", fake)
+    lo, hi, seen = ys.bracket({})
+    assert runs == [40.0, 20.0, 10.0]                 # the walk went down while it flowed and stopped at 10 Pa
+    assert (lo, hi) == (0.0, 20.0) and seen == {10.0: "unresolved", 20.0: "flowing", 40.0: "flowing"}
