@@ -251,10 +251,12 @@ def test_sigint_in_process_writes_checkpoint_and_raises(tmp_path):
     def interrupt(solver):
         if solver.step_count == 5:
             os.kill(os.getpid(), signal.SIGINT)
+    # what the process had before the run (Python's default_int_handler, or SIG_IGN in a background job)
+    before = signal.getsignal(signal.SIGINT)
     with pytest.raises(RunInterrupted) as info:
         s.run(n_steps=50, callbacks=[interrupt, ck], handle_signals=True)
     assert info.value.signum == signal.SIGINT and info.value.step == 5
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler      # handlers restored
+    assert signal.getsignal(signal.SIGINT) is before                          # handlers restored
     resumed = make_solver("kdk", "continuity", True)
     load_checkpoint(ck.path, resumed)
     assert_same_state(s.state(), resumed.state())
