@@ -122,10 +122,13 @@ class PairView:
     """The pairs ``lo:hi`` of one group inside one radius, and every quantity a pair function may read
     (on first use)."""
 
-    def __init__(self, ctx, pg, radius: float, lo: int = 0, hi: int | None = None, state: object = None) -> None:
+    def __init__(self, ctx, pg, radius: float, lo: int = 0, hi: int | None = None, state: object = None,
+                 shared: dict | None = None) -> None:
         kept = kept_pairs(pg, radius)
         part = slice(lo, hi)
         self.ctx = ctx
+        # per-particle values (a force's particle_terms, the equal-mass test) once per evaluation, for all blocks
+        self._shared = {} if shared is None else shared
         self.i, self.j, self.dx, self.r2 = kept["i"][part], kept["j"][part], kept["dx"][:, part], kept["r2"][part]
         self._cache: dict = {}
         self._geometry = kept["blocks"].setdefault((lo, hi), {})
@@ -170,6 +173,15 @@ class PairView:
             self._moving[key] = self.gather_i(self.ctx.particles.v) - columns(self.velocity_j(ghost), self.j)
         return self._moving[key]
 
+    def particle(self, q: str, term: Term | None = None, own: bool = False):
+        """Per-particle values of ``q`` (of ``term``'s own ``particle_terms`` when ``own``); the masses as one
+        number when they are all equal."""
+        key = (q, id(term.owner) if own else None)
+        if key not in self._shared:
+            a = particle_values(term, q, self.ctx) if own else particle_quantity(self.ctx, q)
+            self._shared[key] = float(a[0]) if q == "m" and a.size and a.min() == a.max() else a
+        return self._shared[key]
+
     def normal_j(self) -> np.ndarray:
         if "normal" not in self._geometry:
             self._geometry["normal"] = columns(self.ctx.particles.fields["normal"], self.j)
@@ -212,9 +224,9 @@ class PairView:
         elif name == "xn":
             out = dot(self.dx, self.normal_j())
         else:                                  # a particle quantity: rho_i, m_j, ...
-            a = particle_values(term, name[:-2], self.ctx) if own else particle_quantity(self.ctx, name[:-2])
-            if name[:-2] == "m" and a.size and a.min() == a.max():
-                out = float(a[0])              # equal masses: a number, no pair array
+            a = self.particle(name[:-2], term, own)
+            if np.ndim(a) == 0:
+                out = a                        # equal masses: a number, no pair array
             elif name.endswith("_i"):
                 out = self.gather_i(a)
             else:
@@ -293,12 +305,13 @@ def add_accelerations(terms, view: PairView, acc: np.ndarray) -> None:
                 one_sided = True
     P = view.ctx.particles
     react = [(key, c[1]) for key, c in along.items() if np.ndim(c[1]) or c[1] != 0.0]
+    m = view.particle("m") if react else None
     if not react:
         ratio = None
-    elif P.m.size and P.m.min() == P.m.max():
+    elif np.ndim(m) == 0:
         ratio = 1.0
     else:
-        ratio = P.m[view.i] / P.m[view.j]
+        ratio = m[view.i] / m[view.j]
     dirs = {key: view.direction(*key) for key in along}
     for k in range(P.dim):
         a = sum(c[0] * dirs[key][k] for key, c in along.items())
@@ -321,6 +334,7 @@ def evaluate(ctx, pg, terms, acc: np.ndarray | None, sums: dict, reduced: dict, 
     if pg is None or len(pg) == 0:
         return
     n = ctx.particles.n
+    shared: dict = {}                          # per-particle values, for every radius and block (PairView.particle)
     by_radius: dict[float, list] = {}
     for t in terms:
         by_radius.setdefault(t.radius, []).append(t)
@@ -332,7 +346,7 @@ def evaluate(ctx, pg, terms, acc: np.ndarray | None, sums: dict, reduced: dict, 
         per_term: dict[int, np.ndarray] = {}
         state = velocity_state(ctx, kept_pairs(pg, radius))
         for lo, hi in blocks(n_pairs, block):
-            view = PairView(ctx, pg, radius, lo, hi, state)
+            view = PairView(ctx, pg, radius, lo, hi, state, shared)
             for t in group:
                 if t.kind == "sum":
                     out = sums.get(t.owner)

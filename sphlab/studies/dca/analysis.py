@@ -135,6 +135,12 @@ def too_few_steady(speeds: int, unsteady: int) -> str:
     return f"no power-law fit: steady runs at {speeds} speed(s){left}; Eq. 2 needs 2: {todo}"
 
 
+def _in_group(run: dict, direction: str, eta_star: float) -> bool:
+    """Whether a run (an :func:`unsteady_runs` entry or a :func:`fit_table` row) is of ``direction`` and η*."""
+    return run["direction"] == direction and isinstance(run["eta_star"], (int, float)) \
+        and bool(np.isclose(run["eta_star"], eta_star))
+
+
 def unfitted_notes(rows: list[dict], unsteady: list[dict]) -> list[str]:
     """A line for each direction and η* (Pa·s) whose runs are all unsteady (:func:`unsteady_runs`), so that
     :func:`fit_table` has no row for it."""
@@ -143,7 +149,7 @@ def unfitted_notes(rows: list[dict], unsteady: list[dict]) -> list[str]:
         if isinstance(u["eta_star"], (int, float)):
             groups[(u["direction"], u["eta_star"])] = groups.get((u["direction"], u["eta_star"]), 0) + 1
     return [f"{d} eta*={es:g}: {too_few_steady(0, n)}" for (d, es), n in sorted(groups.items(), key=str)
-            if not any(r["direction"] == d and np.isclose(r["eta_star"], es) for r in rows)]
+            if not any(_in_group(r, d, es) for r in rows)]
 
 
 def _case_samples(r: dict, m: dict) -> CaseSamples:
@@ -439,8 +445,7 @@ def fit_table(cases: list[CaseSamples], reference: str = "pooled", unsteady: lis
             row = {"direction": direction, "eta_star": es, "theta_s": theta_s, "theta_s_method": method,
                    "span": float(dev[speed == speed.max()].mean() - dev[speed == speed.min()].mean()),
                    "max_dev": float(np.abs(dev).max()), "speeds": len(set(speed.tolist())), "runs": len(sel),
-                   "unsteady": int(sum(u["direction"] == direction and isinstance(u["eta_star"], (int, float))
-                                       and bool(np.isclose(u["eta_star"], es)) for u in unsteady)), "note": None}
+                   "unsteady": sum(_in_group(u, direction, es) for u in unsteady), "note": None}
             if row["speeds"] < 2:
                 row["note"] = too_few_steady(row["speeds"], row["unsteady"])
             for per, tag in (("sample", ""), ("case", "_case")):
