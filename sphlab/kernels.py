@@ -57,6 +57,9 @@ class Kernel(ABC):
     #: optional, for a shape that is a function of ``s = q²``: ``(w(s), (dw/dq)/q)`` as functions of ``s``
     #: (the engines then need no square root and no division per pair)
     shapes_q2: tuple | None = None
+    #: optional: the constant ``c`` with ``(dw/dq)/q = c·w(q)`` everywhere (the Gaussian: −2), so that the
+    #: engines take ``F = c W / h²`` from ``W`` with one product where both are needed at the same positions
+    f_over_w: float | None = None
 
     @property
     def shape_functions(self) -> tuple:
@@ -214,6 +217,7 @@ class Gaussian(Kernel):
     _sigma = (1.0 / math.sqrt(math.pi), 1.0 / math.pi, 1.0 / math.pi ** 1.5)
     shapes = (gaussian_w, gaussian_dwdq)
     shapes_q2 = (gaussian_w_q2, gaussian_f_q2)
+    f_over_w = -2.0
 
 
 class CubicSpline(Kernel):

@@ -79,6 +79,16 @@ def test_derivative_matches_central_difference(name, dim):
 
 
 @pytest.mark.parametrize("dim", DIMS)
+@pytest.mark.parametrize("name", [n for n in NAMES if make_kernel(n, H).f_over_w is not None])
+def test_declared_f_over_w_holds(name, dim):
+    # the engines take F = (dW/dr)/r from W with this constant: it must be the kernel's own relation
+    k = make_kernel(name, H, dim)
+    q = np.linspace(1e-3, k.q_max * 1.2, 400)
+    w, dwdq = k.shape_functions
+    assert np.allclose(dwdq(q) / q, k.f_over_w * w(q), rtol=1e-13, atol=0.0)
+
+
+@pytest.mark.parametrize("dim", DIMS)
 @pytest.mark.parametrize("name", NAMES)
 def test_zero_beyond_support(name, dim):
     k = make_kernel(name, H, dim)

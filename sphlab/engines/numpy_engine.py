@@ -96,7 +96,8 @@ def kept_pairs(pg, radius: float) -> dict:
         i, j, dx = np.asarray(pg.i), np.asarray(pg.j), np.asarray(pg.dx).T
         keep = (r2 < radius * radius) & (r2 > 0.0)
         if not keep.all():                     # the common case keeps every pair: no copies then
-            i, j, dx, r2 = i[keep], j[keep], dx[:, keep], r2[keep]
+            keep = np.flatnonzero(keep)        # indices, then take: several times faster than a mask per array
+            i, j, dx, r2 = i.take(keep), j.take(keep), dx.take(keep, axis=1), r2.take(keep)
         kept = store[radius] = {"i": i, "j": j, "dx": dx, "r2": r2, "blocks": {}}
     return kept
 
@@ -209,6 +210,8 @@ class PairView:
             out = kernel.sigma * q2[0](self.r2 * ih2)
         elif name == "W":
             out = kernel.sigma * kernel.shape_functions[0](self.get("r") / kernel.h)
+        elif name == "F" and kernel.f_over_w is not None:      # one exponential for W and F (the Gaussian)
+            out = (kernel.f_over_w * ih2) * self.get("W")
         elif name == "F" and q2:
             out = (kernel.sigma * ih2) * q2[1](self.r2 * ih2)
         elif name == "dWdr" and q2:
