@@ -248,8 +248,10 @@ def loop_source(terms: list[Term], dim: int, periodic: bool, kernel, cut: float 
     plan.fill_F = plan.need_F or fills[1]
     q2 = kernel.shape_functions_q2                  # a shape in q² (the Gaussian): no √, no division per pair
     shapes = q2 or kernel.shape_functions
+    # F = c·W/h² where the kernel declares it (the Gaussian): one exponential per pair for both
+    f_from_w = bool(q2) and plan.fill_W and plan.fill_F and kernel.f_over_w is not None
     kw, kdw = (mod.add_function(f, owner=f"{type(kernel).__name__}.shapes") if fill else None
-               for f, fill in zip(shapes, (plan.fill_W, plan.fill_F)))
+               for f, fill in zip(shapes, (plan.fill_W, plan.fill_F and not f_from_w)))
     names = [mod.add_function(t.fn, alias=f"term{n}_{type(t.owner).__name__}_{t.fn.__name__}", owner=t.label)
              for n, t in enumerate(terms)]
     ghost_needed = any(t.ghost for t in terms)
@@ -313,7 +315,9 @@ def loop_source(terms: list[Term], dim: int, periodic: bool, kernel, cut: float 
             a("                    s2 = r2 * ih2")
             if plan.fill_W:
                 a(f"                    KW[p] = sigma * {kw}(s2)")
-            if plan.fill_F:
+            if f_from_w:
+                a(f"                    KF[p] = {kernel.f_over_w!r} * ih2 * KW[p]")
+            elif plan.fill_F:
                 a(f"                    KF[p] = sigh2 * {kdw}(s2)")
         else:
             a("                    rr = math.sqrt(r2)")
