@@ -307,7 +307,7 @@ def test_start_state_keys_are_derived_from_every_parameter_they_depend_on():
     forces as they were."""
     from sphlab.kernels import make_kernel
     cls = get_scene("capillary")
-    base = {"preset": "tiny", "thermal_speed": 0.1}      # the thermostat on: its rate and range act
+    base = {"preset": "tiny", "thermal_speed": 0.1, "pair_core": 0.05}   # thermostat and core on: their ranges act
     ref = cls(**base)
     k = make_kernel("gaussian", ref.p.h_factor * ref.p.L0, 2)
     ref_x, ref_forces = ref.geometry().x, repr(ref.forces(k, relax=True))
@@ -327,6 +327,10 @@ def test_start_state_keys_are_derived_from_every_parameter_they_depend_on():
     assert seen == {"all", "start", "run"}
     assert cls(**base, t_end=0.01).state_key() == ref.state_key()                    # the run's duration
     assert cls(**base, L0=8e-5).state_key() != ref.state_key()                       # its resolution
+    # without a thermostat and a core their settings do not enter: the states relaxed without them keep their key
+    plain = cls(preset="tiny")
+    for name, value in (("thermostat_rate", 2e5), ("thermostat_range", 3.0), ("pair_core_range", 2.0)):
+        assert cls(preset="tiny", **{name: value}).state_key() == plain.state_key(), name
 
 
 def test_av_from_eta_gives_the_liquid_the_bulk_viscosity():

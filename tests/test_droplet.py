@@ -188,6 +188,18 @@ def test_paper_resolution_surface_tension_of_the_thermal_model():
 
 
 @pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason="the thermal drop pairs up: 5.0-5.9 % of its particles have a neighbour closer "
+                   "than 0.35 L0 (seeds 1-3; tolerance 1 %), docs/model.md §6f")
+def test_thermal_model_drop_is_a_liquid_inside():
+    """The departure of the shipped thermal model that a repulsive core (``pair_core``) addresses: Eq. 13's force
+    and the Gaussian kernel's pressure force vanish at r → 0, and the thermostat's kicks push pairs past their
+    maximum (≈ 2 min)."""
+    m = Droplet(**{**droplet_protocol(1.6e-3), "wetting_model": "thermal", "t_end": 3e-3, "seed": 2}).run().measured
+    print(f"paired share {m['paired_share']:.3f}, rings {m['density_ring_min']:.2f}-{m['density_ring_max']:.2f}")
+    assert m["paired_share"] <= 0.01
+
+
+@pytest.mark.slow
 def test_thermal_model_is_young_laplace_consistent():
     """Under the thermostat too, ΔP against 1/R over four drops (1.6, 1.9, 2.4, 3.2 mm; R = 35–71 L0) is a line whose
     slope is every single drop's γ within 5 % (docs/model.md §6f; ≈ 30 min). Measured: single drops 0.2855, 0.2807,

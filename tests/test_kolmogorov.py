@@ -246,3 +246,16 @@ def test_yield_stress_benchmark_walk_stops_at_an_unresolved_stress(load_benchmar
     lo, hi, seen = ys.bracket({})
     assert runs == [40.0, 20.0, 10.0]                 # the walk went down while it flowed and stopped at 10 Pa
     assert (lo, hi) == (0.0, 20.0) and seen == {10.0: "unresolved", 20.0: "flowing", 40.0: "flowing"}
+
+
+def test_the_rheometer_and_the_droplet_build_the_equation_of_state_they_are_given():
+    # one declaration of the eos parameter: the rheometer measures the liquid a drop is made of
+    from sphlab.eos import LinearEOS, TaitEOS
+    droplet = get_scene("droplet")
+    for name, cls, floor in (("tait", TaitEOS, None), ("tait_clamped", TaitEOS, 0.0), ("linear", LinearEOS, None)):
+        for scene in (Kolmogorov(eos=name, n=24), droplet(eos=name)):
+            eos = scene.build().eos
+            assert type(eos) is cls and getattr(eos, "p_min", None) == floor, (scene.name, name, eos)
+            assert eos.c0 == scene.p.c0
+    with pytest.raises(ParameterError, match="eos"):
+        Kolmogorov(eos="stiffened")

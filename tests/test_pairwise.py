@@ -147,3 +147,46 @@ def test_h_checked_against_the_solver_kernel():
 
 def test_zero_strength_is_inactive():
     assert not PairwiseForce(0.0, 0.0, C=0.03, D=0.01, h1=0.3 * H, h2=0.5 * H, h=H).active
+
+
+def test_repulsive_core_is_largest_at_contact_and_obeys_newton3():
+    from sphlab.forces import RepulsiveCore
+    s_core, rc = 0.1, 1.3 * L0
+    m = 1000.0 * L0 ** 2
+    forces = {}
+    for d in (0.1, 0.35, 0.8, 1.29, 1.31):
+        s = _solver([[0, 0], [d * L0, 0]], 0, [RepulsiveCore(s_core, rc)])
+        acc, _ = s.derivatives()
+        expect = s_core * max(0.0, 1.0 - d * L0 / rc) ** 2 / m    # pushes particle 0 along -x
+        assert acc[0, 0] == pytest.approx(-expect, rel=1e-12, abs=1e-300)
+        assert acc[1, 0] == pytest.approx(expect, rel=1e-12, abs=1e-300)
+        forces[d] = expect
+    # Eq. 13's force falls to zero at contact; the core's does not: it is largest there
+    assert forces[0.1] > forces[0.35] > forces[0.8] > forces[1.29] > 0.0 == forces[1.31]
+    assert -_force().potential.du(0.1 * L0) < -_force().potential.du(0.8 * L0)
+
+
+def test_repulsive_core_timestep_limit_and_input():
+    from sphlab.forces import RepulsiveCore
+    lim = {}
+    for s_core in (0.1, 0.4):
+        s = _solver([[0, 0], [L0, 0]], 0, [RepulsiveCore(s_core, 1.3 * L0)])
+        s.derivatives()
+        lim[s_core] = s.forces[0].timestep_limit(s.ctx)
+    assert lim[0.4] == pytest.approx(lim[0.1] / 2, rel=1e-12)      # sqrt(m / (n 2 s / r_c))
+    assert 1e-8 < lim[0.1] < 1e-5
+    assert not RepulsiveCore(0.0, L0).active
+    for kw, name in ((dict(s=-1.0, r_core=L0), "s"), (dict(s=0.1, r_core=0.0), "r_core")):
+        with pytest.raises(ParameterError, match=name):
+            RepulsiveCore(**kw)
+
+
+def test_scenes_add_the_core_only_when_asked():
+    from sphlab.forces import RepulsiveCore
+    from sphlab.scenes import get_scene
+    for name in ("droplet", "kolmogorov", "sessile"):
+        cls = get_scene(name)
+        assert not any(isinstance(f, RepulsiveCore) for f in cls().build().forces), name
+        cores = [f for f in cls(pair_core=0.1, pair_core_range=1.2).build().forces if isinstance(f, RepulsiveCore)]
+        assert len(cores) == 1 and cores[0].s == 0.1, name
+        assert cores[0].r_core == pytest.approx(1.2 * cls().p.L0, rel=1e-12), name

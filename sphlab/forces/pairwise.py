@@ -256,3 +256,61 @@ class PairwiseForce(PairForce):
     def __repr__(self) -> str:
         return (f"PairwiseForce(alpha1={self.alpha1:g} J, alpha2={self.alpha2:g} J, C={self.C:g}, D={self.D:g}, "
                 f"h1={self.h1:g} m, h2={self.h2:g} m, normalisation={self.potential.normalisation!r})")
+
+
+class RepulsiveCore(PairForce):
+    """A short repulsive core between liquid particles (not in the paper): ``F_ij = s (1 − r/r_c)² x_ij/r``, r < r_c.
+
+    Eq. 13's force and the Gaussian kernel's pressure force both vanish as
+    r → 0, so a pair pushed past their maximum (a thermostat's kick, a soft
+    liquid's collision) stays together; this force is largest at r = 0 and
+    keeps particles apart (tutorial 06's core; ``docs/model.md`` §6f). Liquid–
+    liquid pairs only; the reaction acts on ``j``.
+
+    Parameters
+    ----------
+    s : float
+        Strength (N/m per unit depth in 2D; N in 3D), >= 0: the force at r = 0.
+    r_core : float
+        Range r_c (m), > 0.
+    dt_coefficient : float
+        Coefficient of the stiffness limit ``Δt <= c_t·sqrt(m/(n K))``, K = 2 s/r_c
+        the force's largest radial stiffness and n = π r_c²/L0² the neighbours
+        inside the core; 0 disables it. Default √2 (the leapfrog bound, as
+        :class:`PairwiseForce`).
+    """
+
+    groups = ("ff",)
+    along = ("x",)
+
+    def __init__(self, s: float, r_core: float, dt_coefficient: float = math.sqrt(2.0)) -> None:
+        self.s = check_nonnegative("s", s, "N/m")
+        self.r_core = check_positive("r_core", r_core, "m")
+        self.dt_coefficient = check_nonnegative("dt_coefficient", dt_coefficient)
+        self._m_min = self._spacing = None
+
+    @property
+    def active(self) -> bool:
+        return self.s > 0
+
+    def cutoff(self, kernel) -> float:
+        return self.r_core
+
+    def setup(self, particles, kernel, eos) -> None:
+        m = particles.m[particles.is_fluid]
+        self._m_min = float(np.min(m))
+        self._spacing = (float(np.median(m)) / eos.rho0) ** (1.0 / particles.dim)
+
+    @staticmethod
+    def pair(m_i, r, s, r_core):
+        return s * (1.0 - r / r_core) ** 2 / (r * m_i)
+
+    def timestep_limit(self, ctx):
+        """``c_t·sqrt(m_min/(n K))`` (s), or None when disabled."""
+        if self.dt_coefficient <= 0 or self.s <= 0 or self._m_min is None:
+            return None
+        n = max(1.0, math.pi * (self.r_core / self._spacing) ** 2)
+        return self.dt_coefficient * math.sqrt(self._m_min / (n * 2.0 * self.s / self.r_core))
+
+    def __repr__(self) -> str:
+        return f"RepulsiveCore(s={self.s:g} N/m, r_core={self.r_core:g} m)"

@@ -120,6 +120,7 @@ class CapillaryTube(Scene):
               "over the window", lo=0.0, lo_open=True, hi=45.0, affects="run"),
         P.T_END.variant(default=0.0, doc="simulated time after relaxation; 0 = travel / speed", lo_open=False, hi=1e3,
                         affects="run"),
+        *wm.CORE_PARAMS,
         *wm.THERMOSTAT_PARAMS,
     )
 
@@ -345,7 +346,7 @@ class CapillaryTube(Scene):
             # forces added with add_force act on the moving run only: every run starts from the one static
             # meniscus (relaxation and quasi-static step), which they would otherwise have to re-make
             out += self.added_forces
-        return out + wm.thermostat_forces(p)
+        return out + wm.core_forces(p) + wm.thermostat_forces(p)
 
     def _smooth_walls(self, alpha2: float, potential, wall: dict) -> list:
         """The side walls and the substrate as :class:`~sphlab.forces.planar_wall.PlanarWall` s (the substrate's

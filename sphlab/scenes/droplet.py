@@ -20,7 +20,6 @@ import warnings
 
 import numpy as np
 
-from ..eos import LinearEOS, TaitEOS
 from ..errors import ParameterError
 from ..forces import ArtificialViscosity, PressureGradient
 from ..forces.damping import RelaxationDamping
@@ -147,15 +146,14 @@ class Droplet(Scene):
         P.RHO0,
         P.C0,
         P.CHI,
-        Param("eos", "tait", "", "equation of state: tait (Eq. 5), tait_clamped (Tait with p >= 0: no tension) or "
-              "linear (p = c0^2 (rho - rho0)); the levers of docs/model.md §3-4", kind="str",
-              choices=("tait", "tait_clamped", "linear")),
+        P.EOS,
         P.ALPHA1,
         *wm.PAIR_PARAMS,
         wm.MODEL_PARAM,
         P.AV_ALPHA,
         P.JITTER,
         P.JITTER_GAP,
+        *wm.CORE_PARAMS,
         *wm.THERMOSTAT_PARAMS,
         Param("pressure", "auto", "", "bulk pressure for Young-Laplace: eos (EOS + pair virial), mechanical (virial "
               "of every pair force, docs/model.md §6e) or auto (mechanical when the thermostat is on)", kind="str",
@@ -248,14 +246,13 @@ class Droplet(Scene):
                   PairwiseForce(p.alpha1, 0.0, **wm.pair_arguments(p, self.h), h=self.h)]
         if p.damping > 0 and p.damp_end > p.damp_start:
             forces.append(RelaxationDamping(p.damping, p.damp_end, t_start=p.damp_start))
-        forces += wm.thermostat_forces(p)
+        forces += wm.core_forces(p) + wm.thermostat_forces(p)
         return forces
 
     def build(self) -> Solver:
         p = self.effective
         kernel = make_kernel(p.kernel, self.h, 2)
-        eos = (LinearEOS(p.rho0, p.c0) if p.eos == "linear" else
-               TaitEOS(p.rho0, p.c0, p.chi, p_min=0.0 if p.eos == "tait_clamped" else None))
+        eos = P.make_eos(p)
         fluid = Particles.create(self.positions(), mass=p.rho0 * p.L0 ** 2, rho0=p.rho0)
         # the jittered start has corner particles far below rho0 (summation density): widen the range
         checks = DivergenceCheck(rho_ratio=(0.05, 5.0), max_mach=1.0)

@@ -20,7 +20,6 @@ import math
 
 import numpy as np
 
-from ..eos import TaitEOS
 from ..errors import ParameterError
 from ..forces import ArtificialViscosity, LaminarViscosity, PressureGradient
 from ..forces.viscosity import av_shear_viscosity
@@ -90,6 +89,7 @@ class Kolmogorov(Scene):
         P.RHO0,
         P.C0,
         P.CHI,
+        P.EOS,
         P.ALPHA1.variant(doc="liquid-liquid pair strength (Table 1: 5.42e-4; 0 = SPH liquid only)"),
         *wm.PAIR_PARAMS,
         wm.MODEL_PARAM,
@@ -97,6 +97,7 @@ class Kolmogorov(Scene):
         Param("eta", 0.0, "Pa s", "a physical (Morris) viscosity added to the artificial one; 0 = none", lo=0.0),
         P.JITTER,
         P.JITTER_GAP,
+        *wm.CORE_PARAMS,
         *wm.THERMOSTAT_PARAMS,
         P.MEASURE_START,
         P.SAMPLE_EVERY.variant(doc="steps between samples of the velocity mode"),
@@ -185,7 +186,7 @@ class Kolmogorov(Scene):
                KolmogorovForcing(p.stress * self.k / p.rho0, self.side)]
         if p.eta > 0:
             out.append(LaminarViscosity(p.eta))
-        return out + wm.thermostat_forces(p)
+        return out + wm.core_forces(p) + wm.thermostat_forces(p)
 
     def build(self) -> Solver:
         p = self.p
@@ -195,7 +196,7 @@ class Kolmogorov(Scene):
         if p.jitter > 0:
             x = jitter(x, p.jitter * p.L0, self.rng(), min_gap=p.jitter_gap * p.L0, boxsize=L)
         fluid = Particles.create(x, mass=p.rho0 * p.L0 ** 2, rho0=p.rho0)
-        return Solver(fluid, kernel, self.with_added_forces(self.forces()), TaitEOS(p.rho0, p.c0, p.chi),
+        return Solver(fluid, kernel, self.with_added_forces(self.forces()), P.make_eos(p),
                       boundaries=[Periodic(0, 0.0, L), Periodic(1, 0.0, L)], density="summation",
                       timestep=self.timestep(), checks=DivergenceCheck(rho_ratio=(0.5, 2.0), max_mach=1.0),
                       name=self.name)

@@ -11,6 +11,9 @@ RHO0 = Param("rho0", 1000.0, "kg/m^3", "reference density", lo=1.0, hi=1e5)
 C0 = Param("c0", wm.C0, "m/s", "artificial sound speed (Table 1: 3; see docs/model.md)", lo=0.0, lo_open=True,
            hi=1e4)
 CHI = Param("chi", 7.0, "", "Tait exponent", lo=1.0, hi=10.0)
+EOS = Param("eos", "tait", "", "equation of state: tait (Eq. 5), tait_clamped (Tait with p >= 0: no tension) or "
+            "linear (p = c0^2 (rho - rho0)); the levers of docs/model.md §3-4", kind="str",
+            choices=("tait", "tait_clamped", "linear"))
 G = Param("g", 9.8, "m/s^2", "gravity (downwards)", lo=0.0, hi=100.0)
 AV_ALPHA = Param("av_alpha", 1.0, "", "artificial viscosity alpha (paper: 1)", lo=0.0, hi=10.0)
 ALPHA1 = Param("alpha1", 5.42e-4, "J", "liquid-liquid pair strength (Table 1: 5.42e-4)", lo=0.0)
@@ -33,3 +36,11 @@ EXCLUDE_LAYERS = Param("exclude_layers", 3.0, "L0", "liquid layers next to the w
 MEASURE_START = Param("measure_start", 2.0e-3, "s", "start of the averaging window", lo=0.0)
 SAMPLE_EVERY = Param("sample_every", 10, "", "steps between samples in the averaging window", kind="int", lo=1)
 T_END = Param("t_end", 1.0, "s", "simulated time", lo=0.0, lo_open=True)
+
+
+def make_eos(p):
+    """The equation of state that the parameters ``p`` (``eos``, ``rho0``, ``c0``, ``chi``) name."""
+    from ..eos import LinearEOS, TaitEOS
+    if p.eos == "linear":
+        return LinearEOS(p.rho0, p.c0)
+    return TaitEOS(p.rho0, p.c0, p.chi, p_min=0.0 if p.eos == "tait_clamped" else None)

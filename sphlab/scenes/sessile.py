@@ -197,6 +197,7 @@ class Sessile(Scene):
         P.AV_ALPHA,
         P.JITTER,
         P.JITTER_GAP,
+        *wm.CORE_PARAMS,
         *wm.THERMOSTAT_PARAMS,
         P.DAMPING.variant(default=0.0),
         P.DAMP_END.variant(default=0.0),
@@ -315,7 +316,7 @@ class Sessile(Scene):
             out.append(InterfacialViscosity(p.eta_star, p.L0))
         if p.damping > 0 and p.damp_end > 0:
             out.append(RelaxationDamping(p.damping, p.damp_end))
-        out += wm.thermostat_forces(p)
+        out += wm.core_forces(p) + wm.thermostat_forces(p)
         return out
 
     def build(self) -> Solver:

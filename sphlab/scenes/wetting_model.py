@@ -77,6 +77,22 @@ def pair_arguments(p, h: float) -> dict:
     return {"C": p.pair_C_over_D * p.pair_D, "D": p.pair_D, "h1": p.pair_k1 * h, "h2": p.pair_k2 * h}
 
 
+#: a repulsive core between liquid particles (not in the paper; docs/model.md §6f), one table for the 2D scenes
+CORE_PARAMS = (
+    Param("pair_core", 0.0, "N/m", "RepulsiveCore strength s: F = s (1 - r/r_c)^2 between liquid particles "
+          "(0 = none; not the paper's model, docs/model.md §6f)", lo=0.0),
+    Param("pair_core_range", 1.3, "L0", "RepulsiveCore range r_c", lo=0.1, hi=3.0),
+)
+
+
+def core_forces(p) -> list:
+    """``[RepulsiveCore]`` from a scene's resolved core parameters, or ``[]`` when it is off."""
+    if p.pair_core <= 0:
+        return []
+    from ..forces.pairwise import RepulsiveCore
+    return [RepulsiveCore(p.pair_core, p.pair_core_range * p.L0)]
+
+
 #: the DPD thermostat's parameters (experimental, not the paper's model: docs/model.md §6d), one table for the
 #: droplet, sessile and kolmogorov scenes
 THERMOSTAT_PARAMS = (

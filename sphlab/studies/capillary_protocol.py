@@ -92,7 +92,7 @@ class Capillary(CapillaryTube):
         ``stage="all"``: the relaxed meniscus, i.e. the parameters declared with ``affects="all"``;
         ``"start"``: the quasi-static start, those and the ``affects="start"`` ones. The artificial viscosity
         enters as the α the relaxation runs with (``av_from_eta`` derives it from ``eta``), and the thermostat's
-        rate and range only when it is on.
+        rate and range, and the repulsive core, only when they are on.
         """
         p = self.p
         stages = ("all",) if stage == "all" else ("all", "start")
@@ -102,6 +102,9 @@ class Capillary(CapillaryTube):
             for prm in wm.THERMOSTAT_PARAMS:
                 if prm.name != "thermal_speed":
                     d.pop(prm.name, None)
+        if p.pair_core <= 0:                       # no core: the keys of the states relaxed without one
+            for prm in wm.CORE_PARAMS:
+                d.pop(prm.name, None)
         d["version"] = STATE_VERSION
         return hashlib.sha1(json.dumps(d, sort_keys=True).encode()).hexdigest()[:12]
 
