@@ -30,7 +30,7 @@ def solver_state(solver) -> dict[str, np.ndarray]:
         lim = solver.timestep.limits(solver.ctx, solver.acc, solver.forces)
         out["ts_limit_names"] = np.array(list(lim), dtype=str)
         out["ts_limit_values"] = np.array([float(v) for v in lim.values()], dtype=float)
-    out["timestep_warned"] = np.array(solver.timestep._warned)
+    out["timestep_warned"] = np.array(solver.timestep.warned)
     out["wall_seconds"] = np.array(solver.wall_seconds)
     # components holding a numpy Generator as ``rng``: their state travels with the checkpoint
     owners = [c for c in (*solver.forces, *solver.boundaries, solver.integrator, solver.density, solver.timestep)
@@ -95,7 +95,7 @@ def load_solver_state(solver, arrays) -> None:
     solver.dt = float(arrays["dt"])
     solver.acc = np.array(arrays["acc"]) if "acc" in arrays else None
     solver.drho = np.array(arrays["drho"]) if "drho" in arrays else None
-    solver.timestep._warned = bool(arrays["timestep_warned"]) if "timestep_warned" in arrays else False
+    solver.timestep.warned = bool(arrays["timestep_warned"]) if "timestep_warned" in arrays else False
     solver.wall_seconds = float(arrays["wall_seconds"]) if "wall_seconds" in arrays else 0.0
     for k, c in enumerate(owners):
         c.rng.bit_generator.state = json.loads(np.asarray(arrays[f"rng_{k}"]).tobytes().decode())

@@ -68,7 +68,8 @@ class TimeStep:
         self.fixed = None if fixed is None else check_positive("dt", fixed, "s")
         self.dt_max = None if dt_max is None else check_positive("dt_max", dt_max, "s")
         self.max_ratio = None if max_ratio is None else check_range("max_ratio", max_ratio, 1.0, None)
-        self._warned = False
+        #: whether the warning of a fixed dt above the limit has been given (True silences it: a stress sweep)
+        self.warned = False
         self.last_limits: dict[str, float] = {}
 
     def limit_of(self, lim: dict[str, float]) -> float:
@@ -117,11 +118,11 @@ class TimeStep:
             over = self._over(dt_lim, lim)
             if over:
                 raise TimeStepLimitExceeded(over)
-            if self.fixed > dt_lim and not self._warned:
+            if self.fixed > dt_lim and not self.warned:
                 which = min(lim, key=lim.get)
                 warnings.warn(f"fixed dt = {self.fixed:.3g} s exceeds the computed limit {dt_lim:.3g} s "
                               f"(binding: {which}); the run may become unstable", TimeStepWarning, stacklevel=3)
-                self._warned = True
+                self.warned = True
             return self.fixed
         if not np.isfinite(dt_lim) or dt_lim <= 0:
             raise ParameterError(f"computed time step is not positive ({dt_lim}); limits: {lim}")

@@ -161,7 +161,7 @@ def run_factor(template, scene: str, integrator: str, factor: float, dt_limit: f
     s = copy.deepcopy(template)
     s.integrator = make_integrator(integrator)
     s.timestep.fixed = factor * dt_limit
-    s.timestep._warned = True                     # the sweep exceeds the limit on purpose
+    s.timestep.warned = True                      # the sweep exceeds the limit on purpose
     s.timestep.max_ratio = None                   # ... and must see what happens beyond the refusal factor
     s.checks = DivergenceCheck(rho_ratio=_density_bounds(s), max_mach=1.0, penetration=True)
     s.output_dir = None
