@@ -8,6 +8,7 @@ largest relative difference of the accelerations of the two engines.
 
     python benchmarks/user_force.py            # a table
     python benchmarks/user_force.py --json     # one JSON line: numpy_ms, numba_ms, max_rel_diff, ...
+    python benchmarks/user_force.py --threads 1,2   # also numba with its thread count forced (numba_threads_ms)
 """
 from __future__ import annotations
 
@@ -37,11 +38,22 @@ def main(argv=None) -> int:
     ap.add_argument("--rounds", type=int, default=7, help="interleaved rounds (default 7)")
     ap.add_argument("--steps", type=int, default=20, help="steps per round and engine (default 20)")
     ap.add_argument("--json", action="store_true", help="print one JSON line")
+    ap.add_argument("--threads", default="", help="comma-separated thread counts: also time numba with each forced "
+                                                  "(default: none, numba choosing its threads)")
     args = ap.parse_args(argv)
     if args.rounds < 1 or args.steps < 1:
         ap.error("--rounds and --steps must be >= 1")
+    try:
+        forced = [int(t) for t in args.threads.split(",") if t.strip()]
+    except ValueError:
+        forced = [0]
+    if any(t < 1 for t in forced):
+        ap.error(f"--threads must be positive integers, got {args.threads!r}")
     s_tm, h_factor = 1e-4, 1.0
     solvers = {b: build(b, s_tm, h_factor) for b in ("numpy", "numba")}
+    for t in forced:
+        solvers[f"numba:{t}"] = build("numba", s_tm, h_factor)
+        solvers[f"numba:{t}"].engine.threads = t
     acc = {b: s.derivatives()[0] for b, s in solvers.items()}
     scale = float(np.abs(acc["numpy"]).max())
     diff = float(np.abs(acc["numba"] - acc["numpy"]).max()) / scale
@@ -57,12 +69,16 @@ def main(argv=None) -> int:
            "max_rel_diff": diff, "particles": solvers["numpy"].particles.n, "rounds": args.rounds,
            "steps": args.steps}
     out["speedup"] = out["numpy_ms"] / out["numba_ms"]
+    if forced:
+        out["numba_threads_ms"] = {t: statistics.median(times[f"numba:{t}"]) for t in forced}
     if args.json:
         print(json.dumps(out))
     else:
         print(f"droplet + cosine pair force, {out['particles']} particles, median of {args.rounds} interleaved rounds")
         print(f"{'engine':<8}{'ms/step':>10}")
         print(f"{'numpy':<8}{out['numpy_ms']:>10.2f}\n{'numba':<8}{out['numba_ms']:>10.2f}")
+        for t, ms in out.get("numba_threads_ms", {}).items():
+            print(f"{f'numba {t}T':<8}{ms:>10.2f}   ({out['numpy_ms'] / ms:.1f}x)")
         print(f"speed-up {out['speedup']:.1f}x, max relative difference of the accelerations {diff:.1e}")
     return 0
 

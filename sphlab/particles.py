@@ -152,6 +152,10 @@ class Particles:
     def is_solid(self) -> np.ndarray:
         return self.kind == SOLID
 
+    def fluid_spacing(self, rho0: float) -> float:
+        """Nominal spacing of the liquid (m): ``(median fluid mass / rho0)^(1/d)``, rho0 in kg/m^d."""
+        return (float(np.median(self.m[self.is_fluid])) / rho0) ** (1.0 / self.dim)
+
     def take(self, idx) -> "Particles":
         """A copy holding the particles ``idx`` (indices or boolean mask)."""
         return Particles(self.x[idx].copy(), self.v[idx].copy(), self.m[idx].copy(), self.rho[idx].copy(),

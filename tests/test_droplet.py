@@ -200,6 +200,15 @@ def test_thermal_model_drop_is_a_liquid_inside():
 
 
 @pytest.mark.slow
+def test_a_repulsive_core_keeps_the_thermal_drop_from_pairing():
+    """With ``pair_core`` = 0.1 N/m (r_c = 1.3 L0) at most 1 % of the thermal drop's particles are paired (measured
+    0.49 % with the rounded times of docs/model.md §6f, against 5.9 % without the core); ≈ 2.5 min."""
+    m = Droplet(**{**droplet_protocol(1.6e-3), "wetting_model": "thermal", "t_end": 3e-3, "pair_core": 0.1}).run().measured
+    print(f"paired share {m['paired_share']:.4f}, gamma {m['gamma']:.4f} N/m")
+    assert m["paired_share"] <= 0.01
+
+
+@pytest.mark.slow
 def test_thermal_model_is_young_laplace_consistent():
     """Under the thermostat too, ΔP against 1/R over four drops (1.6, 1.9, 2.4, 3.2 mm; R = 35–71 L0) is a line whose
     slope is every single drop's γ within 5 % (docs/model.md §6f; ≈ 30 min). Measured: single drops 0.2855, 0.2807,

@@ -225,12 +225,9 @@ class PairwiseForce(PairForce):
 
     def setup(self, particles, kernel, eos) -> None:
         self._check_h(kernel.h)
-        m = particles.m[particles.is_fluid]
-        rho0 = eos.rho0
-        self._m_min = float(np.min(m))
-        spacing = (float(np.median(m)) / rho0) ** (1.0 / particles.dim)
-        self._spacing = spacing
-        self._stiffness = self.potential.lattice_stiffness(spacing, particles.dim)
+        self._m_min = float(np.min(particles.m[particles.is_fluid]))
+        self._spacing = particles.fluid_spacing(eos.rho0)
+        self._stiffness = self.potential.lattice_stiffness(self._spacing, particles.dim)
 
     # --- the force ---------------------------------------------------------
     along = ("x",)
@@ -297,9 +294,8 @@ class RepulsiveCore(PairForce):
         return self.r_core
 
     def setup(self, particles, kernel, eos) -> None:
-        m = particles.m[particles.is_fluid]
-        self._m_min = float(np.min(m))
-        self._spacing = (float(np.median(m)) / eos.rho0) ** (1.0 / particles.dim)
+        self._m_min = float(np.min(particles.m[particles.is_fluid]))
+        self._spacing = particles.fluid_spacing(eos.rho0)
 
     @staticmethod
     def pair(m_i, r, s, r_core):

@@ -111,6 +111,17 @@ def thermostat_forces(p) -> list:
     return [DPDThermostat(p.thermal_speed, p.thermostat_rate, p.thermostat_range * p.L0, seed=p.seed)]
 
 
+def idle_params(p) -> list[str]:
+    """The names of the optional components' settings that act on nothing at ``p`` (the thermostat's rate and
+    range while it is off, the core's strength and range while it is off): a cache key leaves them out."""
+    out = []
+    if p.thermal_speed <= 0:
+        out += [prm.name for prm in THERMOSTAT_PARAMS if prm.name != "thermal_speed"]
+    if p.pair_core <= 0:
+        out += [prm.name for prm in CORE_PARAMS]
+    return out
+
+
 #: α1 (J) at which a scene's sound speed, thermal speed, rates and times hold under the ``cohesion`` sound-speed
 #: rule (Table 1's α1: the shipped model's c0 = 12.5 m/s belongs to it)
 ALPHA1_REF = 5.42e-4

@@ -98,13 +98,8 @@ class Capillary(CapillaryTube):
         stages = ("all",) if stage == "all" else ("all", "start")
         d = {name: p[name] for name, prm in self.param_table().items() if prm.affects in stages}
         d["av_alpha"] = self.av_alpha
-        if p.thermal_speed <= 0:
-            for prm in wm.THERMOSTAT_PARAMS:
-                if prm.name != "thermal_speed":
-                    d.pop(prm.name, None)
-        if p.pair_core <= 0:                       # no core: the keys of the states relaxed without one
-            for prm in wm.CORE_PARAMS:
-                d.pop(prm.name, None)
+        for name in wm.idle_params(p):             # an optional component that is off: the keys stay as without it
+            d.pop(name, None)
         d["version"] = STATE_VERSION
         return hashlib.sha1(json.dumps(d, sort_keys=True).encode()).hexdigest()[:12]
 

@@ -70,8 +70,7 @@ def _scene(name: str, **params):
 
 def spacing(solver) -> float:
     """Fluid particle spacing (m) from the median fluid volume m/ρ0."""
-    P = solver.particles
-    return float(np.median(P.m[: solver.n_fluid] / solver.eos.rho0) ** (1.0 / P.dim))
+    return solver.particles.fluid_spacing(solver.eos.rho0)
 
 
 def computed_limit(solver) -> tuple[float, str]:
