@@ -59,7 +59,6 @@ from scipy.spatial import cKDTree
 
 from sphlab.boundaries import Periodic
 from sphlab.studies.calibrate import DROPLET_PRESET
-from sphlab.eos import TaitEOS
 from sphlab.errors import ParameterError
 from sphlab.forces.base import PairForce
 from sphlab.forces.kolmogorov import KolmogorovForcing
@@ -72,6 +71,7 @@ from sphlab.particles import Particles, jitter
 from sphlab.studies.rheology import flow_state, is_flowing
 from sphlab.scenes import get_scene
 from sphlab.scenes.base import Param
+from sphlab.scenes.params import make_eos
 from sphlab.scenes.kolmogorov import Kolmogorov
 from sphlab.solver import DivergenceCheck, Solver
 from sphlab.validation import split_list
@@ -452,7 +452,7 @@ class DenseKolmogorov(Shifting, CustomPair, Kolmogorov):
         if p.jitter > 0:
             x = jitter(x, p.jitter * dx, self.rng(), min_gap=p.jitter_gap * dx, boxsize=L)
         fluid = Particles.create(x, mass=p.rho0 * p.L0 ** 2, rho0=p.rho0)
-        return Solver(fluid, kernel, self.with_added_forces(self.forces()), TaitEOS(p.rho0, p.c0, p.chi),
+        return Solver(fluid, kernel, self.with_added_forces(self.forces()), make_eos(p),
                       boundaries=[Periodic(0, 0.0, L), Periodic(1, 0.0, L)], density="summation",
                       timestep=self.timestep(), checks=DivergenceCheck(rho_ratio=(0.5, 2.0), max_mach=1.0),
                       name=self.name)
@@ -465,7 +465,7 @@ class CustomDroplet(Shifting, CustomPair, get_scene("droplet")):
 BOX = dict(n=24, t_end=4e-3, measure_start=2e-3)
 #: the droplet scene's share of a configuration (the kolmogorov box's physical viscosity has no droplet twin)
 DROPLET_KEYS = ("c0", "pair_D", "pair_C_over_D", "pair_k1", "pair_k2", "jitter", "jitter_gap", "wetting_model",
-                "chi", "av_alpha", "alpha1", "seed", "h_factor", "kernel", "L0", "thermal_speed")
+                "chi", "av_alpha", "alpha1", "seed", "h_factor", "kernel", "L0", "thermal_speed", "eos")
 
 
 def parse(cfg: str) -> dict:

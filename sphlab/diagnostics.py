@@ -208,6 +208,6 @@ def check_cohesion(forces) -> None:
             what = "repels at every distance (no cohesion)"
         if what:
             raise ParameterError(
-                f"PairwiseForce: with C = {f.C:.4g}, D = {f.D:.4g}, h1 = {f.h1:.4g} m and h2 = {f.h2:.4g} m the pair "
+                f"{type(f).__name__}: with {pot!r} the pair "
                 f"force {what}; a cohesion repels at short range and attracts beyond: it needs h2 > h1 (scene "
                 "parameters pair_k2 > pair_k1)")

@@ -12,6 +12,7 @@ import pytest
 from sphlab.errors import ParameterError
 from sphlab.measure import smoothed_derivative
 from sphlab.scenes import get_scene
+from sphlab.scenes import wetting_model as wm
 from sphlab.studies.capillary_protocol import PARAMETER_SETS
 
 TINY = {"preset": "tiny", "relax_time": 0.003, "t_end": 0.003, "sample_dt": 1.5e-4}
@@ -311,15 +312,18 @@ def test_start_state_keys_are_derived_from_every_parameter_they_depend_on():
     ref = cls(**base)
     k = make_kernel("gaussian", ref.p.h_factor * ref.p.L0, 2)
     ref_x, ref_forces = ref.geometry().x, repr(ref.forces(k, relax=True))
+    quartic = {**base, "pair_profile": "quartic"}     # the quartic profile's own parameters act under it only
+    ref_q = cls(**quartic)
     seen = set()
     for name, prm in cls.param_table().items():
         if name == "preset":                             # a named set: it acts through the values it sets
             continue
-        value = _another_value(cls, base, name)
+        b, r = (quartic, ref_q) if name in wm.PROFILE_PARAMS["quartic"] else (base, ref)
+        value = _another_value(cls, b, name)
         assert value is not None, name
-        sc = cls(**{**base, name: value})
+        sc = cls(**{**b, name: value})
         seen.add(prm.affects)
-        relaxed, start = sc.state_key() != ref.state_key(), sc.state_key("start") != ref.state_key("start")
+        relaxed, start = sc.state_key() != r.state_key(), sc.state_key("start") != r.state_key("start")
         assert (relaxed, start) == {"all": (True, True), "start": (False, True), "run": (False, False)}[prm.affects], \
             (name, value)
         if prm.affects == "run":
@@ -327,9 +331,11 @@ def test_start_state_keys_are_derived_from_every_parameter_they_depend_on():
     assert seen == {"all", "start", "run"}
     assert cls(**base, t_end=0.01).state_key() == ref.state_key()                    # the run's duration
     assert cls(**base, L0=8e-5).state_key() != ref.state_key()                       # its resolution
-    # without a thermostat and a core their settings do not enter: the states relaxed without them keep their key
+    # without a thermostat and a core (and under the spline profile) their settings do not enter: the states
+    # relaxed without them keep their key
     plain = cls(preset="tiny")
-    for name, value in (("thermostat_rate", 2e5), ("thermostat_range", 3.0), ("pair_core_range", 2.0)):
+    for name, value in (("thermostat_rate", 2e5), ("thermostat_range", 3.0), ("pair_core_range", 2.0),
+                        ("pair_range", 2.0), ("pair_zero", 0.4)):
         assert cls(preset="tiny", **{name: value}).state_key() == plain.state_key(), name
 
 

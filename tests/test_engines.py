@@ -19,7 +19,7 @@ from sphlab import (DummyWall, MovingWall, Particles, Periodic, Solver, TaitEOS,
 from sphlab.engines import BACKENDS, available_backends, numba_available, resolve_backend
 from sphlab.errors import ParameterError
 from sphlab.forces import (ArtificialViscosity, Gravity, InterfacialViscosity, LaminarViscosity, PairwiseForce,
-                           PressureGradient, RepulsiveCore, WallRepulsion)
+                           PressureGradient, QuarticPairForce, RepulsiveCore, WallRepulsion)
 from sphlab.exercises._solutions_force import CosineForceReference
 from sphlab.forces.base import PairForce
 
@@ -123,6 +123,8 @@ CASES = {
     InterfacialViscosity: lambda solids, dim: InterfacialViscosity(eta_star=0.003, L0=L0),
     CosineForceReference: lambda solids, dim: CosineForceReference(s=1e-3, h_tm=2.5 * L0),
     RepulsiveCore: lambda solids, dim: RepulsiveCore(s=0.05, r_core=1.3 * L0),
+    QuarticPairForce: lambda solids, dim: QuarticPairForce(1e-4, 2e-4 if solids else 0.0, D=0.01, H=3.0 * L0,
+                                                           r0=0.9 * L0),
 }
 
 

@@ -190,3 +190,51 @@ def test_scenes_add_the_core_only_when_asked():
         cores = [f for f in cls(pair_core=0.1, pair_core_range=1.2).build().forces if isinstance(f, RepulsiveCore)]
         assert len(cores) == 1 and cores[0].s == 0.1, name
         assert cores[0].r_core == pytest.approx(1.2 * cls().p.L0, rel=1e-12), name
+
+
+# --- the quartic profile (Whebell et al. 2025) ------------------------------------------------------------------
+
+def test_quartic_potential_is_whebells_profile_with_consistent_derivatives():
+    from sphlab.forces.pairwise import QuarticPotential, quartic_profile
+    Hq = 9 * L0
+    pot = QuarticPotential(6e-4, Hq, 0.275 * Hq)
+    q = np.linspace(0.0, 1.0, 101)
+    k = pot.k
+    assert np.allclose(quartic_profile(q, k), 1 - (k + 3) * q ** 2 + (2 * k + 2) * q ** 3 - k * q ** 4, atol=1e-12)
+    # the authors' liquid-liquid profile, printed with rounded coefficients: 1 − 23.5q² + 43q³ − 20.5q⁴ (q0 = 0.275)
+    assert np.allclose(quartic_profile(q, k), 1 - 23.5 * q ** 2 + 43 * q ** 3 - 20.5 * q ** 4, atol=5e-3)
+    assert quartic_profile(0.0, pot.k) == 1.0 and quartic_profile(1.0, pot.k) == 0.0
+    assert pot.zero_force_distance() == pytest.approx(0.275 * Hq, rel=1e-4)
+    r = np.linspace(0.05, 8.95, 90) * L0
+    e = 1e-4 * L0
+    fd1 = (pot.u(r + e) - pot.u(r - e)) / (2 * e)
+    fd2 = (pot.du(r + e) - pot.du(r - e)) / (2 * e)
+    assert np.allclose(pot.du(r), fd1, rtol=1e-6, atol=1e-9 * abs(fd1).max())
+    assert np.allclose(pot.d2u(r), fd2, rtol=1e-5, atol=1e-7 * abs(fd2).max())
+    assert pot.u(Hq) == pytest.approx(0.0, abs=1e-18) and pot.du(1.01 * Hq) == 0.0
+    assert -pot.du(0.0) == pytest.approx(6e-4 / Hq, rel=1e-12)          # finite repulsion at contact
+
+
+def test_quartic_pair_force_is_minus_gradient_with_alpha2_over_solids():
+    from sphlab.forces import QuarticPairForce
+    Hq = 3 * H
+    f = QuarticPairForce(A1, 2 * A1, D=6e-4, H=Hq, r0=0.275 * Hq)
+    m = 1000.0 * L0 ** 2
+    for d in (0.5, 2.0, 5.0):
+        s = _solver([[0, 0], [d * L0, 0]], 0, [f])
+        acc, _ = s.derivatives()
+        expect = -A1 * f.potential.du(d * L0) / m
+        assert acc[0, 0] == pytest.approx(-expect, rel=1e-12) and acc[1, 0] == pytest.approx(expect, rel=1e-12)
+    # a solid below a liquid particle: α2, and the solid is not moved
+    s = _solver([[0, 2.0 * L0], [0, 0]], [0, SOLID], [f])
+    acc, _ = s.derivatives()
+    assert acc[0, 1] == pytest.approx(-2 * A1 * f.potential.du(2.0 * L0) / m, rel=1e-12)
+    assert f.cutoff(None) == Hq and f.timestep_limit(None) > 0
+
+
+@pytest.mark.parametrize("kw, name", [(dict(D=-1.0, H=1e-4, r0=5e-5), "D"), (dict(D=1.0, H=0.0, r0=5e-5), "H"),
+                                      (dict(D=1.0, H=1e-4, r0=1e-4), "r0")])
+def test_quartic_pair_force_refuses_bad_input_by_name(kw, name):
+    from sphlab.forces import QuarticPairForce
+    with pytest.raises(ParameterError, match=name):
+        QuarticPairForce(A1, 0.0, **kw)

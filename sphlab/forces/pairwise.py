@@ -26,6 +26,7 @@ Units: α in J (J/m in 2D, per unit depth), h1, h2 in m, forces in N (N/m in
 from __future__ import annotations
 
 import math
+from abc import ABC, abstractmethod
 
 import numpy as np
 
@@ -43,50 +44,34 @@ def spline_d2w(q: np.ndarray) -> np.ndarray:
     return np.where(q <= 1.0, -3.0 + 4.5 * q, np.where(q < 2.0, 1.5 * (2.0 - q), 0.0))
 
 
-class PairPotential:
-    """The scalar pair potential ``u(r) = C·W^e(r, h1) − D·W^e(r, h2)`` per unit α.
+class Potential(ABC):
+    """A pair potential per unit α: ``u(r)``, its derivatives, and what a lattice of particles makes of it.
 
-    Parameters
-    ----------
-    C, D : float
-        Strengths of the short-range (repulsive) and long-range (attractive) terms, >= 0.
-    h1, h2 : float
-        Spline lengths (m), > 0; each term has support ``2 h_k``.
-    normalisation : {"none", "1d", "2d", "3d"}
-        Normalisation of ``W^e`` (see the module notes).
+    A subclass gives :attr:`range` (m, no force beyond it), :meth:`u`, :meth:`du` and :meth:`d2u`; the
+    zero-force distance, the lattice virial and the lattice stiffness (the time-step limit) follow from them.
     """
 
-    def __init__(self, C: float, D: float, h1: float, h2: float, normalisation: str = "none") -> None:
-        self.C = check_nonnegative("C", C)
-        self.D = check_nonnegative("D", D)
-        self.h1 = check_positive("h1", h1, "m")
-        self.h2 = check_positive("h2", h2, "m")
-        self.normalisation = check_choice("normalisation", normalisation, tuple(_SIGMA))
-        d = _DIMS[self.normalisation]
-        s = _SIGMA[self.normalisation]
-        #: the amplitudes ``C·σ/h1^d`` and ``D·σ/h2^d`` of the two spline terms (1 for ``normalisation="none"``)
-        self.A1 = self.C * s / self.h1 ** d
-        self.A2 = self.D * s / self.h2 ** d
+    @property
+    @abstractmethod
+    def range(self) -> float:
+        """Largest r (m) with non-zero force."""
 
     @property
-    def range(self) -> float:
-        """Largest r (m) with non-zero force: ``2·max(h1, h2)``."""
-        return 2.0 * max(self.h1, self.h2)
+    @abstractmethod
+    def active(self) -> bool:
+        """False when the potential is zero everywhere."""
 
+    @abstractmethod
     def u(self, r) -> np.ndarray:
-        """u(r) per unit α (dimensionless with ``normalisation="none"``)."""
-        r = np.asarray(r, dtype=float)
-        return self.A1 * cubic_w(r / self.h1) - self.A2 * cubic_w(r / self.h2)
+        """u(r) per unit α."""
 
+    @abstractmethod
     def du(self, r) -> np.ndarray:
-        """du/dr per unit α (1/m)."""
-        r = np.asarray(r, dtype=float)
-        return potential_du(r, self.A1, self.A2, self.h1, self.h2)
+        """du/dr per unit α (1/m with an un-normalised shape)."""
 
+    @abstractmethod
     def d2u(self, r) -> np.ndarray:
         """d²u/dr² per unit α (1/m²)."""
-        r = np.asarray(r, dtype=float)
-        return (self.A1 / self.h1 ** 2) * spline_d2w(r / self.h1) - (self.A2 / self.h2 ** 2) * spline_d2w(r / self.h2)
 
     def zero_force_distance(self) -> float:
         """Distance (m) where the force changes from repulsive to attractive (nan if it never does)."""
@@ -116,6 +101,56 @@ class PairPotential:
         r = _lattice_distances(spacing, self.range, dim)
         return float(np.sum(np.abs(self.d2u(r)) + (dim - 1) * np.abs(self.du(r)) / r))
 
+
+class PairPotential(Potential):
+    """The scalar pair potential ``u(r) = C·W^e(r, h1) − D·W^e(r, h2)`` per unit α.
+
+    Parameters
+    ----------
+    C, D : float
+        Strengths of the short-range (repulsive) and long-range (attractive) terms, >= 0.
+    h1, h2 : float
+        Spline lengths (m), > 0; each term has support ``2 h_k``.
+    normalisation : {"none", "1d", "2d", "3d"}
+        Normalisation of ``W^e`` (see the module notes).
+    """
+
+    def __init__(self, C: float, D: float, h1: float, h2: float, normalisation: str = "none") -> None:
+        self.C = check_nonnegative("C", C)
+        self.D = check_nonnegative("D", D)
+        self.h1 = check_positive("h1", h1, "m")
+        self.h2 = check_positive("h2", h2, "m")
+        self.normalisation = check_choice("normalisation", normalisation, tuple(_SIGMA))
+        d = _DIMS[self.normalisation]
+        s = _SIGMA[self.normalisation]
+        #: the amplitudes ``C·σ/h1^d`` and ``D·σ/h2^d`` of the two spline terms (1 for ``normalisation="none"``)
+        self.A1 = self.C * s / self.h1 ** d
+        self.A2 = self.D * s / self.h2 ** d
+
+    @property
+    def range(self) -> float:
+        """Largest r (m) with non-zero force: ``2·max(h1, h2)``."""
+        return 2.0 * max(self.h1, self.h2)
+
+    @property
+    def active(self) -> bool:
+        return self.C > 0 or self.D > 0
+
+    def u(self, r) -> np.ndarray:
+        """u(r) per unit α (dimensionless with ``normalisation="none"``)."""
+        r = np.asarray(r, dtype=float)
+        return self.A1 * cubic_w(r / self.h1) - self.A2 * cubic_w(r / self.h2)
+
+    def du(self, r) -> np.ndarray:
+        """du/dr per unit α (1/m)."""
+        r = np.asarray(r, dtype=float)
+        return potential_du(r, self.A1, self.A2, self.h1, self.h2)
+
+    def d2u(self, r) -> np.ndarray:
+        """d²u/dr² per unit α (1/m²)."""
+        r = np.asarray(r, dtype=float)
+        return (self.A1 / self.h1 ** 2) * spline_d2w(r / self.h1) - (self.A2 / self.h2 ** 2) * spline_d2w(r / self.h2)
+
     def __repr__(self) -> str:
         return (f"PairPotential(C={self.C:g}, D={self.D:g}, h1={self.h1:g} m, h2={self.h2:g} m, "
                 f"normalisation={self.normalisation!r})")
@@ -124,6 +159,72 @@ class PairPotential:
 def potential_du(r, A1, A2, h1, h2):
     """``du/dr`` of Eq. 13 per unit α (1/m): ``A1/h1·w'(r/h1) − A2/h2·w'(r/h2)``, ``w`` the spline of Eq. 15."""
     return A1 / h1 * cubic_dwdq(r / h1) - A2 / h2 * cubic_dwdq(r / h2)
+
+
+def quartic_profile(q, k):
+    """Whebell et al.'s force profile ``P(q) = (1 − q)² (1 + 2q − k q²)`` for q < 1 (0 beyond), dimensionless.
+
+    ``P(0) = 1``, ``P'(0) = P(1) = P'(1) = 0``; ``k = (1 + 2 q0)/q0²`` puts its one zero at q0: repulsive
+    below, attractive above.
+    """
+    return np.maximum(1.0 - q, 0.0) ** 2 * (1.0 + 2.0 * q - k * q * q)
+
+
+class QuarticPotential(Potential):
+    """The quartic pair force of Whebell et al. (2025) per unit α: ``−du/dr = (D/H)·P(r/H)``, r < H.
+
+    ``P`` is :func:`quartic_profile` with its zero at ``r0``: the force is
+    repulsive below r0, attractive from r0 to H and finite at r = 0 (Eq. 13's
+    spline force vanishes there). The authors' liquid–liquid profile is
+    ``r0/H = 0.275`` (``1 − 23.5q² + 43q³ − 20.5q⁴``).
+
+    Parameters
+    ----------
+    D : float
+        Strength (dimensionless), >= 0: the force at r = 0 is ``α D/H``.
+    H : float
+        Range (m), > 0.
+    r0 : float
+        Zero-force distance (m), in (0, H).
+    """
+
+    def __init__(self, D: float, H: float, r0: float) -> None:
+        self.D = check_nonnegative("D", D)
+        self.H = check_positive("H", H, "m")
+        r0 = check_positive("r0", r0, "m")
+        if not r0 < self.H:
+            raise ParameterError(f"r0 = {r0:g} m is out of range; the quartic profile's zero lies inside its range "
+                                 f"(valid range: (0, H) = (0, {self.H:g}) m)")
+        self.r0 = r0
+        q0 = r0 / self.H
+        #: the q² coefficient of the profile's second factor, (1 + 2 q0)/q0²
+        self.k = (1.0 + 2.0 * q0) / q0 ** 2
+
+    @property
+    def range(self) -> float:
+        return self.H
+
+    @property
+    def active(self) -> bool:
+        return self.D > 0
+
+    def u(self, r) -> np.ndarray:
+        q = np.minimum(np.asarray(r, dtype=float) / self.H, 1.0)
+        k = self.k
+        antiderivative = lambda x: x - (k + 3.0) * x ** 3 / 3.0 + (k + 1.0) * x ** 4 / 2.0 - k * x ** 5 / 5.0
+        return self.D * (antiderivative(1.0) - antiderivative(q))      # u = ∫_r^H (D/H) P dr'
+
+    def du(self, r) -> np.ndarray:
+        return -self.D / self.H * quartic_profile(np.asarray(r, dtype=float) / self.H, self.k)
+
+    def d2u(self, r) -> np.ndarray:
+        q = np.asarray(r, dtype=float) / self.H
+        k = self.k
+        dP = np.where(q < 1.0, -2.0 * (k + 3.0) * q + 6.0 * (k + 1.0) * q * q - 4.0 * k * q ** 3, 0.0)
+        return -self.D / self.H ** 2 * dP
+
+    def __repr__(self) -> str:
+        return f"QuarticPotential(D={self.D:g}, H={self.H:g} m, r0={self.r0:g} m)"
 
 
 def _lattice_distances(spacing: float, radius: float, dim: int) -> np.ndarray:
@@ -253,6 +354,59 @@ class PairwiseForce(PairForce):
     def __repr__(self) -> str:
         return (f"PairwiseForce(alpha1={self.alpha1:g} J, alpha2={self.alpha2:g} J, C={self.C:g}, D={self.D:g}, "
                 f"h1={self.h1:g} m, h2={self.h2:g} m, normalisation={self.potential.normalisation!r})")
+
+
+class QuarticPairForce(PairwiseForce):
+    """The pair force of Eq. 14 with Whebell et al. (2025)'s quartic profile in place of Eq. 13's splines.
+
+    ``F_ij = α_ij (D/H) P(r/H) x_ij/r`` (:class:`QuarticPotential`; α1 over liquid–liquid pairs, α2 over
+    liquid–solid ones, as :class:`PairwiseForce`). Its range H is not bound to ≤ h: the profile with the
+    kernel's support as its range (H = 3h) gives a liquid that flows (``docs/model.md`` §6g). Not the paper's
+    profile.
+
+    Parameters
+    ----------
+    alpha1, alpha2 : float
+        Liquid–liquid and liquid–solid strengths (J; J/m per unit depth in 2D), >= 0.
+    D : float
+        Strength (dimensionless), >= 0.
+    H : float
+        Range (m), > 0.
+    r0 : float
+        Zero-force distance (m), in (0, H).
+    dt_coefficient : float
+        As :class:`PairwiseForce`.
+    """
+
+    def __init__(self, alpha1: float, alpha2: float = 0.0, D: float = 1.0, H: float = 1.0, r0: float = 0.5,
+                 dt_coefficient: float = math.sqrt(2.0)) -> None:
+        self.alpha1 = check_nonnegative("alpha1", alpha1, "J")
+        self.alpha2 = check_nonnegative("alpha2", alpha2, "J")
+        self.potential = QuarticPotential(D, H, r0)
+        self.dt_coefficient = check_nonnegative("dt_coefficient", dt_coefficient)
+        self.h = None
+        self.groups = ("ff", "fs") if self.alpha2 > 0 else ("ff",)
+        self._stiffness = None
+
+    def _check_h(self, h: float) -> None:
+        self.h = h
+
+    @property
+    def active(self) -> bool:
+        return (self.alpha1 > 0 or self.alpha2 > 0) and self.potential.active
+
+    def parameters(self, group: str) -> dict:
+        """α of the pair function (α1 over fluid–fluid pairs, α2 over fluid–solid pairs, J), D, H (m), k."""
+        p = self.potential
+        return {"alpha": self.alpha1 if group == "ff" else self.alpha2, "D": p.D, "H": p.H, "k": p.k}
+
+    @staticmethod
+    def pair(m_i, r, alpha, D, H, k):
+        # F_ij = α (D/H) P(r/H) x_ij/r: repulsive below r0, attractive from r0 to H; a_i = F_ij/m_i
+        return alpha * D / H * quartic_profile(r / H, k) / (r * m_i)
+
+    def __repr__(self) -> str:
+        return f"QuarticPairForce(alpha1={self.alpha1:g} J, alpha2={self.alpha2:g} J, {self.potential!r})"
 
 
 class RepulsiveCore(PairForce):

@@ -43,7 +43,7 @@ import numpy as np
 from ..errors import ParameterError
 from ..validation import check_array, check_int, check_nonnegative, check_positive
 from .base import Force
-from .pairwise import PairPotential
+from .pairwise import Potential
 from .wall_repulsion import WallRepulsion
 
 
@@ -90,7 +90,7 @@ class PlanarWall(Force):
         Unit normal of the face pointing into the liquid, shape (d,).
     alpha2 : float
         Liquid–solid pair strength α2 (J), >= 0 (paper Table 1: 5.69e-4).
-    potential : PairPotential
+    potential : Potential
         The pair potential ``u(r)`` per unit α (the one of the scene's
         :class:`~sphlab.forces.pairwise.PairwiseForce`).
     spacing : float
@@ -126,7 +126,7 @@ class PlanarWall(Force):
 
     groups = ()
 
-    def __init__(self, point, normal, alpha2: float, potential: PairPotential, spacing: float, layers: int,
+    def __init__(self, point, normal, alpha2: float, potential: Potential, spacing: float, layers: int,
                  K: float = 0.0, h_mk: float = 1.0, beta: float = 1.0, solid_density: float | None = None,
                  table_points: int = 1200, anchor_tag: int | None = None) -> None:
         self.point = np.asarray(check_array("point", point), dtype=float).ravel()
@@ -138,8 +138,9 @@ class PlanarWall(Force):
             raise ParameterError(f"normal must be a unit vector (length 1), got length {norm:g}")
         self.normal = n / norm
         self.alpha2 = check_nonnegative("alpha2", alpha2, "J")
-        if not isinstance(potential, PairPotential):
-            raise ParameterError(f"potential must be a PairPotential, got {type(potential).__name__}")
+        if not isinstance(potential, Potential):
+            raise ParameterError(f"potential must be a pair Potential (PairPotential, QuarticPotential), got "
+                                 f"{type(potential).__name__}")
         self.potential = potential
         self.spacing = check_positive("spacing", spacing, "m")
         self.layers = check_int("layers", layers, 1, 50)
@@ -156,7 +157,7 @@ class PlanarWall(Force):
     # --- the averaged wall -------------------------------------------------------------------------
     @property
     def active(self) -> bool:
-        return (self.alpha2 > 0 and (self.potential.C > 0 or self.potential.D > 0)) or self.K > 0
+        return (self.alpha2 > 0 and self.potential.active) or self.K > 0
 
     @property
     def range(self) -> float:

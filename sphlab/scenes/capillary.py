@@ -327,14 +327,13 @@ class CapillaryTube(Scene):
     def forces(self, kernel, relax: bool = False) -> list:
         """The paper's Eq. 20 terms (plus damping while relaxing)."""
         from ..forces.interfacial_viscosity import InterfacialViscosity
-        from ..forces.pairwise import PairwiseForce
         from ..forces.wall_repulsion import WallRepulsion
         p = self.p
         model = wm.defaults(p.L0, kernel.h, self.c0)
         model["wall"]["beta"] = 1.0 / p.wall_spacing
         a1, a2 = self.alphas
         smooth = p.wall_model == "smooth"
-        pair = PairwiseForce(a1, 0.0 if smooth else a2, **wm.pair_arguments(p, kernel.h), h=kernel.h)
+        pair = wm.pair_force(p, kernel.h, a1, 0.0 if smooth else a2)
         out = [PressureGradient(solids=wm.WALL_PRESSURE), ArtificialViscosity(self.av_alpha), Gravity([0.0, -p.g]),
                pair]
         if smooth:

@@ -23,7 +23,7 @@ import numpy as np
 from ..errors import ParameterError
 from ..forces import ArtificialViscosity, PressureGradient
 from ..forces.damping import RelaxationDamping
-from ..forces.pairwise import PairwiseForce
+from ..forces.pairwise import PairwiseForce, RepulsiveCore
 from ..kernels import make_kernel
 from ..measure.stats import block_sem
 from ..measure.surface import (LIQUID_PAIR_GAP, LIQUID_PAIR_TOL, LIQUID_RING_TOL, boundary_ring,  # noqa: F401
@@ -42,7 +42,9 @@ from .base import Param, Quantity, Scene, register, settling_check
 def bulk_pressure(solver, center, radius: float, depth: float, method: str = "eos") -> dict:
     """Bulk pressure of a drop: EOS pressure + pair-force virial + kinetic term, over particles deeper than ``depth``.
 
-    ``P = Σ_i V_i p_i / V + Σ_i ½Σ_j r_ij·F_ij / (d V) + Σ_i m_i |v_i − v̄|² / (d V)`` over the liquid with
+    ``P = Σ_i V_i p_i / V + Σ_i ½Σ_j r_ij·F_ij / (d V) + Σ_i m_i |v_i − v̄|² / (d V)``, ``F_ij`` the cohesion
+    (:class:`~sphlab.forces.pairwise.PairwiseForce` of either profile and a
+    :class:`~sphlab.forces.pairwise.RepulsiveCore`), over the liquid with
     ``|x_i − center| < radius − depth``, ``V_i = m_i/ρ_i``, ``V = Σ V_i`` (formulas.md, "Pressure of a
     pairwise-force fluid"); the kinetic term is the thermal pressure under a
     :class:`~sphlab.forces.thermostat.DPDThermostat` (≈ 0 at rest). ``method="mechanical"`` replaces the EOS
@@ -74,18 +76,21 @@ def bulk_pressure(solver, center, radius: float, depth: float, method: str = "eo
     V = float(vol.sum())
     p_eos = float(np.sum(vol * P.p[:nf][m]) / V)
     p_kin = kinetic_pressure(P, m, V, evaluation_velocity(solver))
-    pair_forces = [f for f in solver.forces if isinstance(f, PairwiseForce)]
+    # the liquid's cohesion: Eq. 13's force (either profile) and a repulsive core beside it
+    pair_forces = [f for f in solver.forces if isinstance(f, (PairwiseForce, RepulsiveCore))]
+    names = {type(f).__name__ for f in pair_forces}
     if pair_forces:
         from ..measure.virial import force_virials
-        vir = force_virials(solver, only=pair_forces).get("PairwiseForce")
-        p_vir = 0.0 if vir is None else float(vir[m].sum() / (P.dim * V))
+        vir = force_virials(solver, only=pair_forces)
+        p_vir = float(sum(v[m].sum() for v in vir.values()) / (P.dim * V))
     else:
         p_vir = 0.0    # no pair force (the solver drops one with alpha1 = 0): the EOS pressure is all there is
     out = {"p": p_eos + p_vir + p_kin, "p_eos": p_eos, "p_virial": p_vir, "p_kinetic": p_kin, "n": int(m.sum()),
            "rho": float(np.mean(P.rho[:nf][m])), "shallow": bool(shallow)}
     if method == "mechanical":
         mp = mechanical_pressure(solver, m)
-        out.update(p=mp["p"], p_virial=mp.get("p_PairwiseForce", 0.0), p_sph=mp.get("p_PressureGradient", 0.0),
+        out.update(p=mp["p"], p_virial=sum(mp.get(f"p_{name}", 0.0) for name in names),
+                   p_sph=mp.get("p_PressureGradient", 0.0),
                    p_av=mp.get("p_ArtificialViscosity", 0.0), p_thermostat=mp.get("p_DPDThermostat", 0.0))
     return out
 
@@ -243,7 +248,7 @@ class Droplet(Scene):
     def forces(self):
         p = self.effective
         forces = [PressureGradient(), ArtificialViscosity(p.av_alpha),
-                  PairwiseForce(p.alpha1, 0.0, **wm.pair_arguments(p, self.h), h=self.h)]
+                  wm.pair_force(p, self.h, p.alpha1)]
         if p.damping > 0 and p.damp_end > p.damp_start:
             forces.append(RelaxationDamping(p.damping, p.damp_end, t_start=p.damp_start))
         forces += wm.core_forces(p) + wm.thermostat_forces(p)

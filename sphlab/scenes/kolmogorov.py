@@ -24,7 +24,6 @@ from ..errors import ParameterError
 from ..forces import ArtificialViscosity, LaminarViscosity, PressureGradient
 from ..forces.viscosity import av_shear_viscosity
 from ..forces.kolmogorov import KolmogorovForcing
-from ..forces.pairwise import PairwiseForce
 from ..kernels import make_kernel
 from ..measure.stats import block_sem
 from ..observers import SampleRecorder
@@ -182,7 +181,7 @@ class Kolmogorov(Scene):
         and thermostat."""
         p = self.p
         out = [PressureGradient(), ArtificialViscosity(p.av_alpha),
-               PairwiseForce(p.alpha1, 0.0, **wm.pair_arguments(p, self.h), h=self.h),
+               wm.pair_force(p, self.h, p.alpha1),
                KolmogorovForcing(p.stress * self.k / p.rho0, self.side)]
         if p.eta > 0:
             out.append(LaminarViscosity(p.eta))

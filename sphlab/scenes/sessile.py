@@ -19,7 +19,6 @@ from ..errors import ParameterError
 from ..forces import ArtificialViscosity, Gravity, PressureGradient
 from ..forces.damping import RelaxationDamping
 from ..forces.interfacial_viscosity import InterfacialViscosity
-from ..forces.pairwise import PairwiseForce
 from ..forces.planar_wall import PlanarWall
 from ..forces.wall_repulsion import WallRepulsion
 from ..kernels import make_kernel
@@ -304,7 +303,7 @@ class Sessile(Scene):
         p = self.p
         s = p.wall_spacing * p.L0
         smooth = p.wall_model == "smooth"
-        pair = PairwiseForce(p.alpha1, 0.0 if smooth else p.alpha2, **wm.pair_arguments(p, self.h), h=self.h)
+        pair = wm.pair_force(p, self.h, p.alpha1, 0.0 if smooth else p.alpha2)
         K, h_mk, beta = p.mk_factor * p.c0 ** 2, p.mk_range * p.L0, p.L0 / s
         out = [PressureGradient(solids=p.wall_pressure), ArtificialViscosity(p.av_alpha), Gravity([0.0, -p.g]), pair]
         if smooth:

@@ -18,6 +18,11 @@ K2 = 0.5
 C0 = 12.5
 #: initial disorder: uniform displacement up to ±JITTER·L0 (a perfect lattice freezes into a crystal)
 JITTER = 0.3
+#: the quartic profile (``wetting_model=quartic``): range H = QUARTIC_RANGE·h, zero force at QUARTIC_ZERO·H,
+#: strength D for γ(5.42e-4 J) = 0.29 N/m at c0 = 12.5 m/s (F(0) = α D/H = 0.0015 N/m at L0 = 25 µm)
+QUARTIC_RANGE = 3.0
+QUARTIC_ZERO = 0.275
+QUARTIC_D = 6.227e-4
 #: Monaghan–Kajtar wall repulsion: K = KMK·c0², range h_mk = HMK·L0
 KMK = 0.01
 HMK = 0.5
@@ -44,12 +49,19 @@ MODELS = {
     # c0_rule=cohesion it meets every criterion of the wetting calibration (§4g); ≈ 2.5× the run time, thermal noise
     "thermal": {"c0": 20.0, "pair_D": 0.0026, "wall_spacing": 0.51, "wall_model": "smooth", "thermal_speed": 0.5,
                 "bulk_depth": 8.0},
+    # Whebell et al.'s quartic pair-force profile over the kernel's support (H = 3h, zero at 0.275 H) with a short
+    # repulsive core (0.05 N/m inside 0.7 L0) at the standard c0: the rheometer's box flows at 5 Pa with the
+    # artificial viscosity's η, γ(5.42e-4 J) = 0.289 N/m, the same within 1.1 % over drops of R = 20-53 L0 and
+    # linear in α1 (docs/model.md §6g); not the paper's profile
+    "quartic": {"pair_profile": "quartic", "pair_D": QUARTIC_D, "pair_core": 0.05, "pair_core_range": 0.7},
 }
 
 MODEL_PARAM = Param("wetting_model", "standard", "", "named wetting-model parameter set: standard (the calibrated "
                     "tables, the capillary tube), fluid (experimental, paper-size sessile drops; thin layers "
-                    "spread; docs/model.md §6c) or thermal (fluid at a temperature, DPD thermostat: the paper-size "
-                    "drop is not pinned, its own shipped tables; docs/model.md §6e, §4g); explicit values win",
+                    "spread; docs/model.md §6c), thermal (fluid at a temperature, DPD thermostat: the paper-size "
+                    "drop is not pinned, its own shipped tables; docs/model.md §6e, §4g) or quartic (a quartic "
+                    "pair-force profile over the kernel's support: a liquid that flows; docs/model.md §6g); "
+                    "explicit values win",
                     kind="str", choices=tuple(MODELS))
 
 
@@ -63,18 +75,43 @@ def defaults(L0: float, h: float, c0: float) -> dict:
             "wall": {"K": KMK * c0 ** 2, "h_mk": HMK * L0, "beta": 1.0 / WALL_SPACING}}
 
 
-#: the pair-potential parameters every wetting scene exposes (one table, read by droplet, sessile, capillary)
-PAIR_PARAMS = (
-    Param("pair_D", D, "", "attractive coefficient D of Eq. 13", lo=0.0),
-    Param("pair_C_over_D", C_OVER_D, "", "C/D of Eq. 13", lo=0.0),
-    Param("pair_k1", K1, "", "h1 / h (<= 0.5)", lo=0.0, lo_open=True, hi=0.5),
-    Param("pair_k2", K2, "", "h2 / h (<= 0.5)", lo=0.0, lo_open=True, hi=0.5),
+#: the pair-potential parameters every wetting scene exposes (one table, read by droplet, sessile, capillary); the
+#: spline profile's own ones first (the 3D sessile scene has only those)
+SPLINE_PARAMS = (
+    Param("pair_D", D, "", "attractive coefficient D of Eq. 13 (quartic profile: its strength, F(0) = alpha D/H)",
+          lo=0.0),
+    Param("pair_C_over_D", C_OVER_D, "", "C/D of Eq. 13 (spline profile)", lo=0.0),
+    Param("pair_k1", K1, "", "h1 / h (<= 0.5; spline profile)", lo=0.0, lo_open=True, hi=0.5),
+    Param("pair_k2", K2, "", "h2 / h (<= 0.5; spline profile)", lo=0.0, lo_open=True, hi=0.5),
 )
+PAIR_PARAMS = (
+    Param("pair_profile", "spline", "", "pair-force profile: spline (Eq. 13's two cubic splines, the paper's) or "
+          "quartic (Whebell et al. 2025, QuarticPairForce; docs/model.md §6g)", kind="str",
+          choices=("spline", "quartic")),
+    *SPLINE_PARAMS,
+    Param("pair_range", QUARTIC_RANGE, "h", "range H of the quartic profile", lo=0.0, lo_open=True, hi=3.0),
+    Param("pair_zero", QUARTIC_ZERO, "", "zero-force distance of the quartic profile / its range", lo=0.0,
+          lo_open=True, hi=1.0, hi_open=True),
+)
+
+#: the parameters of each profile that the other one does not read
+PROFILE_PARAMS = {"spline": ("pair_C_over_D", "pair_k1", "pair_k2"), "quartic": ("pair_range", "pair_zero")}
 
 
 def pair_arguments(p, h: float) -> dict:
     """PairwiseForce's C, D, h1, h2 (m) from a scene's resolved ``pair_*`` parameters and h (m)."""
     return {"C": p.pair_C_over_D * p.pair_D, "D": p.pair_D, "h1": p.pair_k1 * h, "h2": p.pair_k2 * h}
+
+
+def pair_force(p, h: float, alpha1: float, alpha2: float = 0.0):
+    """The liquid's pair force (Eqs. 13–14) of a scene's resolved ``pair_*`` parameters: a
+    :class:`~sphlab.forces.pairwise.PairwiseForce` (spline profile) or a
+    :class:`~sphlab.forces.pairwise.QuarticPairForce`, with strengths α1, α2 (J) and smoothing length h (m)."""
+    from ..forces.pairwise import PairwiseForce, QuarticPairForce
+    if p.pair_profile == "quartic":
+        H = p.pair_range * h
+        return QuarticPairForce(alpha1, alpha2, p.pair_D, H, p.pair_zero * H)
+    return PairwiseForce(alpha1, alpha2, **pair_arguments(p, h), h=h)
 
 
 #: a repulsive core between liquid particles (not in the paper; docs/model.md §6f), one table for the 2D scenes
@@ -112,9 +149,10 @@ def thermostat_forces(p) -> list:
 
 
 def idle_params(p) -> list[str]:
-    """The names of the optional components' settings that act on nothing at ``p`` (the thermostat's rate and
-    range while it is off, the core's strength and range while it is off): a cache key leaves them out."""
-    out = []
+    """The names of the optional components' settings that act on nothing at ``p`` (the other pair profile's
+    parameters, the thermostat's rate and range while it is off, the core's strength and range while it is off):
+    a cache key leaves them out."""
+    out = [name for prof, names in PROFILE_PARAMS.items() if prof != p.pair_profile for name in names]
     if p.thermal_speed <= 0:
         out += [prm.name for prm in THERMOSTAT_PARAMS if prm.name != "thermal_speed"]
     if p.pair_core <= 0:
