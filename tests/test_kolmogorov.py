@@ -65,6 +65,17 @@ def test_wetting_model_liquid_has_a_yield_stress():
     assert res["shear_rate"][1] > 0.5 * 300.0 / res["eta_expected"]
 
 
+def test_quartic_model_liquid_flows_at_5_pa_with_the_viscosity_of_its_viscous_terms():
+    """wetting_model=quartic (docs/model.md §6g): no yield stress at the rheometer's resolution, Newtonian η.
+
+    Measured on the default 40 L0 box, seed 1; here another box (32 L0), another seed and two stresses.
+    """
+    res = flow_curve([5.0, 20.0], wetting_model="quartic", n=32, seed=2, t_end=2.5e-3, measure_start=1.0e-3)
+    assert res["flowing"] == [True, True] and res["yield_stress"] == [0.0, 5.0]      # τ_y below 5 Pa
+    for eta in res["eta_apparent"]:
+        assert eta == pytest.approx(res["eta_expected"], rel=0.1)           # measured 0.054, 0.057 (AV 0.0586)
+
+
 def test_solid_box_reports_its_strain_and_shear_modulus():
     """Below the yield stress the strain amplitude k∫U dt settles; G = τ0/strain is the box's shear modulus."""
     sc = Kolmogorov(stress=30.0, **SMALL)

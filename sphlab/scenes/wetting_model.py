@@ -51,8 +51,8 @@ MODELS = {
                 "bulk_depth": 8.0},
     # Whebell et al.'s quartic pair-force profile over the kernel's support (H = 3h, zero at 0.275 H) with a short
     # repulsive core (0.05 N/m inside 0.7 L0) at the standard c0: the rheometer's box flows at 5 Pa with the
-    # artificial viscosity's η, γ(5.42e-4 J) = 0.289 N/m, the same within 1.1 % over drops of R = 20-53 L0 and
-    # linear in α1 (docs/model.md §6g); not the paper's profile
+    # artificial viscosity's η, γ(5.42e-4 J) = 0.289 N/m, linear in α1 (docs/model.md §6g); not the paper's
+    # profile, and no wall calibrated for it yet (the sessile and capillary scenes' walls are the standard model's)
     "quartic": {"pair_profile": "quartic", "pair_D": QUARTIC_D, "pair_core": 0.05, "pair_core_range": 0.7},
 }
 
