@@ -62,7 +62,7 @@ from sphlab.studies.calibrate import DROPLET_PRESET
 from sphlab.errors import ParameterError
 from sphlab.forces.base import PairForce
 from sphlab.forces.kolmogorov import KolmogorovForcing
-from sphlab.forces.pairwise import PairwiseForce
+from sphlab.forces.pairwise import PairwiseForce, quartic_profile
 from sphlab.measure.surface import LIQUID_PAIR_GAP
 from sphlab.integrators import LeapfrogKDK
 from sphlab.kernels import make_kernel
@@ -113,7 +113,8 @@ def parse_cosine(spec: str) -> tuple[float, float, float, float]:
 
 
 class PolynomialForce(PairForce):
-    """Whebell et al. (2025)'s quartic pair-force profile, between liquid particles (2D: per unit depth).
+    """Whebell et al. (2025)'s quartic pair-force profile with an optional core, between liquid particles (2D: per unit
+    depth); the package's :class:`~sphlab.forces.pairwise.QuarticPairForce` is the same profile in α units.
 
     ``F_ij = [s P(r/H) + s_core max(0, 1 − r/r_core)²] x_ij/r`` for r < H (positive: repulsive), with
     ``P(q) = (1 − q)² (1 + 2q − (1 + 2q0) q²/q0²)``: the quartic with P(0) = 1, P'(0) = P(1) = P'(1) = 0 and its one
@@ -135,16 +136,12 @@ class PolynomialForce(PairForce):
     def cutoff(self, kernel) -> float:
         return max(self.H, self.r_core)
 
-    @staticmethod
-    def profile(q, k):
-        """P(q) (dimensionless) of the q² coefficient ``k`` = (1 + 2q0)/q0²; 0 for q ≥ 1."""
-        return np.maximum(0.0, 1.0 - q) ** 2 * (1.0 + 2.0 * q - k * q * q)
+    profile = staticmethod(quartic_profile)
 
     @staticmethod
     def pair(m_i, r, s, H, k, s_core, r_core):
-        q = r / H
         core = s_core * np.maximum(0.0, 1.0 - r / r_core) ** 2
-        return (s * np.maximum(0.0, 1.0 - q) ** 2 * (1.0 + 2.0 * q - k * q * q) + core) / (r * m_i)
+        return (s * quartic_profile(r / H, k) + core) / (r * m_i)
 
     def gamma_continuum(self, L0: float) -> float:
         """γ (N/m) of a flat surface of the uniform 2D liquid (number density 1/L0², g = 1): −(n²/3) ∫ r³ F dr."""
