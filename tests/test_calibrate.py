@@ -269,3 +269,15 @@ def test_ship_table_replaces_the_entry_of_its_resolution(tmp_path):
     tabs = json.loads(st.read_text())["tables"]
     assert [cal._key_of(t) for t in tabs] == [("standard", "fixed"), ("standard", "cohesion")]
     assert tabs[0] == fixed
+
+
+@pytest.mark.slow
+def test_quartic_model_gamma_is_linear_in_alpha1_at_one_sound_speed():
+    """wetting_model=quartic (docs/model.md §6g): γ(α1) over the paper's seven α1 at the one c0 = 12.5 m/s is a line
+    (R² ≥ 0.99), on another start than the measured one (seed 1: R² 0.9991, γ = 430.7 α1 + 0.054 N/m; seed 2:
+    R² 0.9995, γ = 413.5 α1 + 0.057 N/m); ≈ 1 min."""
+    res = cal.calibrate_surface_tension([2e-5, 1e-4, 2e-4, 3e-4, 4e-4, 5.42e-4, 5.5e-4], plot=False,
+                                        wetting_model="quartic", seed=2)
+    print(res["gamma"], res["fit"])
+    assert res["fit"]["r2"] >= 0.99
+    assert res["fit"]["k"] > 0
