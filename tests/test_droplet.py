@@ -6,6 +6,7 @@ kernel): a 30 x 30 square for the shape, circle starts of radius 29–45 L0
 the short damped protocol of :data:`sphlab.studies.calibrate.DROPLET_PRESET`.
 """
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -42,16 +43,26 @@ def test_sphlab_run_droplet_prints_gamma_within_five_percent_of_the_paper(capsys
     assert "NOT SETTLED" not in out and "WARNING" not in out
 
 
-@pytest.mark.filterwarnings("ignore:droplet. not a liquid inside")     # its ring test: docs/model.md §6g
-def test_quartic_model_drop_has_the_papers_gamma_and_no_pairs():
-    """wetting_model=quartic (docs/model.md §6g) on the default drop with another start (seed 2; measured on seed 1:
-    0.2891 N/m; seed 2: 0.2809 N/m, 2 of 2 816 particles paired): γ(5.42e-4 J) = 0.28 N/m ± 5 %, pairs within the
-    liquid check's tolerance, round. (Its 1 L0 rings spread by 25–31 % about their mean, at the check's 30 %
-    tolerance: seed 1 passes, seed 2 does not.)"""
+@pytest.fixture(scope="module")
+def quartic_drop():
+    """The default drop under wetting_model=quartic (docs/model.md §6g), another start than the measured one."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")          # its liquid check fails: the xfail below
+        return _drop(wetting_model="quartic", seed=2)
+
+
+def test_quartic_model_drop_has_the_papers_gamma(quartic_drop):
+    """γ(5.42e-4 J) = 0.28 N/m ± 5 % (seed 1: 0.2891, seed 2: 0.2809 N/m), round, pairs within tolerance."""
     from sphlab.measure.surface import LIQUID_PAIR_TOL
-    m = _drop(wetting_model="quartic", seed=2)
+    m = quartic_drop
     assert m["gamma"] == pytest.approx(0.28, rel=0.05)
     assert m["paired_share"] <= LIQUID_PAIR_TOL and m["circularity"] > 0.999
+
+
+@pytest.mark.xfail(strict=True, reason="measured (docs/model.md §6g): the quartic drop's surface layer comes off the "
+                   "liquid below it, a dense shell over an empty ring 1.5-2.5 L0 below the edge")
+def test_quartic_model_drop_is_a_liquid(quartic_drop):
+    assert quartic_drop["surface_ring_min"] >= 0.25 and quartic_drop["liquid"]
 
 
 def test_square_relaxes_to_a_circle():

@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 
 from sphlab.errors import ParameterError
-from sphlab.measure.surface import LIQUID_RING_TOL, drop_shape, liquid_check, radial_density_profile
+from sphlab.measure.surface import (LIQUID_GAP_TOL, LIQUID_RING_TOL, drop_shape, liquid_check,
+                                   radial_density_profile)
 from sphlab.particles import jitter, lattice
 
 L0 = 2.5e-5
@@ -49,6 +50,21 @@ def test_lattice_drop_is_liquid(jit):
     assert 0.8 < c["density_ring_min"] <= 1.0 <= c["density_ring_max"] < 1.2
     assert c["density_ring_dev"] <= LIQUID_RING_TOL
     assert c["paired_share"] == 0.0
+
+
+def test_a_surface_layer_come_off_the_drop_fails_though_the_inside_is_even():
+    """A dense shell of surface particles 2.5 L0 outside an even disc (what a soft long-range pair force makes of the
+    surface, docs/model.md §6g): the rings inside are even, the gap between them and the shell is not a liquid's."""
+    inner = lattice_drop(24.0, jitter_L0=0.2)
+    R = 26.5 * L0
+    a = np.linspace(0, 2 * np.pi, int(2 * np.pi * 26.5 / 0.5), endpoint=False)      # a shell of particles 0.5 L0 apart
+    x = np.vstack([inner, np.c_[R * np.cos(a), R * np.sin(a)]])
+    _, c = check(x)
+    assert c["liquid"] is False and c["surface_gap"] is True
+    assert c["surface_ring_min"] < LIQUID_GAP_TOL and c["paired_share"] == 0.0
+    assert "gap under the surface" in c["message"]
+    _, plain = check(lattice_drop(26.5, jitter_L0=0.2))
+    assert plain["surface_gap"] is False and plain["surface_ring_min"] > 0.5
 
 
 def test_shelled_drop_fails_though_it_is_round():

@@ -360,9 +360,9 @@ class QuarticPairForce(PairwiseForce):
     """The pair force of Eq. 14 with Whebell et al. (2025)'s quartic profile in place of Eq. 13's splines.
 
     ``F_ij = α_ij (D/H) P(r/H) x_ij/r`` (:class:`QuarticPotential`; α1 over liquid–liquid pairs, α2 over
-    liquid–solid ones, as :class:`PairwiseForce`). Its range H is not bound to ≤ h: the profile with the
-    kernel's support as its range (H = 3h) gives a liquid that flows (``docs/model.md`` §6g). Not the paper's
-    profile.
+    liquid–solid ones, as :class:`PairwiseForce`). Its range H is not bound to ≤ h: with the kernel's support as
+    its range (H = 3h) the bulk flows where Eq. 13's liquid is a solid, but a drop's outermost layer comes off the
+    liquid below it (``docs/model.md`` §6g). Not the paper's profile.
 
     Parameters
     ----------

@@ -274,6 +274,11 @@ LIQUID_PAIR_GAP = 0.35
 #: and in a lattice jittered by ±0.3 spacing (the scenes' start: no two closer than 0.4); about a quarter in a drop
 #: of the soft cosine pair force at h_tm = 3h without a repulsive core (tutorial 06); most of a drop condensed into shells
 LIQUID_PAIR_TOL = 0.01
+#: a ring of the outer zone (between the rings' end and one spacing inside the edge) holding less than this share of
+#: the inner rings' mean density is a gap: the surface layer has come off the liquid below it. Measured (the emptiest
+#: outer ring of each model's default droplet): standard 1.41, thermal 0.68, fluid 0.69 of the mean; the quartic
+#: profile over 9 L0 (wetting_model=quartic) 0.00, an empty ring below a dense surface shell
+LIQUID_GAP_TOL = 0.25
 
 
 def liquid_check(x, mass, center, radius: float, spacing: float, rho0: float, depth: float = 3.0,
@@ -304,8 +309,10 @@ def liquid_check(x, mass, center, radius: float, spacing: float, rho0: float, de
     Returns
     -------
     dict
-        ``liquid`` (bool: no ring empty, every ring within ``tol`` of the mean and at most ``pair_tol`` of
-        the particles paired), ``paired_share``, ``density_ring_min`` and
+        ``liquid`` (bool: no ring empty, every ring within ``tol`` of the mean, no ring of the outer zone
+        below ``LIQUID_GAP_TOL`` of it, and at most ``pair_tol`` of the particles paired), ``paired_share``,
+        ``surface_gap`` (bool) and ``surface_ring_min`` (the emptiest outer ring's density / the mean: the
+        outer zone reaches from the rings' end to one spacing inside the edge), ``density_ring_min`` and
         ``density_ring_max`` (the extreme rings' density / ``rho0``), ``density_ring_dev`` (largest
         ``|ρ_ring/ρ_mean − 1|``), ``rings``, ``empty_rings`` (counts), ``tol``, ``profile``
         (:func:`radial_density_profile`'s dict) and ``message`` (one line, empty for a liquid).
@@ -319,7 +326,8 @@ def liquid_check(x, mass, center, radius: float, spacing: float, rho0: float, de
     r_max = float(radius) - depth * L0
     if r_max <= 4.0 * L0:
         nan = float("nan")
-        return {"liquid": None, "paired_share": nan, "density_ring_min": nan, "density_ring_max": nan,
+        return {"liquid": None, "paired_share": nan, "surface_gap": None, "surface_ring_min": nan,
+                "density_ring_min": nan, "density_ring_max": nan,
                 "density_ring_dev": nan, "rings": 0, "empty_rings": 0, "tol": tol, "profile": None,
                 "message": f"drop of radius {radius / L0:.1f} L0 too small for a radial density profile"}
     prof = radial_density_profile(x, mass, center, L0, r_max)
@@ -331,8 +339,18 @@ def liquid_check(x, mass, center, radius: float, spacing: float, rho0: float, de
     nearest = cKDTree(xa).query(xa, 2)[0][:, 1] / L0
     paired = float(np.mean(nearest < LIQUID_PAIR_GAP))
     rings_ok = empty == 0 and dev <= tol
-    liquid = rings_ok and paired <= pair_tol
+    # the outer zone: rings from where the even ones end to one spacing inside the edge
+    outer = radial_density_profile(x, mass, center, L0, max(float(radius) - L0, r_max + L0))
+    zone = outer["edges"][:-1] >= prof["edges"][-1] - 1e-9 * L0
+    gap_min = float(np.min(outer["rho"][zone]) / mean) if zone.any() and mean > 0 else float("nan")
+    gap = bool(gap_min < LIQUID_GAP_TOL)
+    liquid = rings_ok and paired <= pair_tol and not gap
     why = []
+    if gap:
+        k = int(np.flatnonzero(zone)[np.argmin(outer["rho"][zone])])
+        why.append(f"a gap under the surface: the ring {(float(radius) - outer['edges'][k + 1]) / L0:.1f}-"
+                   f"{(float(radius) - outer['edges'][k]) / L0:.1f} L0 below the edge holds {gap_min:.0%} of the "
+                   "mean density (the surface layer has come off the liquid below it)")
     if not rings_ok:
         why.append(f"{empty} of {rho.size} rings of 1 L0 empty, ring densities {rho.min() / rho0:.2f}-"
                    f"{rho.max() / rho0:.2f} rho0 (largest deviation {dev:.0%} of the mean, tolerance {tol:.0%})")
@@ -342,6 +360,7 @@ def liquid_check(x, mass, center, radius: float, spacing: float, rho0: float, de
     msg = "" if liquid else (f"not a liquid inside: {'; '.join(why)}; the particles have condensed into shells, "
                              "pairs or clusters: check the pair force's range (against the kernel's) and its "
                              "repulsive core")
-    return {"liquid": bool(liquid), "paired_share": paired, "density_ring_min": float(rho.min() / rho0),
+    return {"liquid": bool(liquid), "paired_share": paired, "surface_gap": gap, "surface_ring_min": gap_min,
+            "density_ring_min": float(rho.min() / rho0),
             "density_ring_max": float(rho.max() / rho0), "density_ring_dev": dev, "rings": int(rho.size),
             "empty_rings": empty, "tol": tol, "profile": prof, "message": msg}

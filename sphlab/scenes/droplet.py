@@ -26,8 +26,8 @@ from ..forces.damping import RelaxationDamping
 from ..forces.pairwise import PairwiseForce, RepulsiveCore
 from ..kernels import make_kernel
 from ..measure.stats import block_sem
-from ..measure.surface import (LIQUID_PAIR_GAP, LIQUID_PAIR_TOL, LIQUID_RING_TOL, boundary_ring,  # noqa: F401
-                               drop_shape, liquid_check)  # drop_shape is read from here too
+from ..measure.surface import (LIQUID_GAP_TOL, LIQUID_PAIR_GAP, LIQUID_PAIR_TOL, LIQUID_RING_TOL,  # noqa: F401
+                               boundary_ring, drop_shape, liquid_check)  # drop_shape is read from here too
 from ..measure.virial import evaluation_velocity, kinetic_pressure, mechanical_pressure
 from ..observers import SampleRecorder
 from ..particles import Particles, jitter, lattice
@@ -196,10 +196,11 @@ class Droplet(Scene):
         Quantity("spread_L0", "boundary radius max - min", "L0"),
         Quantity("ring_rms_L0", "boundary radius rms", "L0"),
         Quantity("max_speed", "largest particle speed at t_end", "m/s"),
-        Quantity("liquid", "liquid check: even rings, no paired particles"),
+        Quantity("liquid", "liquid check: even rings, no gap under the surface, no paired particles"),
         Quantity("density_ring_dev", f"  largest ring density deviation from the mean (limit {LIQUID_RING_TOL:g})"),
         Quantity("density_ring_min", "  lowest ring density / rho0"),
         Quantity("density_ring_max", "  highest ring density / rho0"),
+        Quantity("surface_ring_min", f"  emptiest ring under the surface / the mean (limit {LIQUID_GAP_TOL:g})"),
         Quantity("paired_share", f"  share of particles closer than {LIQUID_PAIR_GAP:g} L0 to another (limit {LIQUID_PAIR_TOL:g})"),
         Quantity("c0_effective", "sound speed under c0_rule", "m/s"),
         Quantity("time_scale", "time scale factor under c0_rule"),
@@ -332,7 +333,7 @@ class Droplet(Scene):
         liq = liquid_check(x, solver.particles.m[:solver.n_fluid], shape["center"], shape["radius"], p.L0, p.rho0)
         if liq["liquid"] is not None:      # a drop too small for one ring gets no verdict, and no such keys
             out.update({k: liq[k] for k in ("liquid", "paired_share", "density_ring_min",
-                                                  "density_ring_max", "density_ring_dev")})
+                                                  "density_ring_max", "density_ring_dev", "surface_ring_min")})
         if liq["liquid"] is False:
             warnings.warn(f"droplet: {liq['message']}", stacklevel=2)
         return out

@@ -51,8 +51,8 @@ MODELS = {
                 "bulk_depth": 8.0},
     # Whebell et al.'s quartic pair-force profile over the kernel's support (H = 3h, zero at 0.275 H) with a short
     # repulsive core (0.05 N/m inside 0.7 L0) at the standard c0: the rheometer's box flows at 5 Pa with the
-    # artificial viscosity's η, γ(5.42e-4 J) = 0.289 N/m, linear in α1 (docs/model.md §6g); not the paper's
-    # profile, and no wall calibrated for it yet (the sessile and capillary scenes' walls are the standard model's)
+    # artificial viscosity's η and γ(5.42e-4 J) = 0.289 N/m is linear in α1, but a drop's surface layer comes off
+    # the liquid below it (docs/model.md §6g); not the paper's profile, and no wall calibrated for it
     "quartic": {"pair_profile": "quartic", "pair_D": QUARTIC_D, "pair_core": 0.05, "pair_core_range": 0.7},
 }
 
@@ -60,7 +60,8 @@ MODEL_PARAM = Param("wetting_model", "standard", "", "named wetting-model parame
                     "tables, the capillary tube), fluid (experimental, paper-size sessile drops; thin layers "
                     "spread; docs/model.md §6c), thermal (fluid at a temperature, DPD thermostat: the paper-size "
                     "drop is not pinned, its own shipped tables; docs/model.md §6e, §4g) or quartic (a quartic "
-                    "pair-force profile over the kernel's support: a liquid that flows; docs/model.md §6g); "
+                    "pair-force profile over the kernel's support: its bulk flows, its surface layer comes off; "
+                    "docs/model.md §6g); "
                     "explicit values win",
                     kind="str", choices=tuple(MODELS))
 
