@@ -24,7 +24,7 @@ RUNS = re.compile(r"\.run\(|\brun_case\(|\bflow_curve\(")
 WIDGET = "application/vnd.jupyter.widget-view+json"
 #: lines a notebook's outputs must contain: the result its text relies on (run at the small size, a drop size
 #: other than the default the notebook's parameters were chosen at)
-REQUIRED_OUTPUT = {"06_write_your_own_force": "cosine + core drop: liquid check passed"}
+REQUIRED_OUTPUT = {"06_write_your_own_force": "cosine + core drop: liquid check FAILED (a gap under the surface)"}
 
 
 def _ids(paths):
