@@ -9,7 +9,8 @@ ms/step per (tree, backend, threads) and the ratio to the first tree, plus
 the CPU time per step and the peak resident memory of each subprocess (MB).
 ``--case capillary`` times the paper-resolution capillary tube instead (preset
 ``paper``, its lattice start without relaxation, substrate moving: every force
-of the scene, fluid–solid pairs included).
+of the scene, fluid–solid pairs included); ``--case thermal-drop`` the default
+drop of the ``thermal`` wetting model (its DPD thermostat included).
 
     git worktree add /tmp/before HEAD~1
     python benchmarks/engine_compare.py --trees .,/tmp/before --n-side 60 --rounds 5
@@ -31,10 +32,13 @@ case, n_side, backend, threads, steps = sys.argv[6], int(sys.argv[2]), sys.argv[
 if case == "block":
     from sphlab.tools.bench import block_solver
     s = block_solver(n_side, backend=backend)
-else:   # the paper-resolution tube from its lattice start (no relaxation, no cache): the moving-substrate step
+else:
     from sphlab import Solver
     from sphlab.scenes import get_scene
-    s = get_scene("capillary")(preset="paper", start="relaxed", relax_time=0.0, cache="none").build()
+    if case == "thermal-drop":   # the default drop of the thermal wetting model: pair force + DPD thermostat
+        s = get_scene("droplet")(wetting_model="thermal").build()
+    else:   # the paper-resolution tube from its lattice start (no relaxation, no cache): the moving-substrate step
+        s = get_scene("capillary")(preset="paper", start="relaxed", relax_time=0.0, cache="none").build()
     s = Solver(s.particles, s.kernel, s.forces, s.eos, boundaries=s.boundaries, density=s.density,
                timestep=s.timestep, checks=None, backend=backend)
 if backend == "numba":
@@ -73,9 +77,10 @@ def main(argv=None) -> int:
     ap.add_argument("--rounds", type=int, default=5, help="interleaved rounds (default 5)")
     ap.add_argument("--steps", type=int, default=30, help="timed steps per measurement (default 30)")
     ap.add_argument("--configs", default="numba:1,numba:2,numpy:1", help="backend:threads list")
-    ap.add_argument("--case", choices=("block", "capillary"), default="block",
+    ap.add_argument("--case", choices=("block", "capillary", "thermal-drop"), default="block",
                     help="the block (default) or the paper-resolution capillary tube (preset paper, 5 891 particles, "
-                         "moving substrate, from its lattice start)")
+                         "moving substrate, from its lattice start) or the default drop of the thermal "
+                         "wetting model (pair force + DPD thermostat)")
     ap.add_argument("--json", action="store_true", help="print the table as one JSON line")
     args = ap.parse_args(argv)
     trees = [t for t in args.trees.split(",") if t]

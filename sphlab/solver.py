@@ -60,7 +60,8 @@ class Solver:
         Initial state; re-ordered fluids-first (a copy is kept internally).
     kernel : Kernel
     forces : iterable of Force
-        Terms of the momentum equation; inactive ones (zero coefficient) are dropped.
+        Terms of the momentum equation; inactive ones (zero coefficient) are dropped. Fixed at construction:
+        build another solver to add one.
     eos : EquationOfState
     boundaries : iterable of Boundary
     integrator : Integrator or str
@@ -123,7 +124,8 @@ class Solver:
                 raise ParameterTypeError(f"forces must be Force instances, got {type(f).__name__}")
         #: forces dropped at set-up because they are identically zero
         self.dropped_forces = [f for f in forces if not f.active]
-        self.forces = [f for f in forces if f.active]
+        #: the active forces, fixed here: the pair loops are built from them (a tuple: no append afterwards)
+        self.forces = tuple(f for f in forces if f.active)
 
         # periodicity from the boundaries
         per = [None] * self.particles.dim
@@ -219,6 +221,11 @@ class Solver:
         ctx.c = self.eos.sound_speed(P.rho)
         for b in self.boundaries:
             b.prepare(ctx)
+        for force in self.forces:
+            force.prepare(ctx)
+        for terms in self.force_terms.values():
+            for t in terms:
+                t.refresh()
         acc = np.zeros_like(P.x)
         sums: dict = {}
         fuse = self.density.evolves and drho is None       # continuity sums ride along the force loop

@@ -91,7 +91,7 @@ def test_zero_coefficient_forces_are_dropped_and_never_run():
     kept = [PressureGradient(), Gravity([0.0, -9.81])]
     s = Solver(drag_cloud([0.0, 0.0]), make_kernel("gaussian", 1.3 * L0, 2), zero + kept, TaitEOS(RHO0, 10.0))
     assert s.dropped_forces == zero
-    assert s.forces == kept
+    assert list(s.forces) == kept
     assert "dropped (zero)" in s.describe()
     s.run(n_steps=2)
 

@@ -22,6 +22,7 @@ from sphlab.forces import (ArtificialViscosity, Gravity, InterfacialViscosity, L
                            PressureGradient, QuarticPairForce, RepulsiveCore, WallRepulsion)
 from sphlab.exercises._solutions_force import CosineForceReference
 from sphlab.forces.base import PairForce
+from sphlab.forces.thermostat import DPDThermostat
 
 
 @pytest.fixture
@@ -125,7 +126,14 @@ CASES = {
     RepulsiveCore: lambda solids, dim: RepulsiveCore(s=0.05, r_core=1.3 * L0),
     QuarticPairForce: lambda solids, dim: QuarticPairForce(1e-4, 2e-4 if solids else 0.0, D=0.01, H=3.0 * L0,
                                                            r0=0.9 * L0),
+    DPDThermostat: lambda solids, dim: _warm(DPDThermostat(0.05, 5e3, 1.5 * L0, seed=4)),
 }
+
+
+def _warm(thermostat):
+    """A thermostat as after a step of 1e-5 s (its first evaluation has no random part): ξ is compared too."""
+    thermostat.t_last = -1e-5
+    return thermostat
 
 
 class NeighbourDrag(PairForce):
@@ -395,3 +403,20 @@ def test_numpy_engine_recomputes_v_ij_when_the_velocities_change():
     fresh.derivatives()
     assert rel(drho, fresh.density_rate()) < 1e-14
     assert rel(drho, before) > 1e-3
+
+
+@pytest.mark.parametrize("backend", ["numpy", "numba"])
+def test_a_parameter_changed_between_steps_takes_effect(backend):
+    """A pair function's parameters are read from the force at every evaluation, on both engines."""
+    if backend == "numba":
+        pytest.importorskip("numba")
+    P = scene(2, False)
+    k = make_kernel("cubic", 1.3 * L0, 2)
+    drag = NeighbourDrag(2.0)
+    s = Solver(P.copy(), k, [drag], TaitEOS(RHO0, 10.0), timestep=TimeStep(fixed=1e-6), checks=None,
+               backend=backend)
+    acc, _ = s.derivatives()
+    acc = acc.copy()
+    drag.k = 6.0
+    acc3, _ = s.derivatives()
+    assert np.abs(acc).max() > 0 and rel(acc3, 3.0 * acc) < 1e-12

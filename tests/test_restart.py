@@ -32,7 +32,7 @@ RHO0 = 1000.0
 
 
 def make_solver(integrator: str, density: str, walls: bool, fixed_dt: float | None = None,
-                backend: str = "numpy") -> Solver:
+                backend: str = "numpy", extra_forces=()) -> Solver:
     """A small, deterministic, moving configuration (jittered lattice, random velocities)."""
     rng = np.random.default_rng(7)
     kernel = make_kernel("wendland_c2", 1.3 * L0, 2)
@@ -50,7 +50,7 @@ def make_solver(integrator: str, density: str, walls: bool, fixed_dt: float | No
         g = np.array([0.0, 0.0])
     solid_flag = walls
     forces = [PressureGradient(solids=solid_flag), ArtificialViscosity(0.2, solids=solid_flag),
-              LaminarViscosity(1e-3, solids=solid_flag), Gravity(g)]
+              LaminarViscosity(1e-3, solids=solid_flag), Gravity(g), *extra_forces]
     dens = density + ("_solids" if walls else "")
     return Solver(Particles.concatenate(parts), kernel, forces, eos, boundaries=bnds, integrator=integrator,
                   density=dens, timestep=TimeStep(fixed=fixed_dt), skin=0.02 * L0,
@@ -111,9 +111,7 @@ def test_restart_with_a_thermostat_is_bit_identical(tmp_path, integrator):
     from sphlab.forces.thermostat import DPDThermostat
 
     def solver():
-        s = make_solver(integrator, "summation", False)
-        s.forces.append(DPDThermostat(0.05, 50.0, 1.5 * L0, seed=11))
-        return s
+        return make_solver(integrator, "summation", False, extra_forces=[DPDThermostat(0.05, 50.0, 1.5 * L0, seed=11)])
     n = 30
     straight = solver()
     straight.run(n_steps=n)

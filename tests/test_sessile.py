@@ -136,10 +136,10 @@ def test_thermal_model_meets_the_sessile_criteria_at_ci_size(thermal_runs):
         assert m["watch"].steps > 1000 and m["watch"].min_y > 0.0, name
 
 
-@pytest.mark.xfail(strict=False, reason="the thermostat's trajectory differs with the NumPy/SciPy/numba versions: "
-                   "in a fresh environment (NumPy 2.4, SciPy 1.17, numba 0.68) th(1e-4 J) = 145.98 deg, against "
-                   "the 149.8 deg of the table made with older versions; one run of a stochastic model is no "
-                   "reproduction to 1 deg (the table needs several seeds)")
+@pytest.mark.xfail(strict=False, reason="one run of a stochastic model is no reproduction to 1 deg (the table needs "
+                   "several seeds): with the thermostat's noise drawn per pair from a key per evaluation, "
+                   "th(1e-4 J) = 149.8 deg (table 149.8) but th(5.69e-4 J) = 62.6 deg (table 59.9, made with "
+                   "another generator and older NumPy/SciPy/numba)")
 def test_thermal_model_angles_reproduce_the_shipped_table(thermal_runs):
     """The same runs against the shipped thermal θs(α2) table (149.8° at 1e-4 J, 59.9° at 5.69e-4 J) and the
     measured 102.2° at 3.5e-4 J, 55.3° from the receding layer."""

@@ -37,10 +37,12 @@ def test_thermostat_is_inactive_at_zero_speed_and_checks_input():
 def test_thermostat_melts_the_pair_force_solid():
     """At 30 Pa the standard liquid is an elastic solid; at a thermal speed of 1 m/s it flows (docs/model.md §6d).
 
-    The hot box's mode is noisy: a 2.3 ms window resolves it (U − 2 standard errors above the threshold).
+    The hot box's mode is noisy: a 3.8 ms window resolves it (U − 2 standard errors above the threshold) at
+    the default seed and at seeds 2, 3, 4 (U = 0.028 ± 0.004 … 0.045 ± 0.003 m/s); a 2.3 ms window did not at
+    the default seed (0.027 ± 0.009).
     """
     from sphlab.studies.rheology import is_flowing
-    box = dict(stress=30.0, n=24, t_end=3.5e-3, measure_start=1.2e-3)
+    box = dict(stress=30.0, n=24, t_end=5e-3, measure_start=1.2e-3)
     cold = Kolmogorov(**box).run().measured
     hot = Kolmogorov(thermal_speed=1.0, **box).run().measured
     assert not is_flowing(cold) and is_flowing(hot)
@@ -88,3 +90,45 @@ def test_thermal_model_flows_at_5_pa_within_the_rheometers_resolution():
     m = Kolmogorov(wetting_model="thermal", stress=5.0, seed=3, t_end=12e-3, measure_start=2e-3).run().measured
     assert flow_state(m) == "flowing", (m["U"], m["U_err"], m["shear_rate"])
     assert 0.08 < m["eta_apparent"] < 0.25
+
+
+def test_pair_noise_is_standard_normal_symmetric_and_independent_across_keys():
+    """ξ_ij of the counter-based generator: mean 0 and variance 1 within four standard errors of 200 000 pairs,
+    a Kolmogorov–Smirnov distance under its 0.1 % critical value, the same for (i, j) and (j, i), uncorrelated
+    between neighbouring pairs and between two evaluations' keys."""
+    from scipy import stats
+
+    from sphlab.forces.thermostat import pair_normal
+    n = 200_000
+    a = np.arange(n, dtype=float)
+    b = np.roll(a, 7)
+    x = pair_normal(a, b, 12345.0)
+    assert abs(x.mean()) < 4 / np.sqrt(n)
+    assert abs(x.var() - 1.0) < 4 * np.sqrt(2.0 / n)
+    assert stats.kstest(x, "norm").statistic < 1.95 / np.sqrt(n)
+    assert np.array_equal(pair_normal(b, a, 12345.0), x)
+    assert abs(np.corrcoef(x[:-1], x[1:])[0, 1]) < 4 / np.sqrt(n)
+    assert abs(np.corrcoef(x, pair_normal(a, b, 12346.0))[0, 1]) < 4 / np.sqrt(n)
+
+
+def test_thermostat_draws_one_key_per_evaluation_and_none_at_the_first():
+    """No random part and no draw at the first evaluation (no Δt yet); an evaluation repeated at the same time
+    draws the same ξ; the scale is √(2κ) u/√Δt with Δt the time since the previous evaluation; the next
+    evaluation, the next key of the seed's generator."""
+    from types import SimpleNamespace
+    f = DPDThermostat(0.5, 1e5, 5e-5, seed=3)
+    f.prepare(SimpleNamespace(t=0.0))
+    assert f.noise == 0.0
+    assert f.rng.integers(0, 2 ** 53) == np.random.default_rng(3).integers(0, 2 ** 53)   # nothing drawn yet
+    f.rng = np.random.default_rng(3)
+    f.prepare(SimpleNamespace(t=2e-7))
+    key, noise = f.key, f.noise
+    assert noise == pytest.approx(np.sqrt(2e5) * 0.5 / np.sqrt(2e-7))
+    f.prepare(SimpleNamespace(t=2e-7))
+    assert (f.key, f.noise) == (key, noise)
+    f.prepare(SimpleNamespace(t=3e-7))
+    assert f.key != key and f.noise == pytest.approx(np.sqrt(2e5) * 0.5 / np.sqrt(1e-7))
+    g = np.random.default_rng(3)
+    assert [key, f.key] == [float(g.integers(0, 2 ** 53)) for _ in range(2)]
+    with pytest.raises(ParameterError, match="seed"):
+        DPDThermostat(0.5, 1e5, 5e-5, seed=-1)

@@ -22,7 +22,7 @@ PAIR_QUANTITIES = {
     "vx": "m^2/s", "vn": "m/s", "xn": "m", "h": "m",
 }
 #: per-particle quantities every scene has (besides scalar particle fields)
-PARTICLE_QUANTITIES = ("m", "rho", "p", "c")
+PARTICLE_QUANTITIES = ("m", "rho", "p", "c", "id")
 #: pair quantities symmetric in i <-> j (a scalar sum over fluid–fluid pairs may read only these)
 SYMMETRIC = ("r", "r2", "W", "dWdr", "F", "vx", "h")
 
@@ -70,6 +70,11 @@ class Term:
     ghost: bool = False
     reaction: bool = False
     derived: dict = field(default_factory=dict)
+
+    def refresh(self) -> None:
+        """Read the parameters' values from the owner again (at every evaluation: an edit between steps counts)."""
+        for a in self.params:
+            self.params[a] = float(_parameter(self.owner, a, self.group))
 
     @property
     def particle_args(self) -> list[tuple[str, str, str]]:
@@ -166,10 +171,12 @@ def _particle_term(owner, q: str, fn, group: str, fields) -> tuple:
 
 
 def particle_quantity(ctx, q: str):
-    """The per-particle array of quantity ``q`` (``m``, ``rho``, ``p``, ``c`` or a scalar particle field)."""
+    """The per-particle array of quantity ``q`` (``m``, ``rho``, ``p``, ``c``, ``id`` or a scalar particle field)."""
     P = ctx.particles
     if q == "c":
         return ctx.c
+    if q == "id":
+        return np.arange(P.n, dtype=float)
     if q in ("m", "rho", "p"):
         return getattr(P, q)
     return P.fields[q]

@@ -17,7 +17,7 @@ Its **argument names declare what it reads**:
 * ``<q>_i`` and ``<q>_j`` — a per-particle quantity of particle ``i`` (the
   fluid particle the acceleration is for) or of its neighbour ``j``:
   ``m`` (kg), ``rho`` (kg/m^d), ``p`` (Pa), ``c`` (local sound speed, m/s),
-  or any scalar field of :attr:`Particles.fields <sphlab.particles.Particles.fields>`;
+  ``id`` (the particle's index, as a float), or any scalar field of :attr:`Particles.fields <sphlab.particles.Particles.fields>`;
 * pair quantities — ``r`` (m), ``r2`` (m²), ``W`` (m^-d), ``dWdr``
   (m^-(d+1)), ``F`` (m^-(d+2), with ∇_i W_ij = F·x_ij), ``vx`` = v_ij·x_ij
   (m²/s), ``vn`` = v_ij·n_j and ``xn`` = x_ij·n_j (``n_j`` the unit
@@ -26,7 +26,8 @@ Its **argument names declare what it reads**:
   — a per-particle quantity of the force's own, computed once per particle
   and evaluation instead of once per pair (Eq. 9's P/ρ²);
 * any other name — a number, read from the force's attribute of that name
-  (its parameters: ``alpha``, ``eta_star``…).
+  (its parameters: ``alpha``, ``eta_star``…) at every evaluation, so a
+  parameter changed between steps takes effect.
 
 Here ``x_ij = x_i − x_j`` and ``v_ij = v_i − v_j``. It **returns** the
 acceleration of ``i`` due to ``j`` as coefficients of the directions named
@@ -114,6 +115,9 @@ class Force(ABC):
 
     def setup(self, particles, kernel, eos) -> None:
         """Called once by the solver before the run (validate against the scene)."""
+
+    def prepare(self, ctx) -> None:
+        """Called at the start of every evaluation, before any pair loop: per-evaluation state (a noise key)."""
 
     @abstractmethod
     def accelerate(self, ctx, acc: np.ndarray) -> None:
