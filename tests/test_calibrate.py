@@ -204,8 +204,28 @@ def test_cli_laplace_small_run(capsys, tmp_path):
     import numpy as np
     fit = laplace_slope(np.array(res["pressure"]), np.array(res["radius"]), 2)
     assert res["slope_gamma"] == pytest.approx(fit.gamma) and res["r2"] == pytest.approx(fit.r2)
+    assert res["slope_std_err"] == pytest.approx(fit.gamma_std_err)
+    assert res["intercept_share"] == pytest.approx(abs(fit.intercept) / res["pressure"][0])
     assert main(["calibrate", "laplace", "--sides", "1e-3", "2e-3"]) == 2
     assert "sides" in capsys.readouterr().err
+
+
+def test_laplace_criteria_of_an_exact_set_and_of_an_offset_one():
+    """ΔP = γ/R exactly: every drop's ΔP·R is γ, the slope is γ, no intercept. With a pressure offset b the single
+    drops spread by b R about b R̄, the slope stays γ, and |b| is read against the smallest drop's ΔP."""
+    import numpy as np
+    from sphlab.measure import laplace_slope
+    R = np.array([0.8e-3, 1.0e-3, 1.4e-3, 1.8e-3])
+    exact = cal.laplace_criteria(0.28 / R * R, laplace_slope(0.28 / R, R, 2), 0.28 / R[0])
+    assert exact["gamma_mean"] == pytest.approx(0.28) and exact["gamma_spread"] < 1e-12
+    assert abs(exact["slope_offset"]) < 1e-12 and exact["intercept_share"] < 1e-9
+    P = 0.28 / R - 10.0
+    off = cal.laplace_criteria(P * R, laplace_slope(P, R, 2), P[0])
+    mean = float(np.mean(0.28 - 10.0 * R))
+    assert off["gamma_mean"] == pytest.approx(mean)
+    assert off["slope_offset"] == pytest.approx(0.28 / mean - 1.0)
+    assert off["gamma_spread"] == pytest.approx(max(abs((0.28 - 10.0 * R) / mean - 1.0)))
+    assert off["intercept_share"] == pytest.approx(10.0 / P[0])
 
 
 @pytest.mark.parametrize("name", [cal.SURFACE_TENSION_TABLE, cal.CONTACT_ANGLE_TABLE])

@@ -146,6 +146,16 @@ def droplet_protocol(side: float) -> dict:
     return {**DROPLET_PRESET, "side": side, "damp_end": d, "measure_start": d + 5e-5, "t_end": d + 2.5e-4}
 
 
+def laplace_criteria(gammas, fit, dp_smallest: float) -> dict:
+    """How far a Young–Laplace set is from one γ: the single drops about their mean, the slope against the mean,
+    the intercept against the smallest drop's ΔP (Pa); see :func:`laplace_consistency` for the keys."""
+    g = np.asarray(gammas, dtype=float)
+    mean = float(g.mean())
+    return {"gamma_mean": mean, "gamma_spread": float(np.max(np.abs(g / mean - 1.0))),
+            "slope_offset": fit.gamma / mean - 1.0, "slope_offset_std_err": fit.gamma_std_err / mean,
+            "intercept_share": abs(fit.intercept) / float(dp_smallest)}
+
+
 def laplace_consistency(alpha1: float, sides=(1.325e-3, 1.6e-3, 1.9e-3), progress: bool = False,
                         out_dir: str | None = None, plot: bool = True, **scene_params) -> dict:
     """Young–Laplace over several drop sizes: ΔP against 1/R, its slope against the single-drop γ.
@@ -154,7 +164,10 @@ def laplace_consistency(alpha1: float, sides=(1.325e-3, 1.6e-3, 1.9e-3), progres
     must lie > 6.5 h below the surface: R ≳ 30 L0); ``alpha1`` in J; ``scene_params`` override the protocol;
     ``out_dir`` gets ``laplace.json`` and ``laplace.png``. Returns ``sides``, ``pressure``, ``pressure_std``,
     ``pressure_sem`` (Pa), ``radius`` (m), ``gamma`` (single drops, N/m), the
-    :class:`~sphlab.measure.LaplaceFit` fields ``slope_gamma`` (N/m), ``intercept`` (Pa), ``r2``, ``runs``,
+    :class:`~sphlab.measure.LaplaceFit` fields ``slope_gamma`` and ``slope_std_err`` (N/m, the standard error
+    from the fit's residuals), ``intercept`` (Pa), ``r2``; the consistency of the set: ``gamma_mean`` (N/m),
+    ``gamma_spread`` (the largest |γ/mean − 1| of a single drop), ``slope_offset`` (slope/mean − 1, with
+    ``slope_offset_std_err``), ``intercept_share`` (|intercept| over the smallest drop's ΔP); ``runs``,
     ``wall_seconds`` (s) and ``png`` when a figure was written.
     """
     from ..measure import laplace_slope
@@ -171,8 +184,10 @@ def laplace_consistency(alpha1: float, sides=(1.325e-3, 1.6e-3, 1.9e-3), progres
            "pressure_std": [r.get("pressure_std", float("nan")) for r in rows],
            "pressure_sem": [r.get("gamma_sem", float("nan")) / x for r, x in zip(rows, R)], "radius": R.tolist(),
            "gamma": [r["gamma"] for r in rows], "gamma_std": [r["gamma_std"] for r in rows],
-           "circularity": [r["circularity"] for r in rows], "slope_gamma": fit.gamma, "intercept": fit.intercept,
-           "r2": fit.r2, "runs": rows, "wall_seconds": time.perf_counter() - t0}
+           "circularity": [r["circularity"] for r in rows], "slope_gamma": fit.gamma,
+           "slope_std_err": fit.gamma_std_err, "intercept": fit.intercept, "r2": fit.r2,
+           **laplace_criteria([r["gamma"] for r in rows], fit, P[np.argmin(R)]),
+           "runs": rows, "wall_seconds": time.perf_counter() - t0}
     if out_dir:
         write_json(out_dir, "laplace.json", out)
         if plot:
@@ -373,8 +388,11 @@ def _cmd(args) -> int:
         print("side (m)      R (m)         dP (Pa)      gamma = dP R (N/m)")
         for x, r, p, g in zip(res["sides"], res["radius"], res["pressure"], res["gamma"]):
             print(f"{x:<13.4g} {r:<13.5g} {p:<12.5g} {g:.5g}")
-        print(f"dP = gamma/R + b: gamma = {res['slope_gamma']:.5g} N/m, b = {res['intercept']:.4g} Pa "
-              f"(R^2 = {res['r2']:.4f})")
+        print(f"dP = gamma/R + b: gamma = {res['slope_gamma']:.5g} ± {res['slope_std_err']:.2g} N/m, "
+              f"b = {res['intercept']:.4g} Pa (R^2 = {res['r2']:.4f})")
+        print(f"single drops: mean gamma {res['gamma_mean']:.5g} N/m, each within {100 * res['gamma_spread']:.2g} % "
+              f"of it; slope {100 * res['slope_offset']:+.2g} ± {100 * res['slope_offset_std_err']:.2g} % of the "
+              f"mean; |b| = {100 * res['intercept_share']:.2g} % of the smallest drop's dP")
         if args.out:
             print(f"table and figure in {args.out}")
         return 0
