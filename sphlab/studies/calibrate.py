@@ -166,8 +166,8 @@ def laplace_consistency(alpha1: float, sides=(1.325e-3, 1.6e-3, 1.9e-3), progres
     ``pressure_sem`` (Pa), ``radius`` (m), ``gamma`` (single drops, N/m), the
     :class:`~sphlab.measure.LaplaceFit` fields ``slope_gamma`` and ``slope_std_err`` (N/m, the standard error
     from the fit's residuals), ``intercept`` (Pa), ``r2``; the consistency of the set: ``gamma_mean`` (N/m),
-    ``gamma_spread`` (the largest |γ/mean − 1| of a single drop), ``slope_offset`` (slope/mean − 1, with
-    ``slope_offset_std_err``), ``intercept_share`` (|intercept| over the smallest drop's ΔP); ``runs``,
+    ``gamma_spread`` (the largest ``abs(γ/mean − 1)`` of a single drop), ``slope_offset`` (slope/mean − 1, with
+    ``slope_offset_std_err``), ``intercept_share`` (``abs(intercept)`` over the smallest drop's ΔP); ``runs``,
     ``wall_seconds`` (s) and ``png`` when a figure was written.
     """
     from ..measure import laplace_slope
