@@ -226,6 +226,8 @@ class PairView:
             out = dot(self.dv(ghost), self.normal_j())
         elif name == "xn":
             out = dot(self.dx, self.normal_j())
+        elif name in ("id_i", "id_j") and not own:       # a particle's index: the pair's own indices
+            out = (self.i if name == "id_i" else self.j).astype(float)
         else:                                  # a particle quantity: rho_i, m_j, ...
             a = self.particle(name[:-2], term, own)
             if np.ndim(a) == 0:
