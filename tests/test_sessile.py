@@ -38,6 +38,7 @@ def _run(**kw):
     obs = sc.observers(solver)
     solver.run(t_end=sc.p.t_end, callbacks=[*obs, watch])
     m = sc.measure(solver)
+    m["settled"], m["settling_warnings"] = sc.assess(solver, m)
     m["watch"] = watch
     m["solid_spacing"] = sc.p.wall_spacing * sc.p.L0
     return m
@@ -198,6 +199,28 @@ def test_paper_resolution_thermal_model_lands_in_the_papers_window_from_both_sta
     assert semi["base_width"] > 2.52e-3 + 2.5e-5        # advanced by more than one spacing
     assert flat["base_width"] < 4.47e-3 - 2.5e-5        # receded
     assert abs(semi["angle"] - flat["angle"]) <= 12.0
+
+
+#: the thermal model with a repulsive core and D re-set (docs/model.md §6f), its α2 for the paper's ≈ 65°
+CORED = dict(wetting_model="thermal", pair_core=0.1, pair_D=0.002, alpha2=7.2e-4, area=2.5e-6,
+             measure_start=1.1e-2, t_end=1.4e-2)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", [1, 2])
+def test_paper_resolution_cored_thermal_model_lands_in_the_papers_window_from_both_starts(seed):
+    """The cored thermal model (`pair_core=0.1`, `pair_D=0.002`) at α2 = 7.2e-4 J (not Table 1's 5.69e-4: at that
+    α2 it reads 92–97°) on the paper's 2.5 mm² drop, window 11–14 ms: the semicircle and the 8:1 layer settle in
+    60–72° within the paper's 10° hysteresis, no film, no particle in the solid. Seed 1 measured 66.7° / 69.7°
+    (docs/model.md §6f); ≈ 11 min a run."""
+    semi = _run(start="semicircle", seed=seed, **CORED)
+    flat = _run(start="rectangle", aspect=8.0, seed=seed, **CORED)
+    for name, m in (("semicircle", semi), ("aspect 8", flat)):
+        print(f"cored thermal model, seed {seed}, {name}: {m['angle']:.1f} ± {m['angle_std']:.1f} deg, film "
+              f"{m['film_particles']}, settled {m['settled']}")
+        assert 60.0 <= m["angle"] <= 72.0, name
+        assert m["settled"] and m["film_particles"] == 0 and m["watch"].min_y > 0.0, name
+    assert abs(semi["angle"] - flat["angle"]) <= 10.0
 
 
 def test_wetting_model_sets_its_values_unless_given():
