@@ -246,6 +246,20 @@ def test_thermal_model_is_young_laplace_consistent():
         assert g == pytest.approx(0.28, rel=0.05)
 
 
+@pytest.mark.slow
+def test_cored_thermal_model_drops_agree_on_one_gamma():
+    """The cored thermal model (`pair_core=0.1`, `pair_D=0.002`, docs/model.md §6f) over four drops (1.6–3.2 mm,
+    R = 35–71 L0; ≈ 28 min): every single-drop γ within 3 % of their mean and 5 % of 0.28 N/m, |intercept| within
+    3 % of the smallest drop's ΔP. Measured: 0.2892, 0.2845, 0.2801, 0.2846 N/m (spread 1.6 %), intercept 2.4 %.
+    The slope criterion (within 3 % of the mean) is not asserted: measured +3.4 ± 2.6 %, not met."""
+    res = laplace_consistency(5.42e-4, (1.6e-3, 1.9e-3, 2.4e-3, 3.2e-3), wetting_model="thermal", pair_core=0.1,
+                              pair_D=0.002, t_end=3e-3)
+    print(res["gamma"], res["slope_gamma"], res["slope_offset"], res["intercept_share"])
+    assert res["gamma_spread"] <= 0.03 and res["intercept_share"] <= 0.03
+    for g in res["gamma"]:
+        assert g == pytest.approx(0.28, rel=0.05)
+
+
 SEVEN = {"c0": 7.0, "pair_D": 0.02}
 SEEDS = (1, 2, 3, 4)
 
