@@ -38,8 +38,9 @@ def test_thermostat_melts_the_pair_force_solid():
     """At 30 Pa the standard liquid is an elastic solid; at a thermal speed of 1 m/s it flows (docs/model.md §6d).
 
     The hot box's mode is noisy: a 3.8 ms window resolves it (U − 2 standard errors above the threshold) at
-    the default seed and at seeds 2, 3, 4 (U = 0.028 ± 0.004 … 0.045 ± 0.003 m/s); a 2.3 ms window did not at
-    the default seed (0.027 ± 0.009).
+    the default seed and at seeds 2, 3, 4 (U = 0.028 ± 0.004 … 0.045 ± 0.003 m/s; `sphlab run kolmogorov --set
+    thermal_speed=1 --set stress=30 --set n=24 --set t_end=5e-3 --set measure_start=1.2e-3 --set seed=S --json`);
+    a 2.3 ms window (`--set t_end=3.5e-3`) did not at the default seed (0.027 ± 0.009).
     """
     from sphlab.studies.rheology import is_flowing
     box = dict(stress=30.0, n=24, t_end=5e-3, measure_start=1.2e-3)
