@@ -29,7 +29,7 @@ def build(backend: str, s_tm: float, h_factor: float):
     base = scene.build()
     h_tm = h_factor * base.kernel.h
     force = CosineForceReference(s_tm, h_tm)
-    return Solver(base.particles, base.kernel, base.forces + [force], base.eos, boundaries=base.boundaries,
+    return Solver(base.particles, base.kernel, [*base.forces, force], base.eos, boundaries=base.boundaries,
                   density=base.density, timestep=base.timestep, checks=base.checks, backend=backend)
 
 

@@ -4,7 +4,10 @@ Solid particles are never moved by forces. A :class:`Boundary` may
 
 * prescribe the motion of solid particles (:meth:`Boundary.move`),
 * give solids the fields a force reads (:meth:`Boundary.prepare`, called
-  after the fluid pressure is known and before the forces), and
+  after the fluid pressure is known and before the forces), from sums over
+  the fluid neighbours of each solid that it declares as pair functions
+  (:meth:`Boundary.pair_sums`: run by the solver's engine like a force's,
+  read in ``prepare`` with ``ctx.pair_sum``), and
 * declare periodic axes (:attr:`Boundary.periodic`).
 
 The paper's repulsive wall force is a :class:`~sphlab.forces.base.Force`
@@ -33,6 +36,16 @@ class Boundary(ABC):
 
     def move(self, particles, t0: float, t1: float) -> None:
         """Advance prescribed solid motion from time t0 to t1 (s)."""
+
+    def pair_sums(self, particles) -> tuple:
+        """Pair functions summed onto the solid ``j`` of every fluid–solid pair before :meth:`prepare`.
+
+        Each is read like a force's pair function (:mod:`sphlab.forces.base`:
+        ``i`` the fluid particle, ``j`` the solid) and returns a scalar;
+        ``prepare`` reads the per-particle sums with ``ctx.pair_sum(self, fn)``.
+        Needs ``"fs"`` in :attr:`groups`. Default: none.
+        """
+        return ()
 
     def prepare(self, ctx) -> None:
         """Set solid fields (pressure, density, ghost velocity) for this evaluation."""
@@ -150,35 +163,60 @@ class DummyWall(Boundary):
         if self.no_slip:
             particles.fields.setdefault("u_wall", particles.v.copy())
 
+    def parameters(self, group: str) -> dict:
+        """The body acceleration's components ``g0, g1, g2`` (m/s², 0 beyond the dimension) for the pair sums."""
+        g = np.zeros(3)
+        g[:self._g.size] = self._g
+        return {"g0": g[0], "g1": g[1], "g2": g[2]}
+
+    # the sums over the fluid neighbours f of each wall particle w (i = f, j = w; x_w − x_f = −x_ij)
+    @staticmethod
+    def weight(W):
+        """Σ_f W_wf."""
+        return W
+
+    @staticmethod
+    def pressure(p_i, rho_i, W, dx0, dx1, dx2, g0, g1, g2):
+        """Σ_f [p_f + ρ_f g·(x_w − x_f)] W_wf (the wall's own acceleration is not subtracted: walls at rest)."""
+        return (p_i - rho_i * (g0 * dx0 + g1 * dx1 + g2 * dx2)) * W
+
+    @staticmethod
+    def velocity0(v0_i, W):
+        """Σ_f v_f W_wf, first component."""
+        return v0_i * W
+
+    @staticmethod
+    def velocity1(v1_i, W):
+        """Σ_f v_f W_wf, second component."""
+        return v1_i * W
+
+    @staticmethod
+    def velocity2(v2_i, W):
+        """Σ_f v_f W_wf, third component."""
+        return v2_i * W
+
+    def pair_sums(self, particles) -> tuple:
+        sums = (self.weight, self.pressure)
+        if self.no_slip:
+            sums += (self.velocity0, self.velocity1, self.velocity2)[:particles.dim]
+        return sums
+
     def prepare(self, ctx):
-        from .engines.numpy_engine import segment_sum
         P = ctx.particles
-        fs = ctx.group("fs")
-        nf = ctx.n_fluid
-        n = P.n
-        sw = np.zeros(n)
-        sp = np.zeros(n)
-        pairs = fs is not None and len(fs) > 0
-        if pairs:
-            W = fs.W
-            i, j = np.asarray(fs.i), fs.j
-            sw = segment_sum(j, W, n)
-            # x_w − x_f = −dx (dx = x_f − x_w in the fs group)
-            gdx = -(np.asarray(fs.dx) @ self._g)
-            sp = segment_sum(j, (P.p[i] + P.rho[i] * gdx) * W, n)
+        nf, n = ctx.n_fluid, P.n
         solid = slice(nf, n)
-        has = sw[solid] > 0
-        ps = np.where(has, sp[solid] / np.where(has, sw[solid], 1.0), 0.0)
+        sw = ctx.pair_sum(self, self.weight)[solid]
+        has = sw > 0
+        inv = np.where(has, 1.0 / np.where(has, sw, 1.0), 0.0)
+        ps = ctx.pair_sum(self, self.pressure)[solid] * inv
         if self.clamp_negative:
             ps = np.maximum(ps, 0.0)
         P.p[solid] = ps
         P.rho[solid] = ctx.eos.density(ps)
         if self.no_slip:
-            sv = np.zeros((n, P.dim))
-            if pairs:
-                for k in range(P.dim):
-                    sv[:, k] = segment_sum(j, P.v[i, k] * W, n)
-            vt = np.where(has[:, None], sv[solid] / np.where(has, sw[solid], 1.0)[:, None], P.v[solid])
+            velocity = (self.velocity0, self.velocity1, self.velocity2)[:P.dim]
+            vt = np.stack([ctx.pair_sum(self, fn)[solid] * inv for fn in velocity], axis=1)
+            vt = np.where(has[:, None], vt, P.v[solid])
             P.fields["u_wall"][solid] = 2.0 * P.v[solid] - vt
             P.fields["u_wall"][:nf] = P.v[:nf]
 

@@ -39,6 +39,8 @@ class StepContext:
         forces (the mechanical pressure) needs them.
     reductions : dict
         Time-step reductions of the pair forces (see :meth:`reduced`).
+    sums : dict
+        The boundaries' pair sums onto the solids of this evaluation (see :meth:`pair_sum`).
     """
 
     particles: Particles
@@ -51,6 +53,7 @@ class StepContext:
     cache: dict = field(default_factory=dict)
     velocity: np.ndarray | None = None
     reductions: dict = field(default_factory=dict)
+    sums: dict = field(default_factory=dict)
     _groups: dict = field(default_factory=dict)
 
     def __post_init__(self) -> None:
@@ -87,6 +90,11 @@ class StepContext:
     def reduced(self, force) -> float | None:
         """The reduced :meth:`~sphlab.forces.base.PairForce.dt_pair` of ``force`` at this evaluation (None: no pairs)."""
         return self.reductions.get(force)
+
+    def pair_sum(self, owner, fn) -> np.ndarray:
+        """The per-particle sum of ``owner``'s pair function ``fn`` at this evaluation (zeros: no pairs)."""
+        out = self.sums.get((owner, fn.__name__))
+        return np.zeros(self.particles.n) if out is None else out
 
     def velocities_changed(self) -> None:
         """Nothing to do: what the engines keep of the velocities is checked against them before it is reused

@@ -167,13 +167,18 @@ class Solver:
         self.neighbours = NeighbourSearch(cutoffs or {"ff": kernel.support}, self.skin, self.domain,
                                           dtype=np.float32 if precision == "float32" else np.float64)
         from .engines import make_engine
-        from .engines.terms import bind, force_terms
+        from .engines.terms import bind, boundary_terms, force_terms
         #: pair terms per group: the density model's, then every pair force's (built once; see sphlab.engines)
         self.density_terms = {g: [bind(self.density, self.density.pair, "sum", g, kernel.support, self.particles)]
                               for g in self.density.groups if g in self.neighbours.groups}
         self.force_terms = {g: [t for f in self.forces if isinstance(f, PairForce) and g in f.groups
                                 for t in force_terms(f, g, kernel, self.particles)]
                             for g in self.neighbours.groups}
+        #: the boundaries' pair sums onto the solids (a dummy wall's extrapolation), per group
+        self.boundary_terms = {g: [t for b in self.boundaries if g in b.groups
+                                   for t in boundary_terms(b, g, kernel, self.particles)]
+                               for g in self.neighbours.groups if g == "fs"}
+        self.boundary_terms = {g: ts for g, ts in self.boundary_terms.items() if ts}
         #: the engine that runs the pair terms, and its name ("numpy" or "numba")
         self.engine = make_engine(self, backend)
         self.backend = self.engine.name
@@ -219,6 +224,10 @@ class Solver:
             P.rho[f] += rho_kick * drho[f]
         P.p[f] = self.eos.pressure(P.rho[f])
         ctx.c = self.eos.sound_speed(P.rho)
+        for g, terms in self.boundary_terms.items():       # what the boundaries extrapolate onto the solids
+            for t in terms:
+                t.refresh()
+            self.engine.run(ctx, g, terms, None, ctx.sums, {})
         for b in self.boundaries:
             b.prepare(ctx)
         for force in self.forces:
@@ -236,7 +245,7 @@ class Solver:
             if terms:
                 self.engine.run(ctx, g, terms, acc, sums, ctx.reductions)
         if fuse:
-            drho = sums.get(self.density, np.zeros(P.n))
+            drho = sums.get((self.density, "pair"), np.zeros(P.n))
         for force in self.forces:
             if not isinstance(force, PairForce):
                 force.accelerate(ctx, acc)
@@ -251,7 +260,7 @@ class Solver:
         sums: dict = {}
         for g, terms in self.density_terms.items():
             self.engine.run(ctx, g, terms, None, sums, {})
-        out = sums.get(self.density)
+        out = sums.get((self.density, "pair"))
         out = np.zeros(self.particles.n) if out is None else out
         own = self.density.self_term(self.particles, self.kernel)
         return out if own is None else out + own

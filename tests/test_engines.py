@@ -35,11 +35,6 @@ L0 = 1e-3
 RHO0 = 1000.0
 
 
-@pytest.fixture
-def numba():
-    return pytest.importorskip("numba")
-
-
 def rel(a, b):
     """max |a − b| / max |b| (0 when both vanish)."""
     a, b = np.asarray(a, float), np.asarray(b, float)
@@ -420,3 +415,15 @@ def test_a_parameter_changed_between_steps_takes_effect(backend):
     drag.k = 6.0
     acc3, _ = s.derivatives()
     assert np.abs(acc).max() > 0 and rel(acc3, 3.0 * acc) < 1e-12
+
+
+def test_user_force_benchmark_runs_and_its_engines_agree(numba, load_benchmark, capsys):
+    """``benchmarks/user_force.py --json`` (one short round): its JSON line has the keys the docs quote, and the
+    tutorial-06 force on the droplet gives the same accelerations on both engines (≤ 1e-10). Its timings are
+    the benchmark's business, not this test's."""
+    import json
+    assert load_benchmark("user_force").main(["--json", "--rounds", "1", "--steps", "1"]) in (0, None)
+    out = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert {"numpy_ms", "numba_ms", "max_rel_diff", "speedup"} <= set(out)
+    assert out["numpy_ms"] > 0 and out["numba_ms"] > 0
+    assert out["max_rel_diff"] <= 1e-10

@@ -109,33 +109,48 @@ def _run(**kw):
 
 
 @pytest.fixture(scope="module")
-def starts():
-    return {s: _run(start=s) for s in ("hemisphere", "box")}
+def hemisphere():
+    return _run(start="hemisphere")
 
 
-def test_3d_drop_settles_to_a_physical_angle(starts):
-    """Both starts settle (small spread in the window) to angles within the model's hysteresis (≤ 12°), at the
-    values docs/model.md §6b records (62.4 ± 0.1° and 65.5 ± 0.5°; ±3°: the θs(α2/α1) table there moves by
-    5–6° per 0.05 of α2/α1, so a drifted wetting strength fails here)."""
-    a, b = starts["hemisphere"], starts["box"]
-    assert a["angle"] == pytest.approx(62.4, abs=3.0) and b["angle"] == pytest.approx(65.5, abs=3.0)
-    for m in (a, b):
-        assert m["n_samples"] >= 5
-        assert m["angle_std"] < 1.0
-        assert m["fit_rms_L0"] < 0.6            # a cap, not a faceted crystal
-        # the fitted sphere meets the wall where the drop does: it describes the contact line
-        assert abs(m["base_radius"] - m["contact_radius"]) < 1.5 * L0
-    assert abs(a["angle"] - b["angle"]) <= 12.0
+def _settled_cap(m, angle):
+    """A settled drop (small spread in the window) at ``angle`` ± 3° (the value docs/model.md §6b records; the
+    θs(α2/α1) table there moves by 5–6° per 0.05 of α2/α1, so a drifted wetting strength fails here)."""
+    assert m["angle"] == pytest.approx(angle, abs=3.0)
+    assert m["n_samples"] >= 5
+    assert m["angle_std"] < 1.0
+    assert m["fit_rms_L0"] < 0.6            # a cap, not a faceted crystal
+    # the fitted sphere meets the wall where the drop does: it describes the contact line
+    assert abs(m["base_radius"] - m["contact_radius"]) < 1.5 * L0
 
 
-def test_3d_drop_no_liquid_enters_the_substrate(starts):
-    """The top solid layer sits at z = −s/2. Over the hollow sites of its square lattice the first
-    liquid layer dips below the nominal face z = 0 (measured −0.17 L0; in 2D it stays above), but it
-    never reaches the solid layer nor comes close to a solid particle."""
-    for m in starts.values():
-        s = m["solid_spacing"]
-        assert m["min_z"] > -0.5 * s
-        assert m["min_dist"] > 0.4 * s
+def _stays_out_of_the_substrate(m):
+    """The top solid layer sits at z = −s/2. Over the hollow sites of its square lattice the first liquid layer
+    dips below the nominal face z = 0 (measured −0.17 L0; in 2D it stays above), but it never reaches the solid
+    layer nor comes close to a solid particle."""
+    s = m["solid_spacing"]
+    assert m["min_z"] > -0.5 * s
+    assert m["min_dist"] > 0.4 * s
+
+
+def test_3d_drop_settles_to_a_physical_angle(hemisphere):
+    """The hemisphere start settles at 62.4 ± 0.1° (docs/model.md §6b); the box start and the hysteresis
+    between the two are the slow test below."""
+    _settled_cap(hemisphere, 62.4)
+
+
+def test_3d_drop_no_liquid_enters_the_substrate(hemisphere):
+    _stays_out_of_the_substrate(hemisphere)
+
+
+@pytest.mark.slow
+def test_3d_drop_from_a_box_settles_within_the_hysteresis_of_the_hemisphere(hemisphere):
+    """The box start of the same volume settles at 65.5 ± 0.5° (docs/model.md §6b), within the model's
+    hysteresis (≤ 12°) of the hemisphere's, and stays out of the substrate too."""
+    box = _run(start="box")
+    _settled_cap(box, 65.5)
+    _stays_out_of_the_substrate(box)
+    assert abs(hemisphere["angle"] - box["angle"]) <= 12.0
 
 
 @pytest.mark.slow

@@ -20,7 +20,9 @@ engines are two ways of running those same functions:
     ``"auto"`` picks; an explicit ``backend=`` wins.
 
 Per-particle forces (:class:`~sphlab.forces.base.Force`) and boundaries run
-their NumPy methods with either engine.
+their NumPy methods with either engine; a boundary's sums over the fluid
+neighbours of its solids are pair functions
+(:meth:`~sphlab.boundaries.Boundary.pair_sums`) that the engine runs.
 """
 from __future__ import annotations
 

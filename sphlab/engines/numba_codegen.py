@@ -44,7 +44,7 @@ import types
 import numpy as np
 
 from ..errors import ParameterError
-from .terms import PAIR_QUANTITIES, Term, swap
+from .terms import PAIR_QUANTITIES, SEPARATION, Term, swap
 
 #: LLVM's fast-math flags of the generated code (≈12 % faster on the block than none)
 FASTMATH = frozenset({"reassoc", "contract", "arcp"})
@@ -258,7 +258,9 @@ def loop_source(terms: list[Term], dim: int, periodic: bool, kernel, cut: float 
     vel_dirs = any("v" in t.along for t in terms) or bool(need & {"vx", "vn"})
     acc_terms = [t for t in terms if t.kind == "acc"]
     react = any(t.reaction for t in acc_terms)
-    i_sums = [n for n, t in enumerate(terms) if t.kind in ("sum", "sum_max")]   # summed onto i (and j)
+    # a row of the sum accumulator per summed term, in order; the rows summed onto i are kept in registers
+    sum_rows = {n: k for k, n in enumerate(n for n, t in enumerate(terms) if t.kind in ("sum", "sum_j", "sum_max"))}
+    i_sums = [sum_rows[n] for n, t in enumerate(terms) if t.kind in ("sum", "sum_max")]
     rows = range(len(plan.quantities))
     D = range(dim)
     L = []
@@ -333,7 +335,7 @@ def loop_source(terms: list[Term], dim: int, periodic: bool, kernel, cut: float 
         a(f"            Qi{r_} = Q[i, {r_}]")
     for k in D if acc_terms else ():
         a(f"            ai{k} = 0.0")
-    for k, _ in enumerate(i_sums):
+    for k in i_sums:
         a(f"            si{k} = 0.0")
     a("            for p in range(p0, p0 + kcnt[i]):    # the kept pairs of i, its data and sums in registers")
     a("                j = Jk[p]")
@@ -363,7 +365,7 @@ def loop_source(terms: list[Term], dim: int, periodic: bool, kernel, cut: float 
     if react:
         for k in D:
             a(f"                aj{k} = 0.0")
-    n_sum = n_min = 0
+    n_min = 0
     for n, t in enumerate(terms):
         off = plan.offsets[n]
         par = [b for b in t.args if b in t.params]
@@ -372,6 +374,8 @@ def loop_source(terms: list[Term], dim: int, periodic: bool, kernel, cut: float 
             arg = swap(arg) if swapped else arg
             if arg in t.params:
                 return f"prm{off + 1 + par.index(arg)}"
+            if arg in SEPARATION:
+                return arg if int(arg[2]) < dim else "0.0"
             if arg in PAIR_QUANTITIES:
                 if t.ghost and arg in ("vx", "vn"):
                     return arg + "g"
@@ -396,12 +400,13 @@ def loop_source(terms: list[Term], dim: int, periodic: bool, kernel, cut: float 
                 a(f"{ind}ai{k} += a{k}")
                 if t.reaction:
                     a(f"{ind}aj{k} += a{k}")
+        elif t.kind == "sum_j":
+            a(f"{ind}sm[{sum_rows[n]}, j] += {call}")
         elif t.kind in ("sum", "sum_max"):
-            a(f"{ind}si{n_sum} += {call}")
+            a(f"{ind}si{sum_rows[n]} += {call}")
             if t.reaction:
                 swapped = f"{names[n]}(" + ", ".join(expr(x, True) for x in t.args) + ")"
-                a(f"{ind}sm[{n_sum}, j] += {swapped}")
-            n_sum += 1
+                a(f"{ind}sm[{sum_rows[n]}, j] += {swapped}")
         else:  # min
             a(f"{ind}mn[{n_min}] = min(mn[{n_min}], {call})")
             n_min += 1
@@ -411,7 +416,7 @@ def loop_source(terms: list[Term], dim: int, periodic: bool, kernel, cut: float 
             a(f"                acc[j, {k}] -= s * aj{k}")
     for k in D if acc_terms else ():
         a(f"            acc[i, {k}] += ai{k}")
-    for k, _ in enumerate(i_sums):
+    for k in i_sums:
         a(f"            sm[{k}, i] += si{k}")
     body = "\n".join(L)
     # one body, compiled twice on demand: parallel over the chunks, or serial for a single chunk

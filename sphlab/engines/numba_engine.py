@@ -108,7 +108,8 @@ class NumbaEngine:
     def _group_needs(self, group: str) -> tuple[bool, bool]:
         """W and F needs of every loop the solver runs over ``group`` (its density and its force terms)."""
         s = self.solver
-        terms = list(getattr(s, "density_terms", {}).get(group, [])) + list(getattr(s, "force_terms", {}).get(group, []))
+        terms = [t for table in ("density_terms", "force_terms", "boundary_terms")
+                 for t in getattr(s, table, {}).get(group, [])]
         return kernel_needs(terms)
 
     def _choose_threads(self, key, top: int) -> int:
@@ -220,7 +221,7 @@ class NumbaEngine:
         nrm = np.zeros((1, dim)) if nrm is None else np.ascontiguousarray(nrm, dtype=float)
         cb = lists["cb"]
         nc = cb.size - 1
-        n_sum = sum(1 for t in terms if t.kind in ("sum", "sum_max"))
+        n_sum = sum(1 for t in terms if t.kind in ("sum", "sum_j", "sum_max"))
         n_min = sum(1 for t in terms if t.kind == "min")
         has_acc = any(t.kind == "acc" for t in terms)
         acc_c = self._buffer((group, "acc"), (nc, n if has_acc else 0, dim))
@@ -257,8 +258,9 @@ class NumbaEngine:
             total[:, cb[t]:] += sum_c[t, :, cb[t]:]
         k_sum = k_min = 0
         for t in terms:
-            if t.kind == "sum":
-                sums[t.owner] = sums[t.owner] + total[k_sum] if t.owner in sums else total[k_sum].copy()
+            if t.kind in ("sum", "sum_j"):
+                key = t.sum_key
+                sums[key] = sums[key] + total[k_sum] if key in sums else total[k_sum].copy()
                 k_sum += 1
             elif t.kind == "sum_max":
                 prev = reduced.get((t.owner, "sums"))

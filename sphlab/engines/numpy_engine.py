@@ -29,7 +29,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .terms import Term, force_terms, particle_quantity, particle_values, swap
+from .terms import SEPARATION, Term, force_terms, particle_quantity, particle_values, swap
 
 
 def columns(a: np.ndarray, idx: np.ndarray) -> np.ndarray:
@@ -228,6 +228,9 @@ class PairView:
             out = dot(self.dx, self.normal_j())
         elif name in ("id_i", "id_j") and not own:       # a particle's index: the pair's own indices
             out = (self.i if name == "id_i" else self.j).astype(float)
+        elif name in SEPARATION:                         # a component of x_ij
+            k = int(name[2])
+            out = self.dx[k] if k < self.dx.shape[0] else 0.0
         else:                                  # a particle quantity: rho_i, m_j, ...
             a = self.particle(name[:-2], term, own)
             if np.ndim(a) == 0:
@@ -236,7 +239,7 @@ class PairView:
                 out = self.gather_i(a)
             else:
                 out = a.take(self.j)
-        if name in ("r", "r2", "W", "dWdr", "F", "xn", "h"):
+        if name in ("r", "r2", "W", "dWdr", "F", "xn", "h", *SEPARATION):
             self._geometry[name] = out
         elif name in ("vx", "vn"):
             self._moving[key] = out
@@ -278,9 +281,13 @@ def acceleration(term: Term, view: PairView):
 
 
 def pair_sum(term: Term, view: PairView, out: np.ndarray) -> None:
-    """Add a ``"sum"`` term onto ``out``: over ``i``, and with a reaction over ``j`` with ``i``, ``j`` swapped."""
+    """Add a ``"sum"`` term onto ``out``: over ``i``, and with a reaction over ``j`` with ``i``, ``j`` swapped;
+    a ``"sum_j"`` term over ``j`` only."""
     args = arguments(term, view)
     value = term.fn(*args)
+    if term.kind == "sum_j":
+        scatter_add(out, view.j, value)
+        return
     scatter_add(out, view.i, value, view.runs)
     if term.reaction:
         swapped = arguments(term, view, swapped=True)
@@ -334,7 +341,7 @@ def blocks(n_pairs: int, block: int | None) -> list[tuple[int, int | None]]:
 
 
 def evaluate(ctx, pg, terms, acc: np.ndarray | None, sums: dict, reduced: dict, block: int | None = BLOCK) -> None:
-    """Run ``terms`` over the pair group ``pg``: accelerations into ``acc``, sums into ``sums[term.owner]``,
+    """Run ``terms`` over the pair group ``pg``: accelerations into ``acc``, sums into ``sums[term.sum_key]``,
     time-step reductions into ``reduced[term.owner]``; the pairs in blocks of ``block`` (None: in one piece)."""
     if pg is None or len(pg) == 0:
         return
@@ -353,9 +360,9 @@ def evaluate(ctx, pg, terms, acc: np.ndarray | None, sums: dict, reduced: dict, 
         for lo, hi in blocks(n_pairs, block):
             view = PairView(ctx, pg, radius, lo, hi, state, shared)
             for t in group:
-                if t.kind == "sum":
-                    out = sums.get(t.owner)
-                    pair_sum(t, view, sums.setdefault(t.owner, np.zeros(n)) if out is None else out)
+                if t.kind in ("sum", "sum_j"):
+                    out = sums.get(t.sum_key)
+                    pair_sum(t, view, sums.setdefault(t.sum_key, np.zeros(n)) if out is None else out)
                 elif t.kind == "min":
                     reduced[t.owner] = min(float(np.min(call(t, view))), reduced.get(t.owner, np.inf))
                 elif t.kind == "sum_max":

@@ -20,9 +20,13 @@ from ..forces.base import DIRECTIONS, pair_arguments
 PAIR_QUANTITIES = {
     "r": "m", "r2": "m^2", "W": "m^-d", "dWdr": "m^-(d+1)", "F": "m^-(d+2)",
     "vx": "m^2/s", "vn": "m/s", "xn": "m", "h": "m",
+    "dx0": "m", "dx1": "m", "dx2": "m",
 }
-#: per-particle quantities every scene has (besides scalar particle fields)
-PARTICLE_QUANTITIES = ("m", "rho", "p", "c", "id")
+#: the components of x_ij among the pair quantities (0 beyond the particles' dimension)
+SEPARATION = ("dx0", "dx1", "dx2")
+#: per-particle quantities every scene has (besides scalar particle fields); v0..v2 are the velocity's
+#: components (0 beyond the particles' dimension)
+PARTICLE_QUANTITIES = ("m", "rho", "p", "c", "id", "v0", "v1", "v2")
 #: pair quantities symmetric in i <-> j (a scalar sum over fluid–fluid pairs may read only these)
 SYMMETRIC = ("r", "r2", "W", "dWdr", "F", "vx", "h")
 
@@ -39,11 +43,13 @@ class Term:
         The elementwise pair function.
     args : tuple of str
         Its argument names, in order.
-    kind : {"acc", "sum", "min", "sum_max"}
+    kind : {"acc", "sum", "sum_j", "min", "sum_max"}
         ``"acc"``: returns coefficients of :attr:`along` (an acceleration);
         ``"sum"``: a scalar summed per particle (both particles of a
-        fluid–fluid pair, ``j`` with ``i`` and ``j`` swapped); ``"min"`` and
-        ``"sum_max"``: a time-step reduction.
+        fluid–fluid pair, ``j`` with ``i`` and ``j`` swapped); ``"sum_j"``:
+        a scalar summed onto ``j`` only (the solid of a fluid–solid pair: a
+        boundary's extrapolation); ``"min"`` and ``"sum_max"``: a time-step
+        reduction.
     along : tuple of str
         Directions of an ``"acc"`` term.
     radius : float
@@ -88,6 +94,11 @@ class Term:
     @property
     def pair_args(self) -> list[str]:
         return [a for a in self.args if a in PAIR_QUANTITIES]
+
+    @property
+    def sum_key(self) -> tuple:
+        """Where the engines put the per-particle result of a ``"sum"``/``"sum_j"`` term: ``(owner, name)``."""
+        return (self.owner, self.fn.__name__)
 
     @property
     def label(self) -> str:
@@ -143,6 +154,9 @@ def bind(owner, fn, kind: str, group: str, radius: float, particles, along: tupl
             raise ParameterError(f"{name}: unknown direction {d!r} in along; valid: {', '.join(DIRECTIONS)}")
     if "n" in along and "normal" not in particles.fields:
         raise ParameterError(f"{name} returns a coefficient of n_j, which needs a 'normal' field on the particles")
+    if kind == "sum_j" and group != "fs":
+        raise ParameterError(f"{name}: a sum onto j (kind 'sum_j') is for fluid–solid pairs (group 'fs'), "
+                             f"not {group!r}")
     reaction = group == "ff" and kind in ("acc", "sum")
     if kind == "sum" and reaction:
         asym = [a for a in args if a in PAIR_QUANTITIES and a not in SYMMETRIC]
@@ -171,12 +185,15 @@ def _particle_term(owner, q: str, fn, group: str, fields) -> tuple:
 
 
 def particle_quantity(ctx, q: str):
-    """The per-particle array of quantity ``q`` (``m``, ``rho``, ``p``, ``c``, ``id`` or a scalar particle field)."""
+    """The per-particle array of quantity ``q`` (one of :data:`PARTICLE_QUANTITIES` or a scalar particle field)."""
     P = ctx.particles
     if q == "c":
         return ctx.c
     if q == "id":
         return np.arange(P.n, dtype=float)
+    if q in ("v0", "v1", "v2"):
+        k = int(q[1])
+        return P.v[:, k] if k < P.dim else np.zeros(P.n)
     if q in ("m", "rho", "p"):
         return getattr(P, q)
     return P.fields[q]
@@ -198,6 +215,12 @@ def swap(arg: str) -> str:
     if arg.endswith("_j"):
         return arg[:-2] + "_i"
     return arg
+
+
+def boundary_terms(boundary, group: str, kernel, particles) -> list[Term]:
+    """The :class:`Term` objects of a :class:`~sphlab.boundaries.Boundary`'s pair sums over ``group``
+    (each summed onto the solid ``j``, inside the kernel's support)."""
+    return [bind(boundary, fn, "sum_j", group, kernel.support, particles) for fn in boundary.pair_sums(particles)]
 
 
 def force_terms(force, group: str, kernel, particles) -> list[Term]:

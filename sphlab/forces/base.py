@@ -17,11 +17,14 @@ Its **argument names declare what it reads**:
 * ``<q>_i`` and ``<q>_j`` — a per-particle quantity of particle ``i`` (the
   fluid particle the acceleration is for) or of its neighbour ``j``:
   ``m`` (kg), ``rho`` (kg/m^d), ``p`` (Pa), ``c`` (local sound speed, m/s),
-  ``id`` (the particle's index, as a float), or any scalar field of :attr:`Particles.fields <sphlab.particles.Particles.fields>`;
+  ``id`` (the particle's index, as a float), ``v0``, ``v1``, ``v2`` (the
+  velocity's components, m/s; 0 beyond the dimension), or any scalar field of
+  :attr:`Particles.fields <sphlab.particles.Particles.fields>`;
 * pair quantities — ``r`` (m), ``r2`` (m²), ``W`` (m^-d), ``dWdr``
   (m^-(d+1)), ``F`` (m^-(d+2), with ∇_i W_ij = F·x_ij), ``vx`` = v_ij·x_ij
   (m²/s), ``vn`` = v_ij·n_j and ``xn`` = x_ij·n_j (``n_j`` the unit
-  ``normal`` field of ``j``), ``h`` (the kernel's smoothing length, m);
+  ``normal`` field of ``j``), ``h`` (the kernel's smoothing length, m),
+  ``dx0``, ``dx1``, ``dx2`` (the components of x_ij, m; 0 beyond the dimension);
 * ``<q>_i`` and ``<q>_j`` where ``q`` is a key of :attr:`PairForce.particle_terms`
   — a per-particle quantity of the force's own, computed once per particle
   and evaluation instead of once per pair (Eq. 9's P/ρ²);
