@@ -175,10 +175,8 @@ class Solver:
                                 for t in force_terms(f, g, kernel, self.particles)]
                             for g in self.neighbours.groups}
         #: the boundaries' pair sums onto the solids (a dummy wall's extrapolation), per group
-        self.boundary_terms = {g: [t for b in self.boundaries if g in b.groups
-                                   for t in boundary_terms(b, g, kernel, self.particles)]
-                               for g in self.neighbours.groups if g == "fs"}
-        self.boundary_terms = {g: ts for g, ts in self.boundary_terms.items() if ts}
+        sums = [t for b in self.boundaries for t in boundary_terms(b, kernel, self.particles)]
+        self.boundary_terms = {"fs": sums} if sums and "fs" in self.neighbours.groups else {}
         #: the engine that runs the pair terms, and its name ("numpy" or "numba")
         self.engine = make_engine(self, backend)
         self.backend = self.engine.name

@@ -109,6 +109,16 @@ def test_a_sum_onto_j_is_refused_over_fluid_fluid_pairs():
         bind(_NeighbourCount(), _NeighbourCount.count, "sum_j", "ff", 3e-3, fluid)
 
 
+def test_a_boundary_with_pair_sums_must_read_the_fluid_solid_pairs():
+    class NoGroups(_NeighbourCount):
+        groups = ()
+    fluid = S.box([0, 0], [0.01, 0.01], 1e-3, 1000.0)
+    wall = S.wall_layers([0, -3e-3], [0.01, 0.0], 1e-3, [0, 1], 3, 1000.0)
+    with pytest.raises(S.ParameterError, match="groups must include 'fs'"):
+        S.Solver(S.Particles.concatenate([fluid, wall]), S.make_kernel("gaussian", 1.3e-3, 2),
+                 [PressureGradient(solids=True)], S.TaitEOS(1000.0, 10.0), boundaries=[NoGroups()])
+
+
 def test_a_numba_run_with_dummy_walls_builds_no_numpy_pair_geometry(monkeypatch):
     """The wall's extrapolation runs in the generated loops: the NumPy pair arrays are never made."""
     pytest.importorskip("numba")

@@ -217,10 +217,20 @@ def swap(arg: str) -> str:
     return arg
 
 
-def boundary_terms(boundary, group: str, kernel, particles) -> list[Term]:
-    """The :class:`Term` objects of a :class:`~sphlab.boundaries.Boundary`'s pair sums over ``group``
-    (each summed onto the solid ``j``, inside the kernel's support)."""
-    return [bind(boundary, fn, "sum_j", group, kernel.support, particles) for fn in boundary.pair_sums(particles)]
+def boundary_terms(boundary, kernel, particles) -> list[Term]:
+    """The :class:`Term` objects of a :class:`~sphlab.boundaries.Boundary`'s pair sums over the fluid–solid pairs
+    (each summed onto the solid ``j``, inside the kernel's support).
+
+    Raises
+    ------
+    ParameterError
+        The boundary declares pair sums but not the ``"fs"`` group.
+    """
+    fns = tuple(boundary.pair_sums(particles))
+    if fns and "fs" not in boundary.groups:
+        raise ParameterError(f"{type(boundary).__name__} declares pair sums, which are over the fluid–solid pairs: "
+                             "its groups must include 'fs'")
+    return [bind(boundary, fn, "sum_j", "fs", kernel.support, particles) for fn in fns]
 
 
 def force_terms(force, group: str, kernel, particles) -> list[Term]:
