@@ -5,6 +5,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .engines.terms import sum_key
 from .eos import EquationOfState
 from .kernels import Kernel
 from .neighbours import NeighbourSearch, PairGroup
@@ -93,7 +94,7 @@ class StepContext:
 
     def pair_sum(self, owner, fn) -> np.ndarray:
         """The per-particle sum of ``owner``'s pair function ``fn`` at this evaluation (zeros: no pairs)."""
-        out = self.sums.get((owner, fn.__name__))
+        out = self.sums.get(sum_key(owner, fn))
         return np.zeros(self.particles.n) if out is None else out
 
     def velocities_changed(self) -> None:

@@ -24,6 +24,7 @@ import numpy as np
 from .boundaries import Boundary
 from .diagnostics import DivergenceCheck, check_cohesion
 from .context import StepContext
+from .engines.terms import sum_key
 from .density import DensityModel, make_density
 from .eos import EquationOfState
 from .errors import ParameterError, ParameterTypeError, SimulationDiverged
@@ -243,7 +244,7 @@ class Solver:
             if terms:
                 self.engine.run(ctx, g, terms, acc, sums, ctx.reductions)
         if fuse:
-            drho = sums.get((self.density, "pair"), np.zeros(P.n))
+            drho = sums.get(sum_key(self.density, self.density.pair), np.zeros(P.n))
         for force in self.forces:
             if not isinstance(force, PairForce):
                 force.accelerate(ctx, acc)
@@ -258,7 +259,7 @@ class Solver:
         sums: dict = {}
         for g, terms in self.density_terms.items():
             self.engine.run(ctx, g, terms, None, sums, {})
-        out = sums.get((self.density, "pair"))
+        out = sums.get(sum_key(self.density, self.density.pair))
         out = np.zeros(self.particles.n) if out is None else out
         own = self.density.self_term(self.particles, self.kernel)
         return out if own is None else out + own

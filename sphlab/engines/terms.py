@@ -97,12 +97,17 @@ class Term:
 
     @property
     def sum_key(self) -> tuple:
-        """Where the engines put the per-particle result of a ``"sum"``/``"sum_j"`` term: ``(owner, name)``."""
-        return (self.owner, self.fn.__name__)
+        """Where the engines put the per-particle result of a ``"sum"``/``"sum_j"`` term (:func:`sum_key`)."""
+        return sum_key(self.owner, self.fn)
 
     @property
     def label(self) -> str:
         return f"{type(self.owner).__name__}.{self.fn.__name__}[{self.group}]"
+
+
+def sum_key(owner, fn) -> tuple:
+    """The key of ``owner``'s pair function ``fn`` in the per-particle sums an engine returns: ``(owner, name)``."""
+    return (owner, fn.__name__)
 
 
 def _parameter(owner, name: str, group: str):
