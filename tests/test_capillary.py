@@ -13,7 +13,7 @@ from sphlab.errors import ParameterError
 from sphlab.measure import smoothed_derivative
 from sphlab.scenes import get_scene
 from sphlab.scenes import wetting_model as wm
-from sphlab.studies.capillary_protocol import PARAMETER_SETS
+from sphlab.studies.capillary_protocol import PARAMETER_SETS, rest_angle
 
 TINY = {"preset": "tiny", "relax_time": 0.003, "t_end": 0.003, "sample_dt": 1.5e-4}
 
@@ -435,6 +435,26 @@ def test_eta_star_is_applied_with_its_slip_length_at_L0_ref():
     assert {"eta_star", "eta_star_applied"} <= {q.key for q in m.quantities}
 
 
+def test_rest_angle_is_the_mean_over_the_rest_samples():
+    assert rest_angle([[0.0, 70.0, 72.0], [1.0, 70.0, 72.0]]) == (71.0, 0.0, 2)          # a pinned line
+    th, sd, n = rest_angle([[0.0, 60.0, None], [1.0, float("nan"), 80.0], [2.0, 70.0, 70.0]])
+    assert (th, n) == (pytest.approx(70.0), 3) and sd == pytest.approx(10.0)             # a wall without a fit
+    th, sd, n = rest_angle([[0.0, None, None], [1.0, 75.0, 77.0]])
+    assert (th, n) == (76.0, 1) and np.isnan(sd)
+    th, sd, n = rest_angle([[0.0, None, float("nan")]])
+    assert np.isnan(th) and n == 0
+
+
+def test_start_angle_without_a_window_is_the_final_state(tmp_path):
+    cls = get_scene("capillary")
+    sc = cls(preset="tiny", relax_time=0.003, cache=str(tmp_path), qs_travel=1.0, qs_rest=0.002, qs_window=0.0)
+    sc.build()
+    assert sc.theta_start_samples == 1 and sc.theta_start == sc.theta_start_end
+    # the window is part of the start's key: another window is another cached start, the relaxed state is shared
+    other = cls(preset="tiny", relax_time=0.003, cache=str(tmp_path), qs_travel=1.0, qs_rest=0.002)
+    assert other.state_key("start") != sc.state_key("start") and other.state_key() == sc.state_key()
+
+
 def test_quasi_static_start_is_a_static_meniscus_past_a_step(tmp_path):
     cls = get_scene("capillary")
     base = {"preset": "tiny", "relax_time": 0.003, "cache": str(tmp_path), "qs_travel": 1.0, "qs_rest": 0.002}
@@ -452,6 +472,17 @@ def test_quasi_static_start_is_a_static_meniscus_past_a_step(tmp_path):
         s = sc.build()
         assert 0.0 < sc.theta_start < 180.0
         assert np.array_equal(s.particles.x[:s.n_fluid], P.x[:s.n_fluid])
+        # the start's angle: the mean over the rest's undamped half (sampled every sample_dt), not one snapshot
+        window = sc.p.qs_window * sc.p.qs_rest
+        assert sc.theta_start_samples >= int(window / sc.p.sample_dt)
+        rows = sc._rest_angles
+        assert rows[-1][0] >= rows[0][0] + window - 1.5 * sc.p.sample_dt
+        assert sc.theta_start == pytest.approx(rest_angle(rows)[0], abs=1e-12)
+        m = sc.meniscus(s)
+        assert sc.theta_start_end == pytest.approx(np.nanmean([m["left"], m["right"]]), abs=1e-9)
+        cached = cls(**base, direction=direction)
+        cached.build()
+        assert cached.theta_start == sc.theta_start and cached.theta_start_sd == sc.theta_start_sd
     # every eta* of a sweep shares the start: F_vis is off during the step
     a = cls(**base, direction="recede", eta_star=0.0).start_state()
     b = cls(**base, direction="recede", eta_star=0.009).start_state()

@@ -16,6 +16,7 @@ import numpy as np
 
 from ..boundaries import MovingWall
 from ..errors import ParameterError
+from ..observers import TimeSeries
 from ..particles import Particles
 from ..scenes import Param, Quantity, register
 from ..scenes import wetting_model as wm
@@ -36,6 +37,8 @@ PARAMETER_SETS = {
 
 #: raised when the geometry or a protocol changes in a way the parameters do not show (no older state is reused)
 STATE_VERSION = 2
+#: the same for the quasi-static start alone (3: its file keeps the angles sampled over the rest)
+START_VERSION = 3
 
 
 @register
@@ -53,6 +56,9 @@ class Capillary(CapillaryTube):
               affects="start"),
         Param("qs_rest", 0.015, "s", "rest after the quasi-static step (damped over its first half)", lo=0.0, hi=1.0,
               affects="start"),
+        Param("qs_window", 0.5, "", "the start's angle theta_start is the mean of the meniscus sampled every "
+              "sample_dt over this last fraction of the rest (0.5: its undamped half; 0: the final state alone)",
+              lo=0.0, hi=1.0, affects="start"),
         Param("shear_band", 6.0, "L0", "F_vis diagnostic: the contact-line part is the force on liquid particles "
               "within this height below the wall's highest wetting particle", lo=0.0, lo_open=True, hi=200.0,
               affects="run"),
@@ -66,6 +72,9 @@ class Capillary(CapillaryTube):
         Quantity("theta_start", "static angle of the start (quasi-static receding)", "deg", paper=59.82,
                  source="3.2, quasi-static receding", when=(("start", "quasi_static"), ("direction", "recede"),
                                                             ("alpha2", 5.69e-4))),
+        Quantity("theta_start_sd", "scatter (1 sigma) of the start's angle over the rest window", "deg"),
+        Quantity("theta_start_samples", "meniscus samples behind the start's angle", ""),
+        Quantity("theta_start_end", "angle of the start's final state alone", "deg"),
     ) + CapillaryTube.quantities[1:] + (
         Quantity("start", "start state"),
         Quantity("fvis_wall", "F_vis on the wetted wall (per wall, along the motion)", "N/m"),
@@ -101,6 +110,8 @@ class Capillary(CapillaryTube):
         for name in wm.idle_params(p):             # an optional component that is off: the keys stay as without it
             d.pop(name, None)
         d["version"] = STATE_VERSION
+        if stage != "all":
+            d["start_version"] = START_VERSION
         return hashlib.sha1(json.dumps(d, sort_keys=True).encode()).hexdigest()[:12]
 
     def _cache_file(self, name: str) -> str | None:
@@ -111,46 +122,53 @@ class Capillary(CapillaryTube):
         base = os.path.expanduser("~/.cache/sphlab/capillary") if p.cache == "auto" else p.cache
         return os.path.join(base, name)
 
-    def _cached_state(self, name: str, meta: dict, make) -> Particles:
-        """Particles of the cached state file ``name``, or of ``make()`` (a solver that has run), saved there."""
+    def _cached_state(self, name: str, meta: dict, make) -> tuple[Particles, dict]:
+        """Particles and metadata of the cached state file ``name``, or of ``make()`` (a solver that has run and
+        the metadata it adds), saved there."""
         from ..errors import SnapshotError
         from ..io import load_snapshot, save_snapshot
         path = self._cache_file(name)
         if path and os.path.isfile(path):
             try:
-                return load_snapshot(path)[0]
+                P, _, _, saved = load_snapshot(path)
+                return P, saved
             except SnapshotError as exc:
                 raise SnapshotError(f"the capillary start cache file {path} is unreadable ({exc}); it is a cache: "
                                     f"delete it (rm {path}) to have the start recomputed, or run with "
                                     "--set cache=none") from None
-        solver = make()
+        solver, extra = make()
+        meta = {"scene": "capillary", **meta, **extra}
         if path:
             try:
-                save_snapshot(path, solver, meta={"scene": "capillary", **meta})
+                save_snapshot(path, solver, meta=meta)
             except OSError as exc:              # the state is computed: use it, uncached, rather than lose it
                 warnings.warn(f"could not cache the capillary start in {path}: {exc}; continuing without the "
                               f"cache", stacklevel=2)
-        return solver.particles
+        return solver.particles, meta
 
     def relaxed_state(self) -> Particles:
         """The static meniscus every run starts from (:meth:`relax`, cached on disk)."""
         key = self.state_key()
-        return self._cached_state(f"relaxed_{key}.npz", {"relax_key": key}, self.relax)
+        return self._cached_state(f"relaxed_{key}.npz", {"relax_key": key}, lambda: (self.relax(), {}))[0]
 
     def start_state(self) -> Particles:
         """The relaxed meniscus, or (``start="quasi_static"``) the static one after a slow step of the substrate
         in the run's direction (cached on disk): ``qs_travel`` L0 at ``qs_speed`` without F_vis (every η* of a
         sweep shares it), then ``qs_rest`` (damped over its first half). The line has advanced or receded and
-        pinned: this state's angle is the static advancing or receding angle (the model's hysteresis)."""
+        pinned: this state's angle is the static advancing or receding angle (the model's hysteresis), measured
+        as the mean over the last ``qs_window`` of the rest (:func:`rest_angle`)."""
         p = self.p
         P = self.relaxed_state()
+        self._rest_angles = None
         if p.start == "relaxed":
             return P
         key = self.state_key("start")
-        return self._cached_state(f"static_{p.direction}_{key}.npz", {"start": "quasi_static", "key": key},
-                                  lambda: self._quasi_static_step(P))
+        P, meta = self._cached_state(f"static_{p.direction}_{key}.npz", {"start": "quasi_static", "key": key},
+                                     lambda: self._quasi_static_step(P))
+        self._rest_angles = meta.get("rest_angles")
+        return P
 
-    def _quasi_static_step(self, P: Particles) -> Solver:
+    def _quasi_static_step(self, P: Particles) -> tuple[Solver, dict]:
         from ..forces.damping import RelaxationDamping
         p = self.p
         kernel = self._kernel()
@@ -161,8 +179,24 @@ class Capillary(CapillaryTube):
         solver = self._solver(P, kernel, forces,
                               [MovingWall(SUBSTRATE_TAG, self._substrate_velocity(p.qs_speed), t_stop=t_move)],
                               "capillary-quasi-static-step")
-        solver.run(t_end=t_move + p.qs_rest)
+        t_end = t_move + p.qs_rest
+        self.walls_x = (0.0, self.tube_width)
+        rest = TimeSeries({"meniscus": self.meniscus}, interval=p.sample_dt)
+        solver.run(t_end=t_end, callbacks=[rest] if p.qs_window > 0 else ())
         solver.particles.v[:] = 0.0
+        t_window = t_end - p.qs_window * p.qs_rest - 1e-9 * t_end
+        angles = [[t, m["left"], m["right"]] for t, m in zip(rest.data["t"], rest.data["meniscus"]) if t >= t_window]
+        if not angles or angles[-1][0] < solver.t:       # the final state is always one of the samples
+            m = self.meniscus(solver)
+            angles.append([solver.t, m["left"], m["right"]])
+        return solver, {"rest_angles": _json_floats(angles)}
+
+    def build(self) -> Solver:
+        solver = super().build()
+        self.theta_start_end = self.theta_start
+        self.theta_start_sd, self.theta_start_samples = float("nan"), int(np.isfinite(self.theta_start))
+        if self._rest_angles is not None:
+            self.theta_start, self.theta_start_sd, self.theta_start_samples = rest_angle(self._rest_angles)
         return solver
 
     # --- force-balance diagnostics ---------------------------------------------
@@ -216,10 +250,34 @@ class Capillary(CapillaryTube):
     def measure(self, solver) -> dict:
         out = super().measure(solver)
         out["start"] = self.p.start
+        out.update(theta_start_end=self.theta_start_end, theta_start_sd=self.theta_start_sd,
+                   theta_start_samples=self.theta_start_samples)
         if "steady_t" in out:
             out.update(shear_balance(self._series.data["t"], self._series.data["wall_shear"], out["steady_t"],
                                      out["theta"], out["theta_start"], self.p.direction, self.p.gamma))
         return out
+
+
+def _json_floats(rows: list) -> list:
+    """``rows`` with NaN as None (the snapshot's metadata is JSON)."""
+    return [[None if not np.isfinite(v) else float(v) for v in r] for r in rows]
+
+
+def rest_angle(rows) -> tuple[float, float, int]:
+    """The static angle of a quasi-static start from its rest samples: ``(mean, sd, n)`` in deg.
+
+    ``rows``: ``[t, left, right]`` per sample (s, deg, deg; None or NaN where a wall's angle could not be fitted).
+    Each sample's angle is the mean of its finite walls; the start's angle is the mean over the samples (NaN
+    and n = 0 when none has one) and sd their scatter (1 σ, NaN below two samples): a pinned line gives the
+    angle of its final state, a liquid whose meniscus fluctuates the middle of its scatter.
+    """
+    a = np.array([[np.nan if v is None else v for v in r[1:]] for r in rows], dtype=float).reshape(-1, 2)
+    ok = np.isfinite(a)
+    per = np.where(ok.any(axis=1), np.nansum(np.where(ok, a, 0.0), axis=1) / np.maximum(ok.sum(axis=1), 1), np.nan)
+    per = per[np.isfinite(per)]
+    if per.size == 0:
+        return float("nan"), float("nan"), 0
+    return float(per.mean()), float(per.std(ddof=1)) if per.size > 1 else float("nan"), int(per.size)
 
 
 def shear_balance(t, shear, t_steady, theta, theta_s, direction: str, gamma: float) -> dict:
