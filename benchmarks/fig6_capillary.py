@@ -16,7 +16,7 @@ leaves, whose angle is θs,a / θs,r); η* is the value at Table 1's L0, applied
 at 50 µm with the same slip length (``eta_star_scaling=slip_length``, Eq. 18: η* ≈ 0.0056 Pa·s there;
 ``--set eta_star_scaling=none`` runs it as given).
 Finished cases are skipped when the command is run again. The static start
-is one realization of a pinned meniscus (docs/dynamic_contact_angle.md, *Method*):
+is one realization of the initial disorder (docs/dynamic_contact_angle.md, *Method*):
 ``--seeds 1,2,3`` runs every case from three of them and fits each run
 against its own start. The experiment to Ca ≈ 0.1 from three starts (≈ 40 min
 on two cores):

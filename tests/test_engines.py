@@ -236,12 +236,16 @@ def test_result_does_not_depend_on_the_thread_count(numba):
     P = scene(2, True, n=40)                      # > 20 000 candidate pairs: several chunks
     k = make_kernel("gaussian", 3.0 * L0, 2)
     out = []
-    for threads in (1, numba.config.NUMBA_NUM_THREADS):
+    top = numba.config.NUMBA_NUM_THREADS
+    for threads in (1, top):
         s = Solver(P.copy(), k, [PressureGradient(solids=True), ArtificialViscosity(1.0, 0.5, solids=True)],
                    TaitEOS(RHO0, 10.0), boundaries=[DummyWall()], density="continuity_solids",
                    timestep=TimeStep(fixed=1e-5), checks=None, backend="numba")
         s.engine.threads = threads
+        numba.set_num_threads(1)                  # the engine leaves numba's thread count as it found it
         s.run(n_steps=3)
+        assert numba.get_num_threads() == 1
+        numba.set_num_threads(top)
         out.append((s.particles.x.copy(), s.particles.v.copy(), s.particles.rho.copy()))
     assert chunk_count(len(s.neighbours.candidates("ff")[0])) > 1
     for a, b in zip(*out):

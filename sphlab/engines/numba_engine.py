@@ -228,7 +228,6 @@ class NumbaEngine:
         sum_c = self._buffer((group, "sum"), (nc, n_sum, n))
         min_c = self._buffer((group, "min"), (nc, n_min))
         import numba
-        before = numba.get_num_threads()
         top = numba.config.NUMBA_NUM_THREADS
         KW, KF, fill = self._fill(group, lists, P.x, ctx.kernel, plan)
         key = (id(loop), fill)                  # a filling call does more work: timed on its own
@@ -236,17 +235,18 @@ class NumbaEngine:
             threads = 1
         else:
             threads = max(1, min(int(self.threads), top)) if self.threads else self._choose_threads(key, top)
-        if nc == 1 or threads == 1:
-            loop_run = loop_serial
-        else:
-            loop_run = loop
+        loop_run = loop_serial if nc == 1 or threads == 1 else loop
+        before = numba.get_num_threads() if loop_run is loop else 1
+        switch = threads != before            # setting the count costs ~50 us: only for a parallel loop that needs it
+        if switch:
             numba.set_num_threads(threads)
         t0 = time.perf_counter()
         try:
             loop_run(lists["offs"], cb, J, lists["Jk"], lists["kcnt"], P.x, per_L, per_iL, v, vg, nrm, Q,
                      prm, acc_c, sum_c, min_c, KW, KF, fill)
         finally:
-            numba.set_num_threads(before)
+            if switch:
+                numba.set_num_threads(before)
         if not self.threads and nc > 1:
             self._record(key, threads, time.perf_counter() - t0)
         # the chunks' accumulators in order; chunk t holds only the rows from its first particle cb[t] on
