@@ -12,7 +12,8 @@ the CPU time per step and the peak resident memory of each subprocess (MB).
 of the scene, fluid–solid pairs included); ``--case thermal-drop`` the default
 drop of the ``thermal`` wetting model (its DPD thermostat included);
 ``--case dambreak`` the default dam break (dummy-particle walls: their
-pressure extrapolated from the fluid at every evaluation).
+pressure extrapolated from the fluid at every evaluation); ``--case user-force`` the
+default drop with tutorial 06's cosine force added (``benchmarks/user_force.py``).
 
     git worktree add /tmp/before HEAD~1
     python benchmarks/engine_compare.py --trees .,/tmp/before --n-side 60 --rounds 5
@@ -37,13 +38,18 @@ if case == "block":
 else:
     from sphlab import Solver
     from sphlab.scenes import get_scene
+    extra = []
     if case == "thermal-drop":   # the default drop of the thermal wetting model: pair force + DPD thermostat
         s = get_scene("droplet")(wetting_model="thermal").build()
     elif case == "dambreak":     # dummy-particle walls (DummyWall) under a falling column
         s = get_scene("dambreak")().build()
+    elif case == "user-force":   # a user's pair force in the default drop (benchmarks/user_force.py)
+        from sphlab.exercises._solutions_force import CosineForceReference
+        s = get_scene("droplet")().build()
+        extra = [CosineForceReference(1e-4, s.kernel.h)]
     else:   # the paper-resolution tube from its lattice start (no relaxation, no cache): the moving-substrate step
         s = get_scene("capillary")(preset="paper", start="relaxed", relax_time=0.0, cache="none").build()
-    s = Solver(s.particles, s.kernel, s.forces, s.eos, boundaries=s.boundaries, density=s.density,
+    s = Solver(s.particles, s.kernel, [*s.forces, *extra], s.eos, boundaries=s.boundaries, density=s.density,
                timestep=s.timestep, checks=None, backend=backend)
 if backend == "numba":
     import numba
@@ -81,7 +87,7 @@ def main(argv=None) -> int:
     ap.add_argument("--rounds", type=int, default=5, help="interleaved rounds (default 5)")
     ap.add_argument("--steps", type=int, default=30, help="timed steps per measurement (default 30)")
     ap.add_argument("--configs", default="numba:1,numba:2,numpy:1", help="backend:threads list")
-    ap.add_argument("--case", choices=("block", "capillary", "thermal-drop", "dambreak"), default="block",
+    ap.add_argument("--case", choices=("block", "capillary", "thermal-drop", "dambreak", "user-force"), default="block",
                     help="the block (default) or the paper-resolution capillary tube (preset paper, 5 891 particles, "
                          "moving substrate, from its lattice start) or the default drop of the thermal "
                          "wetting model (pair force + DPD thermostat)")
