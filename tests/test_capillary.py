@@ -1144,7 +1144,7 @@ def test_dca_leaves_unsteady_runs_out_of_the_fits_and_says_what_to_do(tmp_path, 
         m = {"direction": "advance", "speed": speed, "eta_star": eta_star, "theta": th if steady else None,
              "Ca": ca if steady else None, "steady_ca": [ca] * 4, "steady_theta": [th] * 4, "theta_start": 78.0,
              "start": "quasi_static", "steady": steady, **extra}
-        rec = {"id": name, "scene": "capillary", "status": "ok", "params": {"eta": 0.04}, "measured": m}
+        rec = {"id": name, "scene": "capillary", "status": "ok", "params": {"eta": 0.04, "seed": 7}, "measured": m}
         (tmp_path / "cases" / f"{name}.json").write_text(json.dumps(rec))
 
     drift = {"theta_drift": 16.0, "theta_drift_rate": 320.0, "theta_noise": 0.35}
@@ -1168,6 +1168,10 @@ def test_dca_leaves_unsteady_runs_out_of_the_fits_and_says_what_to_do(tmp_path, 
     assert main(["dca", str(tmp_path), "--out", str(tmp_path / "cli")]) == 0
     out = capsys.readouterr().out
     assert "NOT STEADY: the angle drifts by +16 deg over the window (noise 0.35 deg): left out of the fits" in out
+    rows = [ln.split() for ln in out.splitlines() if ln.startswith("advance ") and ln.split()[7:8] == ["steady"]]
+    assert len(rows) == 3
+    assert rows and all(r[5:8] == ["78.00", "7", "steady"] for r in rows)    # each run's start angle and seed
+    assert all(" 7  NOT STEADY" in ln for ln in out.splitlines() if "NOT STEADY" in ln)
     lines = [ln for ln in out.splitlines() if "no power-law fit" in ln]
     assert len(lines) == 2 and all("run the unsteady ones longer (travel) or loosen steady_tol" in ln for ln in lines)
     # no steady run at all: the error says how many were not steady and what to do

@@ -119,12 +119,12 @@ def samples(records: list[dict]) -> list[CaseSamples]:
 
 
 def unsteady_runs(records: list[dict]) -> list[dict]:
-    """The finished capillary runs that are not steady, left out of every fit: ``id``, ``direction``, ``speed``
-    (m/s), ``eta_star`` (Pa·s) and the angle's ``theta_drift`` (deg over the window), ``theta_drift_rate`` (deg/s)
+    """The finished capillary runs that are not steady, left out of every fit: ``id``, ``seed`` (of the start),
+    ``direction``, ``speed`` (m/s), ``eta_star`` (Pa·s) and the angle's ``theta_drift`` (deg over the window), ``theta_drift_rate`` (deg/s)
     and ``theta_noise`` (deg, 1 σ of the drift); None where the record does not carry them."""
     keys = ("direction", "speed", "eta_star", "theta_drift", "theta_drift_rate", "theta_noise")
-    return [{"id": r.get("id"), **{k: m.get(k) for k in keys}} for r, m in _finished(records)
-            if m.get("steady") is False]
+    return [{"id": r.get("id"), "seed": (r.get("params") or {}).get("seed"), **{k: m.get(k) for k in keys}}
+            for r, m in _finished(records) if m.get("steady") is False]
 
 
 def too_few_steady(speeds: int, unsteady: int) -> str:
@@ -297,10 +297,11 @@ def _own_starts(sel: list[CaseSamples]) -> tuple[np.ndarray, float, str]:
 
 
 def summary_table(cases: list[CaseSamples]) -> list[dict]:
-    """One row per case: direction, η* (Pa·s), speed (m/s), Ca, θ and its start's angle (deg), samples,
-    whether a steady window was found, and the force balance where recorded (:data:`SHEAR_KEYS`, N/m and m/s).
+    """One row per case: direction, η* (Pa·s), speed (m/s), Ca, θ and its start's angle (deg), the start's seed,
+    samples, whether a steady window was found, and the force balance where recorded (:data:`SHEAR_KEYS`, N/m and
+    m/s).
     """
-    return [{"direction": c.direction, "eta_star": c.eta_star, "speed": c.speed, "Ca": c.ca_mean,
+    return [{"direction": c.direction, "eta_star": c.eta_star, "speed": c.speed, "Ca": c.ca_mean, "seed": c.seed,
              "theta": c.theta_mean, "theta_start": c.theta_start, "n": int(c.ca.size), "steady": c.steady,
              **(c.shear or {})}
             for c in sorted(cases, key=lambda c: (c.direction, c.eta_star, c.speed))]

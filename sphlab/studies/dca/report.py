@@ -86,8 +86,9 @@ def register_cli(sub) -> None:
         if args.json:
                     print(dumps(res))
         else:
-            print(f"{'direction':<9} {'eta*':>8} {'speed':>9} {'Ca':>10} {'theta':>7}  {'window':<8}"
-                  f" {'Fvis/wall':>10} {'contact':>8} {'Young':>8} (mN/m) {'slip':>8} (m/s)")
+            print(f"{'direction':<9} {'eta*':>8} {'speed':>9} {'Ca':>10} {'theta':>7} {'start':>7} {'seed':>4}"
+                  f"  {'window':<8} {'Fvis/wall':>10} {'contact':>8} {'Young':>8} (mN/m) {'slip':>8} (m/s)")
+            opt = lambda v, f, w: f"{'-':>{w}}" if v is None or v != v else format(v, f)  # noqa: E731
             win = {True: "steady", False: "NOT STEADY", None: "-"}
             mn = lambda r, k: f"{1e3 * r[k]:>8.2f}" if r.get(k) is not None else f"{'-':>8}"  # noqa: E731
             for r in res["cases"]:
@@ -96,12 +97,12 @@ def register_cli(sub) -> None:
                     sl = r.get("fvis_slip")
                 slip = f"{sl:>8.4f}" if sl is not None else f"{'-':>8}"
                 print(f"{r['direction']:<9} {r['eta_star']:>8.4g} {r['speed']:>9.3g} {r['Ca']:>10.3g} {r['theta']:>7.2f}"
-                      f"  {win[r['steady']]:<8} {mn(r, 'fvis_wall'):>10} {mn(r, 'fvis_contact')} "
+                      f" {opt(r.get('theta_start'), '>7.2f', 7)} {opt(r.get('seed'), '>4d', 4)}  {win[r['steady']]:<8} {mn(r, 'fvis_wall'):>10} {mn(r, 'fvis_contact')} "
                       f"{mn(r, 'young_imbalance')}        {slip}")
             for u in res["unsteady"]:
                 num = lambda k, f: "-" if u.get(k) is None else format(u[k], f)  # noqa: E731
                 print(f"{u['direction']!s:<9} {num('eta_star', '>8.4g'):>8} {num('speed', '>9.3g'):>9} {'-':>10} "
-                      f"{'-':>7}  NOT STEADY: the angle drifts by {num('theta_drift', '+.3g')} deg over the window "
+                      f"{'-':>7} {'-':>7} {opt(u.get('seed'), '>4d', 4)}  NOT STEADY: the angle drifts by {num('theta_drift', '+.3g')} deg over the window "
                       f"(noise {num('theta_noise', '.2g')} deg): left out of the fits")
             if res.get("ensemble"):
                 print(f"{'direction':<9} {'eta*':>8} {'speed':>9} {'Ca':>10} {'theta-theta_s':>14} {'runs':>5}"
