@@ -120,8 +120,9 @@ def samples(records: list[dict]) -> list[CaseSamples]:
 
 def unsteady_runs(records: list[dict]) -> list[dict]:
     """The finished capillary runs that are not steady, left out of every fit: ``id``, ``seed`` (of the start),
-    ``direction``, ``speed`` (m/s), ``eta_star`` (Pa·s) and the angle's ``theta_drift`` (deg over the window), ``theta_drift_rate`` (deg/s)
-    and ``theta_noise`` (deg, 1 σ of the drift); None where the record does not carry them."""
+    ``direction``, ``speed`` (m/s), ``eta_star`` (Pa·s) and the angle's ``theta_drift`` (deg over the window),
+    ``theta_drift_rate`` (deg/s) and ``theta_noise`` (deg, 1 σ of the drift); None where the record does not carry
+    them."""
     keys = ("direction", "speed", "eta_star", "theta_drift", "theta_drift_rate", "theta_noise")
     return [{"id": r.get("id"), "seed": (r.get("params") or {}).get("seed"), **{k: m.get(k) for k in keys}}
             for r, m in _finished(records) if m.get("steady") is False]
