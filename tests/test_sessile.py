@@ -263,6 +263,33 @@ def test_smooth_wall_replaces_the_solid_pair_sums():
     assert wall.spacing == pytest.approx(sc.p.wall_spacing * sc.p.L0)
 
 
+@pytest.mark.parametrize("wall_model", ["smooth", "particles"])
+def test_a_wall_d_of_its_own_is_the_wall_potential_with_that_d(wall_model):
+    """``pair_D_wall`` gives the liquid–solid pairs Eq. 13 with that D (C/D kept): the walls' accelerations on a
+    drop whose liquid has D = 0.002 and whose walls have 0.0026 equal those with D = 0.0026 throughout, while the
+    liquid–liquid force keeps the liquid's D; pair_D_wall = 0 is the liquid's D."""
+    from sphlab import Solver
+    from sphlab.forces import PairwiseForce
+    from sphlab.forces.planar_wall import PlanarWall
+    pick = PlanarWall if wall_model == "smooth" else PairwiseForce
+
+    def wall_acc(**kw):
+        # alpha1 = 0: under particle walls the pair force is then its liquid-solid pairs alone
+        s = Sessile(**{**SESSILE_PRESET, "wall_model": wall_model, "alpha1": 0.0, **kw}).build()
+        only = Solver(s.particles, s.kernel, [f for f in s.forces if isinstance(f, pick)], s.eos, backend="numpy")
+        return only.derivatives()[0][:s.n_fluid]
+
+    own, ref = wall_acc(pair_D=0.002, pair_D_wall=0.0026), wall_acc(pair_D=0.0026)
+    assert np.abs(ref).max() > 0
+    np.testing.assert_allclose(own, ref, rtol=1e-12, atol=1e-12 * np.abs(ref).max())
+    np.testing.assert_array_equal(wall_acc(pair_D=0.002, pair_D_wall=0.0), wall_acc(pair_D=0.002))
+    liquid = next(f for f in Sessile(**SESSILE_PRESET, pair_D=0.002, pair_D_wall=0.0026).build().forces
+                  if isinstance(f, PairwiseForce))
+    assert liquid.alpha1 == SESSILE_PRESET.get("alpha1", 5.42e-4) and liquid.potential.D == 0.002
+    with pytest.raises(ParameterError, match="pair_D_wall"):
+        Sessile(**SESSILE_PRESET, pair_D=0.0, pair_D_wall=0.0026).build()
+
+
 @pytest.fixture(scope="module")
 def fluid_runs():
     """The fluid wetting model (c0 = 20 m/s, D = 0.0025, smooth wall at 0.52 L0) on the CI-sized drop."""

@@ -121,6 +121,7 @@ class CapillaryTube(Scene):
         P.T_END.variant(default=0.0, doc="simulated time after relaxation; 0 = travel / speed", lo_open=False, hi=1e3,
                         affects="run"),
         *wm.CORE_PARAMS,
+        *wm.WALL_PAIR_PARAMS,
         *wm.THERMOSTAT_PARAMS,
     )
 
@@ -216,8 +217,8 @@ class CapillaryTube(Scene):
 
     @property
     def alphas(self) -> tuple[float, float]:
-        """(α1, α2) in J at this resolution."""
-        return self.p.alpha1 * self.scale, self.p.alpha2 * self.scale
+        """(α1, α2) in J at this resolution, α2 as the liquid–solid pairs run it (:func:`~.wetting_model.wall_alpha`)."""
+        return self.p.alpha1 * self.scale, wm.wall_alpha(self.p, self.p.alpha2) * self.scale
 
     @property
     def av_alpha(self) -> float:

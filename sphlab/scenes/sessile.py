@@ -197,6 +197,7 @@ class Sessile(Scene):
         P.JITTER,
         P.JITTER_GAP,
         *wm.CORE_PARAMS,
+        *wm.WALL_PAIR_PARAMS,
         *wm.THERMOSTAT_PARAMS,
         P.DAMPING.variant(default=0.0),
         P.DAMP_END.variant(default=0.0),
@@ -303,11 +304,12 @@ class Sessile(Scene):
         p = self.p
         s = p.wall_spacing * p.L0
         smooth = p.wall_model == "smooth"
-        pair = wm.pair_force(p, self.h, p.alpha1, 0.0 if smooth else p.alpha2)
+        alpha2 = wm.wall_alpha(p, p.alpha2)
+        pair = wm.pair_force(p, self.h, p.alpha1, 0.0 if smooth else alpha2)
         K, h_mk, beta = p.mk_factor * p.c0 ** 2, p.mk_range * p.L0, p.L0 / s
         out = [PressureGradient(solids=p.wall_pressure), ArtificialViscosity(p.av_alpha), Gravity([0.0, -p.g]), pair]
         if smooth:
-            out.append(PlanarWall([0.0, 0.0], [0.0, 1.0], p.alpha2, pair.potential, s, self.substrate_layers(),
+            out.append(PlanarWall([0.0, 0.0], [0.0, 1.0], alpha2, pair.potential, s, self.substrate_layers(),
                                   K=K, h_mk=h_mk, beta=beta, solid_density=p.rho0))
         else:
             out.append(WallRepulsion(K, h_mk, beta=beta))

@@ -131,6 +131,32 @@ def core_forces(p) -> list:
     return [RepulsiveCore(p.pair_core, p.pair_core_range * p.L0)]
 
 
+#: the liquid–solid pairs' own D (not the paper's form: Eq. 13 has one C, D for both pairs; docs/model.md §6f), one
+#: table for the walled 2D scenes
+WALL_PAIR_PARAMS = (
+    Param("pair_D_wall", 0.0, "", "D of Eq. 13 for the liquid-solid pairs (0 = pair_D): their potential is the "
+          "liquid's times pair_D_wall/pair_D, i.e. alpha2 acts as alpha2 pair_D_wall/pair_D (not the paper's form; "
+          "docs/model.md §6f)", lo=0.0),
+)
+
+
+def wall_alpha(p, alpha2: float) -> float:
+    """The strength (J) the liquid–solid pairs run with: ``alpha2``, or ``alpha2·pair_D_wall/pair_D``.
+
+    Eq. 13 at a fixed C/D is D times one shape (and the quartic profile is its
+    strength times one shape), so a wall D of its own is the factor
+    pair_D_wall/pair_D on α2: the walls keep their adhesion when the liquid's
+    D is re-set (e.g. against a repulsive core between liquid particles).
+    """
+    if p.pair_D_wall <= 0:
+        return alpha2
+    if p.pair_D <= 0:
+        from ..errors import ParameterError
+        raise ParameterError(f"pair_D_wall = {p.pair_D_wall:g} needs pair_D > 0 (the walls' potential is the "
+                             f"liquid's times pair_D_wall/pair_D); got pair_D = {p.pair_D:g}: set pair_D_wall=0")
+    return alpha2 * p.pair_D_wall / p.pair_D
+
+
 #: the DPD thermostat's parameters (experimental, not the paper's model: docs/model.md §6d), one table for the
 #: droplet, sessile and kolmogorov scenes
 THERMOSTAT_PARAMS = (
@@ -151,13 +177,15 @@ def thermostat_forces(p) -> list:
 
 def idle_params(p) -> list[str]:
     """The names of the optional components' settings that act on nothing at ``p`` (the other pair profile's
-    parameters, the thermostat's rate and range while it is off, the core's strength and range while it is off):
-    a cache key leaves them out."""
+    parameters, the thermostat's rate and range while it is off, the core's strength and range while it is off, a
+    wall D equal to the liquid's): a cache key leaves them out."""
     out = [name for prof, names in PROFILE_PARAMS.items() if prof != p.pair_profile for name in names]
     if p.thermal_speed <= 0:
         out += [prm.name for prm in THERMOSTAT_PARAMS if prm.name != "thermal_speed"]
     if p.pair_core <= 0:
         out += [prm.name for prm in CORE_PARAMS]
+    if p.get("pair_D_wall", 0.0) <= 0:
+        out.append("pair_D_wall")
     return out
 
 
