@@ -201,17 +201,18 @@ def test_paper_resolution_thermal_model_lands_in_the_papers_window_from_both_sta
     assert abs(semi["angle"] - flat["angle"]) <= 12.0
 
 
-#: the thermal model with a repulsive core and D re-set (docs/model.md §6f), its α2 for the paper's ≈ 65°
-CORED = dict(wetting_model="thermal", pair_core=0.1, pair_D=0.002, alpha2=7.2e-4, area=2.5e-6,
+#: the thermal model with a repulsive core and the liquid's D re-set, its walls at the thermal model's D (docs/model.md
+#: §6f), at Table 1's α2
+CORED = dict(wetting_model="thermal", pair_core=0.1, pair_D=0.002, pair_D_wall=0.0026, area=2.5e-6,
              measure_start=1.1e-2, t_end=1.4e-2)
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("seed", [1, 2])
 def test_paper_resolution_cored_thermal_model_lands_in_the_papers_window_from_both_starts(seed):
-    """The cored thermal model (`pair_core=0.1`, `pair_D=0.002`) at α2 = 7.2e-4 J (not Table 1's 5.69e-4: at that
-    α2 it reads 92–97°) on the paper's 2.5 mm² drop, window 11–14 ms: the semicircle and the 8:1 layer settle in
-    60–72° within the paper's 10° hysteresis, no film, no particle in the solid. Seed 1 measured 66.7° / 69.7°
+    """The cored thermal model (`pair_core=0.1`, the liquid's `pair_D=0.002`, the walls' `pair_D_wall=0.0026`) at
+    Table 1's α2 = 5.69e-4 J on the paper's 2.5 mm² drop, window 11–14 ms: the semicircle and the 8:1 layer settle
+    in 60–72° within the paper's 10° hysteresis, no film, no particle in the solid. Seed 1 measured 64.9° / 65.4°
     (docs/model.md §6f); ≈ 11 min a run."""
     semi = _run(start="semicircle", seed=seed, **CORED)
     flat = _run(start="rectangle", aspect=8.0, seed=seed, **CORED)
