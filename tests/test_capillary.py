@@ -316,7 +316,7 @@ def test_start_state_keys_are_derived_from_every_parameter_they_depend_on():
     ref_q = cls(**quartic)
     seen = set()
     for name, prm in cls.param_table().items():
-        if name == "preset":                             # a named set: it acts through the values it sets
+        if name in {param for param, _, _ in cls.named_sets}:    # a named set acts through the values it sets
             continue
         b, r = (quartic, ref_q) if name in wm.PROFILE_PARAMS["quartic"] else (base, ref)
         value = _another_value(cls, b, name)
@@ -337,6 +337,22 @@ def test_start_state_keys_are_derived_from_every_parameter_they_depend_on():
     for name, value in (("thermostat_rate", 2e5), ("thermostat_range", 3.0), ("pair_core_range", 2.0),
                         ("pair_range", 2.0), ("pair_zero", 0.4)):
         assert cls(preset="tiny", **{name: value}).state_key() == plain.state_key(), name
+
+
+def test_wetting_model_is_the_values_it_sets():
+    """``wetting_model`` selects the same named set as in the drop scenes; the tube it builds, and its cached starts'
+    keys, are those of the values written out, and an explicit value wins."""
+    cls = get_scene("capillary")
+    named = cls(preset="tiny", wetting_model="thermal", pair_core=0.1, pair_D=0.002, pair_D_wall=0.0026)
+    explicit = cls(preset="tiny", c0=20.0, pair_D=0.002, pair_core=0.1, pair_D_wall=0.0026, wall_spacing=0.51,
+                   wall_model="smooth", thermal_speed=0.5)
+    for k, v in wm.MODELS["thermal"].items():
+        if k in named.p and k != "pair_D":
+            assert named.p[k] == v, k
+    assert named.p.pair_D == 0.002
+    assert (named.state_key(), named.state_key("start")) == (explicit.state_key(), explicit.state_key("start"))
+    assert cls(preset="tiny").state_key("start") == cls(preset="tiny", wetting_model="standard").state_key("start")
+    assert named.alphas[1] == pytest.approx(explicit.p.alpha2 * 1.3 * named.scale, rel=1e-14)
 
 
 def test_av_from_eta_gives_the_liquid_the_bulk_viscosity():

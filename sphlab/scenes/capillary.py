@@ -56,7 +56,7 @@ class CapillaryTube(Scene):
     name = "capillary"
     description = "capillary tube, moving substrate: dynamic advancing/receding contact angles"
     sweep_aliases = {**RENAMED, "speeds": "speed", "eta_stars": "eta_star", "directions": "direction"}
-    named_sets = (("preset", PRESETS, "coarse"),)
+    named_sets = (("preset", PRESETS, "coarse"), wm.MODEL_SET)
     params = (
         Param("preset", "coarse", "", "paper: Table 1 exactly; model: L0 = 25 um with the calibrated model; "
               "coarse: 50 um; tiny: 75 um (tests); explicit --set values win", kind="str", choices=tuple(PRESETS),
@@ -101,6 +101,7 @@ class CapillaryTube(Scene):
                              "'particles' (pair sums over the solid lattices) or 'smooth' (their lateral average, "
                              "PlanarWall: no corrugation, so no tangential force but Eq. 19's)"),
         *wm.PAIR_PARAMS,
+        wm.MODEL_PARAM.variant(affects="run"),    # what it selects is in the parameters it sets
         Param("gamma", 0.28, "N/m", "surface tension used for Ca (Table 1: 0.28)", lo=0.0, lo_open=True, hi=10.0,
               affects="run"),
         Param("layers", 0, "", "solid layers of walls and substrate (0 = from the thicknesses)", kind="int",
