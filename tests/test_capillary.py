@@ -339,6 +339,37 @@ def test_start_state_keys_are_derived_from_every_parameter_they_depend_on():
         assert cls(preset="tiny", **{name: value}).state_key() == plain.state_key(), name
 
 
+def test_a_cached_state_is_made_once_when_two_workers_need_it_at_once(tmp_path):
+    """Two workers asking for the same cached start at the same time: one makes it, the other waits for its file and
+    reads it (the lock is per file: another state is not held up)."""
+    import threading
+    import time
+
+    from sphlab.studies.capillary_protocol import state_lock
+    from sphlab.tools.bench.cases import block_solver
+    sc = get_scene("capillary")(preset="tiny", cache=str(tmp_path))
+    made = []
+
+    def make():
+        made.append(threading.get_ident())
+        time.sleep(0.5)                                  # long enough for the other worker to be waiting
+        return block_solver(n_side=4, backend="numpy"), {"made": len(made)}
+
+    out = []
+    workers = [threading.Thread(target=lambda: out.append(sc._cached_state("s.npz", {}, make))) for _ in range(2)]
+    for w in workers:
+        w.start()
+    time.sleep(0.1)
+    t0 = time.perf_counter()
+    with state_lock(str(tmp_path / "other.npz")):          # another state's lock is free meanwhile
+        waited = time.perf_counter() - t0
+    for w in workers:
+        w.join(timeout=60)
+    assert len(made) == 1 and len(out) == 2 and waited < 0.4
+    assert [meta["made"] for _, meta in out] == [1, 1]
+    np.testing.assert_array_equal(out[0][0].x, out[1][0].x)
+
+
 def test_wetting_model_is_the_values_it_sets():
     """``wetting_model`` selects the same named set as in the drop scenes; the tube it builds, and its cached starts'
     keys, are those of the values written out, and an explicit value wins."""

@@ -7,6 +7,7 @@ Eq. 19's force on each wall recorded (:meth:`Capillary.wall_shear`) and set agai
 """
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
 import os
@@ -39,6 +40,36 @@ PARAMETER_SETS = {
 STATE_VERSION = 2
 #: the same for the quasi-static start alone (3: its file keeps the angles sampled over the rest)
 START_VERSION = 3
+
+
+@contextlib.contextmanager
+def state_lock(path: str | None):
+    """Hold an exclusive lock on ``path + ".lock"`` (Unix ``flock``) while a cached state is read or made.
+
+    A second process asking for the same state waits until the first has saved it, then reads it. Where no lock
+    can be taken (no ``fcntl``, a read-only cache folder) the state is made without one: at worst twice, each
+    copy written atomically.
+    """
+    try:
+        import fcntl
+    except ImportError:                     # not Unix
+        fcntl = None
+    fd = None
+    if path and fcntl is not None:
+        try:
+            os.makedirs(os.path.dirname(path) or ".", exist_ok=True)
+            fd = os.open(path + ".lock", os.O_RDWR | os.O_CREAT, 0o644)
+            fcntl.flock(fd, fcntl.LOCK_EX)
+        except OSError:
+            if fd is not None:
+                os.close(fd)
+            fd = None
+    try:
+        yield
+    finally:
+        if fd is not None:
+            fcntl.flock(fd, fcntl.LOCK_UN)
+            os.close(fd)
 
 
 @register
@@ -124,10 +155,15 @@ class Capillary(CapillaryTube):
 
     def _cached_state(self, name: str, meta: dict, make) -> tuple[Particles, dict]:
         """Particles and metadata of the cached state file ``name``, or of ``make()`` (a solver that has run and
-        the metadata it adds), saved there."""
+        the metadata it adds), saved there. Processes that need the same state at once (a sweep's workers) make
+        it once: the others wait for it (:func:`state_lock`)."""
+        path = self._cache_file(name)
+        with state_lock(path):
+            return self._cached_state_locked(path, meta, make)
+
+    def _cached_state_locked(self, path: str | None, meta: dict, make) -> tuple[Particles, dict]:
         from ..errors import SnapshotError
         from ..io import load_snapshot, save_snapshot
-        path = self._cache_file(name)
         if path and os.path.isfile(path):
             try:
                 P, _, _, saved = load_snapshot(path)
