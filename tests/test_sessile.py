@@ -203,14 +203,13 @@ def test_paper_resolution_thermal_model_lands_in_the_papers_window_from_both_sta
 
 #: the thermal model with a repulsive core and the liquid's D re-set, its walls at the thermal model's D (docs/model.md
 #: §6f), at Table 1's α2
-CORED = dict(wetting_model="thermal", pair_core=0.1, pair_D=0.002, pair_D_wall=0.0026, area=2.5e-6,
-             measure_start=1.1e-2, t_end=1.4e-2)
+CORED = dict(wetting_model="thermal_core", area=2.5e-6, measure_start=1.1e-2, t_end=1.4e-2)
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("seed", [1, 2])
 def test_paper_resolution_cored_thermal_model_lands_in_the_papers_window_from_both_starts(seed):
-    """The cored thermal model (`pair_core=0.1`, the liquid's `pair_D=0.002`, the walls' `pair_D_wall=0.0026`) at
+    """The `thermal_core` model (`pair_core=0.1`, the liquid's `pair_D=0.002`, the walls' `pair_D_wall=0.0026`) at
     Table 1's α2 = 5.69e-4 J on the paper's 2.5 mm² drop, window 11–14 ms: the semicircle and the 8:1 layer settle
     in 60–72° within the paper's 10° hysteresis, no film, no particle in the solid. Seed 1 measured 64.9° / 65.4°
     (docs/model.md §6f); ≈ 11 min a run."""
@@ -233,6 +232,10 @@ def test_wetting_model_sets_its_values_unless_given():
     assert Sessile(wetting_model="fluid", c0=15.0).p.c0 == 15.0         # an explicit value wins
     hot = Sessile(wetting_model="thermal")
     assert hot.p.thermal_speed == 0.5 and hot.p.pair_D == 0.0026 and hot.p.wall_spacing == 0.51
+    cored = Sessile(wetting_model="thermal_core")          # the thermal liquid with a core, its walls at thermal's D
+    assert cored.p.pair_core == 0.1 and cored.p.pair_D == 0.002 and cored.p.pair_D_wall == hot.p.pair_D
+    assert {k: cored.p[k] for k in ("c0", "thermal_speed", "wall_spacing", "wall_model")} == \
+        {k: hot.p[k] for k in ("c0", "thermal_speed", "wall_spacing", "wall_model")}
     std = Sessile()
     assert std.p.wetting_model == "standard" and std.p.c0 == wm.C0 and std.p.wall_spacing == wm.WALL_SPACING
     with pytest.raises(ParameterError, match="wetting_model"):

@@ -49,6 +49,11 @@ MODELS = {
     # c0_rule=cohesion it meets every criterion of the wetting calibration (§4g); ≈ 2.5× the run time, thermal noise
     "thermal": {"c0": 20.0, "pair_D": 0.0026, "wall_spacing": 0.51, "wall_model": "smooth", "thermal_speed": 0.5,
                 "bulk_depth": 8.0},
+    # the thermal liquid with a repulsive core between liquid particles (0.1 N/m inside 1.3 L0: its drops no longer
+    # pair) and the liquid's D re-set for γ(5.42e-4 J) = 0.28 N/m; the walls keep the thermal model's D, so Table 1's
+    # α2 gives 65° on the paper-size drop from both starts (docs/model.md §6f); not the paper's model
+    "thermal_core": {"c0": 20.0, "pair_D": 0.002, "pair_D_wall": 0.0026, "pair_core": 0.1, "wall_spacing": 0.51,
+                     "wall_model": "smooth", "thermal_speed": 0.5, "bulk_depth": 8.0},
     # Whebell et al.'s quartic pair-force profile over the kernel's support (H = 3h, zero at 0.275 H) with a short
     # repulsive core (0.05 N/m inside 0.7 L0) at the standard c0: the rheometer's box flows at 5 Pa with the
     # artificial viscosity's η and γ(5.42e-4 J) = 0.289 N/m is linear in α1, but a drop's surface layer comes off
@@ -59,7 +64,9 @@ MODELS = {
 MODEL_PARAM = Param("wetting_model", "standard", "", "named wetting-model parameter set: standard (the calibrated "
                     "tables, the capillary tube), fluid (experimental, paper-size sessile drops; thin layers "
                     "spread; docs/model.md §6c), thermal (fluid at a temperature, DPD thermostat: the paper-size "
-                    "drop is not pinned, its own shipped tables; docs/model.md §6e, §4g) or quartic (a quartic "
+                    "drop is not pinned, its own shipped tables; docs/model.md §6e, §4g), thermal_core (thermal with a "
+                    "repulsive core between liquid particles, the walls at thermal's D: Table 1's alpha2 gives 65 deg; "
+                    "docs/model.md §6f) or quartic (a quartic "
                     "pair-force profile over the kernel's support: its bulk flows, its surface layer comes off; "
                     "docs/model.md §6g); "
                     "explicit values win",
