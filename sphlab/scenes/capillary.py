@@ -218,7 +218,8 @@ class CapillaryTube(Scene):
 
     @property
     def alphas(self) -> tuple[float, float]:
-        """(α1, α2) in J at this resolution, α2 as the liquid–solid pairs run it (:func:`~.wetting_model.wall_alpha`)."""
+        """(α1, α2) in J at this resolution, α2 as the liquid–solid pairs run it
+        (:func:`~sphlab.scenes.wetting_model.wall_alpha`)."""
         return self.p.alpha1 * self.scale, wm.wall_alpha(self.p, self.p.alpha2) * self.scale
 
     @property

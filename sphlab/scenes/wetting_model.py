@@ -64,12 +64,10 @@ MODELS = {
 MODEL_PARAM = Param("wetting_model", "standard", "", "named wetting-model parameter set: standard (the calibrated "
                     "tables, the capillary tube), fluid (experimental, paper-size sessile drops; thin layers "
                     "spread; docs/model.md §6c), thermal (fluid at a temperature, DPD thermostat: the paper-size "
-                    "drop is not pinned, its own shipped tables; docs/model.md §6e, §4g), thermal_core (thermal with a "
-                    "repulsive core between liquid particles, the walls at thermal's D: Table 1's alpha2 gives 65 deg; "
-                    "docs/model.md §6f) or quartic (a quartic "
-                    "pair-force profile over the kernel's support: its bulk flows, its surface layer comes off; "
-                    "docs/model.md §6g); "
-                    "explicit values win",
+                    "drop is not pinned, its own shipped tables; docs/model.md §6e, §4g), thermal_core (thermal "
+                    "with a repulsive core between liquid particles, the walls at thermal's D: Table 1's alpha2 "
+                    "gives 65 deg; docs/model.md §6f) or quartic (a quartic pair-force profile over the kernel's "
+                    "support: its bulk flows, its surface layer comes off; docs/model.md §6g); explicit values win",
                     kind="str", choices=tuple(MODELS))
 
 
@@ -184,8 +182,8 @@ def thermostat_forces(p) -> list:
 
 def idle_params(p) -> list[str]:
     """The names of the optional components' settings that act on nothing at ``p`` (the other pair profile's
-    parameters, the thermostat's rate and range while it is off, the core's strength and range while it is off, a
-    wall D equal to the liquid's): a cache key leaves them out."""
+    parameters, the thermostat's rate and range while it is off, the core's strength and range while it is off,
+    ``pair_D_wall`` while the walls take the liquid's D): a cache key leaves them out."""
     out = [name for prof, names in PROFILE_PARAMS.items() if prof != p.pair_profile for name in names]
     if p.thermal_speed <= 0:
         out += [prm.name for prm in THERMOSTAT_PARAMS if prm.name != "thermal_speed"]
