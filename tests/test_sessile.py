@@ -202,25 +202,28 @@ def test_paper_resolution_thermal_model_lands_in_the_papers_window_from_both_sta
 
 
 #: the thermal model with a repulsive core and the liquid's D re-set, its walls at the thermal model's D (docs/model.md
-#: §6f), at Table 1's α2
-CORED = dict(wetting_model="thermal_core", area=2.5e-6, measure_start=1.1e-2, t_end=1.4e-2)
+#: §6f), at Table 1's α2; the 8:1 layer recedes over 1.5 mm and is measured later than the semicircle
+CORED = dict(wetting_model="thermal_core", area=2.5e-6)
+CORED_WINDOWS = {"semicircle": (1.1e-2, 1.4e-2), "rectangle": (1.5e-2, 1.8e-2)}
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("seed", [1, 2])
 def test_paper_resolution_cored_thermal_model_lands_in_the_papers_window_from_both_starts(seed):
     """The `thermal_core` model (`pair_core=0.1`, the liquid's `pair_D=0.002`, the walls' `pair_D_wall=0.0026`) at
-    Table 1's α2 = 5.69e-4 J on the paper's 2.5 mm² drop, window 11–14 ms: the semicircle and the 8:1 layer settle
-    in 60–72° within the paper's 10° hysteresis, no film, no particle in the solid. Seed 1 measured 64.9° / 65.4°
-    (docs/model.md §6f); ≈ 11 min a run."""
-    semi = _run(start="semicircle", seed=seed, **CORED)
-    flat = _run(start="rectangle", aspect=8.0, seed=seed, **CORED)
-    for name, m in (("semicircle", semi), ("aspect 8", flat)):
+    Table 1's α2 = 5.69e-4 J on the paper's 2.5 mm² drop: the semicircle (window 11–14 ms) and the 8:1 layer (15–18
+    ms) settle in 60–72° within the paper's 10° hysteresis, no film, no particle in the solid. Measured: seed 1
+    64.9° / 65.2°, seed 2 66.6° / 65.2° (docs/model.md §6f); ≈ 11 and 14 min a run."""
+    runs = {}
+    for start, (t0, t1) in CORED_WINDOWS.items():
+        shape = {"aspect": 8.0} if start == "rectangle" else {}
+        runs[start] = _run(start=start, seed=seed, measure_start=t0, t_end=t1, **shape, **CORED)
+    for name, m in runs.items():
         print(f"cored thermal model, seed {seed}, {name}: {m['angle']:.1f} ± {m['angle_std']:.1f} deg, film "
               f"{m['film_particles']}, settled {m['settled']}")
         assert 60.0 <= m["angle"] <= 72.0, name
         assert m["settled"] and m["film_particles"] == 0 and m["watch"].min_y > 0.0, name
-    assert abs(semi["angle"] - flat["angle"]) <= 10.0
+    assert abs(runs["semicircle"]["angle"] - runs["rectangle"]["angle"]) <= 10.0
 
 
 def test_wetting_model_sets_its_values_unless_given():
