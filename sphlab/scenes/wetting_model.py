@@ -49,9 +49,10 @@ MODELS = {
     # c0_rule=cohesion it meets every criterion of the wetting calibration (§4g); ≈ 2.5× the run time, thermal noise
     "thermal": {"c0": 20.0, "pair_D": 0.0026, "wall_spacing": 0.51, "wall_model": "smooth", "thermal_speed": 0.5,
                 "bulk_depth": 8.0},
-    # the thermal liquid with a repulsive core between liquid particles (0.1 N/m inside 1.3 L0: its drops no longer
-    # pair) and the liquid's D re-set for γ(5.42e-4 J) = 0.28 N/m; the walls keep the thermal model's D, so Table 1's
-    # α2 gives 65° on the paper-size drop from both starts (docs/model.md §6f); not the paper's model
+    # the thermal liquid with a repulsive core between liquid particles (0.1 N/m inside 1.3 L0: about 1 % of a drop
+    # paired, 5-6 % without it) and the liquid's D re-set for γ(5.42e-4 J) = 0.28 N/m; the walls keep the thermal
+    # model's D, so Table 1's α2 gives 65-67° on the paper-size drop from both starts (docs/model.md §6f); not the
+    # paper's model
     "thermal_core": {"c0": 20.0, "pair_D": 0.002, "pair_D_wall": 0.0026, "pair_core": 0.1, "wall_spacing": 0.51,
                      "wall_model": "smooth", "thermal_speed": 0.5, "bulk_depth": 8.0},
     # Whebell et al.'s quartic pair-force profile over the kernel's support (H = 3h, zero at 0.275 H) with a short
