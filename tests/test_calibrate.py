@@ -240,6 +240,7 @@ def test_shipped_tables_record_what_their_command_runs_today(name):
 
     from sphlab.cli import build_parser
     from sphlab.scenes import get_scene
+    from sphlab.scenes import wetting_model as wm
     for t in cal.load_table(name)["tables"]:
         argv = shlex.split(t["command"])
         assert argv[:2] == ["sphlab", "calibrate"]
@@ -251,7 +252,10 @@ def test_shipped_tables_record_what_their_command_runs_today(name):
         assert alphas == t[x]
         params = {**preset, **get_scene(scene).parse_assignments(args.set)}
         p = get_scene(scene)(**{**params, x: alphas[0]}).p
-        today = json.loads(json.dumps({k: v for k, v in p.items() if k != x}))
+        # a parameter added since the table was made is left out while it acts on nothing (an optional component
+        # that is off), as the runs of the table had it
+        idle = set(wm.idle_params(p))
+        today = json.loads(json.dumps({k: v for k, v in p.items() if k != x and (k in t["params"] or k not in idle)}))
         assert today == t["params"], {k: (t["params"].get(k), v) for k, v in today.items() if t["params"].get(k) != v}
 
 
