@@ -33,6 +33,10 @@ WALL_DENSITY = False
 WALL_PRESSURE = False
 
 
+#: the ``thermal`` set, which ``thermal_core`` extends
+THERMAL = {"c0": 20.0, "pair_D": 0.0026, "wall_spacing": 0.51, "wall_model": "smooth", "thermal_speed": 0.5,
+           "bulk_depth": 8.0}
+
 #: named parameter sets of the wetting model (docs/model.md §6c): a scene applies the chosen set's values
 #: to the parameters it has, unless the user sets them
 MODELS = {
@@ -47,14 +51,12 @@ MODELS = {
     # γ(5.42e-4 J) = 0.28 N/m (mechanical pressure, bulk 8 h deep; docs/model.md §6f), smooth wall at 0.51 L0: the
     # paper-size drop is not pinned and lands at 66° from a semicircle and an 8:1 layer (§6e, §6f); with
     # c0_rule=cohesion it meets every criterion of the wetting calibration (§4g); ≈ 2.5× the run time, thermal noise
-    "thermal": {"c0": 20.0, "pair_D": 0.0026, "wall_spacing": 0.51, "wall_model": "smooth", "thermal_speed": 0.5,
-                "bulk_depth": 8.0},
+    "thermal": THERMAL,
     # the thermal liquid with a repulsive core between liquid particles (0.1 N/m inside 1.3 L0: about 1 % of a drop
     # paired, 5-6 % without it) and the liquid's D re-set for γ(5.42e-4 J) = 0.28 N/m; the walls keep the thermal
     # model's D, so Table 1's α2 gives 65-67° on the paper-size drop from both starts (docs/model.md §6f); not the
     # paper's model
-    "thermal_core": {"c0": 20.0, "pair_D": 0.002, "pair_D_wall": 0.0026, "pair_core": 0.1, "wall_spacing": 0.51,
-                     "wall_model": "smooth", "thermal_speed": 0.5, "bulk_depth": 8.0},
+    "thermal_core": {**THERMAL, "pair_D": 0.002, "pair_D_wall": THERMAL["pair_D"], "pair_core": 0.1},
     # Whebell et al.'s quartic pair-force profile over the kernel's support (H = 3h, zero at 0.275 H) with a short
     # repulsive core (0.05 N/m inside 0.7 L0) at the standard c0: the rheometer's box flows at 5 Pa with the
     # artificial viscosity's η and γ(5.42e-4 J) = 0.289 N/m is linear in α1, but a drop's surface layer comes off
