@@ -431,3 +431,16 @@ def test_user_force_benchmark_runs_and_its_engines_agree(numba, load_benchmark, 
     assert {"numpy_ms", "numba_ms", "max_rel_diff", "speedup"} <= set(out)
     assert out["numpy_ms"] > 0 and out["numba_ms"] > 0
     assert out["max_rel_diff"] <= 1e-10
+
+
+def test_memory_stages_benchmark_reports_every_stage_of_each_engine(numba, load_benchmark):
+    """benchmarks/memory_stages.py: a fresh process per engine, a peak after each stage that never falls, and
+    the NumPy engine's process never loads numba."""
+    bench = load_benchmark("memory_stages")
+    nb, npy = bench.measure("numba", 4), bench.measure("numpy", 4)
+    assert list(nb) == list(bench.STAGES)
+    assert list(npy) == [s for s in bench.STAGES if not s.startswith("numba")]
+    for stages in (nb, npy):
+        peaks = [peak for peak, _ in stages.values()]
+        assert all(b >= a for a, b in zip(peaks, peaks[1:])) and peaks[0] > 0
+    assert nb["numba compiler ready"][0] > nb["numpy"][0]
