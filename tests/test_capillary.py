@@ -384,6 +384,8 @@ def test_wetting_model_is_the_values_it_sets():
     assert (named.state_key(), named.state_key("start")) == (explicit.state_key(), explicit.state_key("start"))
     assert cls(preset="tiny").state_key("start") == cls(preset="tiny", wetting_model="standard").state_key("start")
     assert named.alphas[1] == pytest.approx(explicit.p.alpha2 * 1.3 * named.scale, rel=1e-14)
+    with pytest.raises(ParameterError, match="pair_D_wall.*pair_D > 0"):     # refused as the tube is made
+        cls(preset="tiny", pair_D=0.0, pair_D_wall=0.0026)
 
 
 def test_av_from_eta_gives_the_liquid_the_bulk_viscosity():

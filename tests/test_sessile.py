@@ -293,8 +293,8 @@ def test_a_wall_d_of_its_own_is_the_wall_potential_with_that_d(wall_model):
     liquid = next(f for f in Sessile(**SESSILE_PRESET, pair_D=0.002, pair_D_wall=0.0026).build().forces
                   if isinstance(f, PairwiseForce))
     assert liquid.alpha1 == SESSILE_PRESET.get("alpha1", 5.42e-4) and liquid.potential.D == 0.002
-    with pytest.raises(ParameterError, match="pair_D_wall"):
-        Sessile(**SESSILE_PRESET, pair_D=0.0, pair_D_wall=0.0026).build()
+    with pytest.raises(ParameterError, match="pair_D_wall"):        # refused as the scene is made
+        Sessile(**SESSILE_PRESET, pair_D=0.0, pair_D_wall=0.0026)
 
 
 @pytest.fixture(scope="module")

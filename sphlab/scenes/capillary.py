@@ -184,6 +184,7 @@ class CapillaryTube(Scene):
         if p.speed > 0 and p.travel <= 0 and p.t_end <= 0:
             raise ParameterError("travel must be > 0 m when speed > 0 and t_end is not given (the run lasts "
                                  "travel / speed)")
+        wm.check_wall_pair(p)
 
     # --- derived quantities -------------------------------------------------
     @property

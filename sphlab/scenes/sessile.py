@@ -244,6 +244,7 @@ class Sessile(Scene):
         if p.area < 50 * p.L0 ** 2:
             raise ParameterError(f"parameter 'area' = {p.area:g} m^2 holds fewer than 50 particles at L0 = {p.L0:g} m")
         check_window(p)
+        wm.check_wall_pair(p)
         # the start must sit on the substrate with a kernel support to spare on each side (a drop overhanging a
         # narrower substrate reported an "angle")
         base = 2.0 * self.semicircle_radius if p.start == "semicircle" else math.sqrt(p.area * p.aspect)

@@ -148,6 +148,14 @@ WALL_PAIR_PARAMS = (
 )
 
 
+def check_wall_pair(p) -> None:
+    """Raise :class:`~sphlab.errors.ParameterError` when ``pair_D_wall`` is set without a liquid D to scale."""
+    if p.pair_D_wall > 0 and p.pair_D <= 0:
+        from ..errors import ParameterError
+        raise ParameterError(f"pair_D_wall = {p.pair_D_wall:g} needs pair_D > 0 (the walls' potential is the "
+                             f"liquid's times pair_D_wall/pair_D); got pair_D = {p.pair_D:g}: set pair_D_wall=0")
+
+
 def wall_alpha(p, alpha2: float) -> float:
     """The strength (J) the liquid–solid pairs run with: ``alpha2``, or ``alpha2·pair_D_wall/pair_D``.
 
@@ -156,13 +164,8 @@ def wall_alpha(p, alpha2: float) -> float:
     pair_D_wall/pair_D on α2: the walls keep their adhesion when the liquid's
     D is re-set (e.g. against a repulsive core between liquid particles).
     """
-    if p.pair_D_wall <= 0:
-        return alpha2
-    if p.pair_D <= 0:
-        from ..errors import ParameterError
-        raise ParameterError(f"pair_D_wall = {p.pair_D_wall:g} needs pair_D > 0 (the walls' potential is the "
-                             f"liquid's times pair_D_wall/pair_D); got pair_D = {p.pair_D:g}: set pair_D_wall=0")
-    return alpha2 * p.pair_D_wall / p.pair_D
+    check_wall_pair(p)
+    return alpha2 if p.pair_D_wall <= 0 else alpha2 * p.pair_D_wall / p.pair_D
 
 
 #: the DPD thermostat's parameters (experimental, not the paper's model: docs/model.md §6d), one table for the
