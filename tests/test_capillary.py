@@ -1219,7 +1219,7 @@ def test_dca_leaves_unsteady_runs_out_of_the_fits_and_says_what_to_do(tmp_path, 
     assert "NOT STEADY: the angle drifts by +16 deg over the window (noise 0.35 deg): left out of the fits" in out
     rows = [ln.split() for ln in out.splitlines() if ln.startswith("advance ") and ln.split()[7:8] == ["steady"]]
     assert len(rows) == 3
-    assert rows and all(r[5:8] == ["78.00", "7", "steady"] for r in rows)    # each run's start angle and seed
+    assert all(r[5:8] == ["78.00", "7", "steady"] for r in rows)    # each run's start angle and seed
     assert all(" 7  NOT STEADY" in ln for ln in out.splitlines() if "NOT STEADY" in ln)
     lines = [ln for ln in out.splitlines() if "no power-law fit" in ln]
     assert len(lines) == 2 and all("run the unsteady ones longer (travel) or loosen steady_tol" in ln for ln in lines)

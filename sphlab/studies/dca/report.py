@@ -72,6 +72,77 @@ def analyse(sweep_dir: str, out_dir: str | None = None, reference: str = "pooled
     return result
 
 
+def _cell(v, fmt: str, width: int) -> str:
+    """``v`` formatted, or a dash of the column's width where it is missing (None or NaN)."""
+    return f"{'-':>{width}}" if v is None or v != v else format(v, fmt)
+
+
+def _pm(r: dict, key: str, scale: float = 1.0) -> str:
+    """``r[key] ± r[key_se]`` (times ``scale``), or a dash."""
+    if r.get(key) is None:
+        return f"{'-':>15}"
+    return f"{scale * r[key]:7.3f} ± {scale * r[key + '_se']:.3f}"
+
+
+def report_lines(res: dict) -> list[str]:
+    """The text report of :func:`analyse`'s result: the runs, the ensemble, the fits and the notes."""
+    mn = lambda r, k: _cell(None if r.get(k) is None else 1e3 * r[k], ">8.2f", 8)  # noqa: E731 - mN/m cells
+    win = {True: "steady", False: "NOT STEADY", None: "-"}
+    out = [f"{'direction':<9} {'eta*':>8} {'speed':>9} {'Ca':>10} {'theta':>7} {'start':>7} {'seed':>4}"
+           f"  {'window':<8} {'Fvis/wall':>10} {'contact':>8} {'Young':>8} (mN/m) {'slip':>8} (m/s)"]
+    for r in res["cases"]:
+        sl = r.get("wall_slip")
+        if sl is None and r["eta_star"] > 0:               # older records: the F_vis-weighted slip only
+            sl = r.get("fvis_slip")
+        out.append(f"{r['direction']:<9} {r['eta_star']:>8.4g} {r['speed']:>9.3g} {r['Ca']:>10.3g} "
+                   f"{r['theta']:>7.2f} {_cell(r.get('theta_start'), '>7.2f', 7)} {_cell(r.get('seed'), '>4d', 4)}"
+                   f"  {win[r['steady']]:<8} {mn(r, 'fvis_wall'):>10} {mn(r, 'fvis_contact')} "
+                   f"{mn(r, 'young_imbalance')}        {_cell(sl, '>8.4f', 8)}")
+    for u in res["unsteady"]:
+        num = lambda k, f: "-" if u.get(k) is None else format(u[k], f)  # noqa: E731
+        out.append(f"{u['direction']!s:<9} {num('eta_star', '>8.4g'):>8} {num('speed', '>9.3g'):>9} {'-':>10} "
+                   f"{'-':>7} {'-':>7} {_cell(u.get('seed'), '>4d', 4)}  NOT STEADY: the angle drifts by "
+                   f"{num('theta_drift', '+.3g')} deg over the window (noise {num('theta_noise', '.2g')} deg): "
+                   "left out of the fits")
+    if res.get("ensemble"):
+        out.append(f"{'direction':<9} {'eta*':>8} {'speed':>9} {'Ca':>10} {'theta-theta_s':>14} {'runs':>5}"
+                   f" {'paired vs eta*=0':>17} {'slip/speed':>15} {'Young':>15} {'contact':>15} (mN/m)")
+        for r in res["ensemble"]:
+            pr = f"{r['paired']:+7.2f} ± {r['paired_se']:.2f}" if r["paired"] is not None else "-"
+            out.append(f"{r['direction']:<9} {r['eta_star']:>8.4g} {r['speed']:>9.3g} {r['Ca']:>10.3g} "
+                       f"{r['dtheta']:+7.2f} ± {r['dtheta_se']:.2f} {r['runs']:>5} {pr:>17} "
+                       f"{_pm(r, 'slip_ratio'):>15} {_pm(r, 'young_imbalance', 1e3):>15} "
+                       f"{_pm(r, 'fvis_contact', 1e3):>15}")
+    for r in res["fits"]:
+        fit = (f"A={r['A']:.3g}±{r['A_err']:.2g} B={r['B']:.3f}±{r['B_err']:.3f} (n={r['n']})"
+               if r["A"] is not None else "no power-law fit")
+        if r["note"]:
+            fit = r["note"]
+        elif r["unsteady"]:
+            fit += f" ({r['unsteady']} run{'s' if r['unsteady'] != 1 else ''} not steady left out)"
+        if r.get("A_case") is not None:
+            fit += (f"; per run: A={r['A_case']:.3g}±{r['A_case_err']:.2g} "
+                    f"B={r['B_case']:.3f}±{r['B_case_err']:.3f} (n={r['n_case']})")
+        if r.get("B_case_start_err") is not None or r.get("B_start_err") is not None:
+            err = lambda v: "-" if v is None else f"±{v:.3f}"  # noqa: E731
+            fit += (f"; resampling the {r['starts']} starts: B {err(r['B_start_err'])} per sample, "
+                    f"{err(r['B_case_start_err'])} per run")
+        out.append(f"{r['direction']} eta*={r['eta_star']:g}: theta_s={r['theta_s']:.2f} ({r['theta_s_method']}); "
+                   f"span {r['span']:+.1f} deg, max |theta - theta_s| {r['max_dev']:.1f} deg; {fit}")
+        if r.get("span_starts") is not None:
+            spans = ", ".join(f"{v:+.1f}" for v in r["span_starts"])
+            out.append(f"    per start: span {spans} deg; mean over starts: max |theta - theta_s| "
+                       f"{r['max_dev_mean']:.1f} deg; {r['runs_beyond_4']} of {r['runs']} runs > 4 deg from "
+                       "their start")
+    out += list(res["notes"])
+    for direction, t in res.get("eta_star_trend", {}).items():
+        for key, v in t.items():
+            out.append(f"{direction}: {key} against eta* over {v['eta_stars']} values: slope {v['slope']:.3g} ± "
+                       f"{v['slope_err']:.2g} per Pa s ({v['sigma']:+.1f} sigma), Spearman {v['spearman']:+.2f} "
+                       f"(p = {v['spearman_p']:.3f})")
+    return out
+
+
 def register_cli(sub) -> None:
     p = sub.add_parser("dca", help="analyse a capillary sweep: quasi-static angles, power-law fits, figures")
     p.add_argument("sweep_dir", help="directory of a `sphlab sweep capillary` run")
@@ -83,65 +154,6 @@ def register_cli(sub) -> None:
 
     def run(args):
         res = analyse(args.sweep_dir, args.out, reference=args.reference)
-        if args.json:
-                    print(dumps(res))
-        else:
-            print(f"{'direction':<9} {'eta*':>8} {'speed':>9} {'Ca':>10} {'theta':>7} {'start':>7} {'seed':>4}"
-                  f"  {'window':<8} {'Fvis/wall':>10} {'contact':>8} {'Young':>8} (mN/m) {'slip':>8} (m/s)")
-            opt = lambda v, f, w: f"{'-':>{w}}" if v is None or v != v else format(v, f)  # noqa: E731
-            win = {True: "steady", False: "NOT STEADY", None: "-"}
-            mn = lambda r, k: f"{1e3 * r[k]:>8.2f}" if r.get(k) is not None else f"{'-':>8}"  # noqa: E731
-            for r in res["cases"]:
-                sl = r.get("wall_slip")
-                if sl is None and r["eta_star"] > 0:               # older records: the F_vis-weighted slip only
-                    sl = r.get("fvis_slip")
-                slip = f"{sl:>8.4f}" if sl is not None else f"{'-':>8}"
-                print(f"{r['direction']:<9} {r['eta_star']:>8.4g} {r['speed']:>9.3g} {r['Ca']:>10.3g} {r['theta']:>7.2f}"
-                      f" {opt(r.get('theta_start'), '>7.2f', 7)} {opt(r.get('seed'), '>4d', 4)}  {win[r['steady']]:<8} {mn(r, 'fvis_wall'):>10} {mn(r, 'fvis_contact')} "
-                      f"{mn(r, 'young_imbalance')}        {slip}")
-            for u in res["unsteady"]:
-                num = lambda k, f: "-" if u.get(k) is None else format(u[k], f)  # noqa: E731
-                print(f"{u['direction']!s:<9} {num('eta_star', '>8.4g'):>8} {num('speed', '>9.3g'):>9} {'-':>10} "
-                      f"{'-':>7} {'-':>7} {opt(u.get('seed'), '>4d', 4)}  NOT STEADY: the angle drifts by {num('theta_drift', '+.3g')} deg over the window "
-                      f"(noise {num('theta_noise', '.2g')} deg): left out of the fits")
-            if res.get("ensemble"):
-                print(f"{'direction':<9} {'eta*':>8} {'speed':>9} {'Ca':>10} {'theta-theta_s':>14} {'runs':>5}"
-                      f" {'paired vs eta*=0':>17} {'slip/speed':>15} {'Young':>15} {'contact':>15} (mN/m)")
-                pm = lambda r, k, f=1.0: (f"{f * r[k]:7.3f} ± {f * r[k + '_se']:.3f}"  # noqa: E731
-                                          if r.get(k) is not None else f"{'-':>15}")
-                for r in res["ensemble"]:
-                    pr = (f"{r['paired']:+7.2f} ± {r['paired_se']:.2f}" if r["paired"] is not None else "-")
-                    print(f"{r['direction']:<9} {r['eta_star']:>8.4g} {r['speed']:>9.3g} {r['Ca']:>10.3g} "
-                          f"{r['dtheta']:+7.2f} ± {r['dtheta_se']:.2f} {r['runs']:>5} {pr:>17} "
-                          f"{pm(r, 'slip_ratio'):>15} {pm(r, 'young_imbalance', 1e3):>15} "
-                          f"{pm(r, 'fvis_contact', 1e3):>15}")
-            for r in res["fits"]:
-                fit = (f"A={r['A']:.3g}±{r['A_err']:.2g} B={r['B']:.3f}±{r['B_err']:.3f} (n={r['n']})"
-                       if r["A"] is not None else "no power-law fit")
-                if r["note"]:
-                    fit = r["note"]
-                elif r["unsteady"]:
-                    fit += f" ({r['unsteady']} run{'s' if r['unsteady'] != 1 else ''} not steady left out)"
-                if r.get("A_case") is not None:
-                    fit += (f"; per run: A={r['A_case']:.3g}±{r['A_case_err']:.2g} "
-                            f"B={r['B_case']:.3f}±{r['B_case_err']:.3f} (n={r['n_case']})")
-                if r.get("B_case_start_err") is not None or r.get("B_start_err") is not None:
-                    pm = lambda v: "-" if v is None else f"±{v:.3f}"  # noqa: E731
-                    fit += (f"; resampling the {r['starts']} starts: B {pm(r['B_start_err'])} per sample, "
-                            f"{pm(r['B_case_start_err'])} per run")
-                print(f"{r['direction']} eta*={r['eta_star']:g}: theta_s={r['theta_s']:.2f} ({r['theta_s_method']}); "
-                      f"span {r['span']:+.1f} deg, max |theta - theta_s| {r['max_dev']:.1f} deg; {fit}")
-                if r.get("span_starts") is not None:
-                    spans = ", ".join(f"{v:+.1f}" for v in r["span_starts"])
-                    print(f"    per start: span {spans} deg; mean over starts: max |theta - theta_s| "
-                          f"{r['max_dev_mean']:.1f} deg; {r['runs_beyond_4']} of {r['runs']} runs > 4 deg from "
-                          f"their start")
-            for note in res["notes"]:
-                print(note)
-            for direction, t in res.get("eta_star_trend", {}).items():
-                for key, v in t.items():
-                    print(f"{direction}: {key} against eta* over {v['eta_stars']} values: slope {v['slope']:.3g} ± "
-                          f"{v['slope_err']:.2g} per Pa s ({v['sigma']:+.1f} sigma), Spearman {v['spearman']:+.2f} "
-                          f"(p = {v['spearman_p']:.3f})")
+        print(dumps(res) if args.json else "\n".join(report_lines(res)))
         return 0
     p.set_defaults(func=run)
