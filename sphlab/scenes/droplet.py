@@ -124,6 +124,15 @@ def _stat(samples, key):
     return float(v.mean()), float(v.std(ddof=1)) if v.size > 1 else 0.0
 
 
+#: the averaging window of a drop at a temperature (the thermal sets of the wetting model): the bulk pressure of the
+#: default drop (about 70 bulk particles) then scatters by ±350 Pa from sample to sample (γ by ±0.25 N/m), so the
+#: default window of 0.55–0.75 ms leaves its γ uncertain by ±0.07 N/m and unsettled; averaged until 3 ms, by
+#: ±0.003 N/m (docs/model.md §6f)
+THERMAL_WINDOW = {"t_end": 3.0e-3}
+#: the droplet's own protocol per wetting model, applied after the model's values (the user's own values win)
+PROTOCOL_SET = ("wetting_model", {"thermal": THERMAL_WINDOW, "thermal_core": THERMAL_WINDOW}, "standard")
+
+
 @register
 class Droplet(Scene):
     """A circular (or square) block of liquid in vacuum relaxing to a round drop; γ by Young–Laplace.
@@ -135,12 +144,14 @@ class Droplet(Scene):
     reads 0.2895 N/m, 1.9 mm (R = 42 L0) 0.2881 N/m with a drift the run reports unless damping and window grow
     with the size (:func:`sphlab.studies.calibrate.droplet_protocol`: 0.2881 N/m, settled). A square start
     (``start=square``, Fig. 3a) needs a longer undamped collapse: damped over 0.6–1.2 ms, window 1.25–1.6 ms, a
-    1.325 mm square reads γ = 0.251 N/m, a 1.1 mm one 0.255.
+    1.325 mm square reads γ = 0.251 N/m, a 1.1 mm one 0.255. Under the thermal sets of the wetting model
+    (``wetting_model=thermal`` or ``thermal_core``) the window reaches to ``t_end`` = 3 ms
+    (:data:`THERMAL_WINDOW`), unless the user sets it.
     """
 
     name = "droplet"
     description = "2D drop in vacuum relaxing to a circle; surface tension by Young-Laplace (paper Fig. 3)"
-    named_sets = (wm.MODEL_SET,)
+    named_sets = (wm.MODEL_SET, PROTOCOL_SET)
     params = (
         P.L0,
         P.H_FACTOR,
