@@ -210,6 +210,49 @@ def test_cli_laplace_small_run(capsys, tmp_path):
     assert "sides" in capsys.readouterr().err
 
 
+def test_laplace_pools_the_drops_of_an_earlier_set_of_the_same_model(capsys, tmp_path, monkeypatch):
+    """``--pool``: an earlier laplace.json's drops join the fit without being run again; a set of another alpha1,
+    other droplet parameters, no parameter record or a repeated size is refused before any run."""
+    import numpy as np
+    from sphlab.measure import laplace_slope
+    from sphlab.studies import calibrate
+    ran = []
+
+    def drop(name, params, progress=False):           # an exact Young-Laplace drop: dP = 0.28 / R + 5 Pa
+        ran.append(params["side"])
+        R = params["side"] / np.sqrt(np.pi)
+        return {"pressure": 0.28 / R + 5.0, "radius": R, "gamma": 0.28 + 5.0 * R, "gamma_std": 1e-3,
+                "gamma_sem": 1e-4, "pressure_std": 1.0, "circularity": 1.0}
+    monkeypatch.setattr(calibrate, "run_scene", drop)
+    first = calibrate.laplace_consistency(5.42e-4, (1e-3, 1.2e-3, 1.4e-3), out_dir=str(tmp_path / "a"), plot=False,
+                                          t_end=1e-3)
+    assert first["params"] == {"t_end": 1e-3} and first["pooled"] == []
+    a = str(tmp_path / "a" / "laplace.json")
+    ran.clear()
+    assert main(["calibrate", "laplace", "--pool", a, "--sides", "1.6e-3", "--set", "t_end=1e-3", "--json",
+                 "--out", str(tmp_path / "b")]) == 0
+    res = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert ran == [1.6e-3] and res["sides"] == [1e-3, 1.2e-3, 1.4e-3, 1.6e-3] and res["pooled"] == [a]
+    fit = laplace_slope(np.array(res["pressure"]), np.array(res["radius"]), 2)
+    assert res["slope_gamma"] == pytest.approx(fit.gamma) == pytest.approx(0.28)
+    assert res["intercept"] == pytest.approx(5.0)
+    b = str(tmp_path / "b" / "laplace.json")
+    assert len(json.loads(open(b).read())["runs"]) == 4
+    ran.clear()
+    assert main(["calibrate", "laplace", "--pool", b, "--set", "t_end=1e-3"]) == 0     # pooled only: nothing run
+    assert ran == [] and "the first 4 drops are those of" in capsys.readouterr().out
+    old = {k: v for k, v in json.loads(open(a).read()).items() if k != "params"}
+    (tmp_path / "old.json").write_text(json.dumps(old))
+    for argv, said in [(["--pool", a, "--sides", "1.6e-3"], "other droplet parameters (t_end=0.001 there, (default) here)"),
+                       (["--pool", a, "--alpha1", "3e-4", "--set", "t_end=1e-3"], "alpha1"),
+                       (["--pool", str(tmp_path / "old.json"), "--set", "t_end=1e-3"], "does not record"),
+                       (["--pool", a, "--sides", "1.2e-3", "--set", "t_end=1e-3"], "each once"),
+                       (["--pool", str(tmp_path / "none.json")], "--pool: cannot read")]:
+        assert main(["calibrate", "laplace", *argv]) == 2
+        assert said in capsys.readouterr().err
+    assert ran == []
+
+
 def test_laplace_criteria_of_an_exact_set_and_of_an_offset_one():
     """ΔP = γ/R exactly: every drop's ΔP·R is γ, the slope is γ, no intercept. With a pressure offset b the single
     drops spread by b R about b R̄, the slope stays γ, and |b| is read against the smallest drop's ΔP."""

@@ -156,27 +156,59 @@ def laplace_criteria(gammas, fit, dp_smallest: float) -> dict:
             "intercept_share": abs(fit.intercept) / float(dp_smallest)}
 
 
+def _pooled_runs(earlier, alpha1: float, params: dict) -> list[tuple[float, dict]]:
+    """(side, run) of every drop of the earlier ``laplace.json`` results ``earlier`` (a sequence of (name, dict)),
+    each checked to be of ``alpha1`` and the droplet parameters ``params``."""
+    want = json.loads(json.dumps(params, sort_keys=True, default=float))
+    out = []
+    for name, res in earlier:
+        if not isinstance(res, dict) or res.get("quantity") != "laplace" or "runs" not in res:
+            raise ParameterError(f"parameter 'pool': {name} is not a laplace.json of `sphlab calibrate laplace`")
+        if res.get("alpha1") != alpha1:
+            raise ParameterError(f"parameter 'pool': {name} was run at alpha1 = {res.get('alpha1')} J, not "
+                                 f"{alpha1:g} J: only drops of one alpha1 are fitted together")
+        if "params" not in res:
+            raise ParameterError(f"parameter 'pool': {name} does not record its droplet parameters (a result "
+                                 "older than the record): rerun its drops to pool them")
+        if res["params"] != want:
+            there = res["params"]
+            diff = [f"{k}={there.get(k, '(default)')} there, {want.get(k, '(default)')} here"
+                    for k in sorted(set(there) | set(want)) if there.get(k, None) != want.get(k, None)]
+            raise ParameterError(f"parameter 'pool': {name} was run with other droplet parameters "
+                                 f"({'; '.join(diff)}): only drops of one model are fitted together")
+        out += list(zip(res["sides"], res["runs"]))
+    return out
+
+
 def laplace_consistency(alpha1: float, sides=(1.325e-3, 1.6e-3, 1.9e-3), progress: bool = False,
-                        out_dir: str | None = None, plot: bool = True, **scene_params) -> dict:
+                        out_dir: str | None = None, plot: bool = True, pool=(), **scene_params) -> dict:
     """Young–Laplace over several drop sizes: ΔP against 1/R, its slope against the single-drop γ.
 
-    ``sides`` (m) are the initial sides of ≥ 3 circle-start drops, each run with :func:`droplet_protocol` (the bulk
-    must lie > 6.5 h below the surface: R ≳ 30 L0); ``alpha1`` in J; ``scene_params`` override the protocol;
-    ``out_dir`` gets ``laplace.json`` and ``laplace.png``. Returns ``sides``, ``pressure``, ``pressure_std``,
+    ``sides`` (m) are the initial sides of the circle-start drops to run, each with :func:`droplet_protocol` (the
+    bulk must lie > 6.5 h below the surface: R ≳ 30 L0); ``alpha1`` in J; ``scene_params`` override the protocol;
+    ``pool``: (name, result) pairs of earlier ``laplace.json`` results of the same ``alpha1`` and ``scene_params``,
+    whose drops join the fit (the set needs ≥ 3 distinct sides in all; ``sides`` may then be empty);
+    ``out_dir`` gets ``laplace.json`` (every drop of the set, with the droplet parameters: it can be pooled in
+    turn) and ``laplace.png``. Returns ``sides``, ``pressure``, ``pressure_std``,
     ``pressure_sem`` (Pa), ``radius`` (m), ``gamma`` (single drops, N/m), the
     :class:`~sphlab.measure.LaplaceFit` fields ``slope_gamma`` and ``slope_std_err`` (N/m, the standard error
     from the fit's residuals), ``intercept`` (Pa), ``r2``; the consistency of the set: ``gamma_mean`` (N/m),
     ``gamma_spread`` (the largest ``abs(γ/mean − 1)`` of a single drop), ``slope_offset`` (slope/mean − 1, with
     ``slope_offset_std_err``), ``intercept_share`` (``abs(intercept)`` over the smallest drop's ΔP); ``runs``,
-    ``wall_seconds`` (s) and ``png`` when a figure was written.
+    ``wall_seconds`` (s), ``params`` (``scene_params``), ``pooled`` (the pooled results' names) and
+    ``pooled_drops`` (how many of the drops are theirs, the first ones), and ``png`` when a figure was written.
     """
     from ..measure import laplace_slope
     a = check_nonnegative("alpha1", alpha1, "J")
-    sides = [float(check_positive("sides", x, "m")) for x in sides]
-    if len(set(sides)) < 3:
-        raise ParameterError(f"parameter 'sides' needs >= 3 distinct drop sizes (valid range: n >= 3), got {sides}")
+    new_sides = [float(check_positive("sides", x, "m")) for x in sides]
+    earlier = _pooled_runs(pool, a, scene_params)
+    sides = [x for x, _ in earlier] + new_sides
+    if len(set(sides)) < 3 or len(set(sides)) < len(sides):
+        raise ParameterError(f"parameter 'sides' needs >= 3 distinct drop sizes, each once (valid range: n >= 3), "
+                             f"got {sides}" + (" with the pooled drops" if earlier else ""))
     t0 = time.perf_counter()
-    rows = [run_scene("droplet", {**droplet_protocol(x), **scene_params, "alpha1": a}, progress) for x in sides]
+    rows = [r for _, r in earlier] + [run_scene("droplet", {**droplet_protocol(x), **scene_params, "alpha1": a},
+                                                progress) for x in new_sides]
     P = np.array([r["pressure"] for r in rows])
     R = np.array([r["radius"] for r in rows])
     fit = laplace_slope(P, R, 2)
@@ -187,7 +219,9 @@ def laplace_consistency(alpha1: float, sides=(1.325e-3, 1.6e-3, 1.9e-3), progres
            "circularity": [r["circularity"] for r in rows], "slope_gamma": fit.gamma,
            "slope_std_err": fit.gamma_std_err, "intercept": fit.intercept, "r2": fit.r2,
            **laplace_criteria([r["gamma"] for r in rows], fit, P[np.argmin(R)]),
-           "runs": rows, "wall_seconds": time.perf_counter() - t0}
+           "params": json.loads(json.dumps(scene_params, sort_keys=True, default=float)),
+           "pooled": [name for name, _ in pool], "pooled_drops": len(earlier), "runs": rows,
+           "wall_seconds": time.perf_counter() - t0}
     if out_dir:
         write_json(out_dir, "laplace.json", out)
         if plot:
@@ -313,14 +347,19 @@ def read_results(paths, what: str, check, out_dir: str | None) -> list:
         raise ParameterError("--compare needs --out DIR (the comparison figure is written there)")
     out = []
     for path in paths:
-        try:
-            with open(path) as fh:
-                r = json.load(fh)
-        except (OSError, ValueError) as exc:
-            raise ParameterError(f"--compare: cannot read a {what} from {path!r}: {exc}") from None
+        r = _read_json(path, "compare", what)
         check(path, r)
         out.append(r)
     return out
+
+
+def _read_json(path: str, option: str, what: str = "laplace.json") -> dict:
+    """The JSON file ``path`` given to ``--option``; a ParameterError naming both when it cannot be read."""
+    try:
+        with open(path) as fh:
+            return json.load(fh)
+    except (OSError, ValueError) as exc:
+        raise ParameterError(f"--{option}: cannot read a {what} from {path!r}: {exc}") from None
 
 
 def _check_surface_tension(path: str, r) -> None:
@@ -380,8 +419,10 @@ def _cmd(args) -> int:
                 "contact-angle": {"alpha2": "--alphas"}}[args.what]
     params = _scene_overrides(scene, args.set, reserved)
     if args.what == "laplace":
-        res = laplace_consistency(args.alpha1, _floats(args.sides, "sides", "m"), progress=bool(args.progress),
-                                  out_dir=args.out, **params)
+        pool = [(path, _read_json(path, "pool")) for path in (args.pool or [])]
+        sides = args.sides if args.sides is not None else ([] if pool else ["1.325e-3", "1.6e-3", "1.9e-3"])
+        res = laplace_consistency(args.alpha1, _floats(sides, "sides", "m") if sides else [],
+                                  progress=bool(args.progress), out_dir=args.out, pool=pool, **params)
         if args.json:
             print(json.dumps({k: v for k, v in res.items() if k != "runs"}, default=float))
             return 0
@@ -393,6 +434,8 @@ def _cmd(args) -> int:
         print(f"single drops: mean gamma {res['gamma_mean']:.5g} N/m, each within {100 * res['gamma_spread']:.2g} % "
               f"of it; slope {100 * res['slope_offset']:+.2g} ± {100 * res['slope_offset_std_err']:.2g} % of the "
               f"mean; |b| = {100 * res['intercept_share']:.2g} % of the smallest drop's dP")
+        if res["pooled"]:
+            print(f"the first {res['pooled_drops']} drops are those of {', '.join(res['pooled'])}")
         if args.out:
             print(f"table and figure in {args.out}")
         return 0
@@ -474,8 +517,12 @@ def register_cli(subparsers) -> None:
                                    "protocol stretched with the size) and fit dP = gamma/R + b; scene parameters: "
                                    "`sphlab list droplet`")
     q.add_argument("--alpha1", type=float, default=5.42e-4, metavar="J", help="pair strength (J; Table 1: 5.42e-4)")
-    q.add_argument("--sides", nargs="+", default=["1.325e-3", "1.6e-3", "1.9e-3"], metavar="M",
-                   help="initial sides of >= 3 drops (m), space- or comma-separated; R >~ 30 L0 each")
+    q.add_argument("--sides", nargs="+", metavar="M",
+                   help="initial sides of the drops to run (m), space- or comma-separated; R >~ 30 L0 each "
+                        "(default 1.325e-3 1.6e-3 1.9e-3; with --pool none)")
+    q.add_argument("--pool", nargs="+", metavar="JSON",
+                   help="earlier laplace.json results of the same alpha1 and --set values: their drops join the "
+                        "fit (>= 3 distinct sides in all)")
     q.add_argument("--out", metavar="DIR", help="write the table (JSON, every drop's measurements) and the figure "
                                                 "(PNG, dP against 1/R) here")
     q.add_argument("--json", action="store_true", help="print one JSON object")
