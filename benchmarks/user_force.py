@@ -7,13 +7,15 @@ on the same machine and prints ms per step (median over rounds) and the
 largest relative difference of the accelerations of the two engines.
 
     python benchmarks/user_force.py            # a table
-    python benchmarks/user_force.py --json     # one JSON line: numpy_ms, numba_ms, max_rel_diff, ...
+    python benchmarks/user_force.py --json     # one JSON line: numpy_ms, numba_ms, max_rel_diff, ...,
+                                               # numba_chosen_threads (what numba's own choice settled on)
     python benchmarks/user_force.py --threads 1,2   # also numba with its thread count forced (numba_threads_ms)
 """
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import statistics
 import time
 
@@ -69,6 +71,9 @@ def main(argv=None) -> int:
            "max_rel_diff": diff, "particles": solvers["numpy"].particles.n, "rounds": args.rounds,
            "steps": args.steps}
     out["speedup"] = out["numpy_ms"] / out["numba_ms"]
+    # what numba's own choice settled on, and the load it saw (it stays on one thread while the cores are busy)
+    out["numba_chosen_threads"] = sorted(set(solvers["numba"].engine.thread_choice().values()))
+    out["load_average"] = os.getloadavg()[0] if hasattr(os, "getloadavg") else None
     if forced:
         out["numba_threads_ms"] = {t: statistics.median(times[f"numba:{t}"]) for t in forced}
     if args.json:
@@ -80,6 +85,7 @@ def main(argv=None) -> int:
         for t, ms in out.get("numba_threads_ms", {}).items():
             print(f"{f'numba {t}T':<8}{ms:>10.2f}   ({out['numpy_ms'] / ms:.1f}x)")
         print(f"speed-up {out['speedup']:.1f}x, max relative difference of the accelerations {diff:.1e}")
+        print(f"numba's own choice: {out['numba_chosen_threads']} thread(s) (load average {out['load_average']:.2f})")
     return 0
 
 

@@ -327,6 +327,31 @@ def test_busy_cores_keep_the_loops_on_one_thread(numba, monkeypatch):
     s.run(n_steps=4)
     assert s.engine._timing and all(rec["best"] == 1 and not rec["probe"] for rec in s.engine._timing.values())
     assert not parallel
+    assert set(s.engine.thread_choice().values()) == {1}
+
+
+def test_thread_choice_reports_the_faster_count_after_the_probes(numba, monkeypatch):
+    """With the cores free each loop is timed alternately on one and on all threads; ``thread_choice`` then names
+    the count kept: all of them where the parallel calls took less than MARGIN of the serial ones, else one."""
+    from sphlab.engines import numba_engine
+    top = numba.config.NUMBA_NUM_THREADS
+    if top < 2:
+        pytest.skip("one thread only")
+    monkeypatch.setattr(numba_engine, "_cores_busy", lambda threads: False)
+    P = scene(2, False, n=40)
+    s = Solver(P, make_kernel("gaussian", 3.0 * L0, 2), [PressureGradient()], TaitEOS(RHO0, 10.0),
+               timestep=TimeStep(fixed=1e-5), checks=None, backend="numba")
+    s.run(n_steps=1)
+    eng = s.engine
+    key = (id(next(iter(eng._loops.values()))[0]), False)
+    for parallel_s, kept in ((1.0, top), (2.5, 1)):             # serial calls take 3 s: 1/3 < MARGIN < 2.5/3
+        eng._timing.clear()
+        assert eng.thread_choice() == {}
+        for _ in range(2 * numba_engine.NumbaEngine.PROBES):
+            t = eng._choose_threads(key, top)
+            assert eng.thread_choice() == {}                     # nothing chosen while probing
+            eng._record(key, t, parallel_s if t == top else 3.0)
+        assert eng.thread_choice() == {("ff", False): kept}
 
 
 def test_the_generated_loops_exp_matches_numpys(numba):
@@ -428,7 +453,7 @@ def test_user_force_benchmark_runs_and_its_engines_agree(numba, load_benchmark, 
     import json
     assert load_benchmark("user_force").main(["--json", "--rounds", "1", "--steps", "1"]) in (0, None)
     out = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
-    assert {"numpy_ms", "numba_ms", "max_rel_diff", "speedup"} <= set(out)
+    assert {"numpy_ms", "numba_ms", "max_rel_diff", "speedup", "numba_chosen_threads"} <= set(out)
     assert out["numpy_ms"] > 0 and out["numba_ms"] > 0
     assert out["max_rel_diff"] <= 1e-10
 

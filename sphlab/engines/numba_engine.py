@@ -126,6 +126,13 @@ class NumbaEngine:
             return 1 if k % 2 else top
         return rec["best"]
 
+    def thread_choice(self) -> dict:
+        """The threads each timed loop runs on now (``threads=None``): ``{(pair group, fills): count}``, ``fills``
+        True for the first loop at new positions (it keeps the pairs); loops not yet probed are left out."""
+        group_of = {id(hit[0]): key[0] for key, hit in self._loops.items()}
+        return {(group_of.get(k[0], "?"), k[1]): rec["best"] for k, rec in self._timing.items()
+                if rec["calls"] >= 2 * self.PROBES or not rec["probe"]}
+
     def _record(self, key, threads: int, seconds: float) -> None:
         rec = self._timing.get(key)
         if rec is None or threads not in rec:
