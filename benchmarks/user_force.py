@@ -85,7 +85,8 @@ def main(argv=None) -> int:
         for t, ms in out.get("numba_threads_ms", {}).items():
             print(f"{f'numba {t}T':<8}{ms:>10.2f}   ({out['numpy_ms'] / ms:.1f}x)")
         print(f"speed-up {out['speedup']:.1f}x, max relative difference of the accelerations {diff:.1e}")
-        print(f"numba's own choice: {out['numba_chosen_threads']} thread(s) (load average {out['load_average']:.2f})")
+        load = "unknown" if out["load_average"] is None else f"{out['load_average']:.2f}"
+        print(f"numba's own choice: {out['numba_chosen_threads']} thread(s) (load average {load})")
     return 0
 
 
