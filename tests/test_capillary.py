@@ -1108,7 +1108,7 @@ def test_coarse_w74_set_is_the_coarse_tube_with_its_wall_lattice_at_074_L0():
 def test_coarse_w74_receding_line_slides_where_the_076_lattice_sticks(tmp_path):
     """Receding at 20 mm/s without F_vis, one start (seed 2), 60 ms: on the 0.76 L0 lattice (the ``coarse``
     preset) the line sticks and the angle falls 15.75° below its start; on the 0.74 L0 lattice (``coarse_w74``)
-    it stays within 2° (twentieth run: −0.33°). And that wall keeps a static hysteresis: its advancing start lies
+    it stays within 2° (measured: −0.33°). And that wall keeps a static hysteresis: its advancing start lies
     more than 4° above its receding one (81.35° against 73.42°). ≈ 6 min."""
     got = {}
     for preset, direction, speed in (("coarse", "recede", 0.02), ("coarse_w74", "recede", 0.02),

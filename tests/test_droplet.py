@@ -80,7 +80,7 @@ def test_square_relaxes_to_a_circle():
 @pytest.mark.filterwarnings("ignore:droplet. a drop of radius")        # a 30 x 30 square: gamma is not read
 @pytest.mark.parametrize("seed", [1, 2, 3])
 def test_thermal_model_square_relaxes_to_a_circle_from_every_start(seed):
-    """The `thermal` wetting model's liquid rounds the 30 × 30 square (sixteenth session: spread 0.82 / 0.50 /
+    """The `thermal` wetting model's liquid rounds the 30 × 30 square (measured: spread 0.82 / 0.50 /
     0.70 L0, circularity 0.996 from seeds 1–3; `sphlab run droplet --set wetting_model=thermal --set side=7.5e-4
     --set start=square --set damping=0 --set measure_start=7e-4 --set t_end=8e-4 --set sample_every=20 --set
     seed=N --json`, 6–7 s)."""
@@ -312,11 +312,12 @@ def test_at_seven_metres_per_second_the_square_rounds_from_every_start():
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="measured (docs/model.md §4, eleventh session): at c0 = 7 m/s, D = 0.02 the "
+@pytest.mark.xfail(strict=True, reason="measured (docs/model.md §4): at c0 = 7 m/s, D = 0.02 the "
                    "square rounds but gamma(alpha1) is linear only from the luckiest start: R^2 = 0.9913, 0.9730, "
-                   "0.9836, 0.9854 for seeds 1-4, 0.9848 for their mean; the tenth session's 0.9913 was seed 1's")
+                   "0.9836, 0.9854 for seeds 1-4, 0.9848 for their mean: a single start's 0.9913 is seed 1's")
 def test_at_seven_metres_per_second_gamma_is_linear_from_every_start():
-    """The issue's two droplet criteria at once would need R² ≥ 0.99 where the square rounds. ≈ 4 min."""
+    """Both droplet criteria at once (a linear γ(α1) and a square that rounds) would need R² ≥ 0.99 where the
+    square rounds. ≈ 4 min."""
     from sphlab.studies.calibrate import calibrate_surface_tension
     cal = calibrate_surface_tension(PAPER_ALPHA1, plot=False, seeds=SEEDS, **LINEARITY_PRESET, **SEVEN)
     print(cal["gamma"], cal["fit"], [f["r2"] for f in cal["fit_seeds"]])
@@ -347,7 +348,7 @@ def test_eos_choices_of_the_drop():
 def test_a_gap_in_the_start_disorder_lets_a_stiff_liquid_start():
     """At c0 = 5 m/s and D = 0.028 a plain ±0.3 L0 disorder puts pairs 0.4 L0 apart whose pair repulsion throws them
     past c0 at step 2; the same disorder drawn with no pair closer than 0.7 L0 (``jitter_gap``) starts (docs/model.md
-    §4, eleventh session)."""
+    §4)."""
     from sphlab.errors import SimulationDiverged
     kw = dict(side=7.5e-4, start="square", damping=0.0, measure_start=5e-5, t_end=1e-4, c0=5.0, pair_D=0.028,
               jitter=0.3)
@@ -410,7 +411,7 @@ def test_the_cohesion_rule_needs_a_cohesion(monkeypatch):
         Droplet(alpha1=1e3, c0_rule="cohesion")
     with pytest.raises(ParameterError, match=r"dt becomes.*parameter 'dt'"):
         Droplet(alpha1=1e-12, dt=1e-3, c0_rule="cohesion")
-    # in a calibration every drop is checked before the first runs
+    # in a calibration every drop is checked before any of them runs
     from sphlab.studies import calibrate
     ran = []
     monkeypatch.setattr(calibrate, "run_scene", lambda *a, **k: ran.append(a))

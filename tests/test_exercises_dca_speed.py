@@ -232,7 +232,7 @@ def test_cheaper_kernel():
     # at a loose target the fastest kernel is also the cheapest
     assert_right(check_cheaper_kernel("cubic", TABLE, 0.01))
     fast = {"a": [(0.1, 0.05), (0.4, 0.02)], "b": [(0.3, 0.03), (0.6, 0.008)], "c": [(0.2, 0.004), (0.9, 0.001)]}
-    # a reaches 0.025 at ~0.3 s, b only at ~0.34 s; c meets it with its first run (0.2 s)
+    # a reaches 0.025 at ~0.3 s, b only at ~0.34 s; c meets it at once (0.2 s)
     assert_right(check_cheaper_kernel("c", fast, 0.025))
     assert_wrong(check_cheaper_kernel("b", fast, 0.025), "left")
     assert_wrong(check_cheaper_kernel("a", fast, 0.025), "fastest single run")

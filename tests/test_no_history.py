@@ -1,4 +1,4 @@
-"""The README, the docs, the tutorials, the package and the benchmarks describe the project as it is: no text in them
+"""The README, the docs, the tutorials, the package, the benchmarks and the tests describe the project as it is: no text in them
 narrates how or when it was worked on (sessions, numbered runs, issue numbers). Git keeps the history."""
 from __future__ import annotations
 
@@ -35,6 +35,8 @@ def _files():
     yield from sorted((ROOT / "tutorials").glob("*.ipynb"))
     yield from sorted((ROOT / "sphlab").rglob("*.py"))
     yield from sorted((ROOT / "benchmarks").glob("*.py"))
+    # the tests' docstrings and reasons are read as documentation too; this file quotes the phrases it looks for
+    yield from sorted(p for p in (ROOT / "tests").glob("*.py") if p.name != Path(__file__).name)
 
 
 def _lines(path: Path):

@@ -332,7 +332,7 @@ def test_paper_resolution_fluid_model_contact_lines_move_both_ways():
     """The fluid wetting model on the paper's 2.5 mm² drop (α2 = 5.69e-4 J, 12 ms, window 10–12 ms): every
     start's contact line moves — the semicircle's and the aspect-4 rectangle's advance, the aspect-8
     rectangle's recedes — the drops settle without leaving a wetting film, and the advanced angles lie above
-    the receded one (the model's static hysteresis). The issue's 60–72° and <= 12° are
+    the receded one (the model's static hysteresis). The criteria 60–72° and <= 12° are
     test_paper_resolution_contact_angle's (measured here: 73.3°, 60.1°, 52.7°; docs/model.md §6c)."""
     kw = dict(wetting_model="fluid", area=2.5e-6, measure_start=1.0e-2, t_end=1.2e-2, sample_every=100)
     runs = {"semicircle": (_run(start="semicircle", **kw), 2.52e-3, +1),
