@@ -324,6 +324,20 @@ def test_at_seven_metres_per_second_gamma_is_linear_from_every_start():
     assert cal["fit"]["r2"] >= 0.99 and all(f["r2"] >= 0.99 for f in cal["fit_seeds"])
 
 
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason="measured (docs/model.md §6f): under the thermostat, with the core, gamma(alpha1) "
+                   "at c0 = 20 m/s is concave beyond its errors: R^2 = 0.9891 for the mean of seeds 1-3 (0.9951, "
+                   "0.9761, 0.9886 each), residuals up to 0.008 N/m against errors of the mean of 0.001-0.003")
+def test_the_cored_thermal_liquid_has_a_linear_gamma_at_one_sound_speed():
+    """The `thermal_core` set over the paper's seven α1 on the 1.6 mm drop averaged until 3 ms, three starts: R² ≥
+    0.99 of the seeds' mean (≈ 50 min on an idle core)."""
+    from sphlab.studies.calibrate import calibrate_surface_tension
+    cal = calibrate_surface_tension(PAPER_ALPHA1, plot=False, seeds=(1, 2, 3), wetting_model="thermal_core",
+                                    **{**LINEARITY_PRESET, "damp_start": 5e-5, "t_end": 3e-3})
+    print(cal["gamma"], cal["fit"], [f["r2"] for f in cal["fit_seeds"]])
+    assert cal["fit"]["r2"] >= 0.99
+
+
 def test_eos_choices_of_the_drop():
     """The EOS lever of docs/model.md: a clamped Tait law has no tension, the linear law follows c0² (ρ − ρ0)."""
     from sphlab.eos import TaitEOS

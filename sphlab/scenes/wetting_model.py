@@ -52,7 +52,7 @@ MODELS = {
     # paper-size drop is not pinned and lands at 66° from a semicircle and an 8:1 layer (§6e, §6f); with
     # c0_rule=cohesion it meets every criterion of the wetting calibration (§4g); ≈ 2.5× the run time, thermal noise
     "thermal": THERMAL,
-    # the thermal liquid with a repulsive core between liquid particles (0.1 N/m inside 1.3 L0: about 1 % of a drop
+    # the thermal liquid with a repulsive core between liquid particles (0.1 N/m inside 1.3 L0: 0.5-1.6 % of a drop
     # paired, 5-6 % without it) and the liquid's D re-set for γ(5.42e-4 J) = 0.28 N/m; the walls keep the thermal
     # model's D, so Table 1's α2 gives 65-67° on the paper-size drop from both starts (docs/model.md §6f); not the
     # paper's model

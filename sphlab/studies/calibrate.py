@@ -131,8 +131,10 @@ def calibrate_surface_tension(alphas, out_dir: str | None = None, plot: bool = T
     if out_dir:
         write_json(out_dir, "surface_tension.json", out)
         if plot:
-            out["png"] = _plot(out_dir, "surface_tension.png", alphas, out["gamma"], out["gamma_std"],
-                               r"$\alpha_1$ (J)", r"$\gamma$ (N/m)", out["fit"], "Surface tension (cf. paper Fig. 3b)")
+            # the bars a fitted point carries: the error of its mean (a thermal drop's samples scatter 50x more)
+            out["png"] = _plot(out_dir, "surface_tension.png", alphas, out["gamma"], out["gamma_sem"],
+                               r"$\alpha_1$ (J)", r"$\gamma$ (N/m)", out["fit"], "Surface tension (cf. paper Fig. 3b)",
+                               "sphlab (± error of the mean" + (f", {len(seeds)} seeds)" if seeds else ")"))
     return out
 
 
@@ -228,7 +230,8 @@ def laplace_consistency(alpha1: float, sides=(1.325e-3, 1.6e-3, 1.9e-3), progres
             out["png"] = _plot(out_dir, "laplace.png", (1.0 / R).tolist(), P.tolist(), out["pressure_sem"],
                                r"$1/R$ (1/m)", r"$\Delta P$ (Pa)",
                                {"k": fit.gamma, "b": fit.intercept, "r2": fit.r2},
-                               rf"Young–Laplace, $\alpha_1$ = {a:.3g} J: slope = $\gamma$ (N/m)")
+                               rf"Young–Laplace, $\alpha_1$ = {a:.3g} J: slope = $\gamma$ (N/m)",
+                               "sphlab (± error of the mean)")
     return out
 
 
@@ -262,15 +265,16 @@ def calibrate_contact_angle(alphas2, out_dir: str | None = None, plot: bool = Tr
         write_json(out_dir, "contact_angle.json", out)
         if plot:
             out["png"] = _plot(out_dir, "contact_angle.png", alphas2, theta, out["theta_std"],
-                               r"$\alpha_2$ (J)", r"$\theta_s$ (deg)", None, "Static contact angle (cf. paper Fig. 4b)")
+                               r"$\alpha_2$ (J)", r"$\theta_s$ (deg)", None, "Static contact angle (cf. paper Fig. 4b)",
+                               "sphlab (± spread over the window)")
     return out
 
 
-def _plot(out_dir, name, x, y, yerr, xlabel, ylabel, fit, title) -> str:
+def _plot(out_dir, name, x, y, yerr, xlabel, ylabel, fit, title, label: str = "sphlab") -> str:
     from .._mpl import pyplot
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(5, 3.6))
-    ax.errorbar(x, y, yerr=yerr, fmt="o", capsize=3, label="sphlab")
+    ax.errorbar(x, y, yerr=yerr, fmt="o", capsize=3, label=label)
     if fit is not None:
         xx = np.linspace(0.0, max(x) * 1.05, 50)
         ax.plot(xx, fit["k"] * xx + fit["b"], "-", label=f"fit: {fit['k']:.4g} x {fit['b']:+.3g} (R² = {fit['r2']:.4f})")
