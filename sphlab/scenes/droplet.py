@@ -129,8 +129,10 @@ def _stat(samples, key):
 #: default window of 0.55–0.75 ms leaves its γ uncertain by ±0.07 N/m and unsettled; averaged until 3 ms, by
 #: ±0.003 N/m (docs/model.md §6f)
 THERMAL_WINDOW = {"t_end": 3.0e-3}
-#: the droplet's own protocol per wetting model, applied after the model's values (the user's own values win)
-PROTOCOL_SET = ("wetting_model", {"thermal": THERMAL_WINDOW, "thermal_core": THERMAL_WINDOW}, "standard")
+#: the droplet's own protocol per wetting model, applied after the model's values (the user's own values win):
+#: the window above for every set that turns the thermostat on
+PROTOCOL_SET = ("wetting_model", {name: THERMAL_WINDOW for name, values in wm.MODELS.items()
+                                  if values.get("thermal_speed", 0.0) > 0}, "standard")
 
 
 @register
@@ -144,7 +146,7 @@ class Droplet(Scene):
     reads 0.2895 N/m, 1.9 mm (R = 42 L0) 0.2881 N/m with a drift the run reports unless damping and window grow
     with the size (:func:`sphlab.studies.calibrate.droplet_protocol`: 0.2881 N/m, settled). A square start
     (``start=square``, Fig. 3a) needs a longer undamped collapse: damped over 0.6–1.2 ms, window 1.25–1.6 ms, a
-    1.325 mm square reads γ = 0.251 N/m, a 1.1 mm one 0.255. Under the thermal sets of the wetting model
+    1.325 mm square reads γ = 0.251 N/m, a 1.1 mm one 0.255. Under a wetting-model set with the thermostat on
     (``wetting_model=thermal`` or ``thermal_core``) the window reaches to ``t_end`` = 3 ms
     (:data:`THERMAL_WINDOW`), unless the user sets it.
     """

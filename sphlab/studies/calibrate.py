@@ -158,10 +158,13 @@ def laplace_criteria(gammas, fit, dp_smallest: float) -> dict:
             "intercept_share": abs(fit.intercept) / float(dp_smallest)}
 
 
-def _pooled_runs(earlier, alpha1: float, params: dict) -> list[tuple[float, dict]]:
+#: the drop sides (m) of ``sphlab calibrate laplace`` when none are given: R = 29, 35, 42 L0 at L0 = 25 µm
+LAPLACE_SIDES = (1.325e-3, 1.6e-3, 1.9e-3)
+
+
+def _pooled_runs(earlier, alpha1: float, want: dict) -> list[tuple[float, dict]]:
     """(side, run) of every drop of the earlier ``laplace.json`` results ``earlier`` (a sequence of (name, dict)),
-    each checked to be of ``alpha1`` and the droplet parameters ``params``."""
-    want = json.loads(json.dumps(params, sort_keys=True, default=float))
+    each checked to be of ``alpha1`` and to record the droplet parameters ``want`` (as JSON reads them back)."""
     out = []
     for name, res in earlier:
         if not isinstance(res, dict) or res.get("quantity") != "laplace" or "runs" not in res:
@@ -182,7 +185,7 @@ def _pooled_runs(earlier, alpha1: float, params: dict) -> list[tuple[float, dict
     return out
 
 
-def laplace_consistency(alpha1: float, sides=(1.325e-3, 1.6e-3, 1.9e-3), progress: bool = False,
+def laplace_consistency(alpha1: float, sides=LAPLACE_SIDES, progress: bool = False,
                         out_dir: str | None = None, plot: bool = True, pool=(), **scene_params) -> dict:
     """Young–Laplace over several drop sizes: ΔP against 1/R, its slope against the single-drop γ.
 
@@ -203,7 +206,8 @@ def laplace_consistency(alpha1: float, sides=(1.325e-3, 1.6e-3, 1.9e-3), progres
     from ..measure import laplace_slope
     a = check_nonnegative("alpha1", alpha1, "J")
     new_sides = [float(check_positive("sides", x, "m")) for x in sides]
-    earlier = _pooled_runs(pool, a, scene_params)
+    record = json.loads(json.dumps(scene_params, sort_keys=True, default=float))   # as a laplace.json holds it
+    earlier = _pooled_runs(pool, a, record)
     sides = [x for x, _ in earlier] + new_sides
     if len(set(sides)) < 3 or len(set(sides)) < len(sides):
         raise ParameterError(f"parameter 'sides' needs >= 3 distinct drop sizes, each once (valid range: n >= 3), "
@@ -221,7 +225,7 @@ def laplace_consistency(alpha1: float, sides=(1.325e-3, 1.6e-3, 1.9e-3), progres
            "circularity": [r["circularity"] for r in rows], "slope_gamma": fit.gamma,
            "slope_std_err": fit.gamma_std_err, "intercept": fit.intercept, "r2": fit.r2,
            **laplace_criteria([r["gamma"] for r in rows], fit, P[np.argmin(R)]),
-           "params": json.loads(json.dumps(scene_params, sort_keys=True, default=float)),
+           "params": record,
            "pooled": [name for name, _ in pool], "pooled_drops": len(earlier), "runs": rows,
            "wall_seconds": time.perf_counter() - t0}
     if out_dir:
@@ -357,7 +361,7 @@ def read_results(paths, what: str, check, out_dir: str | None) -> list:
     return out
 
 
-def _read_json(path: str, option: str, what: str = "laplace.json") -> dict:
+def _read_json(path: str, option: str, what: str) -> dict:
     """The JSON file ``path`` given to ``--option``; a ParameterError naming both when it cannot be read."""
     try:
         with open(path) as fh:
@@ -423,10 +427,13 @@ def _cmd(args) -> int:
                 "contact-angle": {"alpha2": "--alphas"}}[args.what]
     params = _scene_overrides(scene, args.set, reserved)
     if args.what == "laplace":
-        pool = [(path, _read_json(path, "pool")) for path in (args.pool or [])]
-        sides = args.sides if args.sides is not None else ([] if pool else ["1.325e-3", "1.6e-3", "1.9e-3"])
-        res = laplace_consistency(args.alpha1, _floats(sides, "sides", "m") if sides else [],
-                                  progress=bool(args.progress), out_dir=args.out, pool=pool, **params)
+        pool = [(path, _read_json(path, "pool", "laplace.json")) for path in (args.pool or [])]
+        if args.sides is not None:
+            sides = _floats(args.sides, "sides", "m")
+        else:
+            sides = [] if pool else list(LAPLACE_SIDES)
+        res = laplace_consistency(args.alpha1, sides, progress=bool(args.progress), out_dir=args.out, pool=pool,
+                                  **params)
         if args.json:
             print(json.dumps({k: v for k, v in res.items() if k != "runs"}, default=float))
             return 0
@@ -523,7 +530,7 @@ def register_cli(subparsers) -> None:
     q.add_argument("--alpha1", type=float, default=5.42e-4, metavar="J", help="pair strength (J; Table 1: 5.42e-4)")
     q.add_argument("--sides", nargs="+", metavar="M",
                    help="initial sides of the drops to run (m), space- or comma-separated; R >~ 30 L0 each "
-                        "(default 1.325e-3 1.6e-3 1.9e-3; with --pool none)")
+                        f"(default {' '.join(f'{x:g}' for x in LAPLACE_SIDES)}; with --pool none)")
     q.add_argument("--pool", nargs="+", metavar="JSON",
                    help="earlier laplace.json results of the same alpha1 and --set values: their drops join the "
                         "fit (>= 3 distinct sides in all)")
