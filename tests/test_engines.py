@@ -316,7 +316,7 @@ def test_busy_cores_keep_the_loops_on_one_thread(numba, monkeypatch):
     from sphlab.engines import numba_engine
     if numba.config.NUMBA_NUM_THREADS < 2:
         pytest.skip("one thread only")
-    monkeypatch.setattr(numba_engine, "_cores_busy", lambda threads: True)
+    monkeypatch.setattr(numba_engine, "_cores_busy", lambda threads, own=1.0: True)
     P = scene(2, False, n=40)                     # > 20 000 candidate pairs: several chunks
     s = Solver(P, make_kernel("gaussian", 3.0 * L0, 2), [PressureGradient()], TaitEOS(RHO0, 10.0),
                timestep=TimeStep(fixed=1e-5), checks=None, backend="numba")
@@ -337,7 +337,7 @@ def test_thread_choice_reports_the_faster_count_after_the_probes(numba, monkeypa
     top = numba.config.NUMBA_NUM_THREADS
     if top < 2:
         pytest.skip("one thread only")
-    monkeypatch.setattr(numba_engine, "_cores_busy", lambda threads: False)
+    monkeypatch.setattr(numba_engine, "_cores_busy", lambda threads, own=1.0: False)
     P = scene(2, False, n=40)
     s = Solver(P, make_kernel("gaussian", 3.0 * L0, 2), [PressureGradient()], TaitEOS(RHO0, 10.0),
                timestep=TimeStep(fixed=1e-5), checks=None, backend="numba")
@@ -347,11 +347,39 @@ def test_thread_choice_reports_the_faster_count_after_the_probes(numba, monkeypa
     for parallel_s, kept in ((1.0, top), (2.5, 1)):             # serial calls take 3 s: 1/3 < MARGIN < 2.5/3
         eng._timing.clear()
         assert eng.thread_choice() == {}
-        for _ in range(2 * numba_engine.NumbaEngine.PROBES):
+        for call in range(eng._probe_calls()):
             t = eng._choose_threads(key, top)
             assert eng.thread_choice() == {}                     # nothing chosen while probing
-            eng._record(key, t, parallel_s if t == top else 3.0)
+            # each count's first call (threads starting) is slow and left out; one later outlier moves no median
+            warm = 100.0 if call < 2 else 0.0
+            outlier = 2.0 if call == 3 and t == top else 0.0
+            eng._record(key, t, warm + outlier + (parallel_s if t == top else 3.0))
         assert eng.thread_choice() == {("ff", False): kept}
+
+
+def test_the_load_gate_leaves_out_this_processs_own_threads(monkeypatch):
+    """The load average counts this process too: a load of 2 on two cores is busy when this process ran one
+    thread (another job holds the other core) and free when it ran both (the load is its own)."""
+    from sphlab.engines import numba_engine
+    monkeypatch.setattr(numba_engine, "_load_average", lambda: 2.0)
+    assert numba_engine._cores_busy(2, own=1.0)
+    assert not numba_engine._cores_busy(2, own=2.0)
+    assert numba_engine._cores_busy(2, own=1.4)              # the others hold 0.6 of a core: 0.4 is left
+    assert not numba_engine._cores_busy(2, own=1.6)          # the others hold 0.4: more than half a core is free
+    monkeypatch.setattr(numba_engine, "_load_average", lambda: None)
+    assert not numba_engine._cores_busy(2)                    # no load average (Windows): the probe decides
+    clock = {"wall": 0.0, "cpu": 0.0}
+    monkeypatch.setattr(numba_engine.time, "monotonic", lambda: clock["wall"])
+    monkeypatch.setattr(numba_engine.time, "process_time", lambda: clock["cpu"])
+    own = numba_engine._OwnLoad()
+    assert own.rate == 1.0                                     # before any measurement: one running thread
+    for _ in range(10):                                        # ten minutes on both threads
+        clock["wall"] += 60.0
+        clock["cpu"] += 120.0
+        rate = own.update()
+    assert rate == pytest.approx(2.0, abs=1e-3)
+    clock["wall"] += 60.0                                      # then a minute idle: the load's own decay
+    assert own.update() == pytest.approx(rate * np.exp(-1.0), rel=1e-12)
 
 
 def test_the_generated_loops_exp_matches_numpys(numba):

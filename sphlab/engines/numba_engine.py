@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import math
 import os
+import statistics
 import time
 
 import numpy as np
@@ -49,12 +50,48 @@ def _unsigned(dtype) -> np.dtype:
     return np.dtype(f"uint{8 * np.dtype(dtype).itemsize}")
 
 
-def _cores_busy(threads: int) -> bool:
-    """True when the load average leaves less than half a core free beside this process (Unix; else False)."""
+def _load_average() -> float | None:
+    """The one-minute load average (Unix), or None where the system has none."""
     try:
-        return os.getloadavg()[0] > threads - 0.5
+        return os.getloadavg()[0]
     except (AttributeError, OSError):
-        return False
+        return None
+
+
+class _OwnLoad:
+    """This process's share of the load average: the CPU seconds per second it used, averaged like the load.
+
+    The kernel's one-minute load average decays with a 60 s time constant;
+    the same average of this process's CPU time (all its threads) is what
+    the load average holds of this process, so the rest is the other
+    processes'. It starts at one running thread, the state the load average
+    saw before the first measurement.
+    """
+
+    TAU = 60.0
+
+    def __init__(self) -> None:
+        self.rate = 1.0
+        self._wall, self._cpu = time.monotonic(), time.process_time()
+
+    def update(self) -> float:
+        wall, cpu = time.monotonic(), time.process_time()
+        dt = wall - self._wall
+        if dt > 0.0:
+            w = math.exp(-dt / self.TAU)
+            self.rate = w * self.rate + (1.0 - w) * (cpu - self._cpu) / dt
+        self._wall, self._cpu = wall, cpu
+        return self.rate
+
+
+def _cores_busy(threads: int, own: float = 1.0) -> bool:
+    """True when the other processes leave less than half a core free beside one thread of this process.
+
+    ``own`` is this process's share of the load average (:class:`_OwnLoad`):
+    a parallel loop's second thread is not another process's work.
+    """
+    load = _load_average()
+    return load is not None and load - max(own, 1.0) + 1.0 > threads - 0.5
 
 
 class NumbaEngine:
@@ -66,9 +103,11 @@ class NumbaEngine:
         Threads for the loops. None (default): each loop is timed on one
         thread and on all of them for its first calls (and again every
         :attr:`REPROBE` calls) and runs in parallel only where that takes
-        less than :attr:`MARGIN` of the one-thread time — on a loaded machine
-        a parallel region can wait longer for its threads than it saves; while
-        the load average says the other cores are busy it is not even timed.
+        less than :attr:`MARGIN` of the one-thread time (medians, the first
+        call of each count left out: it starts the threads) — on a loaded
+        machine a parallel region can wait longer for its threads than it
+        saves; while the load average, less this process's own share, says
+        the other cores are busy it is not even timed.
         The result is the same for any count.
     sources : dict
         The generated module's text per pair group (what runs).
@@ -77,7 +116,8 @@ class NumbaEngine:
     name = "numba"
     #: calls of a loop between two re-timings of its thread count (threads=None)
     REPROBE = 200
-    #: timed calls per thread count when probing, and the time ratio below which the parallel loop is taken
+    #: timed calls per thread count when probing (after one untimed warm-up call each), and the time ratio
+    #: below which the parallel loop is taken
     PROBES = 4
     MARGIN = 0.75
 
@@ -91,6 +131,7 @@ class NumbaEngine:
         self._buffers: dict = {}
         self._kernel_state: dict = {}
         self._timing: dict = {}
+        self._own_load = _OwnLoad()
 
     def _loop(self, group: str, terms, dim: int, periodic: bool, kernel):
         key = (group, tuple(id(t) for t in terms), dim, periodic)
@@ -119,19 +160,23 @@ class NumbaEngine:
         rec = self._timing.setdefault(key, {"calls": 0, 1: [], top: [], "best": 1, "probe": True})
         k = rec["calls"] % self.REPROBE
         if k == 0:                  # no probe while the other cores are busy: their threads would only wait
-            rec["probe"] = not _cores_busy(top)
+            rec["probe"] = not _cores_busy(top, self._own_load.update())
             if not rec["probe"]:
                 rec["best"] = 1
-        if rec["probe"] and k < 2 * self.PROBES:
+        if rec["probe"] and k < self._probe_calls():
             return 1 if k % 2 else top
         return rec["best"]
+
+    def _probe_calls(self) -> int:
+        """Calls of one probe: a warm-up call on each count, then PROBES timed ones each, alternating."""
+        return 2 * (self.PROBES + 1)
 
     def thread_choice(self) -> dict:
         """The threads each timed loop runs on now (``threads=None``): ``{(pair group, fills): count}``, ``fills``
         True for the first loop at new positions (it keeps the pairs); loops not yet probed are left out."""
         group_of = {id(hit[0]): key[0] for key, hit in self._loops.items()}
         return {(group_of.get(k[0], "?"), k[1]): rec["best"] for k, rec in self._timing.items()
-                if rec["calls"] >= 2 * self.PROBES or not rec["probe"]}
+                if rec["calls"] >= self._probe_calls() or not rec["probe"]}
 
     def _record(self, key, threads: int, seconds: float) -> None:
         rec = self._timing.get(key)
@@ -139,15 +184,16 @@ class NumbaEngine:
             return
         k = rec["calls"] % self.REPROBE
         rec["calls"] += 1
-        if k >= 2 * self.PROBES or not rec["probe"]:
+        if k >= self._probe_calls() or not rec["probe"]:
             return
         if k == 0:
             for t in rec:
                 if isinstance(t, int):
                     rec[t] = []
-        rec[threads].append(seconds)
-        if k == 2 * self.PROBES - 1:
-            one, many = (sorted(v)[len(v) // 2] for t, v in rec.items() if isinstance(t, int))
+        if k >= 2:                  # the first call on each count starts its threads and warms the caches
+            rec[threads].append(seconds)
+        if k == self._probe_calls() - 1:
+            one, many = (statistics.median(v) for t, v in rec.items() if isinstance(t, int))
             # parallel only when clearly faster: on a loaded machine its threads wait for each other
             rec["best"] = max(t for t in rec if isinstance(t, int)) if many < self.MARGIN * one else 1
 
