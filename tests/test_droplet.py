@@ -100,6 +100,12 @@ def test_fluid_model_relaxes_and_its_gamma_is_depth_converged():
     print(f"fluid model: gamma = {m['gamma']:.4f} ± {m['gamma_sem']:.4f} N/m")
     assert Droplet(wetting_model="fluid").p.bulk_depth == 8.0
     assert m["gamma"] == pytest.approx(0.2528, rel=0.02)          # the slope of the three converged drops
+    # without a thermostat its close pairs hold (measured 17.2 % over 0.1 ms, 17.5 % at the end; the default drop
+    # 21.1 / 21.3 %): the
+    # liquid check's held-pair count sees them (benchmarks/pair_persistence.py, docs/model.md §6f)
+    print(f"paired {m['paired_share']:.3f} held over {m['paired_lag'] * 1e3:.3f} ms, {m['paired_share_state']:.3f} "
+          "at the end")
+    assert m["paired_lag"] >= 1e-4 and m["paired_share"] >= 0.9 * m["paired_share_state"] > 0.1
 
 
 SIDES = (1.325e-3, 1.6e-3, 1.9e-3)
@@ -214,12 +220,16 @@ def test_a_thermal_wetting_model_averages_the_drop_until_3_ms():
 @pytest.mark.slow
 def test_the_default_drop_of_the_cored_thermal_model_reads_the_papers_gamma():
     """``sphlab run droplet --set wetting_model=thermal_core``: γ(5.42e-4 J) = 0.28 N/m within 5 %, to ± 0.01 N/m
-    (measured 0.2883 ± 0.0033 N/m, settled; ≈ 3.5 min). Not asserted: the liquid check (1.6 % of the particles
-    paired, tolerance 1 %; a ring 35 % off the mean, tolerance 30 %)."""
+    (measured 0.2883 ± 0.0033 N/m, settled; ≈ 3.5 min), and no pair that holds over 0.1 ms (measured none; 1.6 % of
+    the particles within 0.35 L0 of another at the end, passing). Not asserted: the ring test (a ring 35 % off the
+    mean, tolerance 30 %)."""
+    from sphlab.measure.surface import LIQUID_PAIR_TOL
     m = Droplet(wetting_model="thermal_core").run().measured
-    print(f"gamma = {m['gamma']:.4f} ± {m['gamma_sem']:.4f} N/m, paired {m['paired_share']:.3f}")
+    print(f"gamma = {m['gamma']:.4f} ± {m['gamma_sem']:.4f} N/m, paired {m['paired_share']:.3f} "
+          f"(one state {m['paired_share_state']:.3f})")
     assert m["gamma"] == pytest.approx(0.28, rel=0.05)
     assert m["gamma_sem"] < 0.01 and m["settled"]
+    assert m["paired_lag"] == pytest.approx(1e-4, rel=0.2) and m["paired_share"] <= LIQUID_PAIR_TOL
 
 
 @pytest.mark.slow
@@ -235,15 +245,16 @@ def test_paper_resolution_surface_tension_of_the_thermal_model():
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="the thermal drop pairs up: 5.0-5.9 % of its particles have a neighbour closer "
-                   "than 0.35 L0 (seeds 1-3; tolerance 1 %), docs/model.md §6f")
-def test_thermal_model_drop_is_a_liquid_inside():
-    """The departure of the shipped thermal model that a repulsive core (``pair_core``) addresses: Eq. 13's force
-    and the Gaussian kernel's pressure force vanish at r → 0, and the thermostat's kicks push pairs past their
-    maximum (≈ 2 min)."""
+def test_the_thermal_drops_close_pairs_do_not_hold():
+    """The thermal model's 1.6 mm drop (seed 2): about 5 % of its particles are within 0.35 L0 of another at the
+    end (one state; 5.0-5.9 % over seeds 1-3), but at most 1 % kept that neighbour over 0.1 ms (measured 0.7 %):
+    under the thermostat particles pass that close, they do not pair (docs/model.md §6f; ≈ 2 min)."""
+    from sphlab.measure.surface import LIQUID_PAIR_TOL
     m = Droplet(**{**droplet_protocol(1.6e-3), "wetting_model": "thermal", "t_end": 3e-3, "seed": 2}).run().measured
-    print(f"paired share {m['paired_share']:.3f}, rings {m['density_ring_min']:.2f}-{m['density_ring_max']:.2f}")
-    assert m["paired_share"] <= 0.01
+    print(f"paired share {m['paired_share']:.3f} (one state {m['paired_share_state']:.3f}), rings "
+          f"{m['density_ring_min']:.2f}-{m['density_ring_max']:.2f}")
+    assert m["paired_share_state"] > 0.03
+    assert m["paired_share"] <= LIQUID_PAIR_TOL
 
 
 @pytest.mark.slow

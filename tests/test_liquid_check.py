@@ -164,3 +164,39 @@ def test_paired_particles_fail_though_the_rings_are_even():
     assert c["density_ring_dev"] <= LIQUID_RING_TOL and c["empty_rings"] == 0
     assert c["paired_share"] == pytest.approx(1.0)
     assert c["liquid"] is False and "paired" in c["message"]
+    # the same pairs an earlier moment: they held, and still count
+    held = liquid_check(xx, MASS, shape["center"], shape["radius"], L0, RHO0, x_before=xx + 0.1 * L0)
+    assert held["paired_share"] == pytest.approx(1.0) and held["liquid"] is False
+    assert "the same one earlier too" in held["message"]
+    # earlier, each particle stood by another partner (its pair's mate one site over): passing pairs, none held
+    before = np.vstack([x, np.roll(x, 1, axis=0) + np.array([0.2 * L0, 0.0])])
+    passing = liquid_check(xx, MASS, shape["center"], shape["radius"], L0, RHO0, x_before=before)
+    assert passing["paired_share"] == 0.0 and passing["paired_share_state"] == pytest.approx(1.0)
+    with pytest.raises(ParameterError, match="x_before"):
+        liquid_check(xx, MASS, shape["center"], shape["radius"], L0, RHO0, x_before=xx[:10])
+
+
+def test_pair_persistence_keeps_bound_pairs_and_lets_passing_ones_go(monkeypatch):
+    """``benchmarks/pair_persistence.py``: a pair that stays within the pairing gap is kept at every lag; a pair
+    that comes that close once and parts is not (``pairs_kept`` counts the pairs of a frame still paired with the
+    same partner ``lag`` frames later)."""
+    from pathlib import Path
+    monkeypatch.syspath_prepend(str(Path(__file__).resolve().parents[1] / "benchmarks"))
+    from pair_persistence import persistence
+    rng = np.random.default_rng(5)
+    base = lattice([0.0, 0.0], [20 * L0, 20 * L0], L0)
+    n = base.shape[0]
+    frames = []
+    for k in range(4):
+        x = base + rng.uniform(-0.05, 0.05, base.shape) * L0
+        x[1] = x[0] + [0.2 * L0, 0.0]                     # bound: 0.2 L0 from particle 0 in every frame
+        x[3] = x[2] + [0.2 * L0, 0.0] if k == 0 else x[3]  # passing: that close in the first frame only
+        frames.append((k * 1e-5, x))
+    res = persistence(frames, L0)
+    assert res["frames"] == 4 and res["dt_frame"] == pytest.approx(1e-5)
+    assert res["paired_share_max"] == pytest.approx(4 / n) and res["paired_share_median"] == pytest.approx(2 / n)
+    # lag 1: frame 0's four paired particles keep two; frames 1 and 2 keep both of theirs: 6 of 8
+    assert res["lags"][1]["pairs_kept"] == pytest.approx(6 / 8)
+    assert res["lags"][2]["pairs_kept"] == pytest.approx(4 / 6)
+    assert 3 in res["lags"] and 5 not in res["lags"]     # no lag as long as the frames
+    assert 0.0 < res["lags"][1]["nearest_unchanged"] <= 1.0

@@ -270,6 +270,12 @@ def radial_density_profile(x, mass, center, spacing: float, r_max: float, width:
 LIQUID_RING_TOL = 0.3
 #: a particle whose nearest neighbour is closer than this many spacings has paired up
 LIQUID_PAIR_GAP = 0.35
+#: how long before the state checked a pair must already have been a pair to count (s), where an earlier state is
+#: given: a pairing instability binds two particles, a thermal liquid's particles also pass that close. Measured
+#: (``benchmarks/pair_persistence.py``, the default droplet): the fluid set's pairs (no thermostat) are all still
+#: paired with the same partner 0.13 ms later; of the thermal_core set's 3 % after 0.1 ms, of thermal's 20 %, while
+#: 27-31 % of all particles keep their nearest neighbour that long
+LIQUID_PAIR_LAG = 1.0e-4
 #: largest share of paired particles that still reads as a liquid. Measured: 0 in the default droplet at its end
 #: and in a lattice jittered by ±0.3 spacing (the scenes' start: no two closer than 0.4); about a quarter in a drop
 #: of the soft cosine pair force at h_tm = 3h without a repulsive core (tutorial 06); most of a drop condensed into shells
@@ -281,8 +287,15 @@ LIQUID_PAIR_TOL = 0.01
 LIQUID_GAP_TOL = 0.25
 
 
+def _nearest(x) -> tuple[np.ndarray, np.ndarray]:
+    """Distance (m) from each point of ``x`` to its nearest other point, and that point's index."""
+    xa = np.asarray(x, dtype=float)
+    d, i = cKDTree(xa).query(xa, 2)
+    return d[:, 1], i[:, 1]
+
+
 def liquid_check(x, mass, center, radius: float, spacing: float, rho0: float, depth: float = 3.0,
-                 tol: float = LIQUID_RING_TOL, pair_tol: float = LIQUID_PAIR_TOL) -> dict:
+                 tol: float = LIQUID_RING_TOL, pair_tol: float = LIQUID_PAIR_TOL, x_before=None) -> dict:
     """Is a 2D drop a liquid inside? Even density in rings of one spacing, and its particles not paired up.
 
     The rings (:func:`radial_density_profile`) reach from the centre to ``depth``
@@ -305,12 +318,17 @@ def liquid_check(x, mass, center, radius: float, spacing: float, rho0: float, de
     pair_tol : float
         Largest share of particles with a neighbour closer than ``LIQUID_PAIR_GAP`` spacings, in [0, 1):
         rings do not see particles that have paired up (the clusters of a soft pair force).
+    x_before : array (n, 2) or None
+        The same particles' positions (m) an earlier moment, e.g. :data:`LIQUID_PAIR_LAG` before ``x``:
+        then a particle counts as paired only if its nearest neighbour was the same one, as close, then too
+        (a pair that holds, not two particles passing each other). None: every close pair of ``x`` counts.
 
     Returns
     -------
     dict
         ``liquid`` (bool: no ring empty, every ring within ``tol`` of the mean, no ring of the outer zone
-        below ``LIQUID_GAP_TOL`` of it, and at most ``pair_tol`` of the particles paired), ``paired_share``,
+        below ``LIQUID_GAP_TOL`` of it, and at most ``pair_tol`` of the particles paired), ``paired_share``
+        (held pairs where ``x_before`` is given), ``paired_share_state`` (the close pairs of ``x`` alone),
         ``surface_gap`` (bool) and ``surface_ring_min`` (the emptiest outer ring's density / the mean: the
         outer zone reaches from the rings' end to one spacing inside the edge), ``density_ring_min`` and
         ``density_ring_max`` (the extreme rings' density / ``rho0``), ``density_ring_dev`` (largest
@@ -323,10 +341,14 @@ def liquid_check(x, mass, center, radius: float, spacing: float, rho0: float, de
     tol = check_range("tol", tol, 0.0, 1.0, lo_open=True, hi_open=True)
     pair_tol = check_range("pair_tol", pair_tol, 0.0, 1.0, hi_open=True)
     L0 = check_positive("spacing", spacing, "m")
+    if x_before is not None and np.shape(x_before) != np.shape(x):
+        raise ParameterError(f"parameter 'x_before' has shape {np.shape(x_before)}; it must be the shape of x, "
+                             f"{np.shape(x)} (the same particles an earlier moment)")
     r_max = float(radius) - depth * L0
     if r_max <= 4.0 * L0:
         nan = float("nan")
-        return {"liquid": None, "paired_share": nan, "surface_gap": None, "surface_ring_min": nan,
+        return {"liquid": None, "paired_share": nan, "paired_share_state": nan, "surface_gap": None,
+                "surface_ring_min": nan,
                 "density_ring_min": nan, "density_ring_max": nan,
                 "density_ring_dev": nan, "rings": 0, "empty_rings": 0, "tol": tol, "profile": None,
                 "message": f"drop of radius {radius / L0:.1f} L0 too small for a radial density profile"}
@@ -335,9 +357,13 @@ def liquid_check(x, mass, center, radius: float, spacing: float, rho0: float, de
     mean = float(np.sum(rho * np.diff(prof["edges"] ** 2)) / prof["edges"][-1] ** 2)
     dev = float(np.max(np.abs(rho / mean - 1.0))) if mean > 0 else float("inf")
     empty = int(np.sum(prof["count"] == 0))
-    xa = np.asarray(x, dtype=float)
-    nearest = cKDTree(xa).query(xa, 2)[0][:, 1] / L0
-    paired = float(np.mean(nearest < LIQUID_PAIR_GAP))
+    near, partner = _nearest(x)
+    close = near < LIQUID_PAIR_GAP * L0
+    paired_state = float(np.mean(close))
+    if x_before is not None:
+        near_b, partner_b = _nearest(x_before)
+        close &= (near_b < LIQUID_PAIR_GAP * L0) & (partner_b == partner)
+    paired = float(np.mean(close))
     rings_ok = empty == 0 and dev <= tol
     # the outer zone: rings from where the even ones end to one spacing inside the edge
     outer = radial_density_profile(x, mass, center, L0, max(float(radius) - L0, r_max + L0))
@@ -355,12 +381,14 @@ def liquid_check(x, mass, center, radius: float, spacing: float, rho0: float, de
         why.append(f"{empty} of {rho.size} rings of 1 L0 empty, ring densities {rho.min() / rho0:.2f}-"
                    f"{rho.max() / rho0:.2f} rho0 (largest deviation {dev:.0%} of the mean, tolerance {tol:.0%})")
     if paired > pair_tol:
-        why.append(f"{paired:.0%} of the particles paired up (a neighbour closer than {LIQUID_PAIR_GAP:g} L0; "
+        held = ", the same one earlier too" if x_before is not None else ""
+        why.append(f"{paired:.1%} of the particles paired up (a neighbour closer than {LIQUID_PAIR_GAP:g} L0{held}; "
                    f"tolerance {pair_tol:.0%})")
     msg = "" if liquid else (f"not a liquid inside: {'; '.join(why)}; the particles have condensed into shells, "
                              "pairs or clusters: check the pair force's range (against the kernel's) and its "
                              "repulsive core")
-    return {"liquid": bool(liquid), "paired_share": paired, "surface_gap": gap, "surface_ring_min": gap_min,
+    return {"liquid": bool(liquid), "paired_share": paired, "paired_share_state": paired_state,
+            "surface_gap": gap, "surface_ring_min": gap_min,
             "density_ring_min": float(rho.min() / rho0),
             "density_ring_max": float(rho.max() / rho0), "density_ring_dev": dev, "rings": int(rho.size),
             "empty_rings": empty, "tol": tol, "profile": prof, "message": msg}

@@ -26,8 +26,8 @@ from ..forces.damping import RelaxationDamping
 from ..forces.pairwise import PairwiseForce, RepulsiveCore
 from ..kernels import make_kernel
 from ..measure.stats import block_sem
-from ..measure.surface import (LIQUID_GAP_TOL, LIQUID_PAIR_GAP, LIQUID_PAIR_TOL, LIQUID_RING_TOL,  # noqa: F401
-                               boundary_ring, drop_shape, liquid_check)  # drop_shape is read from here too
+from ..measure.surface import (LIQUID_GAP_TOL, LIQUID_PAIR_GAP, LIQUID_PAIR_LAG, LIQUID_PAIR_TOL,  # noqa: F401
+                               LIQUID_RING_TOL, boundary_ring, drop_shape, liquid_check)  # drop_shape: read from here
 from ..measure.virial import evaluation_velocity, kinetic_pressure, mechanical_pressure
 from ..observers import SampleRecorder
 from ..particles import Particles, jitter, lattice
@@ -96,20 +96,36 @@ def bulk_pressure(solver, center, radius: float, depth: float, method: str = "eo
 
 
 class DropRecorder(SampleRecorder):
-    """Samples shape and bulk pressure of a drop every ``every`` steps once ``t >= t_start``."""
+    """Samples shape and bulk pressure of a drop every ``every`` steps once ``t >= t_start``.
 
-    def __init__(self, spacing: float, depth: float, t_start: float, every: int = 10, method: str = "eos") -> None:
+    It also keeps the liquid's positions of the samples of the last ``lag``
+    seconds (and the newest one older than that), for :meth:`positions_before`.
+    """
+
+    def __init__(self, spacing: float, depth: float, t_start: float, every: int = 10, method: str = "eos",
+                 lag: float = LIQUID_PAIR_LAG) -> None:
         super().__init__(every=every)
         self.spacing = spacing
         self.depth = depth
         self.t_start = t_start
         self.method = method
+        self.lag = lag
         self.samples: list[dict] = []
+        self._recent: list[tuple[float, np.ndarray]] = []
+
+    def positions_before(self, t: float) -> tuple[np.ndarray | None, float | None]:
+        """The newest kept positions (m) at least ``lag`` before ``t``, and their time (s); (None, None) if none
+        is kept (a window shorter than ``lag``, or a run resumed less than ``lag`` ago)."""
+        old = [(ts, x) for ts, x in self._recent if ts <= t - self.lag * (1 - 1e-9)]
+        return (old[-1][1], old[-1][0]) if old else (None, None)
 
     def __call__(self, solver):
         if solver.t < self.t_start * (1 - 1e-12):
             return
         x = solver.particles.x[:solver.n_fluid]
+        self._recent.append((float(solver.t), x.copy()))
+        while len(self._recent) > 1 and self._recent[1][0] <= solver.t - self.lag:
+            self._recent.pop(0)
         shape = drop_shape(x, self.spacing)
         pr = bulk_pressure(solver, shape["center"], shape["radius"], self.depth, self.method)
         self.samples.append({"t": solver.t, **{k: v for k, v in shape.items() if k != "center"}, **pr,
@@ -214,7 +230,10 @@ class Droplet(Scene):
         Quantity("density_ring_min", "  lowest ring density / rho0"),
         Quantity("density_ring_max", "  highest ring density / rho0"),
         Quantity("surface_ring_min", f"  emptiest ring under the surface / the mean (limit {LIQUID_GAP_TOL:g})"),
-        Quantity("paired_share", f"  share of particles closer than {LIQUID_PAIR_GAP:g} L0 to another (limit {LIQUID_PAIR_TOL:g})"),
+        Quantity("paired_share", f"  share of particles closer than {LIQUID_PAIR_GAP:g} L0 to the same neighbour "
+                 f"since {LIQUID_PAIR_LAG * 1e3:g} ms (limit {LIQUID_PAIR_TOL:g})"),
+        Quantity("paired_share_state", f"  share closer than {LIQUID_PAIR_GAP:g} L0 to another at t_end"),
+        Quantity("paired_lag", "  time between the two states of the pair count", "s", scale=1e3, shown_unit="ms"),
         Quantity("c0_effective", "sound speed under c0_rule", "m/s"),
         Quantity("time_scale", "time scale factor under c0_rule"),
         Quantity("window", "measurement window", "s", scale=1e3, shown_unit="ms"),
@@ -343,10 +362,14 @@ class Droplet(Scene):
                     "ring_rms_L0": shape["ring_rms"],
                     "max_speed": float(np.sqrt(np.max(np.sum(solver.particles.v[:solver.n_fluid] ** 2, axis=1))))})
         # a round outline does not make a liquid: a drop condensed into shells has empty rings inside
-        liq = liquid_check(x, solver.particles.m[:solver.n_fluid], shape["center"], shape["radius"], p.L0, p.rho0)
+        # pairs count only where they held since LIQUID_PAIR_LAG ago: a thermal liquid's particles pass that close
+        x_before, t_before = self.recorder.positions_before(float(solver.t))
+        liq = liquid_check(x, solver.particles.m[:solver.n_fluid], shape["center"], shape["radius"], p.L0, p.rho0,
+                           x_before=x_before)
         if liq["liquid"] is not None:      # a drop too small for one ring gets no verdict, and no such keys
-            out.update({k: liq[k] for k in ("liquid", "paired_share", "density_ring_min",
+            out.update({k: liq[k] for k in ("liquid", "paired_share", "paired_share_state", "density_ring_min",
                                                   "density_ring_max", "density_ring_dev", "surface_ring_min")})
+            out["paired_lag"] = None if t_before is None else float(solver.t) - t_before
         if liq["liquid"] is False:
             warnings.warn(f"droplet: {liq['message']}", stacklevel=2)
         return out
