@@ -101,8 +101,7 @@ def test_fluid_model_relaxes_and_its_gamma_is_depth_converged():
     assert Droplet(wetting_model="fluid").p.bulk_depth == 8.0
     assert m["gamma"] == pytest.approx(0.2528, rel=0.02)          # the slope of the three converged drops
     # without a thermostat its close pairs hold (measured 17.2 % over 0.1 ms, 17.5 % at the end; the default drop
-    # 21.1 / 21.3 %): the
-    # liquid check's held-pair count sees them (benchmarks/pair_persistence.py, docs/model.md §6f)
+    # 21.1 / 21.3 %): the liquid check's held-pair count sees them (benchmarks/pair_persistence.py, docs/model.md §6f)
     print(f"paired {m['paired_share']:.3f} held over {m['paired_lag'] * 1e3:.3f} ms, {m['paired_share_state']:.3f} "
           "at the end")
     assert m["paired_lag"] >= 1e-4 and m["paired_share"] >= 0.9 * m["paired_share_state"] > 0.1
