@@ -230,10 +230,10 @@ class Droplet(Scene):
         Quantity("density_ring_min", "  lowest ring density / rho0"),
         Quantity("density_ring_max", "  highest ring density / rho0"),
         Quantity("surface_ring_min", f"  emptiest ring under the surface / the mean (limit {LIQUID_GAP_TOL:g})"),
-        Quantity("paired_share", f"  share of particles closer than {LIQUID_PAIR_GAP:g} L0 to the same neighbour "
-                 f"since {LIQUID_PAIR_LAG * 1e3:g} ms (limit {LIQUID_PAIR_TOL:g})"),
-        Quantity("paired_share_state", f"  share closer than {LIQUID_PAIR_GAP:g} L0 to another at t_end"),
-        Quantity("paired_lag", "  time between the two states of the pair count", "s", scale=1e3, shown_unit="ms"),
+        Quantity("paired_share", f"  share paired: nearest < {LIQUID_PAIR_GAP:g} L0 for {LIQUID_PAIR_LAG * 1e3:g} ms "
+                 f"(limit {LIQUID_PAIR_TOL:g})"),
+        Quantity("paired_share_state", f"  share within {LIQUID_PAIR_GAP:g} L0 of another at t_end"),
+        Quantity("paired_lag", "  time between the pair count's two states", "s", scale=1e3, shown_unit="ms"),
         Quantity("c0_effective", "sound speed under c0_rule", "m/s"),
         Quantity("time_scale", "time scale factor under c0_rule"),
         Quantity("window", "measurement window", "s", scale=1e3, shown_unit="ms"),
