@@ -853,6 +853,30 @@ def test_fit_table_errors_from_resampling_the_starts():
     plt.close(fig)
 
 
+def test_resampled_starts_with_an_unbounded_amplitude_give_an_infinite_spread_without_a_warning(monkeypatch):
+    """A resample whose runs span little Ca can fit A = e^intercept beyond 1e154, where its spread overflows: the
+    table then reads inf for A's spread (B's stays finite), and no NumPy overflow warning reaches the user."""
+    import dataclasses
+    import warnings
+    from sphlab.studies.dca import CaseSamples, analysis, fit_table
+    real = analysis.fit_power_law
+    calls = {"n": 0}
+
+    def wild(ca, dcos, *a, **k):
+        fit = real(ca, dcos, *a, **k)
+        calls["n"] += 1
+        return dataclasses.replace(fit, A=1e200) if calls["n"] % 2 else fit
+
+    monkeypatch.setattr(analysis, "fit_power_law", wild)
+    cases = [CaseSamples("advance", speed, 0.003, 0.04, np.full(5, ca), np.full(5, start + 8 * ca ** 0.5),
+                         start + 8 * ca ** 0.5, ca, theta_start=start, start="quasi_static")
+             for start in (76.0, 80.0, 84.0) for speed, ca in ((2e-2, 3e-3), (3e-1, 4.2e-2), (7e-1, 0.11))]
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        (row,) = fit_table(cases, reference="start")
+    assert row["A_case_start_err"] == np.inf and np.isfinite(row["B_case_start_err"])
+
+
 def test_analyse_warns_when_pooling_runs_from_different_starts(tmp_path):
     """A sweep over two seeds has two static starts per direction: analysed with one pooled θs it warns and
     names the remedy; analysed against each run's own start it does not."""

@@ -412,8 +412,10 @@ def _start_bootstrap(sel: list[CaseSamples], ts: np.ndarray, n_boot: int = 200, 
     for tag, v in fits.items():
         if len(v) >= n_boot // 2:
             v = np.asarray(v)
-            out[f"A{tag}_start_err"] = float(v[:, 0].std(ddof=1))
-            out[f"B{tag}_start_err"] = float(v[:, 1].std(ddof=1))
+            # a resample whose runs span little Ca leaves A (= e^intercept) unbounded: its spread is then inf
+            with np.errstate(over="ignore", invalid="ignore"):
+                out[f"A{tag}_start_err"] = float(v[:, 0].std(ddof=1))
+                out[f"B{tag}_start_err"] = float(v[:, 1].std(ddof=1))
     return out
 
 
