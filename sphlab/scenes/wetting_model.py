@@ -53,7 +53,8 @@ MODELS = {
     # c0_rule=cohesion it meets every criterion of the wetting calibration (§4g); ≈ 2.5× the run time, thermal noise
     "thermal": THERMAL,
     # the thermal liquid with a repulsive core between liquid particles (0.1 N/m inside 1.3 L0: 0.5-1.6 % of a drop
-    # paired, 5-6 % without it) and the liquid's D re-set for γ(5.42e-4 J) = 0.28 N/m; the walls keep the thermal
+    # within 0.35 L0 of another at one moment, none of the default drop held so over 0.1 ms; 5-6 % without the core)
+    # and the liquid's D re-set for γ(5.42e-4 J) = 0.28 N/m; the walls keep the thermal
     # model's D, so Table 1's α2 gives 65-67° on the paper-size drop from both starts (docs/model.md §6f); not the
     # paper's model
     "thermal_core": {**THERMAL, "pair_D": 0.002, "pair_D_wall": THERMAL["pair_D"], "pair_core": 0.1},
