@@ -24,24 +24,17 @@ import json
 import os
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from sphlab.io import read_arrays
-from sphlab.measure.surface import LIQUID_PAIR_GAP
+from sphlab.measure.surface import LIQUID_PAIR_GAP, _nearest
 from sphlab.particles import FLUID
 
 LAGS = (1, 2, 3, 5, 10)
 
 
-def nearest(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Distance (m) to each particle's nearest neighbour and that neighbour's index."""
-    d, i = cKDTree(x).query(x, 2)
-    return d[:, 1], i[:, 1]
-
-
 def persistence(frames: list, spacing: float, gap: float = LIQUID_PAIR_GAP, lags=LAGS) -> dict:
     """Paired share per frame and the share of pairs kept after each lag (frames: ``(t, x)``, same particles)."""
-    near = [nearest(x) for _, x in frames]
+    near = [_nearest(x) for _, x in frames]          # the liquid check's own neighbour query
     paired = [d < gap * spacing for d, _ in near]
     out = {"frames": len(frames), "dt_frame": float(frames[1][0] - frames[0][0]) if len(frames) > 1 else None,
            "paired_share_median": float(np.median([np.mean(p) for p in paired])),

@@ -15,13 +15,13 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import statistics
 import time
 
 import numpy as np
 
 from sphlab import Solver
+from sphlab.engines.numba_engine import _load_average
 from sphlab.exercises._solutions_force import CosineForceReference
 from sphlab.scenes import get_scene
 
@@ -73,7 +73,7 @@ def main(argv=None) -> int:
     out["speedup"] = out["numpy_ms"] / out["numba_ms"]
     # what numba's own choice settled on, and the load it saw (it stays on one thread while the cores are busy)
     out["numba_chosen_threads"] = sorted(set(solvers["numba"].engine.thread_choice().values()))
-    out["load_average"] = os.getloadavg()[0] if hasattr(os, "getloadavg") else None
+    out["load_average"] = _load_average()
     if forced:
         out["numba_threads_ms"] = {t: statistics.median(times[f"numba:{t}"]) for t in forced}
     if args.json:

@@ -65,6 +65,19 @@ def test_quartic_model_drop_is_a_liquid(quartic_drop):
     assert quartic_drop["surface_ring_min"] >= 0.25 and quartic_drop["liquid"]
 
 
+@pytest.mark.filterwarnings("ignore:droplet. a drop of radius")        # a small drop: gamma is not read
+def test_the_pair_count_holds_over_the_lag_or_falls_back_to_one_state():
+    """The droplet counts held pairs from its positions ``LIQUID_PAIR_LAG`` before the end; a window shorter than
+    that has no such state and counts the close pairs of the end alone (``paired_lag`` None)."""
+    from sphlab.measure.surface import LIQUID_PAIR_LAG
+    common = dict(side=4.5e-4, damping=0.0, measure_start=0.0, sample_every=5)
+    short = Droplet(**common, t_end=0.5 * LIQUID_PAIR_LAG).run().measured
+    assert short["paired_lag"] is None and short["paired_share"] == short["paired_share_state"]
+    long = Droplet(**common, t_end=1.5 * LIQUID_PAIR_LAG).run().measured
+    assert LIQUID_PAIR_LAG <= long["paired_lag"] < 1.2 * LIQUID_PAIR_LAG
+    assert long["paired_share"] <= long["paired_share_state"]
+
+
 def test_square_relaxes_to_a_circle():
     sc = Droplet(**SQUARE_PRESET)
     x0 = sc.positions()
